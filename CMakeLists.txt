@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.25)
+project(gainsched VERSION 0.1.0 DESCRIPTION "Gain scheduling and control-informed RL for process plants"
+        LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+include(CTest)
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+
+option(GAINSCHED_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(SUNDIALS 6 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(Boost 1.74 REQUIRED COMPONENTS filesystem)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Everything the build produces lands where the loader looks for it, so the build tree runs
+# exactly like an installed tree: bin/, lib/ and lib/gainsched/plugins/.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}")
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
+set(GAINSCHED_PLUGIN_SUBDIR "${CMAKE_INSTALL_LIBDIR}/gainsched/plugins")
+set(GAINSCHED_PLUGIN_BUILD_DIR "${PROJECT_BINARY_DIR}/${GAINSCHED_PLUGIN_SUBDIR}")
+
+include(GainschedWarnings)
+include(GainschedPlugin)
+
+add_subdirectory(core)
+add_subdirectory(plants)
+add_subdirectory(plugins)
+add_subdirectory(optimizers)
+
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()
+
+include(GainschedInstall)

@@ -1,0 +1,31 @@
+# gainsched_add_plugin(<name> KIND <plant|controller|optimizer> SOURCES <files...>)
+#
+# Builds a gainsched plugin: a MODULE library named gainsched-<kind>-<name>.so, which is the file
+# name the plugin loader looks for when it is asked for <name>. Shipped with the installed package,
+# so plugins written outside this tree are built exactly like the ones inside it.
+function(gainsched_add_plugin name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "KIND" "SOURCES")
+  if(NOT arg_KIND MATCHES "^(plant|controller|optimizer)$")
+    message(FATAL_ERROR "gainsched_add_plugin(${name}): KIND must be plant, controller or optimizer, got '${arg_KIND}'")
+  endif()
+  if(NOT arg_SOURCES)
+    message(FATAL_ERROR "gainsched_add_plugin(${name}): SOURCES is empty")
+  endif()
+  set(target "gainsched_${arg_KIND}_${name}")
+  add_library(${target} MODULE ${arg_SOURCES})
+  target_link_libraries(${target} PRIVATE gainsched::gainsched)
+  if(TARGET gainsched::warnings)
+    target_link_libraries(${target} PRIVATE gainsched::warnings)
+  endif()
+  set_target_properties(${target} PROPERTIES
+    PREFIX ""
+    OUTPUT_NAME "gainsched-${arg_KIND}-${name}"
+    CXX_VISIBILITY_PRESET hidden
+    VISIBILITY_INLINES_HIDDEN ON)
+  if(DEFINED GAINSCHED_PLUGIN_BUILD_DIR)
+    set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${GAINSCHED_PLUGIN_BUILD_DIR}")
+  endif()
+  include(GNUInstallDirs)
+  install(TARGETS ${target} LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}/gainsched/plugins")
+  set(GAINSCHED_LAST_PLUGIN_TARGET ${target} PARENT_SCOPE)
+endfunction()

@@ -1,0 +1,59 @@
+# libgainsched: the SDK plugins build against (include/gainsched) and the engine behind the CLI.
+configure_file(version.hpp.in "${CMAKE_CURRENT_BINARY_DIR}/include/gainsched/version.hpp" @ONLY)
+
+# Presets are YAML documents compiled into the library, so an installed CLI needs no data files.
+set(GAINSCHED_PRESETS paper)
+set(preset_source "${CMAKE_CURRENT_BINARY_DIR}/generated/presets.cpp")
+set(preset_inputs "")
+foreach(preset IN LISTS GAINSCHED_PRESETS)
+  list(APPEND preset_inputs "${CMAKE_CURRENT_SOURCE_DIR}/presets/${preset}.yaml")
+endforeach()
+add_custom_command(OUTPUT "${preset_source}"
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${preset_source} "-DPRESETS=${preset_inputs}"
+          -P "${PROJECT_SOURCE_DIR}/cmake/EmbedPresets.cmake"
+  DEPENDS ${preset_inputs} "${PROJECT_SOURCE_DIR}/cmake/EmbedPresets.cmake"
+  COMMENT "Embedding experiment presets")
+
+add_library(gainsched SHARED
+  src/error.cpp
+  src/config.cpp
+  src/plant.cpp
+  src/controller.cpp
+  src/optimizer.cpp
+  src/history.cpp
+  src/random.cpp
+  src/schedule.cpp
+  src/scenario.cpp
+  src/observation_features.cpp
+  src/pid_law.cpp
+  src/closed_loop.cpp
+  src/trajectory.cpp
+  src/experiment.cpp
+  src/presets.cpp
+  src/atomic_file.cpp
+  src/plugin/plugin_loader.cpp
+  src/integrators/integrator.cpp
+  src/integrators/cvode_integrator.cpp
+  src/integrators/arkode_integrator.cpp
+  src/integrators/dopri5_integrator.cpp
+  "${preset_source}")
+add_library(gainsched::gainsched ALIAS gainsched)
+target_include_directories(gainsched PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(gainsched PRIVATE src)
+target_compile_features(gainsched PUBLIC cxx_std_20)
+target_link_libraries(gainsched
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE gainsched::warnings yaml-cpp fmt::fmt Boost::filesystem ${CMAKE_DL_LIBS} Threads::Threads
+          SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
+          SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared)
+target_compile_definitions(gainsched PRIVATE
+  GAINSCHED_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/gainsched/plugins"
+  GAINSCHED_PLUGIN_SUBDIR="gainsched/plugins")
+set_target_properties(gainsched PROPERTIES
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+  EXPORT_NAME gainsched)
+
+add_subdirectory(cli)

@@ -1,0 +1,8 @@
+add_executable(gainsched_cli main.cpp commands.cpp)
+add_executable(gainsched::cli ALIAS gainsched_cli)
+target_link_libraries(gainsched_cli PRIVATE gainsched::gainsched gainsched::warnings CLI11::CLI11
+                                            fmt::fmt)
+set_target_properties(gainsched_cli PROPERTIES
+  OUTPUT_NAME gainsched
+  INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+install(TARGETS gainsched_cli RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")

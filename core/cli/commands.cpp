@@ -1,0 +1,111 @@
+#include "commands.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "gainsched/atomic_file.hpp"
+#include "gainsched/closed_loop.hpp"
+#include "gainsched/error.hpp"
+#include "gainsched/experiment.hpp"
+#include "gainsched/version.hpp"
+
+namespace gs::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+/// Refuses to overwrite earlier results unless asked to.
+void prepare_output(const fs::path& out, std::initializer_list<const char*> files, bool force) {
+  for (const char* file : files) {
+    if (fs::exists(out / file) && !force) {
+      throw ConfigError(fmt::format("'{}' already exists: choose another --out or pass --force",
+                                    (out / file).string()));
+    }
+  }
+  fs::create_directories(out);
+}
+
+}  // namespace
+
+int simulate(const SimulateOptions& options) {
+  const auto experiment = Experiment::load(options.experiment);
+  const auto& defaults = experiment->simulate_defaults();
+  const std::string controller_name =
+      options.controller.empty() ? defaults.controller : options.controller;
+  const std::string scenario_name = options.scenario.empty() ? defaults.scenario : options.scenario;
+  const bool noise = options.noise.empty() ? defaults.noise : options.noise == "on";
+  const std::uint64_t seed = options.seed.value_or(defaults.seed);
+  const Scenario& scenario = experiment->scenario(scenario_name);
+  const fs::path out = options.out.empty()
+                           ? fs::path("results") / experiment->name() /
+                                 fmt::format("simulate-{}-{}", controller_name, scenario_name)
+                           : fs::path(options.out);
+  prepare_output(out, {"trajectory.csv", "summary.json"}, options.force);
+
+  ClosedLoop loop(experiment->plant(), experiment->loop(), experiment->integrator(),
+                  experiment->create_controller(controller_name));
+  Trajectory trajectory(loop.trajectory_columns());
+  trajectory.reserve_rows(scenario.total_steps());
+  const auto started = std::chrono::steady_clock::now();
+  const EpisodeResult result = loop.run(scenario, seed, noise, &trajectory);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+
+  trajectory.write_csv(out / "trajectory.csv");
+  nlohmann::json summary{
+      {"gainsched_version", kVersion},
+      {"experiment", experiment->name()},
+      {"experiment_file", fs::absolute(options.experiment).string()},
+      {"controller", controller_name},
+      {"scenario", scenario_name},
+      {"noise", noise},
+      {"seed", seed},
+      {"integrator", std::string(method_name(experiment->integrator().method))},
+      {"steps", scenario.total_steps()},
+      {"total_cost", result.total_cost},
+      {"reward", -result.total_cost},
+      {"sub_episode_costs", result.sub_episode_costs},
+      {"wall_seconds", seconds},
+      {"scenarios",
+       {{scenario_name, {{"total_cost", result.total_cost}, {"reward", -result.total_cost}}}}}};
+  write_file_atomically(out / "summary.json", summary.dump(2) + "\n");
+
+  std::printf("%s\n", fmt::format("{} on {} ({} steps, noise {}): total cost {:.10g}, reward {:.10g}",
+                                  controller_name, scenario_name, scenario.total_steps(),
+                                  noise ? fmt::format("on, seed {}", seed) : "off",
+                                  result.total_cost, -result.total_cost)
+                          .c_str());
+  std::printf("results in %s\n", out.string().c_str());
+  return 0;
+}
+
+int validate(const std::string& file) {
+  const auto experiment = Experiment::load(file);
+  std::printf("%s\n",
+              fmt::format("{}: valid ({} scenario(s), {} controller(s), plant '{}')", file,
+                          experiment->scenarios().size(), experiment->controllers().size(),
+                          experiment->plant_plugin())
+                  .c_str());
+  return 0;
+}
+
+int list_plugins() {
+  PluginLoader loader;
+  const auto plugins = loader.discover();
+  std::printf("%-11s %-16s %-8s %s\n", "KIND", "NAME", "VERSION", "FILE");
+  for (const auto& p : plugins) {
+    std::printf("%-11s %-16s %-8s %s\n", plugin_kind_name(p.kind), p.name.c_str(),
+                p.version.c_str(), p.file.string().c_str());
+  }
+  std::printf("\nsearched:");
+  for (const auto& d : loader.search_directories()) std::printf(" %s", d.string().c_str());
+  std::printf("\n");
+  return 0;
+}
+
+}  // namespace gs::cli

@@ -1,0 +1,25 @@
+#pragma once
+// The CLI's subcommands. Each returns the process exit status; errors propagate as exceptions
+// and main() maps them to statuses (2: bad input, 1: failed run).
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace gs::cli {
+
+struct SimulateOptions {
+  std::string experiment;
+  std::string controller;  // empty: the experiment's simulate.controller
+  std::string scenario;    // empty: the experiment's simulate.scenario
+  std::string noise;       // "", "on" or "off"
+  std::optional<std::uint64_t> seed;
+  std::string out;  // empty: results/<experiment>/simulate-<controller>-<scenario>
+  bool force = false;
+};
+
+int simulate(const SimulateOptions& options);
+int validate(const std::string& experiment);
+int list_plugins();
+
+}  // namespace gs::cli

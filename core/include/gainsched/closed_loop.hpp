@@ -1,0 +1,74 @@
+#pragma once
+// The closed loop: a plant, an integrator and a controller run through a scenario.
+//
+// Per step k of a sub-episode (states x, measurement y, setpoints r, inputs u):
+//   y_k = x_k (+ noise unless it enters the state); the controller sees y_k.. y_{k-depth+1},
+//   r_k, the shown setpoints (r_{k-lag}...) and u_{k-1};
+//   u_k = warm-up inputs for k < warmup_steps, else the controller's, clamped to the input bounds;
+//   cost_k = sum_j w_j (r_j,k - x_j,k)^2 + sum_i q_i (u_i,k - u_i,k-1)^2;
+//   x_{k+1} = x_k integrated over dt with u_k and d_k held (+ noise when it enters the state).
+// A ClosedLoop owns its integrator and controller copy; use one per thread.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "gainsched/history.hpp"
+#include "gainsched/integrator.hpp"
+#include "gainsched/loop_settings.hpp"
+#include "gainsched/plugin_loader.hpp"
+#include "gainsched/random.hpp"
+#include "gainsched/scenario.hpp"
+#include "gainsched/trajectory.hpp"
+
+namespace gs {
+
+struct EpisodeResult {
+  double total_cost = 0.0;
+  std::vector<double> sub_episode_costs;
+};
+
+class ClosedLoop {
+ public:
+  /// `plant` and `loop` must outlive the ClosedLoop.
+  ClosedLoop(const Plant& plant, const LoopSettings& loop, const IntegratorSettings& integrator,
+             PluginPtr<Controller> controller);
+
+  /// Runs every sub-episode of `scenario` from a reset. Noise (if `with_noise` and the loop has
+  /// any) of sub-episode i is drawn from a stream derived from (seed, i) alone.
+  /// Appends one row per step to `record` when given (see trajectory_columns()).
+  EpisodeResult run(const Scenario& scenario, std::uint64_t seed, bool with_noise,
+                    Trajectory* record = nullptr);
+
+  /// sub_episode, step, time, setpoints (<name>_sp), inputs, states after the step,
+  /// disturbances, the controller's signals, cost.
+  std::vector<std::string> trajectory_columns() const;
+
+  Controller& controller() { return *controller_; }
+  const PluginPtr<Controller>& controller_plugin() const { return controller_; }
+
+ private:
+  double run_sub_episode(const Scenario& scenario, std::size_t index, std::uint64_t seed,
+                         bool with_noise, Trajectory* record);
+  void add_noise(std::span<double> values);
+
+  const Plant& plant_;
+  const LoopSettings& loop_;
+  std::unique_ptr<Integrator> integrator_;
+  PluginPtr<Controller> controller_;
+  Random random_;
+  // Work buffers, sized once.
+  std::vector<double> state_;
+  std::vector<double> measurement_;
+  std::vector<double> setpoint_;
+  std::vector<double> shown_setpoint_;
+  std::vector<double> inputs_;
+  std::vector<double> previous_inputs_;
+  std::vector<double> disturbances_;
+  std::vector<double> row_;
+  History measurements_;
+  History shown_setpoints_;
+};
+
+}  // namespace gs

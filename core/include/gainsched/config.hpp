@@ -1,0 +1,98 @@
+#pragma once
+// A read-only view of an experiment file (YAML) that knows where every value came from.
+//
+// Each node remembers its file, line, column and key path, so every error it raises reads like
+//   examples/x.yaml:12:7: controllers.pid.loops[0].kp: expected a number, found 'fast'
+// A node can be layered over defaults (a preset): lookups try the upper layer first, mappings are
+// merged key by key, and a value keeps the location of the layer it came from.
+
+#include <cstdint>
+#include <filesystem>
+#include <initializer_list>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace gs {
+
+class ConfigNode {
+ public:
+  /// Parses a YAML file; a syntax error is a ConfigError naming the file, line and column.
+  static ConfigNode load_file(const std::filesystem::path& file);
+  /// Parses YAML text; `source_name` stands for the file in messages.
+  static ConfigNode parse(std::string_view yaml_text, const std::string& source_name);
+
+  /// This node with `defaults` underneath: keys missing here are looked up there.
+  ConfigNode layered_over(const ConfigNode& defaults) const;
+
+  ConfigNode(const ConfigNode&);
+  ConfigNode& operator=(const ConfigNode&);
+  ConfigNode(ConfigNode&&) noexcept;
+  ConfigNode& operator=(ConfigNode&&) noexcept;
+  ~ConfigNode();
+
+  bool is_map() const;
+  bool is_sequence() const;
+  bool is_scalar() const;
+  bool is_null() const;
+
+  /// Mapping access. `operator[]` and `at` throw a ConfigError when the key is missing.
+  bool has(std::string_view key) const;
+  ConfigNode at(std::string_view key) const;
+  ConfigNode operator[](std::string_view key) const { return at(key); }
+  std::optional<ConfigNode> find(std::string_view key) const;
+  /// The keys of a mapping, upper layer first, each once.
+  std::vector<std::string> keys() const;
+  /// Refuses any key not in `allowed`, suggesting the nearest allowed one.
+  void allow_only(std::initializer_list<std::string_view> allowed) const;
+  void allow_only(const std::vector<std::string>& allowed) const;
+
+  /// Sequence access.
+  std::size_t size() const;
+  ConfigNode at(std::size_t index) const;
+
+  /// Scalars. Numbers must be finite; integers must be whole and in range.
+  double as_double() const;
+  std::int64_t as_int() const;
+  std::size_t as_size() const;  ///< a non-negative integer
+  std::uint64_t as_uint64() const;
+  bool as_bool() const;
+  std::string as_string() const;
+  std::vector<double> as_doubles() const;  ///< a sequence of numbers
+  std::vector<std::string> as_strings() const;
+
+  double get_double(std::string_view key, double fallback) const;
+  std::size_t get_size(std::string_view key, std::size_t fallback) const;
+  bool get_bool(std::string_view key, bool fallback) const;
+  std::string get_string(std::string_view key, const std::string& fallback) const;
+
+  /// One of `choices`, or a ConfigError that lists them.
+  std::string as_choice(std::initializer_list<std::string_view> choices) const;
+
+  /// "file:line:column" of this node's value.
+  std::string location() const;
+  /// Key path from the document root, e.g. "controllers.pid.loops[0].kp".
+  const std::string& path() const;
+  /// The file this node's value came from (empty for parsed text).
+  std::filesystem::path file() const;
+  /// Resolves a path written in the file relative to that file's directory.
+  std::filesystem::path resolve_path(const std::string& written) const;
+
+  /// Throws a ConfigError located at this node: "<location>: <path>: <message>".
+  [[noreturn]] void fail(const std::string& message) const;
+  /// "expected <what>, found <this node's text>".
+  [[noreturn]] void fail_expected(const std::string& what) const;
+
+  struct Impl;
+
+ private:
+  explicit ConfigNode(std::shared_ptr<const Impl> impl);
+  std::shared_ptr<const Impl> impl_;
+};
+
+/// The valid name nearest to `name` by edit distance, or empty when nothing is close.
+std::string nearest_name(std::string_view name, const std::vector<std::string>& candidates);
+
+}  // namespace gs

@@ -1,0 +1,46 @@
+#pragma once
+// Everything about a closed loop that is common to all its scenarios.
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace gs {
+
+/// Cost of step k: sum_j w_j (r_j - y_j)^2 + sum_i q_i (u_i,k - u_i,k-1)^2. The error uses the
+/// measurement taken before the step and the setpoint in force at the step.
+struct CostWeights {
+  std::vector<double> setpoint_error;  ///< w, one per controlled variable
+  std::vector<double> input_change;    ///< q, one per plant input
+};
+
+enum class NoiseDistribution { none, uniform, gaussian };
+
+/// Measurement noise, per state. `enters_state` reproduces the reference implementation, where
+/// the noisy value replaces the state the plant continues from; otherwise only the controller
+/// sees it.
+struct NoiseModel {
+  NoiseDistribution distribution = NoiseDistribution::none;
+  std::vector<double> scale;  ///< half-width (uniform) or standard deviation (gaussian), per state
+  bool enters_state = false;
+  bool active() const { return distribution != NoiseDistribution::none; }
+};
+
+struct LoopSettings {
+  double dt = 1.0;
+  std::vector<std::string> controlled_names;
+  std::vector<std::size_t> controlled_states;
+  CostWeights cost;
+  NoiseModel noise;
+  /// For step k < warmup_steps the loop applies warmup_inputs instead of the controller's.
+  std::size_t warmup_steps = 0;
+  std::vector<double> warmup_inputs;
+  /// The inputs "applied" before step 0: u_{-1} of the input-change cost and of velocity forms.
+  std::vector<double> initial_inputs;
+  /// Policies are shown the setpoint of step k - setpoint_lag.
+  std::size_t setpoint_lag = 0;
+  /// Plant parameter values, one per plant parameter.
+  std::vector<double> parameters;
+};
+
+}  // namespace gs

@@ -1,0 +1,53 @@
+#pragma once
+// What a controller sees at step k of an episode.
+
+#include <cstddef>
+#include <span>
+
+#include "gainsched/history.hpp"
+
+namespace gs {
+
+class Observation {
+ public:
+  Observation(const History& measurements, const History& shown_setpoints,
+              std::span<const double> setpoint, std::span<const double> previous_inputs,
+              std::size_t step, double time, double dt)
+      : measurements_(measurements),
+        shown_setpoints_(shown_setpoints),
+        setpoint_(setpoint),
+        previous_inputs_(previous_inputs),
+        step_(step),
+        time_(time),
+        dt_(dt) {}
+
+  /// The measured state vector (every plant state) `age` steps ago; 0 is the measurement taken
+  /// before this step. After a reset every slot holds the initial state.
+  std::span<const double> measurement(std::size_t age = 0) const {
+    return measurements_.age(age);
+  }
+  /// The setpoints in force at this step, one per controlled variable: what errors are made of.
+  std::span<const double> setpoint() const { return setpoint_; }
+  /// The setpoints as a policy is shown them, `age` steps back. Equal to setpoint() history unless
+  /// the loop declares a setpoint lag (the reference implementation shows them one step late).
+  std::span<const double> shown_setpoint(std::size_t age = 0) const {
+    return shown_setpoints_.age(age);
+  }
+  /// The inputs applied at the previous step (after clamping and warm-up).
+  std::span<const double> previous_inputs() const { return previous_inputs_; }
+  std::size_t history_depth() const { return measurements_.depth(); }
+  std::size_t step() const { return step_; }
+  double time() const { return time_; }
+  double dt() const { return dt_; }
+
+ private:
+  const History& measurements_;
+  const History& shown_setpoints_;
+  std::span<const double> setpoint_;
+  std::span<const double> previous_inputs_;
+  std::size_t step_;
+  double time_;
+  double dt_;
+};
+
+}  // namespace gs

@@ -1,0 +1,33 @@
+#pragma once
+// A recorded episode: one row per control step, columns named after the plant's variables.
+
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace gs {
+
+class Trajectory {
+ public:
+  Trajectory() = default;
+  explicit Trajectory(std::vector<std::string> columns) : columns_(std::move(columns)) {}
+
+  const std::vector<std::string>& columns() const { return columns_; }
+  std::size_t column(const std::string& name) const;  ///< throws gs::Error when absent
+  std::size_t rows() const { return columns_.empty() ? 0 : values_.size() / columns_.size(); }
+  double at(std::size_t row, std::size_t column) const { return values_[row * columns_.size() + column]; }
+
+  /// Appends a row; `row` has one value per column.
+  void append(const std::vector<double>& row);
+  void reserve_rows(std::size_t rows) { values_.reserve(rows * columns_.size()); }
+
+  /// Writes CSV with a header line, every number with 17 significant digits, atomically.
+  void write_csv(const std::filesystem::path& file) const;
+
+ private:
+  std::vector<std::string> columns_;
+  std::vector<double> values_;
+};
+
+}  // namespace gs

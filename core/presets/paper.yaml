@@ -1,0 +1,78 @@
+# The paper's CSTR case study (Bloor et al., "Control-Informed Reinforcement Learning for Chemical
+# Processes") as the authors' code behaves. Every quirk of that code that is not a sensible
+# general default lives here, named, and nowhere else:
+#   - the noisy measurement replaces the state the plant continues from (loop.noise.enters_state);
+#   - policies see the setpoint one step late (loop.setpoint_lag);
+#   - every controller applies [302, 99] for the first two steps (loop.warmup);
+#   - test rollouts last 119 steps of a 120-step schedule (scenarios.test*.steps);
+#   - the PID layer subtracts its derivative term, adds 1e-6 to tau_i, and its tunable parameters
+#     are gains normalised to [-1, 1] within per-loop bounds (controller_defaults.pid).
+# An experiment file says `preset: paper` and overrides any of this.
+description: CSTR A -> B -> C, Cb paired with Tc and V with Fin, as in the authors' reference code
+plant:
+  plugin: cstr
+integrator:
+  method: cvode_bdf
+  rtol: 1.0e-10
+  atol: 1.0e-10
+loop:
+  dt: 0.8403361344537815  # 100/119: the reference spaces 120 points over [0, 100]
+  controlled: [Cb, V]
+  cost:
+    setpoint_error: {Cb: 1.0, V: 0.1}
+    input_change: {Tc: 0.0005, Fin: 0.005}
+  noise:
+    distribution: uniform
+    scale: {Ca: 0.001, Cb: 0.001, Cc: 0.001, T: 0.1, V: 0.01}
+    enters_state: true
+  warmup:
+    steps: 2
+    inputs: {Tc: 302, Fin: 99}
+  setpoint_lag: 1
+scenarios:
+  training:
+    description: the normal training scenario, nine setpoints over three sub-episodes
+    steps: 120
+    setpoints: {V: 100}
+    sub_episodes:
+      - setpoints: {Cb: {blocks: [0.7, 0.75, 0.86], block_steps: 40}}
+      - setpoints: {Cb: {blocks: [0.1, 0.2, 0.3], block_steps: 40}}
+      - setpoints: {Cb: {blocks: [0.4, 0.5, 0.6], block_steps: 40}}
+  training_extended:
+    description: the extended ("high operating point") training scenario
+    steps: 120
+    setpoints: {V: 100}
+    sub_episodes:
+      - setpoints: {Cb: {blocks: [0.5, 0.9, 0.9], block_steps: 40}}
+      - setpoints: {Cb: {blocks: [0.1, 0.2, 0.3], block_steps: 40}}
+      - setpoints: {Cb: {blocks: [0.4, 0.5, 0.6], block_steps: 40}}
+  test:
+    description: the normal test scenario (119-step rollout, as the reference)
+    steps: 119
+    setpoints:
+      Cb: {blocks: [0.075, 0.45, 0.725], block_steps: 40}
+      V: 100
+  test_high_op:
+    description: the high operating point test scenario
+    steps: 119
+    setpoints:
+      Cb: {blocks: [0.45, 0.88, 0.88], block_steps: 40}
+      V: 100
+  training_disturbance:
+    description: Cb* = 0.4 while Caf steps up at step 71, three magnitudes
+    steps: 120
+    setpoints: {Cb: 0.4, V: 100}
+    sub_episodes:
+      - disturbances: {Caf: {steps: [0, 71], values: [1.0, 1.7]}}
+      - disturbances: {Caf: {steps: [0, 71], values: [1.0, 1.6]}}
+      - disturbances: {Caf: {steps: [0, 71], values: [1.0, 1.9]}}
+  test_disturbance:
+    description: Cb* = 0.4 while Caf steps from 1 to 1.75 at step 71
+    steps: 119
+    setpoints: {Cb: 0.4, V: 100}
+    disturbances: {Caf: {steps: [0, 71], values: [1.0, 1.75]}}
+controller_defaults:
+  pid:
+    derivative_sign: -1
+    tau_i_offset: 1.0e-6
+    parameterisation: normalised

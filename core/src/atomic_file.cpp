@@ -1,0 +1,49 @@
+#include "gainsched/atomic_file.hpp"
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include "gainsched/error.hpp"
+
+namespace gs {
+
+void write_file_atomically(const std::filesystem::path& file, std::string_view contents) {
+  if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
+  const std::filesystem::path temporary =
+      file.parent_path() / fmt::format(".{}.tmp.{}", file.filename().string(), ::getpid());
+  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    throw Error(fmt::format("cannot write '{}': {}", temporary.string(), std::strerror(errno)));
+  }
+  std::size_t written = 0;
+  while (written < contents.size()) {
+    const ssize_t n = ::write(fd, contents.data() + written, contents.size() - written);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const int error = errno;
+      ::close(fd);
+      ::unlink(temporary.c_str());
+      throw Error(fmt::format("cannot write '{}': {}", temporary.string(), std::strerror(error)));
+    }
+    written += static_cast<std::size_t>(n);
+  }
+  // fsync before rename: otherwise a crash can leave the new name pointing at an empty file.
+  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    const int error = errno;
+    ::unlink(temporary.c_str());
+    throw Error(fmt::format("cannot write '{}': {}", temporary.string(), std::strerror(error)));
+  }
+  if (std::rename(temporary.c_str(), file.c_str()) != 0) {
+    const int error = errno;
+    ::unlink(temporary.c_str());
+    throw Error(fmt::format("cannot rename '{}' to '{}': {}", temporary.string(), file.string(),
+                            std::strerror(error)));
+  }
+}
+
+}  // namespace gs

@@ -1,0 +1,163 @@
+#include "gainsched/closed_loop.hpp"
+
+#include <algorithm>
+
+#include <fmt/format.h>
+
+#include "gainsched/error.hpp"
+
+namespace gs {
+
+ClosedLoop::ClosedLoop(const Plant& plant, const LoopSettings& loop,
+                       const IntegratorSettings& integrator, PluginPtr<Controller> controller)
+    : plant_(plant),
+      loop_(loop),
+      integrator_(make_integrator(plant, integrator)),
+      controller_(std::move(controller)),
+      random_(0),
+      state_(plant.state_count()),
+      measurement_(plant.state_count()),
+      setpoint_(loop.controlled_states.size()),
+      shown_setpoint_(loop.controlled_states.size()),
+      inputs_(plant.input_count()),
+      previous_inputs_(plant.input_count()),
+      disturbances_(plant.disturbance_count()),
+      measurements_(std::max<std::size_t>(1, controller_->history_depth()), plant.state_count()),
+      shown_setpoints_(std::max<std::size_t>(1, controller_->history_depth()),
+                       loop.controlled_states.size()) {}
+
+std::vector<std::string> ClosedLoop::trajectory_columns() const {
+  std::vector<std::string> columns{"sub_episode", "step", "time"};
+  for (const auto& name : loop_.controlled_names) columns.push_back(name + "_sp");
+  for (const auto& u : plant_.inputs()) columns.push_back(u.name);
+  for (const auto& x : plant_.states()) columns.push_back(x.name);
+  for (const auto& d : plant_.disturbances()) columns.push_back(d.name);
+  for (const auto& s : controller_->signal_names()) columns.push_back(s);
+  columns.push_back("cost");
+  return columns;
+}
+
+EpisodeResult ClosedLoop::run(const Scenario& scenario, std::uint64_t seed, bool with_noise,
+                              Trajectory* record) {
+  EpisodeResult result;
+  result.sub_episode_costs.reserve(scenario.sub_episodes.size());
+  for (std::size_t i = 0; i < scenario.sub_episodes.size(); ++i) {
+    const double cost = run_sub_episode(scenario, i, seed, with_noise, record);
+    result.sub_episode_costs.push_back(cost);
+    result.total_cost += cost;
+  }
+  return result;
+}
+
+void ClosedLoop::add_noise(std::span<double> values) {
+  const auto& scale = loop_.noise.scale;
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (scale[i] == 0.0) continue;
+    values[i] += loop_.noise.distribution == NoiseDistribution::uniform
+                     ? random_.uniform(-scale[i], scale[i])
+                     : scale[i] * random_.normal();
+  }
+}
+
+double ClosedLoop::run_sub_episode(const Scenario& scenario, std::size_t index,
+                                   std::uint64_t seed, bool with_noise, Trajectory* record) {
+  const SubEpisode& sub = scenario.sub_episodes[index];
+  const bool noisy = with_noise && loop_.noise.active();
+  const bool noise_enters_state = noisy && loop_.noise.enters_state;
+  const bool noise_on_measurement = noisy && !loop_.noise.enters_state;
+  random_.reseed(derive_seed(seed, {index}));
+
+  std::copy(sub.initial_state.begin(), sub.initial_state.end(), state_.begin());
+  std::copy(loop_.initial_inputs.begin(), loop_.initial_inputs.end(), previous_inputs_.begin());
+  const std::size_t controlled = loop_.controlled_states.size();
+  const std::size_t inputs = plant_.input_count();
+  const auto& input_info = plant_.inputs();
+  const PlantInputs held{inputs_, disturbances_, loop_.parameters};
+  const std::size_t signal_count = controller_->signal_names().size();
+  if (record) row_.assign(record->columns().size(), 0.0);
+
+  Controller& controller = *controller_;
+  controller.reset();
+  double total = 0.0;
+  double time = 0.0;
+  std::size_t step = 0;
+  try {
+    for (step = 0; step < sub.steps; ++step) {
+      for (std::size_t j = 0; j < controlled; ++j) setpoint_[j] = sub.setpoints[j].at(step);
+      for (std::size_t j = 0; j < disturbances_.size(); ++j) {
+        disturbances_[j] = sub.disturbances[j].at(step);
+      }
+      std::copy(state_.begin(), state_.end(), measurement_.begin());
+      if (noise_on_measurement) add_noise(measurement_);
+      const std::size_t shown_step = step >= loop_.setpoint_lag ? step - loop_.setpoint_lag : 0;
+      for (std::size_t j = 0; j < controlled; ++j) {
+        shown_setpoint_[j] = sub.setpoints[j].at(shown_step);
+      }
+      if (step == 0) {
+        measurements_.fill(measurement_);
+        shown_setpoints_.fill(shown_setpoint_);
+      } else {
+        measurements_.push(measurement_);
+        shown_setpoints_.push(shown_setpoint_);
+      }
+
+      const Observation observation(measurements_, shown_setpoints_, setpoint_, previous_inputs_,
+                                    step, time, loop_.dt);
+      std::copy(previous_inputs_.begin(), previous_inputs_.end(), inputs_.begin());
+      try {
+        controller.compute(observation, inputs_);
+      } catch (const std::exception& e) {
+        throw PluginFailure(fmt::format("controller plugin '{}' failed in scenario '{}', "
+                                        "sub-episode {}, step {}: {}",
+                                        controller_.plugin_name(), scenario.name, index, step,
+                                        e.what()));
+      }
+      if (step < loop_.warmup_steps) {
+        std::copy(loop_.warmup_inputs.begin(), loop_.warmup_inputs.end(), inputs_.begin());
+      }
+      double cost = 0.0;
+      for (std::size_t i = 0; i < inputs; ++i) {
+        inputs_[i] = std::clamp(inputs_[i], input_info[i].lower, input_info[i].upper);
+        const double change = inputs_[i] - previous_inputs_[i];
+        cost += loop_.cost.input_change[i] * change * change;
+      }
+      for (std::size_t j = 0; j < controlled; ++j) {
+        const double error = setpoint_[j] - state_[loop_.controlled_states[j]];
+        cost += loop_.cost.setpoint_error[j] * error * error;
+      }
+
+      integrator_->advance(held, time, loop_.dt, state_);
+      if (noise_enters_state) add_noise(state_);
+
+      if (record) {
+        std::size_t c = 0;
+        row_[c++] = static_cast<double>(index);
+        row_[c++] = static_cast<double>(step);
+        row_[c++] = time;
+        for (double v : setpoint_) row_[c++] = v;
+        for (double v : inputs_) row_[c++] = v;
+        for (double v : state_) row_[c++] = v;
+        for (double v : disturbances_) row_[c++] = v;
+        const auto signals = controller.signals();
+        for (std::size_t s = 0; s < signal_count; ++s) row_[c++] = signals[s];
+        row_[c++] = cost;
+        record->append(row_);
+      }
+      total += cost;
+      std::copy(inputs_.begin(), inputs_.end(), previous_inputs_.begin());
+      time += loop_.dt;
+    }
+  } catch (const IntegrationError& e) {
+    throw IntegrationError(fmt::format("scenario '{}', sub-episode {}, step {}: {}", scenario.name,
+                                       index, step, e.what()));
+  } catch (const PluginError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // Only the plant's derivatives can throw from here: integrators rethrow what they caught.
+    throw PluginFailure(fmt::format("the plant failed in scenario '{}', sub-episode {}, step {}: {}",
+                                    scenario.name, index, step, e.what()));
+  }
+  return total;
+}
+
+}  // namespace gs

@@ -1,0 +1,329 @@
+#include "gainsched/config.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <yaml-cpp/yaml.h>
+
+#include "gainsched/error.hpp"
+
+namespace gs {
+
+namespace {
+struct Layer {
+  YAML::Node node;
+  std::shared_ptr<const std::filesystem::path> file;
+};
+}  // namespace
+
+struct ConfigNode::Impl {
+  std::vector<Layer> layers;  // upper first; never empty
+  std::string path;
+};
+
+namespace {
+
+std::string child_path(const std::string& parent, std::string_view key) {
+  return parent.empty() ? std::string(key) : fmt::format("{}.{}", parent, key);
+}
+
+std::string describe(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Map:
+      return "a mapping";
+    case YAML::NodeType::Sequence:
+      return "a sequence";
+    case YAML::NodeType::Null:
+      return "nothing (null)";
+    case YAML::NodeType::Scalar:
+      return fmt::format("'{}'", node.Scalar());
+    default:
+      return "an undefined value";
+  }
+}
+
+ConfigError parse_error(const std::string& source, const YAML::Exception& e) {
+  return ConfigError(fmt::format("{}:{}:{}: YAML syntax error: {}", source, e.mark.line + 1,
+                                 e.mark.column + 1, e.msg));
+}
+
+}  // namespace
+
+ConfigNode::ConfigNode(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
+ConfigNode::ConfigNode(const ConfigNode&) = default;
+ConfigNode& ConfigNode::operator=(const ConfigNode&) = default;
+ConfigNode::ConfigNode(ConfigNode&&) noexcept = default;
+ConfigNode& ConfigNode::operator=(ConfigNode&&) noexcept = default;
+ConfigNode::~ConfigNode() = default;
+
+ConfigNode ConfigNode::load_file(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) {
+    throw ConfigError(fmt::format("cannot read experiment file '{}': {}", file.string(),
+                                  std::filesystem::exists(file) ? "permission denied or not a file"
+                                                                : "no such file"));
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  YAML::Node root;
+  try {
+    root = YAML::Load(text.str());
+  } catch (const YAML::Exception& e) {
+    throw parse_error(file.string(), e);
+  }
+  auto impl = std::make_shared<Impl>();
+  impl->layers.push_back({root, std::make_shared<const std::filesystem::path>(file)});
+  return ConfigNode(std::move(impl));
+}
+
+ConfigNode ConfigNode::parse(std::string_view yaml_text, const std::string& source_name) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(std::string(yaml_text));
+  } catch (const YAML::Exception& e) {
+    throw parse_error(source_name, e);
+  }
+  auto impl = std::make_shared<Impl>();
+  impl->layers.push_back({root, std::make_shared<const std::filesystem::path>(source_name)});
+  return ConfigNode(std::move(impl));
+}
+
+ConfigNode ConfigNode::layered_over(const ConfigNode& defaults) const {
+  auto impl = std::make_shared<Impl>(*impl_);
+  if (is_null()) {
+    impl->layers = defaults.impl_->layers;
+    impl->path = impl_->path;
+  } else if (is_map() && defaults.is_map()) {
+    for (const auto& layer : defaults.impl_->layers) impl->layers.push_back(layer);
+  }
+  return ConfigNode(std::move(impl));
+}
+
+bool ConfigNode::is_map() const { return impl_->layers.front().node.IsMap(); }
+bool ConfigNode::is_sequence() const { return impl_->layers.front().node.IsSequence(); }
+bool ConfigNode::is_scalar() const { return impl_->layers.front().node.IsScalar(); }
+bool ConfigNode::is_null() const { return impl_->layers.front().node.IsNull(); }
+
+std::optional<ConfigNode> ConfigNode::find(std::string_view key) const {
+  auto impl = std::make_shared<Impl>();
+  impl->path = child_path(impl_->path, key);
+  const std::string k(key);
+  for (const auto& layer : impl_->layers) {
+    if (!layer.node.IsMap()) break;
+    const YAML::Node& parent = layer.node;
+    const YAML::Node child = parent[k];
+    if (!child) continue;
+    // A map merges with the maps of lower layers; anything else hides them.
+    if (!impl->layers.empty() && !child.IsMap()) break;
+    impl->layers.push_back({child, layer.file});
+    if (!child.IsMap()) break;
+  }
+  if (impl->layers.empty()) return std::nullopt;
+  return ConfigNode(std::move(impl));
+}
+
+bool ConfigNode::has(std::string_view key) const { return find(key).has_value(); }
+
+ConfigNode ConfigNode::at(std::string_view key) const {
+  if (!is_map()) fail_expected(fmt::format("a mapping with key '{}'", key));
+  auto child = find(key);
+  if (!child) fail(fmt::format("missing required key '{}'", key));
+  return *child;
+}
+
+std::vector<std::string> ConfigNode::keys() const {
+  std::vector<std::string> result;
+  for (const auto& layer : impl_->layers) {
+    if (!layer.node.IsMap()) break;
+    for (const auto& entry : layer.node) {
+      auto name = entry.first.as<std::string>();
+      if (std::find(result.begin(), result.end(), name) == result.end()) result.push_back(name);
+    }
+  }
+  return result;
+}
+
+void ConfigNode::allow_only(std::initializer_list<std::string_view> allowed) const {
+  allow_only(std::vector<std::string>(allowed.begin(), allowed.end()));
+}
+
+void ConfigNode::allow_only(const std::vector<std::string>& allowed) const {
+  if (is_null()) return;
+  if (!is_map()) fail_expected("a mapping");
+  for (const auto& key : keys()) {
+    if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+    const std::string nearest = nearest_name(key, allowed);
+    const std::string hint = nearest.empty() ? "" : fmt::format("; did you mean '{}'?", nearest);
+    const std::string valid =
+        allowed.empty() ? "no keys are allowed here"
+                        : fmt::format("valid keys: {}", fmt::join(allowed, ", "));
+    find(key)->fail(fmt::format("unknown key '{}'{} ({})", key, hint, valid));
+  }
+}
+
+std::size_t ConfigNode::size() const {
+  if (is_null()) return 0;
+  if (!is_sequence()) fail_expected("a sequence");
+  return impl_->layers.front().node.size();
+}
+
+ConfigNode ConfigNode::at(std::size_t index) const {
+  if (index >= size()) fail(fmt::format("has no element {}", index));
+  auto impl = std::make_shared<Impl>();
+  const auto& layer = impl_->layers.front();
+  const YAML::Node& sequence = layer.node;
+  impl->layers.push_back({sequence[index], layer.file});
+  impl->path = fmt::format("{}[{}]", impl_->path, index);
+  return ConfigNode(std::move(impl));
+}
+
+double ConfigNode::as_double() const {
+  if (!is_scalar()) fail_expected("a number");
+  double value = 0.0;
+  if (!YAML::convert<double>::decode(impl_->layers.front().node, value)) {
+    fail_expected("a number");
+  }
+  if (!std::isfinite(value)) fail_expected("a finite number");
+  return value;
+}
+
+std::int64_t ConfigNode::as_int() const {
+  if (!is_scalar()) fail_expected("an integer");
+  std::int64_t value = 0;
+  if (!YAML::convert<std::int64_t>::decode(impl_->layers.front().node, value)) {
+    fail_expected("an integer");
+  }
+  return value;
+}
+
+std::size_t ConfigNode::as_size() const {
+  const std::int64_t value = as_int();
+  if (value < 0) fail_expected("a non-negative integer");
+  return static_cast<std::size_t>(value);
+}
+
+std::uint64_t ConfigNode::as_uint64() const {
+  if (!is_scalar()) fail_expected("a non-negative integer");
+  std::uint64_t value = 0;
+  const std::string& text = impl_->layers.front().node.Scalar();
+  if (text.empty() || text.front() == '-' ||
+      !YAML::convert<std::uint64_t>::decode(impl_->layers.front().node, value)) {
+    fail_expected("a non-negative integer");
+  }
+  return value;
+}
+
+bool ConfigNode::as_bool() const {
+  if (!is_scalar()) fail_expected("true or false");
+  bool value = false;
+  if (!YAML::convert<bool>::decode(impl_->layers.front().node, value)) {
+    fail_expected("true or false");
+  }
+  return value;
+}
+
+std::string ConfigNode::as_string() const {
+  if (!is_scalar()) fail_expected("a string");
+  return impl_->layers.front().node.Scalar();
+}
+
+std::vector<double> ConfigNode::as_doubles() const {
+  if (!is_sequence()) fail_expected("a sequence of numbers");
+  std::vector<double> values;
+  for (std::size_t i = 0; i < size(); ++i) values.push_back(at(i).as_double());
+  return values;
+}
+
+std::vector<std::string> ConfigNode::as_strings() const {
+  if (!is_sequence()) fail_expected("a sequence of names");
+  std::vector<std::string> values;
+  for (std::size_t i = 0; i < size(); ++i) values.push_back(at(i).as_string());
+  return values;
+}
+
+double ConfigNode::get_double(std::string_view key, double fallback) const {
+  auto child = find(key);
+  return child ? child->as_double() : fallback;
+}
+std::size_t ConfigNode::get_size(std::string_view key, std::size_t fallback) const {
+  auto child = find(key);
+  return child ? child->as_size() : fallback;
+}
+bool ConfigNode::get_bool(std::string_view key, bool fallback) const {
+  auto child = find(key);
+  return child ? child->as_bool() : fallback;
+}
+std::string ConfigNode::get_string(std::string_view key, const std::string& fallback) const {
+  auto child = find(key);
+  return child ? child->as_string() : fallback;
+}
+
+std::string ConfigNode::as_choice(std::initializer_list<std::string_view> choices) const {
+  std::vector<std::string> names(choices.begin(), choices.end());
+  const std::string value = is_scalar() ? as_string() : std::string();
+  if (std::find(names.begin(), names.end(), value) != names.end() && is_scalar()) return value;
+  const std::string nearest = is_scalar() ? nearest_name(value, names) : "";
+  fail(fmt::format("expected one of {}, found {}{}", fmt::join(names, ", "),
+                   describe(impl_->layers.front().node),
+                   nearest.empty() ? "" : fmt::format(" (did you mean '{}'?)", nearest)));
+}
+
+std::string ConfigNode::location() const {
+  const auto& layer = impl_->layers.front();
+  const YAML::Mark mark = layer.node.Mark();
+  if (mark.is_null()) return layer.file->string();
+  return fmt::format("{}:{}:{}", layer.file->string(), mark.line + 1, mark.column + 1);
+}
+
+const std::string& ConfigNode::path() const { return impl_->path; }
+
+std::filesystem::path ConfigNode::file() const { return *impl_->layers.front().file; }
+
+std::filesystem::path ConfigNode::resolve_path(const std::string& written) const {
+  std::filesystem::path p(written);
+  if (p.is_absolute()) return p;
+  return file().parent_path() / p;
+}
+
+void ConfigNode::fail(const std::string& message) const {
+  throw ConfigError(fmt::format("{}: {}: {}", location(),
+                                impl_->path.empty() ? "(top level)" : impl_->path, message));
+}
+
+void ConfigNode::fail_expected(const std::string& what) const {
+  fail(fmt::format("expected {}, found {}", what, describe(impl_->layers.front().node)));
+}
+
+std::string nearest_name(std::string_view name, const std::vector<std::string>& candidates) {
+  std::string best;
+  std::size_t best_distance = std::numeric_limits<std::size_t>::max();
+  for (const auto& candidate : candidates) {
+    // Levenshtein distance, one row at a time.
+    std::vector<std::size_t> row(candidate.size() + 1);
+    for (std::size_t j = 0; j <= candidate.size(); ++j) row[j] = j;
+    for (std::size_t i = 1; i <= name.size(); ++i) {
+      std::size_t diagonal = row[0];
+      row[0] = i;
+      for (std::size_t j = 1; j <= candidate.size(); ++j) {
+        const std::size_t above = row[j];
+        const bool same = std::tolower(static_cast<unsigned char>(name[i - 1])) ==
+                          std::tolower(static_cast<unsigned char>(candidate[j - 1]));
+        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (same ? 0 : 1)});
+        diagonal = above;
+      }
+    }
+    if (row.back() < best_distance) {
+      best_distance = row.back();
+      best = candidate;
+    }
+  }
+  const std::size_t tolerance = std::max<std::size_t>(2, name.size() / 3);
+  return best_distance <= tolerance ? best : std::string();
+}
+
+}  // namespace gs

@@ -1,0 +1,378 @@
+#include "gainsched/experiment.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "gainsched/error.hpp"
+#include "gainsched/presets.hpp"
+
+namespace gs {
+
+namespace {
+
+template <class Info>
+std::vector<std::string> names_of(const std::vector<Info>& infos) {
+  std::vector<std::string> names;
+  for (const auto& info : infos) names.push_back(info.name);
+  return names;
+}
+
+/// Index of `name` among `names`, or a ConfigError at `where` naming the valid ones.
+std::size_t index_in(const std::vector<std::string>& names, const std::string& name,
+                     const ConfigNode& where, const std::string& what) {
+  auto it = std::find(names.begin(), names.end(), name);
+  if (it != names.end()) return static_cast<std::size_t>(it - names.begin());
+  const std::string nearest = nearest_name(name, names);
+  where.fail(fmt::format("the plant has no {} named '{}'{} ({}s: {})", what, name,
+                         nearest.empty() ? "" : fmt::format("; did you mean '{}'?", nearest), what,
+                         names.empty() ? "none" : fmt::format("{}", fmt::join(names, ", "))));
+}
+
+/// Reads a mapping {name: number} into `values` (indexed like `names`); names not given keep
+/// their value.
+void read_named_values(const ConfigNode& node, const std::vector<std::string>& names,
+                       const std::string& what, std::vector<double>& values) {
+  if (node.is_null()) return;
+  if (!node.is_map()) node.fail_expected(fmt::format("a mapping from {} names to numbers", what));
+  for (const auto& key : node.keys()) {
+    const ConfigNode entry = node[key];
+    values[index_in(names, key, entry, what)] = entry.as_double();
+  }
+}
+
+void require_non_negative(const ConfigNode& node, double value) {
+  if (value < 0.0) node.fail(fmt::format("expected a non-negative number, found {}", value));
+}
+
+ConfigNode empty_settings(const ConfigNode& owner) {
+  return ConfigNode::parse("{}", owner.location());
+}
+
+}  // namespace
+
+Experiment::Experiment(ConfigNode document)
+    : document_(std::move(document)), loader_(std::make_unique<PluginLoader>()) {}
+
+Experiment::~Experiment() {
+  // Controllers and the plant are plugin objects: release them before the loader's bookkeeping.
+  prototypes_.clear();
+  plant_ = PluginPtr<Plant>();
+}
+
+std::unique_ptr<Experiment> Experiment::load(const std::filesystem::path& file) {
+  std::unique_ptr<Experiment> experiment(new Experiment(ConfigNode::load_file(file)));
+  experiment->build();
+  return experiment;
+}
+
+std::unique_ptr<Experiment> Experiment::parse(const std::string& yaml_text,
+                                              const std::string& source_name) {
+  std::unique_ptr<Experiment> experiment(new Experiment(ConfigNode::parse(yaml_text, source_name)));
+  experiment->build();
+  return experiment;
+}
+
+void Experiment::build() {
+  if (document_.is_null()) document_.fail("the experiment file is empty");
+  if (!document_.is_map()) document_.fail_expected("a mapping of experiment sections");
+  const std::vector<std::string> sections{
+      "name",     "description", "preset",     "plugin_paths",        "plant",
+      "integrator", "loop",      "scenarios",  "controllers",         "controller_defaults",
+      "simulate"};
+  document_.allow_only(sections);
+  if (auto preset = document_.find("preset")) {
+    preset_ = preset->as_string();
+    const ConfigNode defaults = load_preset(preset_, *preset);
+    defaults.allow_only(sections);
+    if (defaults.has("preset")) defaults["preset"].fail("a preset cannot name another preset");
+    document_ = document_.layered_over(defaults);
+  }
+  name_ = document_.get_string("name", document_.file().stem().string());
+  if (auto paths = document_.find("plugin_paths")) {
+    for (std::size_t i = 0; i < paths->size(); ++i) {
+      const ConfigNode entry = paths->at(i);
+      loader_->add_directory(entry.resolve_path(entry.as_string()));
+    }
+  }
+  parse_plant();
+  integrator_ = document_.has("integrator") ? parse_integrator_settings(document_["integrator"])
+                                            : IntegratorSettings{};
+  parse_loop();
+  parse_scenarios();
+  parse_controllers();
+  parse_simulate();
+}
+
+void Experiment::parse_plant() {
+  const ConfigNode node = document_["plant"];
+  node.allow_only({"plugin", "parameters", "initial_state", "settings"});
+  const ConfigNode plugin = node["plugin"];
+  const std::string plugin_name = plugin.as_string();
+  std::string plugin_ref = plugin_name;
+  if (plugin_name.find('/') != std::string::npos) plugin_ref = plugin.resolve_path(plugin_name).string();
+  const ConfigNode settings = node.find("settings").value_or(empty_settings(node));
+  plant_ = loader_->create_plant(plugin_ref, PlantArgs{settings});
+
+  loop_.parameters = plant_->default_parameters();
+  if (auto parameters = node.find("parameters")) {
+    read_named_values(*parameters, names_of(plant_->parameters()), "parameter", loop_.parameters);
+  }
+  initial_state_ = plant_->default_initial_state();
+  if (auto initial = node.find("initial_state")) {
+    if (initial->is_sequence()) {
+      if (initial->size() != plant_->state_count()) {
+        initial->fail(fmt::format("expected {} values (one per state: {}), found {}",
+                                  plant_->state_count(),
+                                  fmt::join(names_of(plant_->states()), ", "), initial->size()));
+      }
+      initial_state_ = initial->as_doubles();
+    } else {
+      read_named_values(*initial, names_of(plant_->states()), "state", initial_state_);
+    }
+  }
+}
+
+void Experiment::parse_loop() {
+  const ConfigNode node = document_["loop"];
+  node.allow_only({"dt", "controlled", "cost", "noise", "warmup", "initial_inputs", "setpoint_lag"});
+  const Plant& plant = *plant_;
+  const auto state_names = names_of(plant.states());
+  const auto input_names = names_of(plant.inputs());
+
+  const ConfigNode dt = node["dt"];
+  loop_.dt = dt.as_double();
+  if (loop_.dt <= 0.0) dt.fail(fmt::format("expected a positive time step, found {}", loop_.dt));
+
+  const ConfigNode controlled = node["controlled"];
+  if (controlled.size() == 0) controlled.fail("expected at least one controlled state");
+  for (std::size_t i = 0; i < controlled.size(); ++i) {
+    const ConfigNode entry = controlled.at(i);
+    const std::string name = entry.as_string();
+    if (std::find(loop_.controlled_names.begin(), loop_.controlled_names.end(), name) !=
+        loop_.controlled_names.end()) {
+      entry.fail(fmt::format("'{}' is listed twice", name));
+    }
+    loop_.controlled_states.push_back(index_in(state_names, name, entry, "state"));
+    loop_.controlled_names.push_back(name);
+  }
+
+  loop_.cost.setpoint_error.assign(loop_.controlled_names.size(), 1.0);
+  loop_.cost.input_change.assign(plant.input_count(), 0.0);
+  if (auto cost = node.find("cost")) {
+    cost->allow_only({"setpoint_error", "input_change"});
+    if (auto weights = cost->find("setpoint_error")) {
+      weights->allow_only(loop_.controlled_names);
+      for (std::size_t j = 0; j < loop_.controlled_names.size(); ++j) {
+        if (auto w = weights->find(loop_.controlled_names[j])) {
+          loop_.cost.setpoint_error[j] = w->as_double();
+          require_non_negative(*w, loop_.cost.setpoint_error[j]);
+        }
+      }
+    }
+    if (auto weights = cost->find("input_change")) {
+      read_named_values(*weights, input_names, "input", loop_.cost.input_change);
+      for (const auto& key : weights->keys()) {
+        require_non_negative((*weights)[key], (*weights)[key].as_double());
+      }
+    }
+  }
+
+  loop_.noise.scale.assign(plant.state_count(), 0.0);
+  if (auto noise = node.find("noise")) {
+    noise->allow_only({"distribution", "scale", "enters_state"});
+    const std::string distribution =
+        noise->has("distribution") ? (*noise)["distribution"].as_choice({"none", "uniform", "gaussian"})
+                                   : "uniform";
+    loop_.noise.distribution = distribution == "none"      ? NoiseDistribution::none
+                               : distribution == "uniform" ? NoiseDistribution::uniform
+                                                           : NoiseDistribution::gaussian;
+    if (auto scale = noise->find("scale")) {
+      read_named_values(*scale, state_names, "state", loop_.noise.scale);
+      for (const auto& key : scale->keys()) require_non_negative((*scale)[key], (*scale)[key].as_double());
+    }
+    loop_.noise.enters_state = noise->get_bool("enters_state", false);
+  }
+
+  if (auto warmup = node.find("warmup")) {
+    warmup->allow_only({"steps", "inputs"});
+    loop_.warmup_steps = warmup->get_size("steps", 0);
+    if (loop_.warmup_steps > 0) {
+      const ConfigNode inputs = (*warmup)["inputs"];
+      loop_.warmup_inputs.assign(plant.input_count(), std::nan(""));
+      read_named_values(inputs, input_names, "input", loop_.warmup_inputs);
+      for (std::size_t i = 0; i < plant.input_count(); ++i) {
+        if (std::isnan(loop_.warmup_inputs[i])) {
+          inputs.fail(fmt::format("missing the warm-up value of input '{}' (every input needs one)",
+                                  input_names[i]));
+        }
+      }
+    }
+  }
+  loop_.initial_inputs = loop_.warmup_steps > 0 ? loop_.warmup_inputs : plant.nominal_inputs();
+  if (auto initial = node.find("initial_inputs")) {
+    read_named_values(*initial, input_names, "input", loop_.initial_inputs);
+  }
+  const auto check_bounds = [&](const std::vector<double>& values, const ConfigNode& where,
+                                const char* what) {
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      const auto& info = plant.inputs()[i];
+      if (values[i] < info.lower || values[i] > info.upper) {
+        where.fail(fmt::format("{} of input '{}' is {}, outside its bounds [{}, {}]", what,
+                               info.name, values[i], info.lower, info.upper));
+      }
+    }
+  };
+  if (loop_.warmup_steps > 0) check_bounds(loop_.warmup_inputs, node["warmup"], "the warm-up value");
+  check_bounds(loop_.initial_inputs, node.find("initial_inputs").value_or(node), "the initial value");
+  loop_.setpoint_lag = node.get_size("setpoint_lag", 0);
+
+  control_loop_.dt = loop_.dt;
+  control_loop_.controlled_names = loop_.controlled_names;
+  control_loop_.controlled_states = loop_.controlled_states;
+}
+
+SubEpisode Experiment::parse_sub_episode(const ConfigNode& node) const {
+  const Plant& plant = *plant_;
+  SubEpisode sub;
+  const ConfigNode steps = node["steps"];
+  sub.steps = steps.as_size();
+  if (sub.steps == 0) steps.fail("expected a positive number of steps, found 0");
+
+  sub.initial_state = initial_state_;
+  if (auto initial = node.find("initial_state")) {
+    read_named_values(*initial, names_of(plant.states()), "state", sub.initial_state);
+  }
+
+  const ConfigNode setpoints = node["setpoints"];
+  if (!setpoints.is_map()) setpoints.fail_expected("a mapping from controlled states to schedules");
+  setpoints.allow_only(loop_.controlled_names);
+  for (const auto& name : loop_.controlled_names) {
+    auto schedule = setpoints.find(name);
+    if (!schedule) setpoints.fail(fmt::format("missing the setpoint of controlled state '{}'", name));
+    sub.setpoints.push_back(parse_schedule(*schedule, sub.steps));
+  }
+
+  const auto disturbance_names = names_of(plant.disturbances());
+  for (const auto& d : plant.disturbances()) sub.disturbances.emplace_back(d.nominal);
+  if (auto disturbances = node.find("disturbances")) {
+    if (!disturbances->is_map()) {
+      disturbances->fail_expected("a mapping from disturbance names to schedules");
+    }
+    for (const auto& key : disturbances->keys()) {
+      const ConfigNode entry = (*disturbances)[key];
+      sub.disturbances[index_in(disturbance_names, key, entry, "disturbance")] =
+          parse_schedule(entry, sub.steps);
+    }
+  }
+  return sub;
+}
+
+Scenario Experiment::parse_scenario(const std::string& name, const ConfigNode& node) const {
+  node.allow_only({"description", "steps", "initial_state", "setpoints", "disturbances",
+                   "sub_episodes"});
+  Scenario scenario;
+  scenario.name = name;
+  if (auto subs = node.find("sub_episodes")) {
+    if (subs->size() == 0) subs->fail("expected at least one sub-episode");
+    for (std::size_t i = 0; i < subs->size(); ++i) {
+      const ConfigNode entry = subs->at(i);
+      entry.allow_only({"steps", "initial_state", "setpoints", "disturbances"});
+      scenario.sub_episodes.push_back(parse_sub_episode(entry.layered_over(node)));
+    }
+  } else {
+    scenario.sub_episodes.push_back(parse_sub_episode(node));
+  }
+  return scenario;
+}
+
+void Experiment::parse_scenarios() {
+  const ConfigNode node = document_["scenarios"];
+  if (!node.is_map() || node.keys().empty()) node.fail_expected("a mapping of named scenarios");
+  for (const auto& name : node.keys()) scenarios_.push_back(parse_scenario(name, node[name]));
+}
+
+void Experiment::parse_controllers() {
+  const ConfigNode node = document_["controllers"];
+  if (!node.is_map() || node.keys().empty()) node.fail_expected("a mapping of named controllers");
+  const auto defaults = document_.find("controller_defaults");
+  if (defaults && !defaults->is_map()) defaults->fail_expected("a mapping from plugin names to settings");
+  for (const auto& name : node.keys()) {
+    const ConfigNode section = node[name];
+    section.allow_only({"plugin", "description", "settings"});
+    ControllerSpec spec{name, section["plugin"].as_string(), section,
+                        section.find("settings").value_or(empty_settings(section))};
+    if (defaults) {
+      if (auto plugin_defaults = defaults->find(spec.plugin)) {
+        spec.settings = spec.settings.layered_over(*plugin_defaults);
+      }
+    }
+    std::string plugin_ref = spec.plugin;
+    if (plugin_ref.find('/') != std::string::npos) {
+      plugin_ref = section["plugin"].resolve_path(plugin_ref).string();
+    }
+    prototypes_.push_back(loader_->create_controller(
+        plugin_ref, ControllerArgs{spec.settings, *plant_, control_loop_}));
+    controllers_.push_back(std::move(spec));
+  }
+}
+
+void Experiment::parse_simulate() {
+  simulate_.controller = controllers_.front().name;
+  simulate_.scenario = scenarios_.front().name;
+  if (auto node = document_.find("simulate")) {
+    node->allow_only({"controller", "scenario", "noise", "seed"});
+    if (auto c = node->find("controller")) {
+      simulate_.controller = c->as_string();
+      try {
+        controller_spec(simulate_.controller);
+      } catch (const ConfigError& e) {
+        c->fail(e.what());
+      }
+    }
+    if (auto s = node->find("scenario")) {
+      simulate_.scenario = s->as_string();
+      try {
+        scenario(simulate_.scenario);
+      } catch (const ConfigError& e) {
+        s->fail(e.what());
+      }
+    }
+    simulate_.noise = node->get_bool("noise", true);
+    if (auto seed = node->find("seed")) simulate_.seed = seed->as_uint64();
+  }
+}
+
+const Scenario& Experiment::scenario(const std::string& name) const {
+  std::vector<std::string> names;
+  for (const auto& s : scenarios_) {
+    if (s.name == name) return s;
+    names.push_back(s.name);
+  }
+  const std::string nearest = nearest_name(name, names);
+  throw ConfigError(fmt::format("no scenario named '{}'{} (scenarios: {})", name,
+                                nearest.empty() ? "" : fmt::format("; did you mean '{}'?", nearest),
+                                fmt::join(names, ", ")));
+}
+
+const ControllerSpec& Experiment::controller_spec(const std::string& name) const {
+  std::vector<std::string> names;
+  for (const auto& c : controllers_) {
+    if (c.name == name) return c;
+    names.push_back(c.name);
+  }
+  const std::string nearest = nearest_name(name, names);
+  throw ConfigError(fmt::format("no controller named '{}'{} (controllers: {})", name,
+                                nearest.empty() ? "" : fmt::format("; did you mean '{}'?", nearest),
+                                fmt::join(names, ", ")));
+}
+
+PluginPtr<Controller> Experiment::create_controller(const std::string& name) const {
+  const ControllerSpec& spec = controller_spec(name);
+  const auto index = static_cast<std::size_t>(&spec - controllers_.data());
+  return clone_controller(prototypes_[index]);
+}
+
+}  // namespace gs

@@ -1,0 +1,83 @@
+#pragma once
+// RAII owners and the callback glue shared by the SUNDIALS integrators (CVODE and ARKODE).
+
+#include <cstdlib>
+#include <exception>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <type_traits>
+
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sundials/sundials_linearsolver.h>
+#include <sundials/sundials_matrix.h>
+#include <sundials/sundials_nonlinearsolver.h>
+
+#include "gainsched/plant.hpp"
+
+namespace gs::detail {
+
+struct ContextDeleter {
+  void operator()(SUNContext context) const { SUNContext_Free(&context); }
+};
+struct VectorDeleter {
+  void operator()(N_Vector vector) const { N_VDestroy(vector); }
+};
+struct MatrixDeleter {
+  void operator()(SUNMatrix matrix) const { SUNMatDestroy(matrix); }
+};
+struct LinearSolverDeleter {
+  void operator()(SUNLinearSolver solver) const { SUNLinSolFree(solver); }
+};
+struct NonlinearSolverDeleter {
+  void operator()(SUNNonlinearSolver solver) const { SUNNonlinSolFree(solver); }
+};
+// The *GetReturnFlagName functions of SUNDIALS 6 return a malloc'ed string.
+struct FreeDeleter {
+  void operator()(char* text) const { std::free(text); }
+};
+
+using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
+using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter>;
+using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
+using LinearSolverPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinearSolverDeleter>;
+using NonlinearSolverPtr =
+    std::unique_ptr<std::remove_pointer_t<SUNNonlinearSolver>, NonlinearSolverDeleter>;
+
+/// What the C callbacks receive as user_data. An exception thrown by the plant is parked here,
+/// because unwinding through SUNDIALS' C frames is undefined behaviour.
+struct CallbackData {
+  const Plant* plant = nullptr;
+  PlantInputs held;
+  std::exception_ptr error;
+  bool nonfinite = false;  ///< a derivative was NaN or infinite during this interval
+};
+
+inline std::span<double> as_span(N_Vector v) {
+  return {N_VGetArrayPointer(v), static_cast<std::size_t>(N_VGetLength(v))};
+}
+
+/// The RHS callback of both CVODE and ARKODE: 0 on success, 1 (recoverable, so the solver retries
+/// with a smaller step) when a derivative is not finite, -1 after the plant threw.
+int plant_rhs(double t, N_Vector y, N_Vector ydot, void* user_data);
+
+/// Silences SUNDIALS' own printing to stderr: every failure is reported by an exception instead.
+void ignore_sundials_error(int error_code, const char* module, const char* function, char* message,
+                           void* user_data);
+
+ContextPtr make_context();
+
+/// CVodeGetReturnFlagName or ERKStepGetReturnFlagName.
+using FlagNameFunction = char* (*)(long int);
+/// The symbolic name of a SUNDIALS return flag, e.g. "CV_TOO_MUCH_WORK".
+std::string flag_name(FlagNameFunction name_of, int flag);
+
+/// Throws IntegrationError naming the method, the SUNDIALS call and its flag if flag < 0.
+/// Used while building the solver, before any interval is integrated.
+void check_setup(std::string_view method, FlagNameFunction name_of, const char* call, int flag);
+/// Throws IntegrationError if a SUNDIALS constructor returned null.
+void check_created(std::string_view method, const char* call, const void* created);
+
+}  // namespace gs::detail

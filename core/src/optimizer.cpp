@@ -1,0 +1,7 @@
+#include "gainsched/optimizer.hpp"
+
+namespace gs {
+
+Optimizer::~Optimizer() = default;
+
+}  // namespace gs

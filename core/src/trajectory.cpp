@@ -1,0 +1,43 @@
+#include "gainsched/trajectory.hpp"
+
+#include <algorithm>
+
+#include <fmt/format.h>
+
+#include "gainsched/atomic_file.hpp"
+#include "gainsched/error.hpp"
+
+namespace gs {
+
+std::size_t Trajectory::column(const std::string& name) const {
+  auto it = std::find(columns_.begin(), columns_.end(), name);
+  if (it == columns_.end()) throw Error(fmt::format("trajectory has no column '{}'", name));
+  return static_cast<std::size_t>(it - columns_.begin());
+}
+
+void Trajectory::append(const std::vector<double>& row) {
+  if (row.size() != columns_.size()) {
+    throw Error(fmt::format("trajectory row has {} values for {} columns", row.size(),
+                            columns_.size()));
+  }
+  values_.insert(values_.end(), row.begin(), row.end());
+}
+
+void Trajectory::write_csv(const std::filesystem::path& file) const {
+  std::string text;
+  for (std::size_t c = 0; c < columns_.size(); ++c) {
+    if (c > 0) text += ',';
+    text += columns_[c];
+  }
+  text += '\n';
+  for (std::size_t r = 0; r < rows(); ++r) {
+    for (std::size_t c = 0; c < columns_.size(); ++c) {
+      if (c > 0) text += ',';
+      text += fmt::format("{:.17g}", at(r, c));
+    }
+    text += '\n';
+  }
+  write_file_atomically(file, text);
+}
+
+}  // namespace gs

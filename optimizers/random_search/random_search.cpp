@@ -1,0 +1,96 @@
+// Pure random search: candidates drawn uniformly in the box, batch by batch, until the budget is
+// spent. The baseline every other optimizer should beat, and the first stage of the paper's
+// hybrid.
+//
+// settings:
+//   batch_size: candidates per ask() (default 30)
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "gainsched/config.hpp"
+#include "gainsched/error.hpp"
+#include "gainsched/optimizer.hpp"
+#include "gainsched/plugin.hpp"
+#include "gainsched/random.hpp"
+
+namespace gs::optimizers {
+namespace {
+
+class RandomSearch final : public Optimizer {
+ public:
+  explicit RandomSearch(const OptimizerArgs& args) : random_(0) {
+    args.settings.allow_only({"batch_size"});
+    if (auto batch = args.settings.find("batch_size")) {
+      batch_size_ = batch->as_size();
+      if (batch_size_ == 0) batch->fail_expected("a positive batch size");
+    }
+  }
+
+  void start(const SearchBox& box, std::uint64_t seed, std::size_t evaluation_budget) override {
+    if (box.lower.size() != box.upper.size() || box.lower.empty()) {
+      throw Error("random_search: the box needs as many lower as upper bounds, at least one");
+    }
+    for (std::size_t i = 0; i < box.lower.size(); ++i) {
+      if (!(box.lower[i] <= box.upper[i])) {
+        throw Error(fmt::format("random_search: bound {} has lower {} above upper {}", i,
+                                box.lower[i], box.upper[i]));
+      }
+    }
+    box_ = box;
+    random_.reseed(seed);
+    budget_ = evaluation_budget;
+    evaluations_ = 0;
+    best_cost_ = std::numeric_limits<double>::infinity();
+    best_.assign(box.lower.size(), 0.0);
+    for (std::size_t i = 0; i < best_.size(); ++i) best_[i] = 0.5 * (box.lower[i] + box.upper[i]);
+  }
+
+  bool finished() const override { return evaluations_ >= budget_; }
+
+  std::vector<Candidate> ask() override {
+    const std::size_t count = std::min(batch_size_, budget_ - evaluations_);
+    std::vector<Candidate> batch(count, Candidate(box_.dimension()));
+    for (auto& candidate : batch) {
+      for (std::size_t i = 0; i < candidate.size(); ++i) {
+        candidate[i] = random_.uniform(box_.lower[i], box_.upper[i]);
+      }
+    }
+    return batch;
+  }
+
+  void tell(std::span<const Candidate> candidates, std::span<const double> costs) override {
+    if (candidates.size() != costs.size()) {
+      throw Error(fmt::format("random_search: told {} costs for {} candidates", costs.size(),
+                              candidates.size()));
+    }
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      // NaN costs (failed evaluations) never become the best.
+      if (costs[i] < best_cost_) {
+        best_cost_ = costs[i];
+        best_ = candidates[i];
+      }
+    }
+    evaluations_ += candidates.size();
+  }
+
+  const Candidate& best_candidate() const override { return best_; }
+  double best_cost() const override { return best_cost_; }
+  std::size_t evaluations() const override { return evaluations_; }
+
+ private:
+  std::size_t batch_size_ = 30;
+  SearchBox box_;
+  Random random_;
+  std::size_t budget_ = 0;
+  std::size_t evaluations_ = 0;
+  Candidate best_;
+  double best_cost_ = std::numeric_limits<double>::infinity();
+};
+
+}  // namespace
+}  // namespace gs::optimizers
+
+GAINSCHED_EXPORT_OPTIMIZER(gs::optimizers::RandomSearch, "random_search", "1.0.0",
+                           "uniform random search in the box, batch by batch")

@@ -1,0 +1,1 @@
+gainsched_add_plugin(cstr KIND plant SOURCES cstr.cpp)

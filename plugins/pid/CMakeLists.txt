@@ -1,0 +1,1 @@
+gainsched_add_plugin(pid KIND controller SOURCES pid_controller.cpp)

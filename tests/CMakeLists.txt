@@ -1,0 +1,27 @@
+find_package(GTest 1.12 REQUIRED)
+include(GoogleTest)
+
+# The reference data lives beside the repository (../shared/reference); GAINSCHED_REFERENCE_DIR
+# overrides it for checkouts kept elsewhere.
+set(GAINSCHED_REFERENCE_DIR "${PROJECT_SOURCE_DIR}/../shared/reference" CACHE PATH
+    "Folder holding the reference data (cirl-cstr/...)")
+
+# gainsched_add_test(<name> SOURCES <files...>): one GoogleTest executable run through ctest.
+function(gainsched_add_test name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "SOURCES")
+  add_executable(${name} ${arg_SOURCES})
+  target_link_libraries(${name} PRIVATE gainsched::gainsched gainsched::warnings GTest::gtest
+                                        GTest::gmock GTest::gtest_main)
+  target_include_directories(${name} PRIVATE "${PROJECT_SOURCE_DIR}/tests/support")
+  target_compile_definitions(${name} PRIVATE
+    GAINSCHED_REFERENCE_DIR="${GAINSCHED_REFERENCE_DIR}"
+    GAINSCHED_PLUGIN_DIR="${GAINSCHED_PLUGIN_BUILD_DIR}"
+    GAINSCHED_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    GAINSCHED_CLI="$<TARGET_FILE:gainsched_cli>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30)
+endfunction()
+
+add_subdirectory(integrators)
+add_subdirectory(core)
+add_subdirectory(plugins)
+add_subdirectory(cli)

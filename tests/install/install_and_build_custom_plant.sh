@@ -1,0 +1,112 @@
+#!/usr/bin/env bash
+# install_and_build_custom_plant.sh <gainsched build dir> <gainsched source dir> <scratch dir>
+#
+# 1. cmake --install the build into <scratch>/prefix;
+# 2. copies examples/custom_plant to <scratch>/custom_plant and builds it there (in build/, as its
+#    README says) against the installed package, with -DCMAKE_PREFIX_PATH=<scratch>/prefix;
+# 3. with the installed CLI: `gainsched plugins` lists heated_tank when GAINSCHED_PLUGIN_PATH names
+#    the plugin's folder, and `gainsched simulate experiment.yaml` runs and prints a finite total
+#    cost when the plugin is found (a) through GAINSCHED_PLUGIN_PATH, (b) through the
+#    experiment's plugin_paths, and (c) by the absolute path of the .so.
+set -euo pipefail
+shopt -s inherit_errexit
+
+if (($# != 3)); then
+  echo "usage: $0 <gainsched build dir> <gainsched source dir> <scratch dir>" >&2
+  exit 2
+fi
+build_dir=$(cd "$1" && pwd)
+source_dir=$(cd "$2" && pwd)
+work=$3
+cmake=${GAINSCHED_CMAKE:-cmake}
+
+fail() {
+  echo "FAIL: $*" >&2
+  exit 1
+}
+step() { echo "--- $*"; }
+
+rm -rf "${work}"
+mkdir -p "${work}"
+work=$(cd "${work}" && pwd)
+prefix="${work}/prefix"
+plant_dir="${work}/custom_plant"
+plant_build="${plant_dir}/build"
+
+step "installing ${build_dir} into ${prefix}"
+"${cmake}" --install "${build_dir}" --prefix "${prefix}" >"${work}/install.log" 2>&1 ||
+  { cat "${work}/install.log" >&2; fail "cmake --install failed"; }
+cli="${prefix}/bin/gainsched"
+[[ -x "${cli}" ]] || fail "the install has no ${cli}"
+[[ -f "${prefix}/lib/cmake/gainsched/gainschedConfig.cmake" ||
+  -n "$(find "${prefix}" -name gainschedConfig.cmake -print -quit)" ]] ||
+  fail "the install has no gainschedConfig.cmake"
+
+step "building examples/custom_plant against the installed package"
+mkdir -p "${plant_dir}"
+for file in CMakeLists.txt heated_tank.cpp experiment.yaml README.md; do
+  cp "${source_dir}/examples/custom_plant/${file}" "${plant_dir}/"
+done
+configure_args=(-S "${plant_dir}" -B "${plant_build}" -G Ninja -DCMAKE_BUILD_TYPE=Release
+  "-DCMAKE_PREFIX_PATH=${prefix}")
+if [[ -n "${GAINSCHED_CXX:-}" ]]; then
+  configure_args+=("-DCMAKE_CXX_COMPILER=${GAINSCHED_CXX}")
+fi
+"${cmake}" "${configure_args[@]}" >"${work}/configure.log" 2>&1 ||
+  { cat "${work}/configure.log" >&2; fail "configuring examples/custom_plant failed"; }
+"${cmake}" --build "${plant_build}" >"${work}/build.log" 2>&1 ||
+  { cat "${work}/build.log" >&2; fail "building examples/custom_plant failed"; }
+plugin="${plant_build}/gainsched-plant-heated_tank.so"
+[[ -f "${plugin}" ]] || fail "the build did not produce ${plugin}"
+
+# Never pick up plugins from the environment of whoever runs the test.
+unset GAINSCHED_PLUGIN_PATH
+
+step "gainsched plugins (GAINSCHED_PLUGIN_PATH=${plant_build})"
+listing=$(GAINSCHED_PLUGIN_PATH="${plant_build}" "${cli}" plugins 2>&1) ||
+  { echo "${listing}" >&2; fail "gainsched plugins failed"; }
+echo "${listing}"
+grep -q 'heated_tank' <<<"${listing}" || fail "gainsched plugins does not list heated_tank"
+
+number='[-+]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?'
+
+# simulate <label> <experiment> [VAR=value...]: runs the installed CLI, checks its outputs and
+# prints the total cost it reported.
+simulate() {
+  local label=$1 experiment=$2
+  shift 2
+  local out="${work}/out-${label}" output line cost
+  step "gainsched simulate ${experiment} (${label})" >&2
+  output=$(env "$@" "${cli}" simulate "${experiment}" --out "${out}" --noise off 2>&1) ||
+    { echo "${output}" >&2; fail "gainsched simulate (${label}) failed"; }
+  echo "${output}" >&2
+  for file in trajectory.csv summary.json; do
+    [[ -s "${out}/${file}" ]] || fail "simulate (${label}) did not write ${out}/${file}"
+  done
+  # The number right after "cost" on the first line that mentions the total cost (else any cost).
+  line=$(grep -iE 'total.?cost' <<<"${output}" | head -n 1 || true)
+  [[ -n "${line}" ]] || line=$(grep -i 'cost' <<<"${output}" | head -n 1 || true)
+  cost=$(sed -nE "s/.*[Cc][Oo][Ss][Tt][^-+.0-9a-zA-Z]*(${number}).*/\1/p" <<<"${line}")
+  [[ -n "${cost}" ]] || fail "simulate (${label}) printed no finite total cost"
+  [[ "${cost}" =~ ^${number}$ ]] || fail "simulate (${label}): cost '${cost}' is not a number"
+  echo "${cost}"
+}
+
+experiment="${plant_dir}/experiment.yaml"
+# (a) by name, found through GAINSCHED_PLUGIN_PATH.
+cost_env=$(simulate env "${experiment}" "GAINSCHED_PLUGIN_PATH=${plant_build}")
+# (b) by name, found through `plugin_paths: [build]` of the experiment file.
+cost_paths=$(simulate plugin_paths "${experiment}")
+# (c) by path: a copy of the experiment, elsewhere, without plugin_paths.
+mkdir -p "${work}/by_path"
+by_path="${work}/by_path/experiment.yaml"
+sed -E -e "s|^([[:space:]]*plugin:[[:space:]]*)heated_tank[[:space:]]*(#.*)?$|\1${plugin}|" \
+  -e '/^plugin_paths:/d' "${experiment}" >"${by_path}"
+grep -qF "plugin: ${plugin}" "${by_path}" || fail "could not rewrite plant.plugin in ${by_path}"
+cost_path=$(simulate by_path "${by_path}")
+
+echo "total cost: ${cost_env} (GAINSCHED_PLUGIN_PATH), ${cost_paths} (plugin_paths)," \
+  "${cost_path} (by path)"
+[[ "${cost_env}" == "${cost_paths}" && "${cost_env}" == "${cost_path}" ]] ||
+  fail "the same experiment gave different costs depending on how the plugin was found"
+echo "PASS"
