@@ -18,6 +18,9 @@ function(gainsched_add_test name)
     GAINSCHED_PLUGIN_DIR="${GAINSCHED_PLUGIN_BUILD_DIR}"
     GAINSCHED_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     GAINSCHED_CLI="$<TARGET_FILE:gainsched_cli>")
+  # Tests load plugins and run the CLI from the build tree: build those first.
+  get_property(plugins GLOBAL PROPERTY GAINSCHED_PLUGIN_TARGETS)
+  add_dependencies(${name} gainsched_cli ${plugins})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30)
 endfunction()
 

@@ -2,8 +2,10 @@
 # Processes") as the authors' code behaves. Every quirk of that code that is not a sensible
 # general default lives here, named, and nowhere else:
 #   - the noisy measurement replaces the state the plant continues from (loop.noise.enters_state);
-#   - policies see the setpoint one step late (loop.setpoint_lag);
-#   - every controller applies [302, 99] for the first two steps (loop.warmup);
+#   - policies see the setpoint one step late, and its two older copies three and four steps
+#     late (loop.setpoint_lag: [1, 3, 4]);
+#   - every controller applies [302, 99] for the first two steps, during which the measurement
+#     history is not shifted: its older slots repeat the latest measurement (loop.warmup);
 #   - test rollouts last 119 steps of a 120-step schedule (scenarios.test*.steps);
 #   - the PID layer subtracts its derivative term, adds 1e-6 to tau_i, and its tunable parameters
 #     are gains normalised to [-1, 1] within per-loop bounds (controller_defaults.pid).
@@ -28,7 +30,8 @@ loop:
   warmup:
     steps: 2
     inputs: {Tc: 302, Fin: 99}
-  setpoint_lag: 1
+    repeat_history: true
+  setpoint_lag: [1, 3, 4]
 scenarios:
   training:
     description: the normal training scenario, nine setpoints over three sub-episodes

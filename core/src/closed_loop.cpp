@@ -17,8 +17,8 @@ ClosedLoop::ClosedLoop(const Plant& plant, const LoopSettings& loop,
       random_(0),
       state_(plant.state_count()),
       measurement_(plant.state_count()),
+      previous_measurement_(plant.state_count()),
       setpoint_(loop.controlled_states.size()),
-      shown_setpoint_(loop.controlled_states.size()),
       inputs_(plant.input_count()),
       previous_inputs_(plant.input_count()),
       disturbances_(plant.disturbance_count()),
@@ -89,16 +89,21 @@ double ClosedLoop::run_sub_episode(const Scenario& scenario, std::size_t index,
       }
       std::copy(state_.begin(), state_.end(), measurement_.begin());
       if (noise_on_measurement) add_noise(measurement_);
-      const std::size_t shown_step = step >= loop_.setpoint_lag ? step - loop_.setpoint_lag : 0;
-      for (std::size_t j = 0; j < controlled; ++j) {
-        shown_setpoint_[j] = sub.setpoints[j].at(shown_step);
-      }
       if (step == 0) {
         measurements_.fill(measurement_);
-        shown_setpoints_.fill(shown_setpoint_);
       } else {
+        if (step - 1 < loop_.warmup_steps && loop_.warmup_repeats_history) {
+          const auto latest = measurements_.age(0);
+          std::copy(latest.begin(), latest.end(), previous_measurement_.begin());
+          measurements_.fill(previous_measurement_);
+        }
         measurements_.push(measurement_);
-        shown_setpoints_.push(shown_setpoint_);
+      }
+      for (std::size_t age = 0; age < shown_setpoints_.depth(); ++age) {
+        const std::size_t lag = loop_.shown_setpoint_lag(age);
+        const std::size_t shown_step = step >= lag ? step - lag : 0;
+        auto shown = shown_setpoints_.entry(age);
+        for (std::size_t j = 0; j < controlled; ++j) shown[j] = sub.setpoints[j].at(shown_step);
       }
 
       const Observation observation(measurements_, shown_setpoints_, setpoint_, previous_inputs_,

@@ -197,8 +197,9 @@ void Experiment::parse_loop() {
   }
 
   if (auto warmup = node.find("warmup")) {
-    warmup->allow_only({"steps", "inputs"});
+    warmup->allow_only({"steps", "inputs", "repeat_history"});
     loop_.warmup_steps = warmup->get_size("steps", 0);
+    loop_.warmup_repeats_history = warmup->get_bool("repeat_history", false);
     if (loop_.warmup_steps > 0) {
       const ConfigNode inputs = (*warmup)["inputs"];
       loop_.warmup_inputs.assign(plant.input_count(), std::nan(""));
@@ -227,7 +228,15 @@ void Experiment::parse_loop() {
   };
   if (loop_.warmup_steps > 0) check_bounds(loop_.warmup_inputs, node["warmup"], "the warm-up value");
   check_bounds(loop_.initial_inputs, node.find("initial_inputs").value_or(node), "the initial value");
-  loop_.setpoint_lag = node.get_size("setpoint_lag", 0);
+  if (auto lag = node.find("setpoint_lag")) {
+    if (lag->is_sequence()) {
+      for (std::size_t i = 0; i < lag->size(); ++i) loop_.setpoint_lags.push_back(lag->at(i).as_size());
+      if (loop_.setpoint_lags.empty()) lag->fail("expected at least one lag");
+    } else {
+      const std::size_t base = lag->as_size();
+      for (std::size_t age = 0; age < 8; ++age) loop_.setpoint_lags.push_back(base + age);
+    }
+  }
 
   control_loop_.dt = loop_.dt;
   control_loop_.controlled_names = loop_.controlled_names;

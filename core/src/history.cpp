@@ -28,4 +28,10 @@ std::span<const double> History::age(std::size_t age) const {
   return {slots_.data() + slot * width_, width_};
 }
 
+std::span<double> History::entry(std::size_t age) {
+  assert(age < depth_);
+  const std::size_t slot = (newest_ + age) % depth_;
+  return {slots_.data() + slot * width_, width_};
+}
+
 }  // namespace gs

@@ -110,7 +110,8 @@ class Cstr final : public Plant {
     const auto at = [j](std::size_t row, std::size_t column) -> double& {
       return j[row + column * kStates];
     };
-    for (double& entry : j) entry = 0.0;
+    for (double& entry : j)
+      entry = 0.0;
 
     at(Ca, Ca) = -dilution - k_ab;
     at(Ca, T) = -drate_ab_dt;
@@ -135,7 +136,8 @@ class Cstr final : public Plant {
 
  private:
   static void expect(std::size_t declared, std::size_t wanted) {
-    if (declared != wanted) throw std::logic_error("cstr: declaration order does not match its enum");
+    if (declared != wanted)
+      throw std::logic_error("cstr: declaration order does not match its enum");
   }
 };
 

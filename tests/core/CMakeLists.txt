@@ -1,1 +1,1 @@
-# tests for core
+gainsched_add_test(golden_static_pid_test SOURCES golden_static_pid_test.cpp)

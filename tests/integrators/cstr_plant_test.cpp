@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <ostream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -28,24 +29,30 @@ struct OpenLoopRow {
 std::vector<OpenLoopRow> read_open_loop() {
   const std::string file = std::string(GAINSCHED_REFERENCE_DIR) + "/cirl-cstr/cstr_open_loop.csv";
   std::ifstream in(file);
-  if (!in) throw std::runtime_error("cannot open " + file);
+  if (!in)
+    throw std::runtime_error("cannot open " + file);
   std::string line;
   // The reference files have Windows line endings.
   const auto next_line = [&in, &line] {
-    if (!std::getline(in, line)) return false;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (!std::getline(in, line))
+      return false;
+    if (!line.empty() && line.back() == '\r')
+      line.pop_back();
     return true;
   };
   next_line();
   EXPECT_EQ(line, "k,Tc,Fin,Ca,Cb,Cc,T,V");
   std::vector<OpenLoopRow> rows;
   while (next_line()) {
-    if (line.empty()) continue;
+    if (line.empty())
+      continue;
     std::vector<double> values;
     std::stringstream fields(line);
     std::string field;
-    while (std::getline(fields, field, ',')) values.push_back(std::stod(field));
-    if (values.size() != 8) throw std::runtime_error("bad row in " + file + ": " + line);
+    while (std::getline(fields, field, ','))
+      values.push_back(std::stod(field));
+    if (values.size() != 8)
+      throw std::runtime_error("bad row in " + file + ": " + line);
     rows.push_back({values[1], values[2], {values.begin() + 3, values.end()}});
   }
   return rows;
@@ -68,7 +75,8 @@ TEST_F(CstrTest, DeclaresThePapersVariables) {
   ASSERT_EQ(plant.state_count(), 5u);
   EXPECT_EQ(plant.default_initial_state(), (std::vector<double>{0.8, 0.0, 0.0, 327.0, 102.0}));
   const std::vector<std::string> names{"Ca", "Cb", "Cc", "T", "V"};
-  for (std::size_t i = 0; i < names.size(); ++i) EXPECT_EQ(plant.states()[i].name, names[i]);
+  for (std::size_t i = 0; i < names.size(); ++i)
+    EXPECT_EQ(plant.states()[i].name, names[i]);
   EXPECT_EQ(plant.input_index("Tc"), 0u);
   EXPECT_EQ(plant.input_index("Fin"), 1u);
   EXPECT_EQ(plant.inputs()[0].lower, 290.0);
@@ -121,6 +129,11 @@ struct GoldenCase {
   double tol;
 };
 
+// Without this gtest prints the struct's bytes, padding included, into the test's description.
+void PrintTo(const GoldenCase& golden, std::ostream* out) {
+  *out << gs::method_name(golden.method) << " at tolerance " << golden.tol;
+}
+
 class CstrGolden : public CstrTest, public ::testing::WithParamInterface<GoldenCase> {};
 
 TEST_P(CstrGolden, MatchesTheReferenceOpenLoopTrajectory) {
@@ -133,9 +146,15 @@ TEST_P(CstrGolden, MatchesTheReferenceOpenLoopTrajectory) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cstr, CstrGolden,
+                         // At 1.5e-8 (the reference's own tolerance) cvode_bdf is 2.5e-6 off;
+                         // from 1e-10 on every method sits at the reference's own error, 4.3e-7.
                          ::testing::Values(GoldenCase{IntegrationMethod::cvode_bdf, 1e-10},
+                                           GoldenCase{IntegrationMethod::cvode_adams, 1e-10},
+                                           GoldenCase{IntegrationMethod::arkode_erk, 1e-10},
                                            GoldenCase{IntegrationMethod::dopri5, 1e-10}),
-                         [](const auto& test) { return std::string(gs::method_name(test.param.method)); });
+                         [](const auto& test) {
+                           return std::string(gs::method_name(test.param.method));
+                         });
 
 TEST_F(CstrTest, AnalyticJacobianMatchesFiniteDifferences) {
   const auto& plant = *plant_;

@@ -28,12 +28,18 @@ std::atomic<long> g_allocations{0};
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  if (g_counting.load(std::memory_order_relaxed))
+    ++g_allocations;
+  if (void* p = std::malloc(size == 0 ? 1 : size))
+    return p;
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
 #pragma GCC diagnostic pop
 
 namespace {
@@ -53,7 +59,8 @@ class LinearDecay final : public gs::Plant {
   }
   void derivatives(double, std::span<const double> x, const gs::PlantInputs& held,
                    std::span<double> dxdt) const override {
-    for (std::size_t i = 0; i < 2; ++i) dxdt[i] = -held.parameters[i] * x[i] + held.inputs[i];
+    for (std::size_t i = 0; i < 2; ++i)
+      dxdt[i] = -held.parameters[i] * x[i] + held.inputs[i];
   }
   bool has_jacobian() const override { return true; }
   void jacobian(double, std::span<const double>, const gs::PlantInputs& held,
@@ -104,7 +111,8 @@ class Throws final : public gs::Plant {
   Throws() { declare_state({"x", "", "", 0.0}); }
   void derivatives(double t, std::span<const double>, const gs::PlantInputs&,
                    std::span<double> dxdt) const override {
-    if (t > 0.3) throw PlantBoom();
+    if (t > 0.3)
+      throw PlantBoom();
     dxdt[0] = 1.0;
   }
 };
@@ -164,7 +172,8 @@ TEST_P(EveryMethod, OscillatorKeepsItsEnergyAndPhase) {
   const double w = held.parameters[0];
   const double dt = 0.1;
   const int steps = 100;  // three periods
-  for (int k = 0; k < steps; ++k) integrator->advance(held.view(), k * dt, dt, x);
+  for (int k = 0; k < steps; ++k)
+    integrator->advance(held.view(), k * dt, dt, x);
   const double t = steps * dt;
   const double energy = 0.5 * (x[1] * x[1] + w * w * x[0] * x[0]);
   EXPECT_NEAR(energy, 0.5 * w * w, 1e-6);
@@ -226,7 +235,8 @@ TEST_P(EveryMethod, AdvanceDoesNotAllocate) {
   integrator->advance(held.view(), 0.0, 0.5, x);
   g_allocations = 0;
   g_counting = true;
-  for (int k = 1; k < 20; ++k) integrator->advance(held.view(), k * 0.5, 0.5, x);
+  for (int k = 1; k < 20; ++k)
+    integrator->advance(held.view(), k * 0.5, 0.5, x);
   g_counting = false;
   EXPECT_EQ(g_allocations.load(), 0);
 }

@@ -61,8 +61,8 @@ class ClosedLoop {
   // Work buffers, sized once.
   std::vector<double> state_;
   std::vector<double> measurement_;
+  std::vector<double> previous_measurement_;
   std::vector<double> setpoint_;
-  std::vector<double> shown_setpoint_;
   std::vector<double> inputs_;
   std::vector<double> previous_inputs_;
   std::vector<double> disturbances_;

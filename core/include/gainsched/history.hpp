@@ -19,6 +19,8 @@ class History {
   void push(std::span<const double> value);
   /// The entry pushed `age` pushes ago (0 = newest). age < depth().
   std::span<const double> age(std::size_t age) const;
+  /// Writable view of the entry `age` pushes ago.
+  std::span<double> entry(std::size_t age);
 
   std::size_t depth() const { return depth_; }
   std::size_t width() const { return width_; }

@@ -37,8 +37,18 @@ struct LoopSettings {
   std::vector<double> warmup_inputs;
   /// The inputs "applied" before step 0: u_{-1} of the input-change cost and of velocity forms.
   std::vector<double> initial_inputs;
-  /// Policies are shown the setpoint of step k - setpoint_lag.
-  std::size_t setpoint_lag = 0;
+  /// At step k a policy is shown, `age` steps back, the setpoint of step
+  /// k - shown_setpoint_lag(age) (before step 0: the first setpoint). Empty means lag = age.
+  /// The reference implementation shows {1, 3, 4}: one step late, and its older slots later still.
+  std::vector<std::size_t> setpoint_lags;
+  std::size_t shown_setpoint_lag(std::size_t age) const {
+    if (setpoint_lags.empty()) return age;
+    if (age < setpoint_lags.size()) return setpoint_lags[age];
+    return setpoint_lags.back() + (age - setpoint_lags.size() + 1);
+  }
+  /// The reference implementation does not shift its measurement history during warm-up: after
+  /// a warm-up step the older slots all repeat the latest measurement.
+  bool warmup_repeats_history = false;
   /// Plant parameter values, one per plant parameter.
   std::vector<double> parameters;
 };

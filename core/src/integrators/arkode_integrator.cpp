@@ -22,6 +22,13 @@ struct ErkStepDeleter {
   void operator()(void* memory) const { ERKStepFree(&memory); }
 };
 
+// After a failure ERKStepEvolve returns the time of the failed stage with the state of the last
+// accepted step; recording accepted steps lets the message pair the state with its own time.
+int record_accepted_step(double t, N_Vector, void* user_data) {
+  static_cast<CallbackData*>(user_data)->t_accepted = t;
+  return 0;
+}
+
 class ArkodeIntegrator final : public Integrator {
  public:
   ArkodeIntegrator(const Plant& plant, const IntegratorSettings& settings)
@@ -42,6 +49,7 @@ class ArkodeIntegrator final : public Integrator {
     const auto max_steps = static_cast<long>(
         std::min<std::size_t>(settings.max_steps, static_cast<std::size_t>(LONG_MAX)));
     check(ERKStepSetMaxNumSteps(mem, max_steps), "ERKStepSetMaxNumSteps");
+    check(ERKStepSetPostprocessStepFn(mem, record_accepted_step), "ERKStepSetPostprocessStepFn");
     // Dormand-Prince 5(4), the pair behind MATLAB's ode45 and SciPy's RK45: a well-known
     // reference point for a non-stiff default.
     check(ERKStepSetTableNum(mem, ARKODE_DORMAND_PRINCE_7_4_5), "ERKStepSetTableNum");
@@ -53,10 +61,12 @@ class ArkodeIntegrator final : public Integrator {
 
   void advance(const PlantInputs& held, double t, double dt, std::span<double> x) override {
     check_advance_arguments(*this, t, dt, x);
-    if (dt == 0.0) return;
+    if (dt == 0.0)
+      return;
     data_.held = held;
     data_.error = nullptr;
     data_.nonfinite = false;
+    data_.t_accepted = t;
 
     const auto y = as_span(y_.get());
     std::copy(x.begin(), x.end(), y.begin());
@@ -69,9 +79,12 @@ class ArkodeIntegrator final : public Integrator {
 
     double t_reached = t;
     const int flag = ERKStepEvolve(mem, t_end, y_.get(), &t_reached, ARK_NORMAL);
-    if (data_.error) std::rethrow_exception(std::exchange(data_.error, nullptr));
-    if (flag < 0) fail(t, dt, t_reached, y, reason(flag));
-    if (!all_finite(y)) fail(t, dt, t_reached, y, "the state is not finite");
+    if (data_.error)
+      std::rethrow_exception(std::exchange(data_.error, nullptr));
+    if (flag < 0)
+      fail(t, dt, data_.t_accepted, y, reason(flag));
+    if (!all_finite(y))
+      fail(t, dt, t_reached, y, "the state is not finite");
     std::copy(y.begin(), y.end(), x.begin());
   }
 
@@ -92,13 +105,19 @@ class ArkodeIntegrator final : public Integrator {
 
   std::string reason(int flag) const {
     const std::string flag_text = flag_name(ERKStepGetReturnFlagName, flag);
+    // A non-finite derivative makes the solver retry with ever smaller steps, so such an
+    // interval can also end in ARK_TOO_MUCH_WORK: say both.
+    const char* const nonfinite =
+        data_.nonfinite ? "; the plant's derivative was not finite on some attempted steps" : "";
     if (flag == ARK_TOO_MUCH_WORK) {
-      return fmt::format("too many steps: max_steps = {} internal steps did not reach the end of "
-                         "the interval ({})",
-                         settings().max_steps, flag_text);
+      return fmt::format(
+          "too many steps: max_steps = {} internal steps did not reach the end of "
+          "the interval ({}){}",
+          settings().max_steps, flag_text, nonfinite);
     }
     if (data_.nonfinite) {
-      return fmt::format("the plant's derivative is not finite ({})", flag_text);
+      return fmt::format("the plant's derivative is not finite just beyond this point ({})",
+                         flag_text);
     }
     return fmt::format("ERKStepEvolve failed with {}", flag_text);
   }

@@ -22,9 +22,11 @@ namespace gs::detail {
 
 int plant_rhs(double t, N_Vector y, N_Vector ydot, void* user_data) {
   auto& data = *static_cast<CallbackData*>(user_data);
-  // CVODE's fixed-point solver treats even a fatal return as a convergence failure and retries
-  // with smaller steps; once the plant has thrown, refuse every further call so it gives up.
-  if (data.error) return -1;
+  // CVODE 6.4 with Adams and fixed-point iteration was seen to retry after a fatal (-1) return,
+  // calling a throwing plant ~90,000 times; refusing every call after the first throw makes it
+  // give up at once.
+  if (data.error)
+    return -1;
   const auto dxdt = as_span(ydot);
   try {
     data.plant->derivatives(t, as_span(y), data.held, dxdt);
@@ -62,7 +64,8 @@ void check_setup(std::string_view method, FlagNameFunction name_of, const char* 
 }
 
 void check_created(std::string_view method, const char* call, const void* created) {
-  if (created == nullptr) throw IntegrationError(fmt::format("{}: {} failed", method, call));
+  if (created == nullptr)
+    throw IntegrationError(fmt::format("{}: {} failed", method, call));
 }
 
 namespace {
@@ -74,7 +77,8 @@ struct CvodeDeleter {
 int plant_jacobian(double t, N_Vector y, N_Vector, SUNMatrix jacobian, void* user_data, N_Vector,
                    N_Vector, N_Vector) {
   auto& data = *static_cast<CallbackData*>(user_data);
-  if (data.error) return -1;
+  if (data.error)
+    return -1;
   const auto n = static_cast<std::size_t>(SUNDenseMatrix_Rows(jacobian));
   const std::span<double> dfdx(SUNDenseMatrix_Data(jacobian), n * n);
   try {
@@ -120,10 +124,10 @@ class CvodeIntegrator final : public Integrator {
       check_created(name(), "SUNDenseMatrix", matrix_.get());
       linear_solver_.reset(SUNLinSol_Dense(y_.get(), matrix_.get(), context_.get()));
       check_created(name(), "SUNLinSol_Dense", linear_solver_.get());
-      check(CVodeSetLinearSolver(mem, linear_solver_.get(), matrix_.get()),
-            "CVodeSetLinearSolver");
+      check(CVodeSetLinearSolver(mem, linear_solver_.get(), matrix_.get()), "CVodeSetLinearSolver");
       // Without a Jacobian function CVODE falls back to its difference-quotient approximation.
-      if (plant.has_jacobian()) check(CVodeSetJacFn(mem, plant_jacobian), "CVodeSetJacFn");
+      if (plant.has_jacobian())
+        check(CVodeSetJacFn(mem, plant_jacobian), "CVodeSetJacFn");
       nonlinear_solver_.reset(SUNNonlinSol_Newton(y_.get(), context_.get()));
       check_created(name(), "SUNNonlinSol_Newton", nonlinear_solver_.get());
     } else {
@@ -140,7 +144,8 @@ class CvodeIntegrator final : public Integrator {
 
   void advance(const PlantInputs& held, double t, double dt, std::span<double> x) override {
     check_advance_arguments(*this, t, dt, x);
-    if (dt == 0.0) return;
+    if (dt == 0.0)
+      return;
     data_.held = held;
     data_.error = nullptr;
     data_.nonfinite = false;
@@ -156,9 +161,12 @@ class CvodeIntegrator final : public Integrator {
 
     double t_reached = t;
     const int flag = CVode(mem, t_end, y_.get(), &t_reached, CV_NORMAL);
-    if (data_.error) std::rethrow_exception(std::exchange(data_.error, nullptr));
-    if (flag < 0) fail(t, dt, t_reached, y, reason(flag));
-    if (!all_finite(y)) fail(t, dt, t_reached, y, "the state is not finite");
+    if (data_.error)
+      std::rethrow_exception(std::exchange(data_.error, nullptr));
+    if (flag < 0)
+      fail(t, dt, t_reached, y, reason(flag));
+    if (!all_finite(y))
+      fail(t, dt, t_reached, y, "the state is not finite");
     std::copy(y.begin(), y.end(), x.begin());
   }
 
@@ -179,13 +187,19 @@ class CvodeIntegrator final : public Integrator {
 
   std::string reason(int flag) const {
     const std::string flag_text = flag_name(CVodeGetReturnFlagName, flag);
+    // A non-finite derivative makes the solver retry with ever smaller steps, so such an
+    // interval can also end in CV_TOO_MUCH_WORK: say both.
+    const char* const nonfinite =
+        data_.nonfinite ? "; the plant's derivative was not finite on some attempted steps" : "";
     if (flag == CV_TOO_MUCH_WORK) {
-      return fmt::format("too many steps: max_steps = {} internal steps did not reach the end of "
-                         "the interval ({})",
-                         settings().max_steps, flag_text);
+      return fmt::format(
+          "too many steps: max_steps = {} internal steps did not reach the end of "
+          "the interval ({}){}",
+          settings().max_steps, flag_text, nonfinite);
     }
     if (data_.nonfinite) {
-      return fmt::format("the plant's derivative is not finite ({})", flag_text);
+      return fmt::format("the plant's derivative is not finite just beyond this point ({})",
+                         flag_text);
     }
     return fmt::format("CVode failed with {}", flag_text);
   }

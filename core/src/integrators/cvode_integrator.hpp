@@ -42,7 +42,8 @@ struct FreeDeleter {
 using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
 using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter>;
 using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
-using LinearSolverPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinearSolverDeleter>;
+using LinearSolverPtr =
+    std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinearSolverDeleter>;
 using NonlinearSolverPtr =
     std::unique_ptr<std::remove_pointer_t<SUNNonlinearSolver>, NonlinearSolverDeleter>;
 
@@ -52,7 +53,8 @@ struct CallbackData {
   const Plant* plant = nullptr;
   PlantInputs held;
   std::exception_ptr error;
-  bool nonfinite = false;  ///< a derivative was NaN or infinite during this interval
+  bool nonfinite = false;   ///< a derivative was NaN or infinite during this interval
+  double t_accepted = 0.0;  ///< end of the last accepted step (ARKODE reports a stage time)
 };
 
 inline std::span<double> as_span(N_Vector v) {

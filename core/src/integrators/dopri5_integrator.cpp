@@ -1,14 +1,15 @@
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <utility>
 #include <vector>
 
+#include <fmt/format.h>
 #include <boost/numeric/odeint/algebra/default_operations.hpp>
 #include <boost/numeric/odeint/algebra/range_algebra.hpp>
 #include <boost/numeric/odeint/stepper/controlled_runge_kutta.hpp>
 #include <boost/numeric/odeint/stepper/controlled_step_result.hpp>
 #include <boost/numeric/odeint/stepper/runge_kutta_dopri5.hpp>
-#include <fmt/format.h>
 
 #include "integrators/backends.hpp"
 
@@ -64,13 +65,16 @@ class Dopri5Integrator final : public Integrator {
 
   void advance(const PlantInputs& held, double t, double dt, std::span<double> x) override {
     check_advance_arguments(*this, t, dt, x);
-    if (dt == 0.0) return;
+    if (dt == 0.0)
+      return;
     std::copy(x.begin(), x.end(), x_.begin());
-    if (!all_finite(x_)) fail(t, dt, t, x_, "the initial state is not finite");
+    if (!all_finite(x_))
+      fail(t, dt, t, x_, "the initial state is not finite");
 
     const System system{&plant(), &held};
     system(x_, dxdt_, t);
-    if (!all_finite(dxdt_)) fail(t, dt, t, x_, "the plant's derivative is not finite");
+    if (!all_finite(dxdt_))
+      fail(t, dt, t, x_, "the plant's derivative is not finite");
 
     const double t_end = t + dt;
     double t_now = t;
@@ -78,32 +82,43 @@ class Dopri5Integrator final : public Integrator {
     // what was integrated before: runs are reproducible whatever a worker did earlier.
     double h = initial_step(system, t, dt);
     std::size_t attempts = 0;
+    bool nonfinite = false;
+    const auto nonfinite_reason = "the plant's derivative is not finite just beyond this point";
     while (t_now < t_end) {
       if (attempts == settings().max_steps) {
         fail(t, dt, t_now, x_,
-             fmt::format("too many steps: max_steps = {} step attempts did not reach the end of "
-                         "the interval",
-                         settings().max_steps));
+             fmt::format(
+                 "too many steps: max_steps = {} step attempts did not reach the end of "
+                 "the interval{}",
+                 settings().max_steps,
+                 nonfinite ? "; the plant's derivative was not finite on some of them" : ""));
       }
       ++attempts;
       const double remaining = t_end - t_now;
       // Stretching the last step by up to 1% avoids a sliver of a step just before t_end.
       const bool last = h * 1.01 >= remaining;
-      double step = last ? remaining : h;
+      const double tried = last ? remaining : h;
+      double step = tried;
       double t_step = t_now;
-      const auto result = stepper_.try_step(system, x_, dxdt_, t_step, x_next_, dxdt_next_, step);
+      bool accepted = stepper_.try_step(system, x_, dxdt_, t_step, x_next_, dxdt_next_, step) ==
+                      odeint::success;
+      // odeint's error norm skips NaN, so a step through a non-finite derivative can look
+      // accepted. Treat it as SUNDIALS treats a recoverable right-hand-side failure: retry
+      // with a quarter of the step.
+      if ((accepted && (!all_finite(x_next_) || !all_finite(dxdt_next_))) || !std::isfinite(step)) {
+        accepted = false;
+        nonfinite = true;
+        step = 0.25 * tried;
+      }
       h = step;  // the step size suggested for the next attempt, accepted or not
-      if (result == odeint::success) {
-        // odeint's error test accepts NaN (NaN > 1 is false), so check what it accepted.
-        if (!all_finite(x_next_) || !all_finite(dxdt_next_)) {
-          fail(t, dt, t_now, x_, "the state or the plant's derivative became non-finite");
-        }
+      if (accepted) {
         std::swap(x_, x_next_);
         std::swap(dxdt_, dxdt_next_);
         t_now = last ? t_end : t_step;
-      }
-      if (!(h > 0.0) || t_now + h == t_now) {
-        fail(t, dt, t_now, x_, fmt::format("the step size fell to {}", h));
+      } else if (!(h > 0.0) || t_now + h == t_now) {
+        fail(
+            t, dt, t_now, x_,
+            nonfinite ? std::string(nonfinite_reason) : fmt::format("the step size fell to {}", h));
       }
     }
     std::copy(x_.begin(), x_.end(), x.begin());
@@ -119,9 +134,11 @@ class Dopri5Integrator final : public Integrator {
     const double d1 = scaled_rms(dxdt_, x_, rtol, atol);
     double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
     h0 = std::min(h0, dt);
-    for (std::size_t i = 0; i < x_.size(); ++i) x_next_[i] = x_[i] + h0 * dxdt_[i];
+    for (std::size_t i = 0; i < x_.size(); ++i)
+      x_next_[i] = x_[i] + h0 * dxdt_[i];
     system(x_next_, dxdt_next_, t + h0);
-    for (std::size_t i = 0; i < x_.size(); ++i) dxdt_next_[i] -= dxdt_[i];
+    for (std::size_t i = 0; i < x_.size(); ++i)
+      dxdt_next_[i] -= dxdt_[i];
     const double d2 = scaled_rms(dxdt_next_, x_, rtol, atol) / h0;
     const double d = std::max(d1, d2);
     const double h1 = d <= 1e-15 ? std::max(1e-6, h0 * 1e-3) : std::pow(0.01 / d, 1.0 / 5.0);

@@ -22,12 +22,12 @@ constexpr IntegrationMethod kMethods[] = {IntegrationMethod::cvode_bdf,
 void check_settings(const IntegratorSettings& settings) {
   const auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
   if (!positive(settings.rtol)) {
-    throw ConfigError(fmt::format("integrator: rtol must be a positive number, got {}",
-                                  settings.rtol));
+    throw ConfigError(
+        fmt::format("integrator: rtol must be a positive number, got {}", settings.rtol));
   }
   if (!positive(settings.atol)) {
-    throw ConfigError(fmt::format("integrator: atol must be a positive number, got {}",
-                                  settings.atol));
+    throw ConfigError(
+        fmt::format("integrator: atol must be a positive number, got {}", settings.atol));
   }
   if (settings.max_steps == 0) {
     throw ConfigError("integrator: max_steps must be a positive integer, got 0");
@@ -36,7 +36,8 @@ void check_settings(const IntegratorSettings& settings) {
 
 double positive_double(const ConfigNode& node) {
   const double value = node.as_double();
-  if (!(value > 0.0)) node.fail_expected("a positive number");
+  if (!(value > 0.0))
+    node.fail_expected("a positive number");
   return value;
 }
 
@@ -58,28 +59,36 @@ std::string_view method_name(IntegrationMethod method) {
 
 std::vector<std::string> method_names() {
   std::vector<std::string> names;
-  for (const auto method : kMethods) names.emplace_back(method_name(method));
+  for (const auto method : kMethods)
+    names.emplace_back(method_name(method));
   return names;
 }
 
 IntegratorSettings parse_integrator_settings(const ConfigNode& node) {
   IntegratorSettings settings;
   // `integrator:` with nothing under it means "all defaults".
-  if (node.is_null()) return settings;
-  if (!node.is_map()) node.fail_expected("a mapping with keys method, rtol, atol, max_steps");
+  if (node.is_null())
+    return settings;
+  if (!node.is_map())
+    node.fail_expected("a mapping with keys method, rtol, atol, max_steps");
   node.allow_only({"method", "rtol", "atol", "max_steps"});
 
   if (const auto method = node.find("method")) {
-    const std::string name = method->as_choice({"cvode_bdf", "cvode_adams", "arkode_erk", "dopri5"});
+    const std::string name =
+        method->as_choice({"cvode_bdf", "cvode_adams", "arkode_erk", "dopri5"});
     for (const auto candidate : kMethods) {
-      if (method_name(candidate) == name) settings.method = candidate;
+      if (method_name(candidate) == name)
+        settings.method = candidate;
     }
   }
-  if (const auto rtol = node.find("rtol")) settings.rtol = positive_double(*rtol);
-  if (const auto atol = node.find("atol")) settings.atol = positive_double(*atol);
+  if (const auto rtol = node.find("rtol"))
+    settings.rtol = positive_double(*rtol);
+  if (const auto atol = node.find("atol"))
+    settings.atol = positive_double(*atol);
   if (const auto max_steps = node.find("max_steps")) {
     settings.max_steps = max_steps->as_size();
-    if (settings.max_steps == 0) max_steps->fail_expected("a positive integer");
+    if (settings.max_steps == 0)
+      max_steps->fail_expected("a positive integer");
   }
   return settings;
 }
@@ -100,13 +109,14 @@ void Integrator::fail(double t_start, double dt, double t_reached, std::span<con
   std::string state;
   const auto& states = plant_.states();
   for (std::size_t i = 0; i < x.size(); ++i) {
-    if (i > 0) state += ", ";
+    if (i > 0)
+      state += ", ";
     const std::string name = i < states.size() ? states[i].name : fmt::format("x[{}]", i);
     state += fmt::format("{}={}", name, x[i]);
   }
-  throw IntegrationError(fmt::format("{}: integration over [{}, {}] stopped at t = {} with state {}: {}",
-                                     method_name(settings_.method), t_start, t_start + dt,
-                                     t_reached, state, reason));
+  throw IntegrationError(
+      fmt::format("{}: integration over [{}, {}] stopped at t = {} with state {}: {}",
+                  method_name(settings_.method), t_start, t_start + dt, t_reached, state, reason));
 }
 
 std::unique_ptr<Integrator> make_integrator(const Plant& plant,
@@ -140,7 +150,8 @@ void check_advance_arguments(const Integrator& integrator, double t, double dt,
 
 bool all_finite(std::span<const double> values) {
   for (const double v : values) {
-    if (!std::isfinite(v)) return false;
+    if (!std::isfinite(v))
+      return false;
   }
   return true;
 }
