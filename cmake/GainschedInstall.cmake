@@ -13,7 +13,8 @@ install(EXPORT gainschedTargets NAMESPACE gainsched::
 
 configure_package_config_file(cmake/gainschedConfig.cmake.in
   "${PROJECT_BINARY_DIR}/gainschedConfig.cmake"
-  INSTALL_DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/gainsched")
+  INSTALL_DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/gainsched"
+  PATH_VARS GAINSCHED_PLUGIN_SUBDIR)
 write_basic_package_version_file("${PROJECT_BINARY_DIR}/gainschedConfigVersion.cmake"
   COMPATIBILITY SameMinorVersion)
 install(FILES "${PROJECT_BINARY_DIR}/gainschedConfig.cmake"

@@ -32,7 +32,7 @@ jobs=$(nproc 2>/dev/null || echo 2)
 
 # Same flags as the `sanitize` preset of CMakePresets.json.
 sanitizer_flags="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
-cmake_args=(-G Ninja -DGAINSCHED_WARNINGS_AS_ERRORS=ON)
+cmake_args=(-G Ninja -DBUILD_TESTING=ON -DGAINSCHED_WARNINGS_AS_ERRORS=ON)
 if ((sanitize)); then
   build_dir=${BUILD_DIR:-${root}/build-sanitize}
   cmake_args+=(
@@ -68,4 +68,4 @@ cmake_args+=("-DGAINSCHED_REFERENCE_DIR=${reference_dir}")
 set -x
 cmake -S "${root}" -B "${build_dir}" "${cmake_args[@]}"
 cmake --build "${build_dir}" --parallel "${jobs}"
-ctest --test-dir "${build_dir}" --output-on-failure -j"${jobs}"
+ctest --test-dir "${build_dir}" --output-on-failure --no-tests=error -j"${jobs}"

@@ -38,17 +38,18 @@ int simulate(const SimulateOptions& options) {
   const std::string controller_name =
       options.controller.empty() ? defaults.controller : options.controller;
   const std::string scenario_name = options.scenario.empty() ? defaults.scenario : options.scenario;
-  const bool noise = options.noise.empty() ? defaults.noise : options.noise == "on";
+  // Noise is on only if asked for and the loop has any: the summary reports what happened.
+  const bool noise = (options.noise.empty() ? defaults.noise : options.noise == "on") &&
+                     experiment->loop().noise.active();
   const std::uint64_t seed = options.seed.value_or(defaults.seed);
   const Scenario& scenario = experiment->scenario(scenario_name);
   const fs::path out = options.out.empty()
                            ? fs::path("results") / experiment->name() /
                                  fmt::format("simulate-{}-{}", controller_name, scenario_name)
                            : fs::path(options.out);
-  prepare_output(out, {"trajectory.csv", "summary.json"}, options.force);
-
   ClosedLoop loop(experiment->plant(), experiment->loop(), experiment->integrator(),
                   experiment->create_controller(controller_name));
+  prepare_output(out, {"trajectory.csv", "summary.json"}, options.force);
   Trajectory trajectory(loop.trajectory_columns());
   trajectory.reserve_rows(scenario.total_steps());
   const auto started = std::chrono::steady_clock::now();

@@ -21,7 +21,8 @@ int main(int argc, char** argv) {
   simulate_cmd->add_option("--scenario", simulate.scenario, "Scenario to run");
   simulate_cmd->add_option("--noise", simulate.noise, "Measurement noise")
       ->check(CLI::IsMember({"on", "off"}));
-  simulate_cmd->add_option("--seed", simulate.seed, "Seed of the noise");
+  simulate_cmd->add_option("--seed", simulate.seed, "Seed of the noise")
+      ->check(CLI::NonNegativeNumber);
   simulate_cmd->add_option("--out", simulate.out, "Output folder");
   simulate_cmd->add_flag("--force", simulate.force, "Overwrite existing results");
 

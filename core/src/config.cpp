@@ -140,8 +140,19 @@ std::vector<std::string> ConfigNode::keys() const {
   std::vector<std::string> result;
   for (const auto& layer : impl_->layers) {
     if (!layer.node.IsMap()) break;
+    std::vector<std::pair<std::string, YAML::Mark>> in_layer;
     for (const auto& entry : layer.node) {
       auto name = entry.first.as<std::string>();
+      // YAML parsers keep one of two equal keys silently; a hand-edited file deserves better.
+      for (const auto& [seen, mark] : in_layer) {
+        if (seen == name) {
+          const YAML::Mark again = entry.first.Mark();
+          throw ConfigError(fmt::format("{}:{}:{}: {}: key '{}' appears twice (first at line {})",
+                                        layer.file->string(), again.line + 1, again.column + 1,
+                                        child_path(impl_->path, name), name, mark.line + 1));
+        }
+      }
+      in_layer.emplace_back(name, entry.first.Mark());
       if (std::find(result.begin(), result.end(), name) == result.end()) result.push_back(name);
     }
   }
@@ -162,7 +173,17 @@ void ConfigNode::allow_only(const std::vector<std::string>& allowed) const {
     const std::string valid =
         allowed.empty() ? "no keys are allowed here"
                         : fmt::format("valid keys: {}", fmt::join(allowed, ", "));
-    find(key)->fail(fmt::format("unknown key '{}'{} ({})", key, hint, valid));
+    // Point at the key itself, not at its value.
+    for (const auto& layer : impl_->layers) {
+      if (!layer.node.IsMap()) break;
+      for (const auto& entry : layer.node) {
+        if (entry.first.as<std::string>() != key) continue;
+        const YAML::Mark mark = entry.first.Mark();
+        throw ConfigError(fmt::format("{}:{}:{}: {}: unknown key '{}'{} ({})", layer.file->string(),
+                                      mark.line + 1, mark.column + 1, child_path(impl_->path, key),
+                                      key, hint, valid));
+      }
+    }
   }
 }
 

@@ -47,6 +47,27 @@ void require_non_negative(const ConfigNode& node, double value) {
   if (value < 0.0) node.fail(fmt::format("expected a non-negative number, found {}", value));
 }
 
+/// A plugin name as written, or, when it is a path (has a '/' or ends in .so), that path
+/// relative to the file it is written in.
+std::string plugin_reference(const ConfigNode& plugin) {
+  const std::string written = plugin.as_string();
+  const bool is_path = written.find('/') != std::string::npos ||
+                       (written.size() > 3 && written.substr(written.size() - 3) == ".so");
+  return is_path ? plugin.resolve_path(written).string() : written;
+}
+
+/// Finding or checking a plugin failed because of what the file says: report it there.
+template <class Create>
+auto create_plugin(const ConfigNode& plugin_key, Create&& create) {
+  try {
+    return create();
+  } catch (const PluginFailure&) {
+    throw;  // the plugin's own code failed: not a problem of the file
+  } catch (const PluginError& e) {
+    plugin_key.fail(e.what());
+  }
+}
+
 ConfigNode empty_settings(const ConfigNode& owner) {
   return ConfigNode::parse("{}", owner.location());
 }
@@ -94,7 +115,11 @@ void Experiment::build() {
   if (auto paths = document_.find("plugin_paths")) {
     for (std::size_t i = 0; i < paths->size(); ++i) {
       const ConfigNode entry = paths->at(i);
-      loader_->add_directory(entry.resolve_path(entry.as_string()));
+      const std::filesystem::path directory = entry.resolve_path(entry.as_string());
+      if (!std::filesystem::is_directory(directory)) {
+        entry.fail(fmt::format("plugin folder '{}' does not exist", directory.string()));
+      }
+      loader_->add_directory(directory);
     }
   }
   parse_plant();
@@ -110,11 +135,9 @@ void Experiment::parse_plant() {
   const ConfigNode node = document_["plant"];
   node.allow_only({"plugin", "parameters", "initial_state", "settings"});
   const ConfigNode plugin = node["plugin"];
-  const std::string plugin_name = plugin.as_string();
-  std::string plugin_ref = plugin_name;
-  if (plugin_name.find('/') != std::string::npos) plugin_ref = plugin.resolve_path(plugin_name).string();
+  const std::string plugin_ref = plugin_reference(plugin);
   const ConfigNode settings = node.find("settings").value_or(empty_settings(node));
-  plant_ = loader_->create_plant(plugin_ref, PlantArgs{settings});
+  plant_ = create_plugin(plugin, [&] { return loader_->create_plant(plugin_ref, PlantArgs{settings}); });
 
   loop_.parameters = plant_->default_parameters();
   if (auto parameters = node.find("parameters")) {
@@ -318,12 +341,11 @@ void Experiment::parse_controllers() {
         spec.settings = spec.settings.layered_over(*plugin_defaults);
       }
     }
-    std::string plugin_ref = spec.plugin;
-    if (plugin_ref.find('/') != std::string::npos) {
-      plugin_ref = section["plugin"].resolve_path(plugin_ref).string();
-    }
-    prototypes_.push_back(loader_->create_controller(
-        plugin_ref, ControllerArgs{spec.settings, *plant_, control_loop_}));
+    const std::string plugin_ref = plugin_reference(section["plugin"]);
+    prototypes_.push_back(create_plugin(section["plugin"], [&] {
+      return loader_->create_controller(plugin_ref,
+                                        ControllerArgs{spec.settings, *plant_, control_loop_});
+    }));
     controllers_.push_back(std::move(spec));
   }
 }

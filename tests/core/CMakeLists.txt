@@ -1,1 +1,6 @@
 gainsched_add_test(golden_static_pid_test SOURCES golden_static_pid_test.cpp)
+gainsched_add_test(pid_law_test SOURCES pid_law_test.cpp)
+gainsched_add_test(config_test SOURCES config_test.cpp)
+gainsched_add_test(schedule_test SOURCES schedule_test.cpp)
+gainsched_add_test(closed_loop_test SOURCES closed_loop_test.cpp)
+gainsched_add_test(experiment_errors_test SOURCES experiment_errors_test.cpp)

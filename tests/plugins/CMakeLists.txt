@@ -1,1 +1,28 @@
-# tests for plugins
+# Plugins that misbehave on purpose. They are built into a folder of their own, never into the
+# build tree's plugin folder, and are not installed.
+set(GAINSCHED_TEST_PLUGIN_DIR "${CMAKE_CURRENT_BINARY_DIR}/test_plugins")
+set(test_plugins "")
+foreach(plugin bad_abi:plant-bad_abi throwing_plant:plant-throwing
+               throwing_controller:controller-throwing_controller not_a_plugin:not_a_plugin)
+  string(REPLACE ":" ";" parts "${plugin}")
+  list(GET parts 0 source)
+  list(GET parts 1 file)
+  add_library(test_plugin_${source} MODULE test_plugins/${source}.cpp)
+  target_link_libraries(test_plugin_${source} PRIVATE gainsched::gainsched)
+  set_target_properties(test_plugin_${source} PROPERTIES
+    PREFIX "" OUTPUT_NAME "gainsched-${file}"
+    LIBRARY_OUTPUT_DIRECTORY "${GAINSCHED_TEST_PLUGIN_DIR}"
+    CXX_VISIBILITY_PRESET hidden)
+  list(APPEND test_plugins test_plugin_${source})
+endforeach()
+
+gainsched_add_test(plugin_loader_test SOURCES plugin_loader_test.cpp)
+add_dependencies(plugin_loader_test ${test_plugins})
+target_compile_definitions(plugin_loader_test PRIVATE
+  GAINSCHED_TEST_PLUGIN_DIR="${GAINSCHED_TEST_PLUGIN_DIR}")
+
+gainsched_add_test(pid_controller_test SOURCES pid_controller_test.cpp)
+gainsched_add_test(plugin_fault_test SOURCES plugin_fault_test.cpp)
+add_dependencies(plugin_fault_test ${test_plugins})
+target_compile_definitions(plugin_fault_test PRIVATE
+  GAINSCHED_TEST_PLUGIN_DIR="${GAINSCHED_TEST_PLUGIN_DIR}")

@@ -22,7 +22,7 @@ enum class IntegrationMethod {
   cvode_bdf,    ///< SUNDIALS CVODE, BDF with Newton iteration and a dense linear solver (stiff)
   cvode_adams,  ///< SUNDIALS CVODE, Adams-Moulton with fixed-point iteration (non-stiff)
   arkode_erk,   ///< SUNDIALS ARKODE ERKStep, adaptive explicit Runge-Kutta (default table)
-  dopri5,       ///< Boost.Odeint controlled Dormand-Prince 5(4) with dense output
+  dopri5,       ///< Boost.Odeint controlled Dormand-Prince 5(4), error-controlled steps
 };
 
 struct IntegratorSettings {

@@ -7,8 +7,9 @@
 
 namespace gs {
 
-/// Cost of step k: sum_j w_j (r_j - y_j)^2 + sum_i q_i (u_i,k - u_i,k-1)^2. The error uses the
-/// measurement taken before the step and the setpoint in force at the step.
+/// Cost of step k: sum_j w_j (r_j - x_j)^2 + sum_i q_i (u_i,k - u_i,k-1)^2. The error uses the
+/// state before the step (the true state: measurement noise that does not enter the state does
+/// not enter the cost) and the setpoint in force at the step.
 struct CostWeights {
   std::vector<double> setpoint_error;  ///< w, one per controlled variable
   std::vector<double> input_change;    ///< q, one per plant input
