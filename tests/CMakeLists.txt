@@ -1,9 +1,9 @@
 find_package(GTest 1.12 REQUIRED)
 include(GoogleTest)
 
-# The reference data lives beside the repository (../shared/reference); GAINSCHED_REFERENCE_DIR
-# overrides it for checkouts kept elsewhere.
-set(GAINSCHED_REFERENCE_DIR "${PROJECT_SOURCE_DIR}/../shared/reference" CACHE PATH
+# The reference data (a copy of ../shared/reference kept in the repository, see
+# tests/reference/README.md); GAINSCHED_REFERENCE_DIR points the tests at another copy.
+set(GAINSCHED_REFERENCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/reference" CACHE PATH
     "Folder holding the reference data (cirl-cstr/...)")
 
 # gainsched_add_test(<name> SOURCES <files...>): one GoogleTest executable run through ctest.
@@ -28,3 +28,4 @@ add_subdirectory(integrators)
 add_subdirectory(core)
 add_subdirectory(plugins)
 add_subdirectory(cli)
+add_subdirectory(install)

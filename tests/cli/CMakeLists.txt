@@ -1,1 +1,1 @@
-# tests for cli
+gainsched_add_test(cli_test SOURCES cli_test.cpp)

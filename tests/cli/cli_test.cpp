@@ -1,0 +1,143 @@
+// The gainsched command line, run as a user would: output, files and exit statuses.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sys/wait.h>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+struct CommandResult {
+  int status = -1;
+  std::string output;  // stdout and stderr
+};
+
+CommandResult run(const std::string& arguments) {
+  const std::string command = std::string(GAINSCHED_CLI) + " " + arguments + " 2>&1";
+  CommandResult result;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (!pipe) return result;
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), buffer.size(), pipe)) result.output += buffer.data();
+  const int status = ::pclose(pipe);
+  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+const std::string kExample = std::string(GAINSCHED_SOURCE_DIR) + "/examples/cstr_paper/static_pid.yaml";
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    out_ = fs::temp_directory_path() /
+           ("gainsched-cli-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(out_);
+  }
+  void TearDown() override { fs::remove_all(out_); }
+  std::string write(const std::string& name, const std::string& text) {
+    fs::create_directories(out_);
+    const fs::path file = out_ / name;
+    std::ofstream(file) << text;
+    return file.string();
+  }
+  fs::path out_;
+};
+
+TEST_F(CliTest, SimulateStaticPidReproducesTheReferenceTotal) {
+  const CommandResult r = run("simulate " + kExample + " --noise off --out " + out_.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("total cost 1.86399"));
+  ASSERT_TRUE(fs::exists(out_ / "trajectory.csv"));
+  std::ifstream summary_file(out_ / "summary.json");
+  const auto summary = nlohmann::json::parse(summary_file);
+  EXPECT_NEAR(summary["total_cost"].get<double>(), 1.8639925169441969, 1.8639925169441969 * 1e-6);
+  EXPECT_NEAR(summary["scenarios"]["test"]["reward"].get<double>(), -1.8639925169441969, 1e-5);
+  EXPECT_EQ(summary["noise"], false);
+  std::ifstream trajectory(out_ / "trajectory.csv");
+  std::string header;
+  std::getline(trajectory, header);
+  EXPECT_EQ(header,
+            "sub_episode,step,time,Cb_sp,V_sp,Tc,Fin,Ca,Cb,Cc,T,V,Caf,kp_Cb,tau_i_Cb,tau_d_Cb,"
+            "kp_V,tau_i_V,tau_d_V,cost");
+  int rows = 0;
+  for (std::string line; std::getline(trajectory, line);) ++rows;
+  EXPECT_EQ(rows, 119);
+}
+
+TEST_F(CliTest, NoisyRunsDependOnTheSeedOnly) {
+  const CommandResult a = run("simulate " + kExample + " --seed 3 --out " + (out_ / "a").string());
+  const CommandResult b = run("simulate " + kExample + " --seed 3 --out " + (out_ / "b").string());
+  const CommandResult c = run("simulate " + kExample + " --seed 4 --out " + (out_ / "c").string());
+  ASSERT_EQ(a.status, 0) << a.output;
+  const auto total = [](const CommandResult& r) { return r.output.substr(0, r.output.find("results in")); };
+  EXPECT_EQ(total(a), total(b));
+  EXPECT_NE(total(a), total(c));
+  EXPECT_THAT(a.output, HasSubstr("noise on, seed 3"));
+}
+
+TEST_F(CliTest, RefusesToOverwriteResultsUnlessForced) {
+  ASSERT_EQ(run("simulate " + kExample + " --noise off --out " + out_.string()).status, 0);
+  const CommandResult again = run("simulate " + kExample + " --noise off --out " + out_.string());
+  EXPECT_EQ(again.status, 2);
+  EXPECT_THAT(again.output, HasSubstr("already exists: choose another --out or pass --force"));
+  EXPECT_EQ(run("simulate " + kExample + " --noise off --force --out " + out_.string()).status, 0);
+}
+
+TEST_F(CliTest, ValidateAcceptsTheExample) {
+  const CommandResult r = run("validate " + kExample);
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("valid (6 scenario(s), 1 controller(s), plant 'cstr')"));
+}
+
+TEST_F(CliTest, BadInputExitsWithStatusTwoAndNamesTheLine) {
+  const std::string file = write("bad.yaml", "preset: paper\nloop:\n  dt: -1\n");
+  const CommandResult r = run("validate " + file);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.output, HasSubstr(file + ":3:7: loop.dt: expected a positive time step, found -1"));
+}
+
+TEST_F(CliTest, UnknownScenarioAndOptionsAreBadInput) {
+  CommandResult r = run("simulate " + kExample + " --scenario nope --out " + out_.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.output, HasSubstr("no scenario named 'nope'"));
+  EXPECT_FALSE(fs::exists(out_)) << "a refused run must not leave an output folder";
+  r = run("simulate " + kExample + " --noise maybe");
+  EXPECT_EQ(r.status, 2);
+  r = run("simulate " + kExample + " --seed -3");
+  EXPECT_EQ(r.status, 2);
+  r = run("frobnicate");
+  EXPECT_EQ(r.status, 2);
+}
+
+TEST_F(CliTest, FailedRunExitsWithStatusOne) {
+  // max_steps: 1 cannot cover a control interval: the integration fails at run time.
+  const std::string file = write("stiff.yaml", "preset: paper\nintegrator: {max_steps: 1}\n"
+                                               "controllers:\n  p:\n    plugin: pid\n"
+                                               "    settings:\n      loops: [{measured: V, input: "
+                                               "Fin, kp: 0.5, tau_i: 1, tau_d: 0.1, bounds: {kp: "
+                                               "[0, 1], tau_i: [0, 2], tau_d: [0.01, 1]}}]\n");
+  const CommandResult r = run("simulate " + file + " --noise off --out " + (out_ / "o").string());
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("scenario 'training', sub-episode 0, step 0"));
+  EXPECT_THAT(r.output, HasSubstr("cvode_bdf"));
+}
+
+TEST_F(CliTest, PluginsListsTheShippedPlugins) {
+  const CommandResult r = run("plugins");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("plant       cstr"));
+  EXPECT_THAT(r.output, HasSubstr("controller  pid"));
+  EXPECT_THAT(r.output, HasSubstr("optimizer   random_search"));
+  EXPECT_THAT(r.output, HasSubstr("gainsched-plant-cstr.so"));
+}
+
+}  // namespace
