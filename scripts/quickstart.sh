@@ -18,12 +18,7 @@ cli="${build_dir}/bin/gainsched"
 experiment=examples/cstr_paper/static_pid.yaml
 out=results/quickstart
 
-simulate_args=(simulate "${experiment}" --noise off --out "${out}")
-if "${cli}" simulate --help 2>/dev/null | grep -q -- '--force'; then
-  simulate_args+=(--force)
-else
-  rm -rf "${out}"  # a CLI without --force refuses to overwrite earlier results
-fi
+simulate_args=(simulate "${experiment}" --noise off --out "${out}" --force)
 
 echo "+ ${cli} ${simulate_args[*]}"
 "${cli}" "${simulate_args[@]}"

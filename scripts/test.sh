@@ -5,8 +5,7 @@
 #   scripts/test.sh --sanitize   RelWithDebInfo with ASan + UBSan in build-sanitize/
 #
 # Environment: BUILD_DIR (build folder), BUILD_TYPE (default Release), GAINSCHED_REFERENCE_DIR
-# (the reference data; default ../shared/reference beside the repository, else
-# /work/shared/reference).
+# (the reference data; default tests/reference).
 set -euo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -50,20 +49,10 @@ else
   cmake_args+=("-DCMAKE_BUILD_TYPE=${BUILD_TYPE:-Release}")
 fi
 
-# The reference data: ../shared/reference beside the repository, else /work/shared/reference.
-reference_dir=${GAINSCHED_REFERENCE_DIR:-}
-if [[ -z "${reference_dir}" ]]; then
-  reference_dir="${root}/../shared/reference"
-  if [[ ! -d "${reference_dir}" && -d /work/shared/reference ]]; then
-    reference_dir=/work/shared/reference
-  fi
+# The reference data lives in tests/reference; GAINSCHED_REFERENCE_DIR points at another copy.
+if [[ -n "${GAINSCHED_REFERENCE_DIR:-}" ]]; then
+  cmake_args+=("-DGAINSCHED_REFERENCE_DIR=$(cd "${GAINSCHED_REFERENCE_DIR}" && pwd)")
 fi
-if [[ -d "${reference_dir}" ]]; then
-  reference_dir=$(cd "${reference_dir}" && pwd)
-else
-  echo "test.sh: warning: no reference data at ${reference_dir}; tests that need it will fail" >&2
-fi
-cmake_args+=("-DGAINSCHED_REFERENCE_DIR=${reference_dir}")
 
 set -x
 cmake -S "${root}" -B "${build_dir}" "${cmake_args[@]}"

@@ -10,7 +10,7 @@ set(GAINSCHED_REFERENCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/reference" CACHE PATH
 function(gainsched_add_test name)
   cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "SOURCES")
   add_executable(${name} ${arg_SOURCES})
-  target_link_libraries(${name} PRIVATE gainsched::gainsched gainsched::warnings GTest::gtest
+  target_link_libraries(${name} PRIVATE gainsched::gainsched gainsched::warnings fmt::fmt GTest::gtest
                                         GTest::gmock GTest::gtest_main)
   target_include_directories(${name} PRIVATE "${PROJECT_SOURCE_DIR}/tests/support")
   target_compile_definitions(${name} PRIVATE

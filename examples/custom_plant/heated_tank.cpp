@@ -14,13 +14,17 @@
 #include <cstddef>
 #include <span>
 
+#include "gainsched/config.hpp"
 #include "gainsched/plugin.hpp"
 
 namespace {
 
 class HeatedTank final : public gs::Plant {
  public:
-  explicit HeatedTank(const gs::PlantArgs& /*args*/) {
+  explicit HeatedTank(const gs::PlantArgs& args) {
+    // This plant has no plugin-specific settings: refuse any, so a typo in `plant.settings`
+    // is reported instead of ignored.
+    args.settings.allow_only({});
     // States, in the order of the state vector.
     temperature_ = declare_state({.name = "T",
                                   .unit = "K",

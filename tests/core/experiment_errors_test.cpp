@@ -157,8 +157,8 @@ INSTANTIATE_TEST_SUITE_P(
                 {"simulate.controller: no controller named 'pdi'; did you mean 'pid'?"}},
         BadFile{"simulate seed negative", paper + "simulate: {seed: -1}\n",
                 {"simulate.seed: expected a non-negative integer, found '-1'"}}),
-    [](const ::testing::TestParamInfo<BadFile>& info) {
-      std::string name = info.param.what;
+    [](const ::testing::TestParamInfo<BadFile>& param_info) {
+      std::string name = param_info.param.what;
       for (char& c : name) {
         if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
       }

@@ -5,6 +5,8 @@
 
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "gainsched/closed_loop.hpp"
 #include "gainsched/config.hpp"
 #include "gainsched/experiment.hpp"
@@ -99,12 +101,12 @@ void expect_matches_reference(const Rollout& rollout, const ReferenceTable& refe
         << "step " << row << ", cost";
     for (std::size_t i = 0; i < 15; ++i) {
       EXPECT_TRUE(observation_close(rollout.observations[row][i],
-                                    reference.at(row, "obs" + std::to_string(i)), low[i], high[i]))
+                                    reference.at(row, fmt::format("obs{}", i)), low[i], high[i]))
           << "step " << row << ", obs" << i;
     }
   }
   for (std::size_t i = 0; i < 6; ++i) {
-    EXPECT_TRUE(close_to_reference(rollout.parameters[i], reference.at(0, "a" + std::to_string(i)),
+    EXPECT_TRUE(close_to_reference(rollout.parameters[i], reference.at(0, fmt::format("a{}", i)),
                                    1e-12, 1e-15))
         << "normalised gain a" << i;
   }
