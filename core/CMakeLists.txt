@@ -32,6 +32,11 @@ add_library(gainsched SHARED
   src/presets.cpp
   src/atomic_file.cpp
   src/plugin/plugin_loader.cpp
+  src/network.cpp
+  src/training/thread_pool.cpp
+  src/training/fitness.cpp
+  src/training/training_spec.cpp
+  src/training/trainer.cpp
   src/integrators/integrator.cpp
   src/integrators/cvode_integrator.cpp
   src/integrators/arkode_integrator.cpp

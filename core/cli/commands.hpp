@@ -18,7 +18,31 @@ struct SimulateOptions {
   bool force = false;
 };
 
+struct TrainOptions {
+  std::string experiment;
+  std::string controller;  // empty: the first controller with a training section
+  std::string budget;      // empty: the training section as written
+  std::optional<std::uint64_t> seed;
+  std::size_t threads = 0;  // 0: every core
+  std::string out;
+  bool force = false;
+};
+
+struct EvaluateOptions {
+  std::string experiment;
+  std::string controller;
+  std::string policy;    // empty: the controller as configured
+  std::string scenario;  // empty: the experiment's simulate.scenario
+  std::size_t reps = 10;
+  std::string noise;  // "", "on" or "off"
+  std::optional<std::uint64_t> seed;
+  std::string out;
+  bool force = false;
+};
+
 int simulate(const SimulateOptions& options);
+int train(const TrainOptions& options);
+int evaluate(const EvaluateOptions& options);
 int validate(const std::string& experiment);
 int list_plugins();
 

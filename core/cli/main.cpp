@@ -26,6 +26,33 @@ int main(int argc, char** argv) {
   simulate_cmd->add_option("--out", simulate.out, "Output folder");
   simulate_cmd->add_flag("--force", simulate.force, "Overwrite existing results");
 
+  gs::cli::TrainOptions train;
+  auto* train_cmd = app.add_subcommand(
+      "train", "Tune a controller with its optimizer; write policy.json and learning_curve.csv");
+  train_cmd->add_option("experiment", train.experiment, "Experiment file (YAML)")->required();
+  train_cmd->add_option("--controller", train.controller, "Controller to train");
+  train_cmd->add_option("--budget", train.budget, "Named budget of its training section");
+  train_cmd->add_option("--seed", train.seed, "Seed of the run")->check(CLI::NonNegativeNumber);
+  train_cmd->add_option("--threads", train.threads, "Worker threads (0: every core)")
+      ->check(CLI::NonNegativeNumber);
+  train_cmd->add_option("--out", train.out, "Output folder");
+  train_cmd->add_flag("--force", train.force, "Overwrite existing results");
+
+  gs::cli::EvaluateOptions evaluate;
+  auto* evaluate_cmd = app.add_subcommand(
+      "evaluate", "Reward of a controller (or a trained policy) over repeated noisy rollouts");
+  evaluate_cmd->add_option("experiment", evaluate.experiment, "Experiment file (YAML)")->required();
+  evaluate_cmd->add_option("--controller", evaluate.controller, "Controller to evaluate")->required();
+  evaluate_cmd->add_option("--policy", evaluate.policy, "Parameters to load (policy.json)");
+  evaluate_cmd->add_option("--scenario", evaluate.scenario, "Scenario to run");
+  evaluate_cmd->add_option("--reps", evaluate.reps, "Rollouts")->check(CLI::PositiveNumber);
+  evaluate_cmd->add_option("--noise", evaluate.noise, "Measurement noise")
+      ->check(CLI::IsMember({"on", "off"}));
+  evaluate_cmd->add_option("--seed", evaluate.seed, "Seed of the first rollout")
+      ->check(CLI::NonNegativeNumber);
+  evaluate_cmd->add_option("--out", evaluate.out, "Output folder");
+  evaluate_cmd->add_flag("--force", evaluate.force, "Overwrite existing results");
+
   std::string validate_file;
   auto* validate_cmd = app.add_subcommand("validate", "Check an experiment file without running it");
   validate_cmd->add_option("experiment", validate_file, "Experiment file (YAML)")->required();
@@ -40,6 +67,8 @@ int main(int argc, char** argv) {
 
   try {
     if (*simulate_cmd) return gs::cli::simulate(simulate);
+    if (*train_cmd) return gs::cli::train(train);
+    if (*evaluate_cmd) return gs::cli::evaluate(evaluate);
     if (*validate_cmd) return gs::cli::validate(validate_file);
     if (*plugins_cmd) return gs::cli::list_plugins();
   } catch (const gs::ConfigError& e) {

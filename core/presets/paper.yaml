@@ -14,7 +14,7 @@ description: CSTR A -> B -> C, Cb paired with Tc and V with Fin, as in the autho
 plant:
   plugin: cstr
 integrator:
-  method: cvode_bdf
+  method: dopri5
   rtol: 1.0e-10
   atol: 1.0e-10
 loop:
@@ -79,3 +79,26 @@ controller_defaults:
     derivative_sign: -1
     tau_i_offset: 1.0e-6
     parameterisation: normalised
+  # CIRL as the reference: its 15-value observation, a 15 -> 16 -> 16 -> 6 network whose tanh
+  # outputs become the six gains within the bounds of its action space, and its PID layer.
+  cirl:
+    observation:
+      history: 3
+      measurements: {Cb: [0, 1], T: [350, 390], V: [90, 102]}
+      setpoints: {Cb: [0, 1], V: [99, 101]}
+    network: {hidden: [16, 16], activation: relu, output_activation: tanh}
+    form: velocity
+    derivative_sign: -1
+    tau_i_offset: 1.0e-6
+    loops:
+      - {measured: Cb, input: Tc, bounds: {kp: [-5, 25], tau_i: [0, 20], tau_d: [0.01, 10]}}
+      - {measured: V, input: Fin, bounds: {kp: [0, 1], tau_i: [0, 2], tau_d: [0.01, 1]}}
+  # Pure RL as the reference: the same observation, a 15 -> 128 -> 128 -> 2 network whose tanh
+  # outputs become Tc in [290, 400] and Fin in [99, 105].
+  mlp:
+    observation:
+      history: 3
+      measurements: {Cb: [0, 1], T: [350, 390], V: [90, 102]}
+      setpoints: {Cb: [0, 1], V: [99, 101]}
+    network: {hidden: [128, 128], activation: relu, output_activation: tanh}
+    inputs: {Tc: [290, 400], Fin: [99, 105]}

@@ -49,6 +49,14 @@ EpisodeResult ClosedLoop::run(const Scenario& scenario, std::uint64_t seed, bool
   return result;
 }
 
+double ClosedLoop::total_cost(const Scenario& scenario, std::uint64_t seed, bool with_noise) {
+  double total = 0.0;
+  for (std::size_t i = 0; i < scenario.sub_episodes.size(); ++i) {
+    total += run_sub_episode(scenario, i, seed, with_noise, nullptr);
+  }
+  return total;
+}
+
 void ClosedLoop::add_noise(std::span<double> values) {
   const auto& scale = loop_.noise.scale;
   for (std::size_t i = 0; i < values.size(); ++i) {

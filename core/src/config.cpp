@@ -338,6 +338,10 @@ std::string nearest_name(std::string_view name, const std::vector<std::string>& 
         diagonal = above;
       }
     }
+    // A name that is a prefix of the candidate ("batch" for "batch_size") is a near miss.
+    const bool prefix = name.size() >= 3 && candidate.size() > name.size() &&
+                        candidate.compare(0, name.size(), name) == 0;
+    if (prefix) row.back() = std::min<std::size_t>(row.back(), 1);
     if (row.back() < best_distance) {
       best_distance = row.back();
       best = candidate;

@@ -128,6 +128,7 @@ void Experiment::build() {
   parse_loop();
   parse_scenarios();
   parse_controllers();
+  for (const auto& spec : controllers_) check_training(spec);
   parse_simulate();
 }
 
@@ -333,7 +334,7 @@ void Experiment::parse_controllers() {
   if (defaults && !defaults->is_map()) defaults->fail_expected("a mapping from plugin names to settings");
   for (const auto& name : node.keys()) {
     const ConfigNode section = node[name];
-    section.allow_only({"plugin", "description", "settings"});
+    section.allow_only({"plugin", "description", "settings", "training"});
     ControllerSpec spec{name, section["plugin"].as_string(), section,
                         section.find("settings").value_or(empty_settings(section))};
     if (defaults) {
@@ -346,8 +347,37 @@ void Experiment::parse_controllers() {
       return loader_->create_controller(plugin_ref,
                                         ControllerArgs{spec.settings, *plant_, control_loop_});
     }));
+    spec.training = section.find("training");
     controllers_.push_back(std::move(spec));
   }
+}
+
+void Experiment::check_training(const ControllerSpec& spec) const {
+  if (!spec.training) return;
+  std::vector<std::string> budgets{""};
+  if (auto named = spec.training->find("budgets")) {
+    for (const auto& name : named->keys()) budgets.push_back(name);
+  }
+  for (const auto& budget : budgets) {
+    const TrainingSpec training = parse_training(*spec.training, budget, *this);
+    // Creating the optimizer checks its settings now rather than when training starts.
+    const ConfigNode optimizer = budget.empty() ? (*spec.training)["optimizer"]
+                                                : spec.training->at("optimizer");
+    create_plugin(optimizer, [&] {
+      return loader_->create_optimizer(plugin_reference(optimizer),
+                                       OptimizerArgs{training.optimizer_settings});
+    });
+  }
+}
+
+TrainingSpec Experiment::training(const std::string& name, const std::string& budget) const {
+  const ControllerSpec& spec = controller_spec(name);
+  if (!spec.training) {
+    spec.node.fail(fmt::format("controller '{}' has no training section", name));
+  }
+  TrainingSpec training = parse_training(*spec.training, budget, *this);
+  training.optimizer = plugin_reference((*spec.training)["optimizer"]);
+  return training;
 }
 
 void Experiment::parse_simulate() {

@@ -120,7 +120,7 @@ TEST_F(CliTest, UnknownScenarioAndOptionsAreBadInput) {
 
 TEST_F(CliTest, FailedRunExitsWithStatusOne) {
   // max_steps: 1 cannot cover a control interval: the integration fails at run time.
-  const std::string file = write("stiff.yaml", "preset: paper\nintegrator: {max_steps: 1}\n"
+  const std::string file = write("stiff.yaml", "preset: paper\nintegrator: {method: cvode_bdf, max_steps: 1}\n"
                                                "controllers:\n  p:\n    plugin: pid\n"
                                                "    settings:\n      loops: [{measured: V, input: "
                                                "Fin, kp: 0.5, tau_i: 1, tau_d: 0.1, bounds: {kp: "

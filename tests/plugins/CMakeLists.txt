@@ -3,7 +3,8 @@
 set(GAINSCHED_TEST_PLUGIN_DIR "${CMAKE_CURRENT_BINARY_DIR}/test_plugins")
 set(test_plugins "")
 foreach(plugin bad_abi:plant-bad_abi throwing_plant:plant-throwing
-               throwing_controller:controller-throwing_controller not_a_plugin:not_a_plugin)
+               throwing_controller:controller-throwing_controller not_a_plugin:not_a_plugin
+               fragile_plant:plant-fragile)
   string(REPLACE ":" ";" parts "${plugin}")
   list(GET parts 0 source)
   list(GET parts 1 file)
@@ -25,4 +26,9 @@ gainsched_add_test(pid_controller_test SOURCES pid_controller_test.cpp)
 gainsched_add_test(plugin_fault_test SOURCES plugin_fault_test.cpp)
 add_dependencies(plugin_fault_test ${test_plugins})
 target_compile_definitions(plugin_fault_test PRIVATE
+  GAINSCHED_TEST_PLUGIN_DIR="${GAINSCHED_TEST_PLUGIN_DIR}")
+
+gainsched_add_test(training_test SOURCES training_test.cpp)
+add_dependencies(training_test ${test_plugins})
+target_compile_definitions(training_test PRIVATE
   GAINSCHED_TEST_PLUGIN_DIR="${GAINSCHED_TEST_PLUGIN_DIR}")

@@ -41,6 +41,9 @@ class ClosedLoop {
   EpisodeResult run(const Scenario& scenario, std::uint64_t seed, bool with_noise,
                     Trajectory* record = nullptr);
 
+  /// The total cost of run(), without recording or allocating: what training evaluates.
+  double total_cost(const Scenario& scenario, std::uint64_t seed, bool with_noise);
+
   /// sub_episode, step, time, setpoints (<name>_sp), inputs, states after the step,
   /// disturbances, the controller's signals, cost.
   std::vector<std::string> trajectory_columns() const;

@@ -17,6 +17,7 @@
 #include "gainsched/loop_settings.hpp"
 #include "gainsched/plugin_loader.hpp"
 #include "gainsched/scenario.hpp"
+#include "gainsched/training.hpp"
 
 namespace gs {
 
@@ -25,6 +26,7 @@ struct ControllerSpec {
   std::string plugin;
   ConfigNode node;      ///< the controller's section
   ConfigNode settings;  ///< its settings, over the experiment's controller_defaults for the plugin
+  std::optional<ConfigNode> training;  ///< its `training:` section, if it has one
 };
 
 /// The `simulate:` section: what `gainsched simulate` runs when the command line does not say.
@@ -63,6 +65,9 @@ class Experiment {
   const ControllerSpec& controller_spec(const std::string& name) const;
   /// A fresh controller configured as the experiment says.
   PluginPtr<Controller> create_controller(const std::string& name) const;
+  /// The training of controller `name` with budget `budget` ("" for the section as written);
+  /// ConfigError when it has no training section or no such budget.
+  TrainingSpec training(const std::string& name, const std::string& budget) const;
 
   const SimulateDefaults& simulate_defaults() const { return simulate_; }
   PluginLoader& loader() const { return *loader_; }
@@ -75,6 +80,7 @@ class Experiment {
   void parse_scenarios();
   void parse_controllers();
   void parse_simulate();
+  void check_training(const ControllerSpec& spec) const;
   Scenario parse_scenario(const std::string& name, const ConfigNode& node) const;
   SubEpisode parse_sub_episode(const ConfigNode& node) const;
 

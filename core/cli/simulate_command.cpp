@@ -12,25 +12,11 @@
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/version.hpp"
+#include "output.hpp"
 
 namespace gs::cli {
 
 namespace fs = std::filesystem;
-
-namespace {
-
-/// Refuses to overwrite earlier results unless asked to.
-void prepare_output(const fs::path& out, std::initializer_list<const char*> files, bool force) {
-  for (const char* file : files) {
-    if (fs::exists(out / file) && !force) {
-      throw ConfigError(fmt::format("'{}' already exists: choose another --out or pass --force",
-                                    (out / file).string()));
-    }
-  }
-  fs::create_directories(out);
-}
-
-}  // namespace
 
 int simulate(const SimulateOptions& options) {
   const auto experiment = Experiment::load(options.experiment);

@@ -1,0 +1,106 @@
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "gainsched/atomic_file.hpp"
+#include "gainsched/closed_loop.hpp"
+#include "gainsched/error.hpp"
+#include "gainsched/experiment.hpp"
+#include "gainsched/random.hpp"
+#include "gainsched/version.hpp"
+#include "output.hpp"
+
+namespace gs::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+nlohmann::json read_policy(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw ConfigError(fmt::format("cannot read policy file '{}'", file));
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw ConfigError(fmt::format("{}: not valid JSON: {}", file, e.what()));
+  }
+}
+
+}  // namespace
+
+int evaluate(const EvaluateOptions& options) {
+  const auto experiment = Experiment::load(options.experiment);
+  const auto& defaults = experiment->simulate_defaults();
+  const std::string scenario_name = options.scenario.empty() ? defaults.scenario : options.scenario;
+  const Scenario& scenario = experiment->scenario(scenario_name);
+  const bool noise = options.noise != "off" && experiment->loop().noise.active();
+  const std::uint64_t seed = options.seed.value_or(defaults.seed);
+  if (options.reps == 0) throw ConfigError("--reps must be at least 1");
+
+  auto controller = experiment->create_controller(options.controller);
+  if (!options.policy.empty()) {
+    const nlohmann::json policy = read_policy(options.policy);
+    try {
+      controller->load(policy);
+    } catch (const ConfigError& e) {
+      throw ConfigError(fmt::format("{}: {}", options.policy, e.what()));
+    } catch (const std::exception& e) {
+      throw PluginFailure(fmt::format("controller plugin '{}' could not load '{}': {}",
+                                      controller.plugin_name(), options.policy, e.what()));
+    }
+  }
+  const fs::path out = options.out.empty()
+                           ? fs::path("results") / experiment->name() /
+                                 fmt::format("evaluate-{}-{}", options.controller, scenario_name)
+                           : fs::path(options.out);
+  ClosedLoop loop(experiment->plant(), experiment->loop(), experiment->integrator(),
+                  std::move(controller));
+  prepare_output(out, {"trajectory.csv", "summary.json"}, options.force);
+
+  Trajectory trajectory(loop.trajectory_columns());
+  std::vector<double> rewards;
+  for (std::size_t rep = 0; rep < options.reps; ++rep) {
+    const std::uint64_t rep_seed = derive_seed(seed, {rep});
+    const EpisodeResult result = loop.run(scenario, rep_seed, noise, rep == 0 ? &trajectory : nullptr);
+    rewards.push_back(-result.total_cost);
+  }
+  const double mean = std::accumulate(rewards.begin(), rewards.end(), 0.0) / rewards.size();
+  double variance = 0.0;
+  for (double r : rewards) variance += (r - mean) * (r - mean);
+  const double stddev = rewards.size() > 1 ? std::sqrt(variance / (rewards.size() - 1)) : 0.0;
+  const auto [low, high] = std::minmax_element(rewards.begin(), rewards.end());
+
+  trajectory.write_csv(out / "trajectory.csv");
+  const nlohmann::json summary{{"gainsched_version", kVersion},
+                               {"experiment", experiment->name()},
+                               {"controller", options.controller},
+                               {"policy", options.policy},
+                               {"scenario", scenario_name},
+                               {"noise", noise},
+                               {"seed", seed},
+                               {"reps", options.reps},
+                               {"rewards", rewards},
+                               {"reward_mean", mean},
+                               {"reward_std", stddev},
+                               {"reward_min", *low},
+                               {"reward_max", *high},
+                               {"scenarios",
+                                {{scenario_name, {{"total_cost", -mean}, {"reward", mean}}}}}};
+  write_file_atomically(out / "summary.json", summary.dump(2) + "\n");
+  std::printf("%s\n", fmt::format("{} on {} ({} rep(s), noise {}): reward {:.6g} +- {:.2g} (min "
+                                  "{:.6g}, max {:.6g})",
+                                  options.controller, scenario_name, options.reps,
+                                  noise ? "on" : "off", mean, stddev, *low, *high)
+                          .c_str());
+  std::printf("results in %s\n", out.string().c_str());
+  return 0;
+}
+
+}  // namespace gs::cli

@@ -1,0 +1,61 @@
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "gainsched/error.hpp"
+#include "gainsched/experiment.hpp"
+#include "gainsched/training.hpp"
+
+namespace gs {
+
+TrainingSpec parse_training(const ConfigNode& training, const std::string& budget,
+                            const Experiment& experiment) {
+  const std::vector<std::string> keys{"description", "optimizer", "settings", "scenarios",
+                                      "episodes",    "evaluations", "noise", "failure_cost",
+                                      "seed",        "budgets"};
+  training.allow_only(keys);
+  ConfigNode node = training;
+  TrainingSpec spec;
+  spec.budget = budget;
+  if (!budget.empty()) {
+    const auto budgets = training.find("budgets");
+    std::vector<std::string> names = budgets ? budgets->keys() : std::vector<std::string>{};
+    const auto chosen = budgets ? budgets->find(budget) : std::nullopt;
+    if (!chosen) {
+      const std::string nearest = nearest_name(budget, names);
+      (budgets ? *budgets : training)
+          .fail(fmt::format("no budget named '{}'{} (budgets: {})", budget,
+                            nearest.empty() ? "" : fmt::format("; did you mean '{}'?", nearest),
+                            names.empty() ? "none" : fmt::format("{}", fmt::join(names, ", "))));
+    }
+    chosen->allow_only({"description", "settings", "episodes", "evaluations", "noise"});
+    node = chosen->layered_over(training);
+  }
+
+  spec.optimizer = node["optimizer"].as_string();
+  spec.optimizer_settings = node.find("settings").value_or(ConfigNode::parse("{}", node.location()));
+  const ConfigNode scenarios = node["scenarios"];
+  if (scenarios.is_scalar()) {
+    spec.scenarios.push_back(scenarios.as_string());
+  } else {
+    spec.scenarios = scenarios.as_strings();
+    if (spec.scenarios.empty()) scenarios.fail("expected at least one training scenario");
+  }
+  for (std::size_t i = 0; i < spec.scenarios.size(); ++i) {
+    try {
+      experiment.scenario(spec.scenarios[i]);
+    } catch (const ConfigError& e) {
+      (scenarios.is_scalar() ? scenarios : scenarios.at(i)).fail(e.what());
+    }
+  }
+  if (auto episodes = node.find("episodes")) {
+    spec.episodes = episodes->as_size();
+    if (spec.episodes == 0) episodes->fail("expected at least 1 episode per evaluation, found 0");
+  }
+  spec.evaluations = node.get_size("evaluations", 0);
+  spec.noise = node.get_bool("noise", true);
+  if (auto cost = node.find("failure_cost")) spec.failure_cost = cost->as_double();
+  if (auto seed = node.find("seed")) spec.seed = seed->as_uint64();
+  return spec;
+}
+
+}  // namespace gs

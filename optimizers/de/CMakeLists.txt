@@ -1,0 +1,1 @@
+gainsched_add_plugin(de KIND optimizer SOURCES de.cpp)

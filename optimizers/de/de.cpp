@@ -1,0 +1,283 @@
+// Differential evolution, as SciPy's differential_evolution runs it by default, so a result of the
+// reference's static-PID tuning can be reproduced in kind:
+//
+//   strategy best1bin   trial = best + F (x_r0 - x_r1), binomial crossover with the target,
+//                       r0 != r1 != target, one coordinate always taken from the mutant
+//   population          max(5, popsize * dimension) members (SciPy's rule)
+//   mutation F          dithered: drawn uniformly in [lo, hi) once per generation
+//   selection           greedy: a trial replaces its target when its cost is lower or equal
+//   convergence         after a generation, stop when std(costs) <= tol * |mean(costs)|
+//
+// Where it departs from SciPy, and why:
+//   - One generation is one ask(): trials are built from the population as it was at the start of
+//     the generation. That is SciPy's updating='deferred' (what it uses with workers), not its
+//     default 'immediate', which needs each cost before building the next trial and would make
+//     batches of one.
+//   - A trial coordinate outside the box is clipped onto the bound. SciPy resamples it uniformly
+//     in the bounds instead; clipping keeps an optimum sitting on a bound reachable in one step,
+//     which is where saturated gains tend to end up.
+//   - No final polishing with L-BFGS-B (SciPy's polish=True): it needs its own cost evaluations
+//     outside the budget and is the engine's decision, not the optimiser's.
+//   - The random numbers come from gs::Random, so runs match across platforms but not SciPy's.
+// NaN costs (failed evaluations) are worse than any number. The budget of start() caps the run:
+// the last batch is cut short (the first members' trials) when the budget is nearly spent.
+//
+// settings:
+//   popsize: 15                  population = max(5, popsize * dimension)
+//   mutation: [0.5, 1.0]         [lo, hi] with 0 <= lo < hi < 2 for dithering, or a number in [0,
+//   2) recombination: 0.7           crossover probability, in [0, 1] maxiter: 1000 generations
+//   after the initial population init: latinhypercube         or random (uniform in the box) tol:
+//   0.01                    relative convergence tolerance, >= 0; 0 disables the test
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include <fmt/format.h>
+
+#include "gainsched/config.hpp"
+#include "gainsched/error.hpp"
+#include "gainsched/optimizer.hpp"
+#include "gainsched/plugin.hpp"
+#include "gainsched/random.hpp"
+
+namespace gs::optimizers {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// NaN compares false both ways: a NaN member could never be replaced.
+double rank_value(double cost) {
+  return std::isnan(cost) ? kInf : cost;
+}
+
+// Uniform in {0, ..., n - 1}.
+std::size_t below(Random& random, std::size_t n) {
+  return std::min(n - 1, static_cast<std::size_t>(random.uniform() * static_cast<double>(n)));
+}
+
+class DifferentialEvolution final : public Optimizer {
+ public:
+  explicit DifferentialEvolution(const OptimizerArgs& args) : random_(0) {
+    const ConfigNode& s = args.settings;
+    s.allow_only({"popsize", "mutation", "recombination", "maxiter", "init", "tol"});
+    if (auto node = s.find("popsize")) {
+      popsize_ = node->as_size();
+      if (popsize_ == 0)
+        node->fail_expected("a positive count");
+    }
+    if (auto node = s.find("maxiter")) {
+      maxiter_ = node->as_size();
+      if (maxiter_ == 0)
+        node->fail_expected("a positive count");
+    }
+    if (auto node = s.find("mutation")) {
+      const char* what = "a number in [0, 2) or a pair [lo, hi] with 0 <= lo < hi < 2";
+      if (node->is_sequence()) {
+        if (node->size() != 2)
+          node->fail_expected(what);
+        mutation_low_ = node->at(std::size_t{0}).as_double();
+        mutation_high_ = node->at(std::size_t{1}).as_double();
+        if (!(mutation_low_ >= 0.0 && mutation_low_ < mutation_high_ && mutation_high_ < 2.0)) {
+          node->fail(
+              fmt::format("expected {}, found [{}, {}]", what, mutation_low_, mutation_high_));
+        }
+        dither_ = true;
+      } else {
+        mutation_low_ = mutation_high_ = node->as_double();
+        if (!(mutation_low_ >= 0.0 && mutation_low_ < 2.0))
+          node->fail_expected(what);
+        dither_ = false;
+      }
+    }
+    if (auto node = s.find("recombination")) {
+      recombination_ = node->as_double();
+      if (!(recombination_ >= 0.0 && recombination_ <= 1.0)) {
+        node->fail_expected("a probability in [0, 1]");
+      }
+    }
+    if (auto node = s.find("init"))
+      latin_hypercube_ = node->as_choice({"latinhypercube", "random"}) == "latinhypercube";
+    if (auto node = s.find("tol")) {
+      tol_ = node->as_double();
+      if (!(tol_ >= 0.0))
+        node->fail_expected("a non-negative tolerance (0 disables it)");
+    }
+  }
+
+  void start(const SearchBox& box, std::uint64_t seed, std::size_t evaluation_budget) override {
+    if (box.lower.size() != box.upper.size() || box.lower.empty()) {
+      throw Error("de: the box needs as many lower as upper bounds, at least one");
+    }
+    for (std::size_t i = 0; i < box.lower.size(); ++i) {
+      if (!(box.lower[i] <= box.upper[i]) || !std::isfinite(box.lower[i]) ||
+          !std::isfinite(box.upper[i])) {
+        throw Error(fmt::format("de: bound {} is [{}, {}], expected finite lower <= upper", i,
+                                box.lower[i], box.upper[i]));
+      }
+    }
+    box_ = box;
+    random_.reseed(seed);
+    budget_ = evaluation_budget;
+    evaluations_ = 0;
+    generation_ = 0;
+    converged_ = false;
+    asked_ = 0;
+    members_ = std::max<std::size_t>(5, popsize_ * box.dimension());
+    population_ = initial_population();
+    energies_.assign(members_, kInf);
+    trials_.clear();
+    best_cost_ = kInf;
+    best_.assign(box.dimension(), 0.0);
+    for (std::size_t i = 0; i < best_.size(); ++i)
+      best_[i] = 0.5 * (box.lower[i] + box.upper[i]);
+  }
+
+  bool finished() const override {
+    return evaluations_ >= budget_ || generation_ > maxiter_ || converged_;
+  }
+
+  std::vector<Candidate> ask() override {
+    if (box_.lower.empty())
+      throw Error("de: ask() before start()");
+    if (asked_ != 0)
+      throw Error("de: ask() twice without tell() in between");
+    if (finished())
+      return {};
+    asked_ = std::min(members_, budget_ - evaluations_);
+    if (generation_ == 0) {
+      return std::vector<Candidate>(population_.begin(), population_.begin() + asked_);
+    }
+    const double scale = dither_ ? random_.uniform(mutation_low_, mutation_high_) : mutation_low_;
+    const std::size_t best = best_member();
+    const std::size_t n = box_.dimension();
+    trials_.assign(asked_, Candidate(n));
+    for (std::size_t target = 0; target < asked_; ++target) {
+      // Two distinct members other than the target, drawn without replacement.
+      std::size_t r0 = below(random_, members_ - 1);
+      if (r0 >= target)
+        ++r0;
+      std::size_t r1 = below(random_, members_ - 2);
+      const std::size_t skip_low = std::min(target, r0), skip_high = std::max(target, r0);
+      if (r1 >= skip_low)
+        ++r1;
+      if (r1 >= skip_high)
+        ++r1;
+      const std::size_t fill_point = below(random_, n);
+      Candidate& trial = trials_[target];
+      for (std::size_t j = 0; j < n; ++j) {
+        const bool cross = random_.uniform() < recombination_ || j == fill_point;
+        const double mutant =
+            population_[best][j] + scale * (population_[r0][j] - population_[r1][j]);
+        trial[j] =
+            std::clamp(cross ? mutant : population_[target][j], box_.lower[j], box_.upper[j]);
+      }
+    }
+    return trials_;
+  }
+
+  void tell(std::span<const Candidate> candidates, std::span<const double> costs) override {
+    if (candidates.size() != costs.size() || costs.size() != asked_) {
+      throw Error(fmt::format("de: told {} costs for {} candidates, the last ask() returned {}",
+                              costs.size(), candidates.size(), asked_));
+    }
+    for (std::size_t i = 0; i < costs.size(); ++i) {
+      const double cost = rank_value(costs[i]);
+      if (cost < best_cost_) {
+        best_cost_ = cost;
+        best_ = candidates[i];
+      }
+      if (generation_ == 0) {
+        energies_[i] = cost;
+      } else if (cost <= energies_[i]) {
+        energies_[i] = cost;
+        population_[i] = trials_[i];
+      }
+    }
+    evaluations_ += costs.size();
+    asked_ = 0;
+    if (generation_ > 0 && tol_ > 0.0)
+      converged_ = population_converged();
+    ++generation_;
+  }
+
+  const Candidate& best_candidate() const override { return best_; }
+  double best_cost() const override { return best_cost_; }
+  std::size_t evaluations() const override { return evaluations_; }
+
+ private:
+  std::vector<Candidate> initial_population() {
+    const std::size_t n = box_.dimension();
+    std::vector<Candidate> population(members_, Candidate(n));
+    if (latin_hypercube_) {
+      // SciPy's scheme: one point in each of `members_` equal strata per coordinate, the strata
+      // shuffled independently per coordinate.
+      const double segment = 1.0 / static_cast<double>(members_);
+      std::vector<double> samples(members_);
+      for (std::size_t j = 0; j < n; ++j) {
+        for (std::size_t k = 0; k < members_; ++k) {
+          samples[k] = segment * random_.uniform() + segment * static_cast<double>(k);
+        }
+        for (std::size_t k = members_ - 1; k > 0; --k)
+          std::swap(samples[k], samples[below(random_, k + 1)]);
+        for (std::size_t k = 0; k < members_; ++k) {
+          population[k][j] = box_.lower[j] + samples[k] * (box_.upper[j] - box_.lower[j]);
+        }
+      }
+    } else {
+      for (auto& member : population) {
+        for (std::size_t j = 0; j < n; ++j)
+          member[j] = random_.uniform(box_.lower[j], box_.upper[j]);
+      }
+    }
+    return population;
+  }
+
+  std::size_t best_member() const {
+    return static_cast<std::size_t>(std::min_element(energies_.begin(), energies_.end()) -
+                                    energies_.begin());
+  }
+
+  bool population_converged() const {
+    double sum = 0.0;
+    for (double e : energies_) {
+      if (!std::isfinite(e))
+        return false;
+      sum += e;
+    }
+    const double mean = sum / static_cast<double>(energies_.size());
+    double squares = 0.0;
+    for (double e : energies_)
+      squares += (e - mean) * (e - mean);
+    return std::sqrt(squares / static_cast<double>(energies_.size())) <= tol_ * std::abs(mean);
+  }
+
+  std::size_t popsize_ = 15;
+  double mutation_low_ = 0.5;
+  double mutation_high_ = 1.0;
+  bool dither_ = true;
+  double recombination_ = 0.7;
+  std::size_t maxiter_ = 1000;
+  bool latin_hypercube_ = true;
+  double tol_ = 0.01;
+
+  SearchBox box_;
+  Random random_;
+  std::size_t budget_ = 0;
+  std::size_t evaluations_ = 0;
+  std::size_t generation_ = 0;  // 0: the initial population is being evaluated
+  bool converged_ = false;
+  std::size_t members_ = 0;
+  std::size_t asked_ = 0;
+  std::vector<Candidate> population_;
+  std::vector<double> energies_;
+  std::vector<Candidate> trials_;
+  Candidate best_;
+  double best_cost_ = kInf;
+};
+
+}  // namespace
+}  // namespace gs::optimizers
+
+GAINSCHED_EXPORT_OPTIMIZER(gs::optimizers::DifferentialEvolution, "de", "1.0.0",
+                           "differential evolution like SciPy's default (best1bin, dithered)")

@@ -1,0 +1,524 @@
+// pagmo2 algorithms (cmaes, xnes, sade, pso_gen, de1220) behind the ask/tell interface.
+//
+// The mismatch: pagmo's evolve() calls the problem's fitness() itself, one decision vector at a
+// time, while ask/tell wants a whole batch out before any cost comes back. Of the five algorithms
+// only pso_gen can batch through a bfe, so bfe does not bridge them all; a helper thread parked
+// inside fitness() would, but hands out one candidate per ask() (no parallel evaluation) and
+// brings a thread into every run.
+//
+// The design here is "speculate, then replay", one generation at a time (gen = 1 per evolve):
+//   - ask(): copy the algorithm (its RNG and adapted state: memory is always on) and the
+//     population, and evolve the copy once with a problem whose fitness() looks the vector up in
+//     the costs told so far for this generation. A vector not found is recorded as missing and
+//     gets +inf. If anything was missing, the copy is thrown away and the missing vectors are the
+//     batch.
+//   - tell(): the costs go into the lookup table.
+//   - the next ask() evolves a fresh copy of the same snapshot. Once a pass finds every cost it
+//     asks for, that pass is exactly the generation pagmo would have run calling the real cost,
+//     and it is kept (algorithm and population).
+// In all five algorithms the vectors a generation evaluates are built before any of them is
+// compared (CMA-ES and xNES sample the whole generation first; sade and de1220 mutate from the
+// previous generation and its best; pso_gen moves every particle first), so one ask() returns the
+// whole generation and the replay finds everything: no evaluation is wasted. Were an algorithm to
+// depend on a cost within a generation, the replay would simply ask again for the vectors that
+// changed. A pass that evaluates nothing means pagmo stopped on its ftol/xtol: the run is finished.
+//
+// One generation per evolve() with memory on is, for cmaes, xnes, sade and de1220, bit for bit the
+// run a single long evolve() makes (checked against pagmo 2.18). Not for pso_gen: it restarts its
+// positions from the population (the personal bests) at every call, which cripples it. So pso_gen
+// is replayed from the start of the run instead: the snapshot is the initial population and an
+// algorithm built for the whole run, the table keeps every cost told, and each pass is cut (an
+// exception out of fitness()) at the end of the first generation with a miss. That costs pagmo's
+// bookkeeping quadratically in the number of generations, negligible next to the evaluations.
+//
+// Determinism: the snapshot is replayed from the same state, so the same seed gives the same
+// candidates. The initial population comes from gs::Random (uniform in the box) and is identical
+// everywhere; pagmo's own draws use std::mt19937 through the standard distributions, so runs are
+// reproducible on one standard library (libstdc++ here) but not bit-identical across them.
+//
+// Candidates always lie in the box: force_bounds is on for cmaes and xnes (the others keep to the
+// bounds themselves), and the bridge clips as a last resort. NaN costs reach pagmo as +inf.
+//
+// settings:
+//   algorithm: cmaes | xnes | sade | pso_gen | de1220   (required)
+//   population: 20          individuals per generation (cmaes >= 5, xnes >= 4, sade and de1220
+//                           >= 7, pso_gen >= 2)
+//   gen: absent = until the budget or pagmo's own stopping test; else the number of generations
+//   and, passed to the pagmo constructor with pagmo's defaults:
+//   cmaes:   cc, cs, c1, cmu (in [0, 1] or -1 = automatic), sigma0 (> 0, a fraction of the box
+//            width), ftol, xtol (>= 0)
+//   xnes:    eta_mu, eta_sigma, eta_b, sigma0 (in (0, 1] or -1 = automatic), ftol, xtol
+//   sade:    variant (1..18), variant_adptv (1..2), ftol, xtol
+//   de1220:  allowed_variants (a list of 1..18), variant_adptv (1..2), ftol, xtol
+//   pso_gen: omega ([0, 1]), eta1, eta2 ([0, 4]), max_vel ((0, 1]), variant (1..6),
+//            neighb_type (1..4), neighb_param (>= 1; for neighb_type 2, < 2 * population)
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <fmt/format.h>
+#include <pagmo/algorithm.hpp>
+#include <pagmo/algorithms/cmaes.hpp>
+#include <pagmo/algorithms/de1220.hpp>
+#include <pagmo/algorithms/pso_gen.hpp>
+#include <pagmo/algorithms/sade.hpp>
+#include <pagmo/algorithms/xnes.hpp>
+#include <pagmo/population.hpp>
+#include <pagmo/problem.hpp>
+#include <pagmo/types.hpp>
+
+#include "gainsched/config.hpp"
+#include "gainsched/error.hpp"
+#include "gainsched/optimizer.hpp"
+#include "gainsched/plugin.hpp"
+#include "gainsched/random.hpp"
+
+namespace gs::optimizers {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The exact bits, so -0.0 and 0.0 stay distinct keys as they are distinct vectors to pagmo.
+using VectorKey = std::vector<std::uint64_t>;
+VectorKey key_of(const pagmo::vector_double& x) {
+  VectorKey key(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i)
+    key[i] = std::bit_cast<std::uint64_t>(x[i]);
+  return key;
+}
+
+// What the problem's fitness() consults; owned by the bridge, shared by every copy of the problem.
+struct Oracle {
+  std::map<VectorKey, double> told;  // costs told since the snapshot
+  std::vector<pagmo::vector_double> missing;
+  std::size_t calls = 0;
+  std::size_t generation_size = 0;  // every algorithm here evaluates `population` per generation
+  std::optional<std::size_t> first_miss;  // call index
+  bool stop_after_missing_generation = false;
+};
+
+// Thrown out of fitness() to end a replay at the end of the first generation with a miss: what
+// pagmo would do next depends on costs nobody knows yet. Not a std::exception on purpose.
+struct StopPass {};
+
+struct BridgeProblem {
+  Oracle* oracle = nullptr;
+  pagmo::vector_double lower, upper;
+
+  pagmo::vector_double fitness(const pagmo::vector_double& x) const {
+    const std::size_t call = oracle->calls++;
+    if (oracle->stop_after_missing_generation && oracle->first_miss &&
+        call / oracle->generation_size > *oracle->first_miss / oracle->generation_size) {
+      throw StopPass{};
+    }
+    const VectorKey key = key_of(x);
+    if (auto it = oracle->told.find(key); it != oracle->told.end())
+      return {it->second};
+    if (!oracle->first_miss)
+      oracle->first_miss = call;
+    if (std::none_of(oracle->missing.begin(), oracle->missing.end(),
+                     [&](const pagmo::vector_double& m) { return key_of(m) == key; })) {
+      oracle->missing.push_back(x);
+    }
+    return {kInf};
+  }
+  std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const {
+    return {lower, upper};
+  }
+  std::string get_name() const { return "gainsched ask/tell bridge"; }
+};
+
+// The settings of one algorithm, read and checked; builds the pagmo object for a seed.
+class AlgorithmSettings {
+ public:
+  explicit AlgorithmSettings(const ConfigNode& s) {
+    auto algorithm = s.find("algorithm");
+    if (!algorithm)
+      s.fail("missing key 'algorithm' (one of cmaes, xnes, sade, pso_gen, de1220)");
+    name_ = algorithm->as_choice({"cmaes", "xnes", "sade", "pso_gen", "de1220"});
+    std::vector<std::string> allowed{"algorithm", "population", "gen"};
+    const auto add = [&](std::initializer_list<const char*> keys) {
+      allowed.insert(allowed.end(), keys.begin(), keys.end());
+    };
+    std::size_t minimum_population = 2;
+    if (name_ == "cmaes") {
+      add({"cc", "cs", "c1", "cmu", "sigma0", "ftol", "xtol"});
+      minimum_population = 5;
+    } else if (name_ == "xnes") {
+      add({"eta_mu", "eta_sigma", "eta_b", "sigma0", "ftol", "xtol"});
+      minimum_population = 4;
+    } else if (name_ == "sade") {
+      add({"variant", "variant_adptv", "ftol", "xtol"});
+      minimum_population = 7;
+    } else if (name_ == "de1220") {
+      add({"allowed_variants", "variant_adptv", "ftol", "xtol"});
+      minimum_population = 7;
+    } else {
+      add({"omega", "eta1", "eta2", "max_vel", "variant", "neighb_type", "neighb_param"});
+    }
+    s.allow_only(allowed);
+
+    if (auto node = s.find("population")) {
+      population_ = node->as_size();
+      if (population_ < minimum_population) {
+        node->fail_expected(
+            fmt::format("at least {} individuals for {}", minimum_population, name_));
+      }
+    } else if (population_ < minimum_population) {
+      population_ = minimum_population;
+    }
+    if (auto node = s.find("gen")) {
+      gen_ = node->as_size();
+      if (*gen_ == 0)
+        node->fail_expected("a positive number of generations");
+    }
+
+    ftol_ = non_negative(s, "ftol", ftol_);
+    xtol_ = non_negative(s, "xtol", xtol_);
+    if (name_ == "cmaes") {
+      for (auto [key, value] :
+           {std::pair{"cc", &cc_}, {"cs", &cs_}, {"c1", &c1_}, {"cmu", &cmu_}}) {
+        *value = unit_or_automatic(s, key, *value, true);
+      }
+      sigma0_ = 0.5;
+      if (auto node = s.find("sigma0")) {
+        sigma0_ = node->as_double();
+        if (!(sigma0_ > 0.0))
+          node->fail_expected("a positive step size (a fraction of the box width)");
+      }
+    } else if (name_ == "xnes") {
+      for (auto [key, value] : {std::pair{"eta_mu", &eta_mu_},
+                                {"eta_sigma", &eta_sigma_},
+                                {"eta_b", &eta_b_},
+                                {"sigma0", &sigma0_}}) {
+        *value = unit_or_automatic(s, key, *value, false);
+      }
+    } else if (name_ == "sade" || name_ == "de1220") {
+      variant_adptv_ = integer_in(s, "variant_adptv", 1, 1, 2);
+      if (name_ == "sade")
+        variant_ = integer_in(s, "variant", 2, 1, 18);
+      if (auto node = s.find("allowed_variants")) {
+        if (!node->is_sequence() || node->size() == 0) {
+          node->fail_expected("a non-empty list of variants in 1..18");
+        }
+        allowed_variants_.clear();
+        for (std::size_t i = 0; i < node->size(); ++i) {
+          const ConfigNode item = node->at(i);
+          const std::size_t v = item.as_size();
+          if (v < 1 || v > 18)
+            item.fail_expected("a variant in 1..18");
+          allowed_variants_.push_back(static_cast<unsigned>(v));
+        }
+      }
+    } else {
+      omega_ = number_in(s, "omega", 0.7298, 0.0, 1.0, "a number in [0, 1]");
+      eta1_ = number_in(s, "eta1", 2.05, 0.0, 4.0, "a number in [0, 4]");
+      eta2_ = number_in(s, "eta2", 2.05, 0.0, 4.0, "a number in [0, 4]");
+      max_vel_ = 0.5;
+      if (auto node = s.find("max_vel")) {
+        max_vel_ = node->as_double();
+        if (!(max_vel_ > 0.0 && max_vel_ <= 1.0))
+          node->fail_expected("a fraction in (0, 1]");
+      }
+      variant_ = integer_in(s, "variant", 5, 1, 6);
+      neighb_type_ = integer_in(s, "neighb_type", 2, 1, 4);
+      neighb_param_ = integer_in(s, "neighb_param", 4, 1, std::numeric_limits<unsigned>::max());
+      // pagmo's ring topology reads past the swarm (and crashes) when the radius reaches it.
+      if (neighb_type_ == 2 && (neighb_param_ < 2 || neighb_param_ >= 2 * population_)) {
+        (s.find("neighb_param") ? *s.find("neighb_param") : s)
+            .fail(fmt::format("expected, for the ring topology (neighb_type 2), a neighbourhood "
+                              "size in [2, {}) (twice the population), found {}",
+                              2 * population_, neighb_param_));
+      }
+    }
+    try {
+      (void)make(0);
+    } catch (const std::invalid_argument& e) {
+      s.fail(fmt::format("pagmo refused the settings of {}: {}", name_, e.what()));
+    }
+  }
+
+  /// pso_gen keeps its velocities between evolve() calls but restarts its positions from the
+  /// population (its personal bests), so one generation per call is not the run pagmo would make.
+  /// The others, with memory on, give bit for bit the same run one generation at a time.
+  bool replays_from_start() const { return name_ == "pso_gen"; }
+
+  /// One generation per evolve() with memory on, or, when replaying from the start, `generations`.
+  pagmo::algorithm make(unsigned seed, unsigned generations = 1u) const {
+    if (name_ == "cmaes") {
+      return pagmo::algorithm(
+          pagmo::cmaes(1u, cc_, cs_, c1_, cmu_, sigma0_, ftol_, xtol_, true, true, seed));
+    }
+    if (name_ == "xnes") {
+      return pagmo::algorithm(
+          pagmo::xnes(1u, eta_mu_, eta_sigma_, eta_b_, sigma0_, ftol_, xtol_, true, true, seed));
+    }
+    if (name_ == "sade") {
+      return pagmo::algorithm(pagmo::sade(1u, variant_, variant_adptv_, ftol_, xtol_, true, seed));
+    }
+    if (name_ == "de1220") {
+      return pagmo::algorithm(
+          pagmo::de1220(1u, allowed_variants_, variant_adptv_, ftol_, xtol_, true, seed));
+    }
+    return pagmo::algorithm(pagmo::pso_gen(generations, omega_, eta1_, eta2_, max_vel_, variant_,
+                                           neighb_type_, neighb_param_, false, seed));
+  }
+
+  const std::string& name() const { return name_; }
+  std::size_t population() const { return population_; }
+  std::optional<std::size_t> generations() const { return gen_; }
+
+ private:
+  static double non_negative(const ConfigNode& s, std::string_view key, double fallback) {
+    auto node = s.find(key);
+    if (!node)
+      return fallback;
+    const double value = node->as_double();
+    if (!(value >= 0.0))
+      node->fail_expected("a non-negative tolerance");
+    return value;
+  }
+  // cmaes takes [0, 1], xnes (0, 1]; -1 lets pagmo pick from the dimension and population.
+  static double unit_or_automatic(const ConfigNode& s, std::string_view key, double fallback,
+                                  bool zero_allowed) {
+    auto node = s.find(key);
+    if (!node)
+      return fallback;
+    const double value = node->as_double();
+    const bool in_range =
+        zero_allowed ? (value >= 0.0 && value <= 1.0) : (value > 0.0 && value <= 1.0);
+    if (!in_range && value != -1.0) {
+      node->fail_expected(zero_allowed ? "a number in [0, 1], or -1 for automatic"
+                                       : "a number in (0, 1], or -1 for automatic");
+    }
+    return value;
+  }
+  static double number_in(const ConfigNode& s, std::string_view key, double fallback, double low,
+                          double high, const char* what) {
+    auto node = s.find(key);
+    if (!node)
+      return fallback;
+    const double value = node->as_double();
+    if (!(value >= low && value <= high))
+      node->fail_expected(what);
+    return value;
+  }
+  static unsigned integer_in(const ConfigNode& s, std::string_view key, unsigned fallback,
+                             unsigned low, unsigned high) {
+    auto node = s.find(key);
+    if (!node)
+      return fallback;
+    const std::size_t value = node->as_size();
+    if (value < low || value > high) {
+      node->fail_expected(high == std::numeric_limits<unsigned>::max()
+                              ? fmt::format("an integer >= {}", low)
+                              : fmt::format("an integer in {}..{}", low, high));
+    }
+    return static_cast<unsigned>(value);
+  }
+
+  std::string name_;
+  std::size_t population_ = 20;
+  std::optional<std::size_t> gen_;
+  double ftol_ = 1e-6, xtol_ = 1e-6;
+  double cc_ = -1, cs_ = -1, c1_ = -1, cmu_ = -1, sigma0_ = -1;
+  double eta_mu_ = -1, eta_sigma_ = -1, eta_b_ = -1;
+  unsigned variant_ = 2, variant_adptv_ = 1;
+  std::vector<unsigned> allowed_variants_{2u, 3u, 7u, 10u, 13u, 14u, 15u, 16u};
+  double omega_ = 0.7298, eta1_ = 2.05, eta2_ = 2.05, max_vel_ = 0.5;
+  unsigned neighb_type_ = 2, neighb_param_ = 4;
+};
+
+class PagmoBridge final : public Optimizer {
+ public:
+  explicit PagmoBridge(const OptimizerArgs& args) : settings_(args.settings), random_(0) {}
+  PagmoBridge(const PagmoBridge&) = delete;  // the problem copies point at oracle_
+  PagmoBridge& operator=(const PagmoBridge&) = delete;
+
+  void start(const SearchBox& box, std::uint64_t seed, std::size_t evaluation_budget) override {
+    if (box.lower.size() != box.upper.size() || box.lower.empty()) {
+      throw Error("pagmo: the box needs as many lower as upper bounds, at least one");
+    }
+    for (std::size_t i = 0; i < box.lower.size(); ++i) {
+      if (!(box.lower[i] <= box.upper[i]) || !std::isfinite(box.lower[i]) ||
+          !std::isfinite(box.upper[i])) {
+        throw Error(fmt::format("pagmo: bound {} is [{}, {}], expected finite lower <= upper", i,
+                                box.lower[i], box.upper[i]));
+      }
+    }
+    box_ = box;
+    random_.reseed(derive_seed(seed, {0}));
+    budget_ = evaluation_budget;
+    evaluations_ = 0;
+    generations_ = 0;
+    converged_ = false;
+    oracle_ = Oracle{};
+    pending_.clear();
+    asked_ = 0;
+    initial_.clear();
+    best_cost_ = kInf;
+    best_.assign(box.dimension(), 0.0);
+    for (std::size_t i = 0; i < best_.size(); ++i)
+      best_[i] = 0.5 * (box.lower[i] + box.upper[i]);
+    oracle_.generation_size = settings_.population();
+    oracle_.stop_after_missing_generation = settings_.replays_from_start();
+    guarded([&] {
+      // Enough generations to spend the budget when replaying from the start.
+      const std::size_t generations =
+          settings_.generations().value_or(evaluation_budget / settings_.population() + 1);
+      // pagmo seeds are 32 bits; derive them so nearby run seeds do not share streams.
+      algorithm_ = settings_.make(static_cast<unsigned>(derive_seed(seed, {1})),
+                                  static_cast<unsigned>(std::min<std::size_t>(
+                                      generations, std::numeric_limits<unsigned>::max())));
+      population_ = pagmo::population(pagmo::problem(BridgeProblem{&oracle_, box.lower, box.upper}),
+                                      0u, static_cast<unsigned>(derive_seed(seed, {2})));
+    });
+    started_ = true;
+  }
+
+  bool finished() const override {
+    return evaluations_ >= budget_ || converged_ ||
+           (settings_.generations() && generations_ >= *settings_.generations());
+  }
+
+  std::vector<Candidate> ask() override {
+    if (!started_)
+      throw Error("pagmo: ask() before start()");
+    if (asked_ != 0)
+      throw Error("pagmo: ask() twice without tell() in between");
+    if (finished())
+      return {};
+    const std::size_t left = budget_ - evaluations_;
+    if (population_.size() == 0) {
+      initial_.assign(std::min(settings_.population(), left), Candidate(box_.dimension()));
+      for (auto& x : initial_) {
+        for (std::size_t i = 0; i < x.size(); ++i)
+          x[i] = random_.uniform(box_.lower[i], box_.upper[i]);
+      }
+      asked_ = initial_.size();
+      return initial_;
+    }
+    while (true) {
+      oracle_.missing.clear();
+      oracle_.calls = 0;
+      oracle_.first_miss.reset();
+      pagmo::algorithm trial_algorithm = algorithm_;
+      pagmo::population evolved;
+      try {
+        guarded([&] { evolved = trial_algorithm.evolve(population_); });
+      } catch (const StopPass&) {
+      }
+      if (settings_.replays_from_start()) {
+        generations_ =
+            (oracle_.first_miss ? *oracle_.first_miss : oracle_.calls) / settings_.population();
+        // A pass without a miss is the whole run: pagmo stopped or used up its generations.
+        if (!oracle_.first_miss)
+          converged_ = true;
+      }
+      if (!oracle_.missing.empty()) {
+        pending_ = oracle_.missing;
+        if (pending_.size() > left)
+          pending_.resize(left);
+        asked_ = pending_.size();
+        std::vector<Candidate> batch = pending_;
+        for (auto& x : batch) {
+          for (std::size_t i = 0; i < x.size(); ++i)
+            x[i] = std::clamp(x[i], box_.lower[i], box_.upper[i]);
+        }
+        return batch;
+      }
+      if (settings_.replays_from_start())
+        return {};
+      // Every cost was known: this pass is the real generation.
+      algorithm_ = std::move(trial_algorithm);
+      population_ = std::move(evolved);
+      oracle_.told.clear();
+      ++generations_;
+      if (oracle_.calls == 0)
+        converged_ = true;
+      if (finished())
+        return {};
+    }
+  }
+
+  void tell(std::span<const Candidate> candidates, std::span<const double> costs) override {
+    if (candidates.size() != costs.size() || costs.size() != asked_) {
+      throw Error(fmt::format("pagmo: told {} costs for {} candidates, the last ask() returned {}",
+                              costs.size(), candidates.size(), asked_));
+    }
+    for (std::size_t i = 0; i < costs.size(); ++i) {
+      const double cost = std::isnan(costs[i]) ? kInf : costs[i];
+      if (cost < best_cost_) {
+        best_cost_ = cost;
+        best_ = candidates[i];
+      }
+    }
+    if (population_.size() == 0) {
+      // Members past a budget cut never reach pagmo: it is finished anyway.
+      if (costs.size() == settings_.population()) {
+        guarded([&] {
+          for (std::size_t i = 0; i < costs.size(); ++i) {
+            population_.push_back(initial_[i], {std::isnan(costs[i]) ? kInf : costs[i]});
+          }
+        });
+      }
+      initial_.clear();
+    } else {
+      for (std::size_t i = 0; i < costs.size(); ++i) {
+        oracle_.told[key_of(pending_[i])] = std::isnan(costs[i]) ? kInf : costs[i];
+      }
+      pending_.clear();
+    }
+    evaluations_ += costs.size();
+    asked_ = 0;
+  }
+
+  const Candidate& best_candidate() const override { return best_; }
+  double best_cost() const override { return best_cost_; }
+  std::size_t evaluations() const override { return evaluations_; }
+
+ private:
+  // pagmo reports through std exceptions; the engine expects gainsched's.
+  template <class Call>
+  void guarded(Call&& call) {
+    try {
+      call();
+    } catch (const Error&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw Error(fmt::format("pagmo {}: {}", settings_.name(), e.what()));
+    }
+  }
+
+  AlgorithmSettings settings_;
+  SearchBox box_;
+  Random random_;
+  bool started_ = false;
+  std::size_t budget_ = 0;
+  std::size_t evaluations_ = 0;
+  std::size_t generations_ = 0;
+  bool converged_ = false;
+  Oracle oracle_;
+  pagmo::algorithm algorithm_;
+  pagmo::population population_;
+  std::vector<Candidate> initial_;
+  std::vector<pagmo::vector_double> pending_;
+  std::size_t asked_ = 0;
+  Candidate best_;
+  double best_cost_ = kInf;
+};
+
+}  // namespace
+}  // namespace gs::optimizers
+
+GAINSCHED_EXPORT_OPTIMIZER(gs::optimizers::PagmoBridge, "pagmo", "1.0.0",
+                           "pagmo2's cmaes, xnes, sade, pso_gen and de1220 through ask/tell")

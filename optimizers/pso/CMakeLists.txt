@@ -1,0 +1,1 @@
+gainsched_add_plugin(pso KIND optimizer SOURCES pso.cpp)

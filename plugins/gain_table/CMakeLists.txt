@@ -1,0 +1,1 @@
+gainsched_add_plugin(gain_table KIND controller SOURCES gain_table_controller.cpp)

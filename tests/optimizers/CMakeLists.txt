@@ -1,0 +1,8 @@
+gainsched_add_test(optimizers_test SOURCES optimizers_test.cpp)
+# gainsched_add_test already waits for every plugin registered so far; say which ones this test
+# loads in case tests/ is ever configured before optimizers/.
+foreach(plugin pso de random_search pagmo)
+  if(TARGET gainsched_optimizer_${plugin})
+    add_dependencies(optimizers_test gainsched_optimizer_${plugin})
+  endif()
+endforeach()
