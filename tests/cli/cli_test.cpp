@@ -131,6 +131,55 @@ TEST_F(CliTest, FailedRunExitsWithStatusOne) {
   EXPECT_THAT(r.output, HasSubstr("cvode_bdf"));
 }
 
+TEST_F(CliTest, TrainThenEvaluateThePolicy) {
+  const std::string file = write("train.yaml", R"(preset: paper
+controllers:
+  pid:
+    plugin: pid
+    settings:
+      loops:
+        - {measured: Cb, input: Tc, kp: 3.09, tau_i: 0.034, tau_d: 0.83,
+           bounds: {kp: [-5, 25], tau_i: [0, 20], tau_d: [0.01, 10]}}
+        - {measured: V, input: Fin, kp: 0.84, tau_i: 1.85, tau_d: 0.08,
+           bounds: {kp: [0, 1], tau_i: [0, 2], tau_d: [0.01, 1]}}
+    training:
+      optimizer: random_search
+      settings: {batch_size: 4}
+      scenarios: training
+      evaluations: 8
+      noise: false
+)");
+  const CommandResult trained = run("train " + file + " --threads 2 --seed 5 --out " + (out_ / "t").string());
+  ASSERT_EQ(trained.status, 0) << trained.output;
+  EXPECT_THAT(trained.output, HasSubstr("training 'pid' with random_search on training"));
+  EXPECT_THAT(trained.output, HasSubstr("evaluations      8/8"));
+  EXPECT_THAT(trained.output, HasSubstr("after 8 evaluations"));
+  std::ifstream policy_file(out_ / "t" / "policy.json");
+  const auto policy = nlohmann::json::parse(policy_file);
+  const double best = policy["gainsched"]["best_cost"].get<double>();
+  EXPECT_EQ(policy["gainsched"]["seed"], 5);
+  EXPECT_TRUE(policy["parameters"].contains("Cb.kp"));
+  std::ifstream curve(out_ / "t" / "learning_curve.csv");
+  std::string header;
+  std::getline(curve, header);
+  EXPECT_EQ(header, "batch,evaluations,best,batch_best,batch_median,seconds");
+
+  // The policy's noise-free training return is the cost training reported for it.
+  const CommandResult evaluated =
+      run("evaluate " + file + " --controller pid --policy " + (out_ / "t" / "policy.json").string() +
+          " --scenario training --noise off --reps 2 --out " + (out_ / "e").string());
+  ASSERT_EQ(evaluated.status, 0) << evaluated.output;
+  std::ifstream summary_file(out_ / "e" / "summary.json");
+  const auto summary = nlohmann::json::parse(summary_file);
+  EXPECT_DOUBLE_EQ(summary["reward_mean"].get<double>(), -best);
+  EXPECT_EQ(summary["reward_std"].get<double>(), 0.0);
+  EXPECT_TRUE(fs::exists(out_ / "e" / "trajectory.csv"));
+
+  const CommandResult bad = run("evaluate " + file + " --controller pid --policy " + file);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_THAT(bad.output, HasSubstr("not valid JSON"));
+}
+
 TEST_F(CliTest, PluginsListsTheShippedPlugins) {
   const CommandResult r = run("plugins");
   EXPECT_EQ(r.status, 0);

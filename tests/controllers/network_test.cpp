@@ -91,6 +91,10 @@ TEST(Network, ForwardDoesNotAllocate) {
   }
   EXPECT_EQ(allocations, 0u);
   EXPECT_TRUE(std::isfinite(output[0]));
+  // The counter does see allocations made inside the library.
+  testing::CountAllocations counter;
+  EXPECT_EQ(mlp.parameter_names().size(), mlp.parameter_count());
+  EXPECT_GT(counter.count(), 0u);
 }
 
 TEST(Network, ParametersAreLayerByLayerWeightsRowMajorThenBiases) {
