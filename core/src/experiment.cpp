@@ -336,7 +336,7 @@ void Experiment::parse_controllers() {
     const ConfigNode section = node[name];
     section.allow_only({"plugin", "description", "settings", "training"});
     ControllerSpec spec{name, section["plugin"].as_string(), section,
-                        section.find("settings").value_or(empty_settings(section))};
+                        section.find("settings").value_or(empty_settings(section)), std::nullopt};
     if (defaults) {
       if (auto plugin_defaults = defaults->find(spec.plugin)) {
         spec.settings = spec.settings.layered_over(*plugin_defaults);

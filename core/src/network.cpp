@@ -5,9 +5,9 @@
 #include <cmath>
 #include <fstream>
 
-#include <Eigen/Core>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <Eigen/Core>
 
 #include "gainsched/config.hpp"
 #include "gainsched/error.hpp"
@@ -28,13 +28,16 @@ void activate(Activation activation, double* values, std::size_t count) {
     case Activation::identity:
       return;
     case Activation::relu:
-      for (std::size_t i = 0; i < count; ++i) values[i] = values[i] > 0.0 ? values[i] : 0.0;
+      for (std::size_t i = 0; i < count; ++i)
+        values[i] = values[i] > 0.0 ? values[i] : 0.0;
       return;
     case Activation::tanh:
-      for (std::size_t i = 0; i < count; ++i) values[i] = std::tanh(values[i]);
+      for (std::size_t i = 0; i < count; ++i)
+        values[i] = std::tanh(values[i]);
       return;
     case Activation::sigmoid:
-      for (std::size_t i = 0; i < count; ++i) values[i] = 1.0 / (1.0 + std::exp(-values[i]));
+      for (std::size_t i = 0; i < count; ++i)
+        values[i] = 1.0 / (1.0 + std::exp(-values[i]));
       return;
   }
 }
@@ -45,7 +48,8 @@ std::string shape_text(const std::vector<std::size_t>& sizes) {
 
 // Reads `json[key]` as an activation name and checks it against the configured one.
 void check_activation(const nlohmann::json& json, const char* key, Activation configured) {
-  if (!json.contains(key)) return;
+  if (!json.contains(key))
+    return;
   const auto& value = json[key];
   if (!value.is_string()) {
     throw ConfigError(fmt::format("policy JSON: {} must be a string, found {}", key, value.dump()));
@@ -57,8 +61,9 @@ void check_activation(const nlohmann::json& json, const char* key, Activation co
     throw ConfigError(fmt::format("policy JSON: {}: {}", key, e.what()));
   }
   if (found != configured) {
-    throw ConfigError(fmt::format("policy JSON: {} is '{}', but the network is configured with '{}'",
-                                  key, activation_name(found), activation_name(configured)));
+    throw ConfigError(
+        fmt::format("policy JSON: {} is '{}', but the network is configured with '{}'", key,
+                    activation_name(found), activation_name(configured)));
   }
 }
 
@@ -81,7 +86,8 @@ const char* activation_name(Activation activation) {
 Activation parse_activation(std::string_view name) {
   std::vector<std::string> names;
   for (Activation a : kActivations) {
-    if (name == activation_name(a)) return a;
+    if (name == activation_name(a))
+      return a;
     names.emplace_back(activation_name(a));
   }
   throw ConfigError(
@@ -92,11 +98,13 @@ NetworkShape NetworkShape::from_config(const ConfigNode& node) {
   node.allow_only({"hidden", "activation", "output_activation"});
   NetworkShape shape;
   const ConfigNode hidden = node["hidden"];
-  if (!hidden.is_sequence()) hidden.fail_expected("a list of layer widths, such as [16, 16]");
+  if (!hidden.is_sequence())
+    hidden.fail_expected("a list of layer widths, such as [16, 16]");
   for (std::size_t i = 0; i < hidden.size(); ++i) {
     const ConfigNode width = hidden.at(i);
     shape.hidden.push_back(width.as_size());
-    if (shape.hidden.back() == 0) width.fail("expected a layer width of at least 1, found 0");
+    if (shape.hidden.back() == 0)
+      width.fail("expected a layer width of at least 1, found 0");
   }
   const auto read = [&](const char* key, Activation& into) {
     if (auto value = node.find(key)) {
@@ -113,8 +121,8 @@ Mlp::Mlp(std::size_t inputs, const NetworkShape& shape, std::size_t outputs) : s
   sizes_.insert(sizes_.end(), shape.hidden.begin(), shape.hidden.end());
   sizes_.push_back(outputs);
   if (std::find(sizes_.begin(), sizes_.end(), std::size_t{0}) != sizes_.end()) {
-    throw ConfigError(fmt::format("a network needs every layer at least 1 wide, found {}",
-                                  shape_text(sizes_)));
+    throw ConfigError(
+        fmt::format("a network needs every layer at least 1 wide, found {}", shape_text(sizes_)));
   }
   std::size_t count = 0;
   for (std::size_t layer = 0; layer + 1 < sizes_.size(); ++layer) {
@@ -133,8 +141,8 @@ std::string Mlp::layer_name(std::size_t layer) const {
 
 void Mlp::set_parameters(std::span<const double> values) {
   if (values.size() != parameters_.size()) {
-    throw ConfigError(fmt::format("network {}: expected {} parameters, got {}",
-                                  shape_text(sizes_), parameters_.size(), values.size()));
+    throw ConfigError(fmt::format("network {}: expected {} parameters, got {}", shape_text(sizes_),
+                                  parameters_.size(), values.size()));
   }
   for (std::size_t i = 0; i < values.size(); ++i) {
     if (!std::isfinite(values[i])) {
@@ -205,16 +213,17 @@ nlohmann::json Mlp::to_json() const {
 
 void Mlp::load_json(const nlohmann::json& json) {
   if (!json.is_object()) {
-    throw ConfigError("policy JSON: expected an object with 'layers', 'activation' and "
-                      "'output_activation'");
+    throw ConfigError(
+        "policy JSON: expected an object with 'layers', 'activation' and "
+        "'output_activation'");
   }
   for (const auto& [key, value] : json.items()) {
     static const std::array<const char*, 5> known{"activation", "output_activation", "layers",
                                                   "source", "gainsched"};
     if (std::find_if(known.begin(), known.end(), [&](const char* k) { return key == k; }) ==
         known.end()) {
-      throw ConfigError(fmt::format("policy JSON: unknown key '{}' (expected: {})", key,
-                                    fmt::join(known, ", ")));
+      throw ConfigError(
+          fmt::format("policy JSON: unknown key '{}' (expected: {})", key, fmt::join(known, ", ")));
     }
   }
   check_activation(json, "activation", shape_.activation);
@@ -251,8 +260,9 @@ void Mlp::load_json(const nlohmann::json& json) {
     const std::size_t found_columns =
         !weight.empty() && weight[0].is_array() ? weight[0].size() : 0;
     if (weight.size() != out || found_columns != in) {
-      throw ConfigError(fmt::format("policy JSON: {}: weight is {} x {}, expected {} x {} (out x in)",
-                                    where, weight.size(), found_columns, out, in));
+      throw ConfigError(
+          fmt::format("policy JSON: {}: weight is {} x {}, expected {} x {} (out x in)", where,
+                      weight.size(), found_columns, out, in));
     }
     if (bias.size() != out) {
       throw ConfigError(fmt::format("policy JSON: {}: bias has {} entries, expected {}", where,
@@ -288,7 +298,8 @@ void Mlp::load_json(const nlohmann::json& json) {
 nlohmann::json read_json_file(const ConfigNode& node) {
   const std::filesystem::path file = node.resolve_path(node.as_string());
   std::ifstream in(file);
-  if (!in) node.fail(fmt::format("cannot open '{}'", file.string()));
+  if (!in)
+    node.fail(fmt::format("cannot open '{}'", file.string()));
   try {
     return nlohmann::json::parse(in);
   } catch (const nlohmann::json::exception& e) {

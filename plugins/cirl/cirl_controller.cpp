@@ -54,14 +54,16 @@ PidOptions read_pid_options(const ConfigNode& s) {
   }
   if (auto offset = s.find("tau_i_offset")) {
     options.tau_i_offset = offset->as_double();
-    if (options.tau_i_offset < 0.0) offset->fail_expected("a non-negative number");
+    if (options.tau_i_offset < 0.0)
+      offset->fail_expected("a non-negative number");
   }
   return options;
 }
 
 std::array<double, 2> read_range(const ConfigNode& range) {
   const auto values = range.as_doubles();
-  if (values.size() != 2) range.fail_expected("[low, high]");
+  if (values.size() != 2)
+    range.fail_expected("[low, high]");
   if (!(values[0] < values[1])) {
     range.fail(fmt::format("expected low < high, found [{}, {}]", values[0], values[1]));
   }
@@ -78,11 +80,21 @@ class CirlController final : public Controller {
     const PidOptions options = read_pid_options(s);
 
     const ConfigNode loops = s["loops"];
-    if (!loops.is_sequence() || loops.size() == 0) loops.fail("expected at least one loop");
+    if (!loops.is_sequence() || loops.size() == 0)
+      loops.fail("expected at least one loop");
     std::vector<PidLoop> pid_loops;
     std::vector<bool> input_used(args.plant.input_count(), false);
     for (std::size_t i = 0; i < loops.size(); ++i) {
       const ConfigNode loop = loops.at(i);
+      for (const char* gain : kGainNames) {
+        // A pid-style loop pasted in: say why rather than just "unknown key".
+        if (auto fixed = loop.find(gain)) {
+          fixed->fail(
+              fmt::format("cirl loops take no fixed gains (the network sets {} at every "
+                          "step within bounds.{})",
+                          gain, gain));
+        }
+      }
       loop.allow_only({"measured", "input", "bounds"});
       const ConfigNode measured = loop["measured"];
       const std::string measured_name = measured.as_string();
@@ -109,9 +121,10 @@ class CirlController final : public Controller {
         const ConfigNode range = bounds[kGainNames[g]];
         const auto [low, high] = read_range(range);
         if (g == 1 && low + options.tau_i_offset <= 0.0) {
-          range.fail(fmt::format("tau_i may reach {} but tau_i + tau_i_offset must stay positive "
-                                 "(tau_i_offset is {})",
-                                 low, options.tau_i_offset));
+          range.fail(
+              fmt::format("tau_i may reach {} but tau_i + tau_i_offset must stay positive "
+                          "(tau_i_offset is {})",
+                          low, options.tau_i_offset));
         }
         gain_low_.push_back(low);
         gain_high_.push_back(high);
@@ -119,7 +132,8 @@ class CirlController final : public Controller {
       }
     }
     const std::size_t actions = gain_low_.size();
-    for (std::size_t i = 0; i < actions; ++i) signal_names_.push_back(fmt::format("a{}", i));
+    for (std::size_t i = 0; i < actions; ++i)
+      signal_names_.push_back(fmt::format("a{}", i));
 
     network_ = Mlp(features_.size(), NetworkShape::from_config(s["network"]), actions);
     double weight_low = -10.0;
@@ -149,8 +163,8 @@ class CirlController final : public Controller {
       try {
         load(json);
       } catch (const ConfigError& e) {
-        policy->fail(fmt::format("{}: {}", policy->resolve_path(policy->as_string()).string(),
-                                 e.what()));
+        policy->fail(
+            fmt::format("{}: {}", policy->resolve_path(policy->as_string()).string(), e.what()));
       }
     }
   }
@@ -195,9 +209,9 @@ class CirlController final : public Controller {
 
   nlohmann::json save() const override {
     nlohmann::json json = network_.to_json();
-    std::vector<std::string> outputs(signal_names_.begin(),
-                                     signal_names_.begin() +
-                                         static_cast<std::ptrdiff_t>(gain_low_.size()));
+    std::vector<std::string> outputs(
+        signal_names_.begin(),
+        signal_names_.begin() + static_cast<std::ptrdiff_t>(gain_low_.size()));
     json["gainsched"] = {{"plugin", "cirl"},
                          {"inputs", features_.names()},
                          {"outputs", outputs},
@@ -212,7 +226,7 @@ class CirlController final : public Controller {
   Mlp network_;
   PidLayer layer_;
   ParameterSpace space_;
-  std::vector<double> gain_low_;   // per gain, loop by loop
+  std::vector<double> gain_low_;  // per gain, loop by loop
   std::vector<double> gain_high_;
   std::vector<double> features_buffer_;
   std::vector<PidGains> gains_;

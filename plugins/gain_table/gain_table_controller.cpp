@@ -51,7 +51,8 @@ class GainTableController final : public Controller {
 
     const ConfigNode breakpoints = s["breakpoints"];
     breakpoints_ = breakpoints.as_doubles();
-    if (breakpoints_.empty()) breakpoints.fail("expected at least one breakpoint");
+    if (breakpoints_.empty())
+      breakpoints.fail("expected at least one breakpoint");
     for (std::size_t i = 1; i < breakpoints_.size(); ++i) {
       if (!(breakpoints_[i - 1] < breakpoints_[i])) {
         breakpoints.at(i).fail(fmt::format("breakpoints must increase strictly, found {} after {}",
@@ -61,7 +62,8 @@ class GainTableController final : public Controller {
     const std::size_t points = breakpoints_.size();
 
     const ConfigNode loops = s["loops"];
-    if (!loops.is_sequence() || loops.size() == 0) loops.fail("expected at least one loop");
+    if (!loops.is_sequence() || loops.size() == 0)
+      loops.fail("expected at least one loop");
     std::vector<PidLoop> pid_loops;
     std::vector<bool> input_used(args.plant.input_count(), false);
     std::vector<double> initial;
@@ -87,7 +89,8 @@ class GainTableController final : public Controller {
       pid_loops.push_back(pid_loop);
 
       const auto bounds = loop.find("bounds");
-      if (bounds) bounds->allow_only({"kp", "tau_i", "tau_d"});
+      if (bounds)
+        bounds->allow_only({"kp", "tau_i", "tau_d"});
       const ConfigNode table = loop["table"];
       table.allow_only({"kp", "tau_i", "tau_d"});
       for (std::size_t g = 0; g < kGainNames.size(); ++g) {
@@ -96,7 +99,8 @@ class GainTableController final : public Controller {
         if (bounds && bounds->has(kGainNames[g])) {
           const ConfigNode range = (*bounds)[kGainNames[g]];
           const auto values = range.as_doubles();
-          if (values.size() != 2) range.fail_expected("[low, high]");
+          if (values.size() != 2)
+            range.fail_expected("[low, high]");
           low = values[0];
           high = values[1];
           if (!(low < high)) {
@@ -162,9 +166,8 @@ class GainTableController final : public Controller {
     if (x >= breakpoints_.back()) {
       lo = points - 1;
     } else if (x > breakpoints_.front()) {
-      lo = static_cast<std::size_t>(
-               std::upper_bound(breakpoints_.begin(), breakpoints_.end(), x) -
-               breakpoints_.begin()) -
+      lo = static_cast<std::size_t>(std::upper_bound(breakpoints_.begin(), breakpoints_.end(), x) -
+                                    breakpoints_.begin()) -
            1;
       w = (x - breakpoints_[lo]) / (breakpoints_[lo + 1] - breakpoints_[lo]);
     }
@@ -185,8 +188,8 @@ class GainTableController final : public Controller {
   std::vector<double> parameters() const override { return parameters_; }
   void set_parameters(std::span<const double> values) override {
     if (values.size() != space_.size()) {
-      throw ConfigError(fmt::format("gain_table: expected {} parameters, got {}", space_.size(),
-                                    values.size()));
+      throw ConfigError(
+          fmt::format("gain_table: expected {} parameters, got {}", space_.size(), values.size()));
     }
     for (std::size_t i = 0; i < values.size(); ++i) {
       if (!std::isfinite(values[i])) {
@@ -196,8 +199,8 @@ class GainTableController final : public Controller {
     }
     parameters_.assign(values.begin(), values.end());
     for (std::size_t i = 0; i < values.size(); ++i) {
-      table_[i] = normalised_ ? from_unit_interval(values[i], gain_low_[i], gain_high_[i])
-                              : values[i];
+      table_[i] =
+          normalised_ ? from_unit_interval(values[i], gain_low_[i], gain_high_[i]) : values[i];
     }
   }
 
@@ -206,8 +209,9 @@ class GainTableController final : public Controller {
     node.allow_only({"setpoint", "measurement"});
     const bool setpoint = node.has("setpoint");
     if (setpoint == node.has("measurement")) {
-      node.fail_expected("exactly one of {setpoint: <controlled variable>} or "
-                         "{measurement: <state>}");
+      node.fail_expected(
+          "exactly one of {setpoint: <controlled variable>} or "
+          "{measurement: <state>}");
     }
     schedule_on_setpoint_ = setpoint;
     if (setpoint) {
@@ -240,7 +244,8 @@ class GainTableController final : public Controller {
     }
     if (auto offset = s.find("tau_i_offset")) {
       options.tau_i_offset = offset->as_double();
-      if (options.tau_i_offset < 0.0) offset->fail_expected("a non-negative number");
+      if (options.tau_i_offset < 0.0)
+        offset->fail_expected("a non-negative number");
     }
     return options;
   }

@@ -32,7 +32,8 @@ namespace {
 
 std::array<double, 2> read_range(const ConfigNode& range) {
   const auto values = range.as_doubles();
-  if (values.size() != 2) range.fail_expected("[low, high]");
+  if (values.size() != 2)
+    range.fail_expected("[low, high]");
   if (!(values[0] < values[1])) {
     range.fail(fmt::format("expected low < high, found [{}, {}]", values[0], values[1]));
   }
@@ -98,8 +99,8 @@ class MlpController final : public Controller {
       try {
         load(json);
       } catch (const ConfigError& e) {
-        policy->fail(fmt::format("{}: {}", policy->resolve_path(policy->as_string()).string(),
-                                 e.what()));
+        policy->fail(
+            fmt::format("{}: {}", policy->resolve_path(policy->as_string()).string(), e.what()));
       }
     }
   }

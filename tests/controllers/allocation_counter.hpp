@@ -33,14 +33,17 @@ class CountAllocations {
 }  // namespace gs::testing
 
 extern "C" void* malloc(std::size_t size) noexcept {
-  if (gs::testing::counting_allocations) ++gs::testing::allocations;
+  if (gs::testing::counting_allocations)
+    ++gs::testing::allocations;
   return __libc_malloc(size);
 }
 extern "C" void* calloc(std::size_t count, std::size_t size) noexcept {
-  if (gs::testing::counting_allocations) ++gs::testing::allocations;
+  if (gs::testing::counting_allocations)
+    ++gs::testing::allocations;
   return __libc_calloc(count, size);
 }
 extern "C" void* realloc(void* pointer, std::size_t size) noexcept {
-  if (gs::testing::counting_allocations) ++gs::testing::allocations;
+  if (gs::testing::counting_allocations)
+    ++gs::testing::allocations;
   return __libc_realloc(pointer, size);
 }

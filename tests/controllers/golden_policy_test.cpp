@@ -79,7 +79,7 @@ constexpr double kStateFloor = 2e-7;
 // The actions are the policy evaluated on observations that carry the state's error: the
 // networks' input-output gain (at most about 10 for these policies, with Cb entering at scale 1)
 // turns a 2e-7 state error into up to about 2e-6 in a, and the gain bounds' half-width (15 for
-// Kp of Cb) into 3e-5 in K. Measured: a within 6e-7, K within 8e-6 (see the report). The network
+// Kp of Cb) into 3e-5 in K. Measured: a within 6e-8, K within 4e-7 of the reference. The network
 // itself is checked exactly (1e-12) on the reference's own observations below.
 constexpr double kActionFloor = 2e-6;
 
@@ -119,11 +119,12 @@ void expect_matches_reference(const Rollout& rollout, const ReferenceTable& refe
     }
     for (std::size_t i = 0; i < expected.actions; ++i) {
       const std::string name = fmt::format("a{}", i);
-      EXPECT_TRUE(close_to_reference(t.at(row, t.column(name)), reference.at(row, name),
-                                     kRelative, kActionFloor))
+      EXPECT_TRUE(close_to_reference(t.at(row, t.column(name)), reference.at(row, name), kRelative,
+                                     kActionFloor))
           << "step " << row << ", " << name;
     }
-    if (!expected.gains) continue;
+    if (!expected.gains)
+      continue;
     for (std::size_t i = 0; i < gains.size(); ++i) {
       EXPECT_TRUE(close_to_reference(t.at(row, t.column(gains[i].first)),
                                      reference.at(row, gains[i].second), kRelative,
@@ -145,11 +146,12 @@ void expect_network_matches(const std::string& policy, std::size_t width, const 
   std::vector<double> obs(15);
   std::vector<double> actions(expected.actions);
   for (std::size_t row = 0; row < reference.rows(); ++row) {
-    for (std::size_t i = 0; i < 15; ++i) obs[i] = reference.at(row, fmt::format("obs{}", i));
+    for (std::size_t i = 0; i < 15; ++i)
+      obs[i] = reference.at(row, fmt::format("obs{}", i));
     mlp.forward(obs, actions);
     for (std::size_t i = 0; i < expected.actions; ++i) {
-      EXPECT_TRUE(close_to_reference(actions[i], reference.at(row, fmt::format("a{}", i)), 1e-12,
-                                     1e-14))
+      EXPECT_TRUE(
+          close_to_reference(actions[i], reference.at(row, fmt::format("a{}", i)), 1e-12, 1e-14))
           << "step " << row << ", a" << i;
     }
   }

@@ -86,7 +86,8 @@ TEST(Network, ForwardDoesNotAllocate) {
   std::size_t allocations = 0;
   {
     testing::CountAllocations counter;
-    for (int i = 0; i < 10; ++i) mlp.forward(input, output);
+    for (int i = 0; i < 10; ++i)
+      mlp.forward(input, output);
     allocations = counter.count();
   }
   EXPECT_EQ(allocations, 0u);
@@ -145,8 +146,8 @@ TEST(Network, LoadsTheReferencePolicies) {
     shape.hidden = {width, width};
     Mlp mlp(15, shape, outputs);
     mlp.load_json(nlohmann::json::parse(in));
-    EXPECT_EQ(mlp.parameter_count(), 15 * width + width + width * width + width +
-                                         width * outputs + outputs);
+    EXPECT_EQ(mlp.parameter_count(),
+              15 * width + width + width * width + width + width * outputs + outputs);
   }
 }
 
@@ -242,8 +243,9 @@ TEST(Network, ShapeFromYaml) {
   EXPECT_EQ(defaults.activation, Activation::relu);
   EXPECT_EQ(defaults.output_activation, Activation::tanh);
 
-  EXPECT_THAT(shape_error("{hidden: [16], activation: relu6}"),
-              HasSubstr("activation: expected one of identity, relu, tanh, sigmoid, found 'relu6'"));
+  EXPECT_THAT(
+      shape_error("{hidden: [16], activation: relu6}"),
+      HasSubstr("activation: expected one of identity, relu, tanh, sigmoid, found 'relu6'"));
   EXPECT_THAT(shape_error("{hidden: [16, 0]}"),
               HasSubstr("hidden[1]: expected a layer width of at least 1, found 0"));
   EXPECT_THAT(shape_error("{hidden: 16}"), HasSubstr("hidden: expected a list of layer widths"));
