@@ -15,6 +15,11 @@ include(CTest)
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 
 option(GAINSCHED_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(GAINSCHED_FUZZ "Build libFuzzer targets (clang)" OFF)
+if(GAINSCHED_FUZZ)
+  # Sanitizers and coverage for every target, so this must come before any is declared.
+  include(fuzz/FuzzFlags.cmake)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SUNDIALS 6 REQUIRED)
@@ -42,6 +47,10 @@ add_subdirectory(optimizers)
 
 if(BUILD_TESTING)
   add_subdirectory(tests)
+endif()
+
+if(GAINSCHED_FUZZ)
+  add_subdirectory(fuzz)  # scripts/fuzz.sh
 endif()
 
 include(GainschedInstall)

@@ -37,10 +37,17 @@ add_library(gainsched SHARED
   src/training/fitness.cpp
   src/training/training_spec.cpp
   src/training/trainer.cpp
+  src/study/study_plan.cpp
+  src/study/study_runner.cpp
+  src/study/study_report.cpp
+  src/study/plots.cpp
   src/integrators/integrator.cpp
   src/integrators/cvode_integrator.cpp
   src/integrators/arkode_integrator.cpp
   src/integrators/dopri5_integrator.cpp
+  src/analysis/metrics.cpp
+  src/analysis/steady_state.cpp
+  src/analysis/analysis_settings.cpp
   "${preset_source}")
 add_library(gainsched::gainsched ALIAS gainsched)
 target_include_directories(gainsched PUBLIC

@@ -1,7 +1,23 @@
 #!/usr/bin/env bash
 # Installs, from Debian's archive, every package needed to build, test and run gainsched.
 # Idempotent: when everything is present it prints nothing and touches nothing.
+#
+#   scripts/install-deps.sh          what the build and the tests need (gcc)
+#   scripts/install-deps.sh --fuzz   that, and clang with its libFuzzer runtime (scripts/fuzz.sh)
+#
+# GAINSCHED_FUZZ_DEPS=1 in the environment does what --fuzz does.
 set -euo pipefail
+
+fuzz=${GAINSCHED_FUZZ_DEPS:-0}
+for arg in "$@"; do
+  case "${arg}" in
+    --fuzz) fuzz=1 ;;
+    *)
+      echo "install-deps.sh: unknown argument '${arg}' (expected --fuzz)" >&2
+      exit 2
+      ;;
+  esac
+done
 
 packages=(
   build-essential cmake ninja-build pkg-config
@@ -10,6 +26,10 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox clang-format
 )
+# libtsan (scripts/test.sh --tsan) comes with gcc: libgcc-12-dev, a dependency of build-essential.
+if [[ "${fuzz}" == 1 ]]; then
+  packages+=(clang libclang-rt-14-dev)
+fi
 
 missing=()
 for package in "${packages[@]}"; do

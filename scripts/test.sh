@@ -3,6 +3,8 @@
 #
 #   scripts/test.sh              Release build in build/ (BUILD_DIR overrides), warnings are errors
 #   scripts/test.sh --sanitize   RelWithDebInfo with ASan + UBSan in build-sanitize/
+#   scripts/test.sh --tsan       RelWithDebInfo with ThreadSanitizer in build-tsan/, running the
+#                                parallel tests (ctest -R 'Training|ThreadPool'; TSAN_TESTS overrides)
 #
 # Environment: BUILD_DIR (build folder), BUILD_TYPE (default Release), GAINSCHED_REFERENCE_DIR
 # (the reference data; default tests/reference).
@@ -11,11 +13,13 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 
 sanitize=0
+tsan=0
 for arg in "$@"; do
   case "${arg}" in
     --sanitize) sanitize=1 ;;
+    --tsan) tsan=1 ;;
     -h | --help)
-      sed -n '2,9p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+      sed -n '2,11p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
       exit 0
       ;;
     *)
@@ -24,6 +28,10 @@ for arg in "$@"; do
       ;;
   esac
 done
+if ((sanitize && tsan)); then
+  echo "test.sh: --sanitize and --tsan need separate builds; run them one after the other" >&2
+  exit 2
+fi
 
 "${root}/scripts/install-deps.sh"
 
@@ -44,6 +52,19 @@ if ((sanitize)); then
   # Report every error, with a stack, and fail the test on it.
   export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:strict_init_order=1}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+elif ((tsan)); then
+  # gcc's ThreadSanitizer (libtsan, from libgcc-12-dev). Only the tests that run threads are
+  # worth its 5-15x slowdown: they alone are built and run.
+  build_dir=${BUILD_DIR:-${root}/build-tsan}
+  cmake_args+=(
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    "-DCMAKE_CXX_FLAGS=-fsanitize=thread -fno-omit-frame-pointer"
+    "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread"
+    "-DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=thread"
+    "-DCMAKE_MODULE_LINKER_FLAGS=-fsanitize=thread"
+  )
+  export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1}
+  tsan_tests=${TSAN_TESTS:-Training|ThreadPool}
 else
   build_dir=${BUILD_DIR:-${root}/build}
   cmake_args+=("-DCMAKE_BUILD_TYPE=${BUILD_TYPE:-Release}")
@@ -56,5 +77,18 @@ fi
 
 set -x
 cmake -S "${root}" -B "${build_dir}" "${cmake_args[@]}"
-cmake --build "${build_dir}" --parallel "${jobs}"
-ctest --test-dir "${build_dir}" --output-on-failure --no-tests=error -j"${jobs}"
+if ((tsan)); then
+  # The executables holding those tests (their plugins and the CLI come with them).
+  mapfile -t tsan_targets < <(grep -lE "TEST(_F)?\((${tsan_tests})," -r "${root}/tests" \
+                                --include='*.cpp' | xargs -n1 basename | sed 's/\.cpp$//')
+  if ((${#tsan_targets[@]} == 0)); then
+    echo "test.sh: no test matches '${tsan_tests}'" >&2
+    exit 2
+  fi
+  cmake --build "${build_dir}" --parallel "${jobs}" --target "${tsan_targets[@]}"
+  ctest --test-dir "${build_dir}" --output-on-failure --no-tests=error -j"${jobs}" \
+    -R "${tsan_tests}"
+else
+  cmake --build "${build_dir}" --parallel "${jobs}"
+  ctest --test-dir "${build_dir}" --output-on-failure --no-tests=error -j"${jobs}"
+fi

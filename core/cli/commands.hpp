@@ -40,7 +40,17 @@ struct EvaluateOptions {
   bool force = false;
 };
 
+struct RunOptions {
+  std::string experiment;
+  std::string budget;
+  std::optional<std::size_t> seeds;
+  std::size_t threads = 0;
+  std::string out;
+  bool force = false;
+};
+
 int simulate(const SimulateOptions& options);
+int run(const RunOptions& options);
 int train(const TrainOptions& options);
 int evaluate(const EvaluateOptions& options);
 int validate(const std::string& experiment);

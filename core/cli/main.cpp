@@ -53,6 +53,19 @@ int main(int argc, char** argv) {
   evaluate_cmd->add_option("--out", evaluate.out, "Output folder");
   evaluate_cmd->add_flag("--force", evaluate.force, "Overwrite existing results");
 
+  gs::cli::RunOptions run;
+  auto* run_cmd = app.add_subcommand(
+      "run", "Train every controller for every seed, evaluate them on the test scenarios, and "
+             "write the comparison (tables, CSV, plots)");
+  run_cmd->add_option("experiment", run.experiment, "Experiment file (YAML)")->required();
+  run_cmd->add_option("--budget", run.budget, "Named budget of the training sections");
+  run_cmd->add_option("--seeds", run.seeds, "Training seeds per controller")
+      ->check(CLI::PositiveNumber);
+  run_cmd->add_option("--threads", run.threads, "Worker threads (0: every core)")
+      ->check(CLI::NonNegativeNumber);
+  run_cmd->add_option("--out", run.out, "Output folder");
+  run_cmd->add_flag("--force", run.force, "Overwrite existing results");
+
   std::string validate_file;
   auto* validate_cmd = app.add_subcommand("validate", "Check an experiment file without running it");
   validate_cmd->add_option("experiment", validate_file, "Experiment file (YAML)")->required();
@@ -67,6 +80,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*simulate_cmd) return gs::cli::simulate(simulate);
+    if (*run_cmd) return gs::cli::run(run);
     if (*train_cmd) return gs::cli::train(train);
     if (*evaluate_cmd) return gs::cli::evaluate(evaluate);
     if (*validate_cmd) return gs::cli::validate(validate_file);

@@ -47,6 +47,19 @@ std::string describe(const YAML::Node& node) {
   }
 }
 
+// A mapping key as text. YAML lets any node be a key ("[a, b]: 1", "? {a: 1}"); yaml-cpp's
+// as<std::string>() throws its own exception for those, so refuse them here as bad input.
+std::string key_text(const YAML::Node& key, const std::filesystem::path& file,
+                     const std::string& parent_path) {
+  if (key.IsScalar()) return key.Scalar();
+  if (key.IsNull()) return "null";  // what as<std::string>() makes of "~: 1" or "? : 1"
+  const YAML::Mark mark = key.Mark();
+  throw ConfigError(fmt::format("{}:{}:{}: {}: expected a name as key, found {}", file.string(),
+                                mark.line + 1, mark.column + 1,
+                                parent_path.empty() ? "(top level)" : parent_path,
+                                describe(key)));
+}
+
 ConfigError parse_error(const std::string& source, const YAML::Exception& e) {
   return ConfigError(fmt::format("{}:{}:{}: YAML syntax error: {}", source, e.mark.line + 1,
                                  e.mark.column + 1, e.msg));
@@ -142,7 +155,7 @@ std::vector<std::string> ConfigNode::keys() const {
     if (!layer.node.IsMap()) break;
     std::vector<std::pair<std::string, YAML::Mark>> in_layer;
     for (const auto& entry : layer.node) {
-      auto name = entry.first.as<std::string>();
+      auto name = key_text(entry.first, *layer.file, impl_->path);
       // YAML parsers keep one of two equal keys silently; a hand-edited file deserves better.
       for (const auto& [seen, mark] : in_layer) {
         if (seen == name) {
@@ -177,7 +190,7 @@ void ConfigNode::allow_only(const std::vector<std::string>& allowed) const {
     for (const auto& layer : impl_->layers) {
       if (!layer.node.IsMap()) break;
       for (const auto& entry : layer.node) {
-        if (entry.first.as<std::string>() != key) continue;
+        if (key_text(entry.first, *layer.file, impl_->path) != key) continue;
         const YAML::Mark mark = entry.first.Mark();
         throw ConfigError(fmt::format("{}:{}:{}: {}: unknown key '{}'{} ({})", layer.file->string(),
                                       mark.line + 1, mark.column + 1, child_path(impl_->path, key),

@@ -102,7 +102,7 @@ void Experiment::build() {
   const std::vector<std::string> sections{
       "name",     "description", "preset",     "plugin_paths",        "plant",
       "integrator", "loop",      "scenarios",  "controllers",         "controller_defaults",
-      "simulate"};
+      "simulate", "run",         "analysis"};
   document_.allow_only(sections);
   if (auto preset = document_.find("preset")) {
     preset_ = preset->as_string();

@@ -62,3 +62,10 @@ simulate:
   controller: static_pid
   scenario: test
   seed: 1
+
+# gainsched run examples/cstr_paper/setpoint_tracking.yaml [--budget quick] [--seeds N]
+run:
+  controllers: [cirl, static_pid, pure_rl]
+  test_scenarios: [test]
+  seeds: 10
+  reps: 10

@@ -1,0 +1,268 @@
+#include "analyze_command.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "gainsched/atomic_file.hpp"
+#include "gainsched/error.hpp"
+#include "gainsched/experiment.hpp"
+#include "gainsched/steady_state.hpp"
+#include "gainsched/version.hpp"
+#include "output.hpp"
+
+namespace gs::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string quoted(const std::string& s) {
+  return "\"" + s + "\"";
+}
+
+/// The gnuplot commands of the steady-state figure: one panel per output against the first
+/// swept input; with a second swept input, one curve per value of it. Points that did not settle
+/// are left out (the `converged` column).
+std::string steady_state_panels(const Plant& plant, const SteadyStateAnalysis& analysis,
+                                const fs::path& csv) {
+  const SweepAxis& x_axis = analysis.sweep.front();
+  const InputInfo& x_info = plant.inputs()[x_axis.input];
+  std::string held;
+  for (std::size_t i = 0; i < plant.input_count(); ++i) {
+    bool swept = false;
+    for (const auto& axis : analysis.sweep)
+      swept = swept || axis.input == i;
+    if (!swept) {
+      held += fmt::format("{}{} = {:g}", held.empty() ? "" : ", ", plant.inputs()[i].name,
+                          analysis.conditions.inputs[i]);
+    }
+  }
+  std::string s = fmt::format("set multiplot layout {},1 title {}\n", analysis.outputs.size(),
+                              quoted(fmt::format("Steady states against {}{}", x_info.name,
+                                                 held.empty() ? "" : " (" + held + ")")));
+  s += fmt::format("set xlabel {}\n", quoted(fmt::format("{} [{}]", x_info.name, x_info.unit)));
+  for (const std::size_t output : analysis.outputs) {
+    const StateInfo& y = plant.states()[output];
+    s += fmt::format("set ylabel {}\n", quoted(fmt::format("{} [{}]", y.name, y.unit)));
+    const std::string y_expr =
+        fmt::format("(column(\"converged\") > 0 ? column({}) : NaN)", quoted(y.name));
+    if (analysis.sweep.size() == 1) {
+      s += fmt::format(
+          "plot {} using {}:{} with linespoints pt 7 ps 0.4 lw 2 lc rgb \"#1f77b4\" "
+          "title {}\n",
+          quoted(csv.string()), quoted(x_info.name), y_expr, quoted(y.name));
+      continue;
+    }
+    const SweepAxis& curves = analysis.sweep[1];
+    const std::string& curve_name = plant.inputs()[curves.input].name;
+    std::string plots;
+    for (const double value : curves.values) {
+      // Exact comparison is safe: the CSV holds the very values of the grid (17 digits).
+      plots += fmt::format(
+          "{}{} using {}:(column({}) == {:.17g} ? {} : NaN) with lines lw 2 "
+          "title {}",
+          plots.empty() ? "" : ", ", quoted(csv.string()), quoted(x_info.name), quoted(curve_name),
+          value, y_expr, quoted(fmt::format("{} = {:g}", curve_name, value)));
+    }
+    s += "plot " + plots + "\n";
+  }
+  return s + "unset multiplot\n";
+}
+
+/// Draws PNG and SVG from one script kept next to them; returns a problem or "".
+std::string draw_steady_states(const Plant& plant, const SteadyStateAnalysis& analysis,
+                               const fs::path& out) {
+  if (std::system("gnuplot --version > /dev/null 2>&1") != 0) {
+    return "gnuplot is not installed (Debian package gnuplot-nox); no plot was drawn";
+  }
+  const fs::path csv = out / "steady_states.csv";
+  const std::string panels = steady_state_panels(plant, analysis, csv);
+  const int height = 300 * static_cast<int>(analysis.outputs.size()) + 60;
+  std::string script =
+      "set datafile separator \",\"\nset datafile columnheaders\nset grid\nset key top left\n";
+  script += fmt::format("set terminal pngcairo size 900,{} font \",10\"\nset output {}\n", height,
+                        quoted((out / "steady_states.png").string()));
+  script += panels;
+  script += fmt::format("set terminal svg size 900,{} dynamic\nset output {}\n", height,
+                        quoted((out / "steady_states.svg").string()));
+  script += panels + "set output\n";
+  const fs::path script_file = out / "steady_states.gp";
+  write_file_atomically(script_file, script);
+  const fs::path log = out / "steady_states.gp.log";
+  const std::string command =
+      fmt::format("gnuplot {} > {} 2>&1", quoted(script_file.string()), quoted(log.string()));
+  if (std::system(command.c_str()) != 0) {
+    return fmt::format("gnuplot failed on {} (see {})", script_file.string(), log.string());
+  }
+  fs::remove(log);
+  return "";
+}
+
+/// "Tc = 300, Fin = 100": the swept inputs at one point.
+std::string point_name(const Plant& plant, const SteadyStateAnalysis& analysis,
+                       const SweepPoint& point) {
+  std::string name;
+  for (const auto& axis : analysis.sweep) {
+    name += fmt::format("{}{} = {:g}", name.empty() ? "" : ", ", plant.inputs()[axis.input].name,
+                        point.inputs[axis.input]);
+  }
+  return name;
+}
+
+int analyze_steady_state(const Experiment& experiment, const SteadyStateAnalysis& analysis,
+                         const fs::path& out, bool force) {
+  const Plant& plant = experiment.plant();
+  prepare_output(out, {"steady_states.csv", "steady_states.png", "steady_states.svg"}, force);
+  const std::vector<SweepPoint> points =
+      sweep_steady_states(plant, analysis.initial_state, analysis.conditions, analysis.sweep,
+                          analysis.options, analysis.continuation);
+
+  std::string csv;
+  for (const auto& u : plant.inputs())
+    csv += u.name + ",";
+  for (const auto& x : plant.states())
+    csv += x.name + ",";
+  csv += "converged,residual,time\n";
+  std::size_t unsettled = 0;
+  for (const auto& point : points) {
+    for (const double u : point.inputs)
+      csv += fmt::format("{:.17g},", u);
+    for (const double x : point.result.state)
+      csv += fmt::format("{:.17g},", x);
+    csv += fmt::format("{},{:.6g},{:.10g}\n", point.result.converged ? 1 : 0, point.result.residual,
+                       point.result.time);
+    if (!point.result.converged) {
+      if (unsettled < 3) {
+        std::fprintf(stderr, "warning: %s\n",
+                     fmt::format("no steady state at {}: {}", point_name(plant, analysis, point),
+                                 point.result.problem)
+                         .c_str());
+      }
+      ++unsettled;
+    }
+  }
+  write_file_atomically(out / "steady_states.csv", csv);
+  const std::string problem = draw_steady_states(plant, analysis, out);
+  if (!problem.empty())
+    std::fprintf(stderr, "warning: %s\n", problem.c_str());
+  std::printf(
+      "%s\n",
+      fmt::format("{} steady states of plant '{}'{}", points.size(), experiment.plant_plugin(),
+                  unsettled == 0 ? std::string()
+                                 : fmt::format(" ({} did not settle: converged = 0 in the "
+                                               "CSV, left out of the plot)",
+                                               unsettled))
+          .c_str());
+  std::printf("results in %s\n", out.string().c_str());
+  return 0;
+}
+
+std::string matrix_text(const Eigen::MatrixXd& m, const std::vector<std::string>& rows,
+                        const std::vector<std::string>& columns) {
+  std::string s = fmt::format("{:>8}", "");
+  for (const auto& c : columns)
+    s += fmt::format(" {:>14}", c);
+  s += "\n";
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    s += fmt::format("{:>8}", rows[static_cast<std::size_t>(i)]);
+    for (Eigen::Index j = 0; j < m.cols(); ++j)
+      s += fmt::format(" {:>14.6g}", m(i, j));
+    s += "\n";
+  }
+  return s;
+}
+
+nlohmann::json matrix_json(const Eigen::MatrixXd& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (Eigen::Index j = 0; j < m.cols(); ++j)
+      row.push_back(m(i, j));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+int analyze_rga(const Experiment& experiment, const RgaAnalysis& analysis, const fs::path& out,
+                bool force) {
+  const Plant& plant = experiment.plant();
+  prepare_output(out, {"rga.json"}, force);
+  const GainMatrix gains = gain_matrix(plant, analysis.initial_state, analysis.conditions,
+                                       analysis.gains, analysis.options);
+  const Eigen::MatrixXd rga = relative_gain_array(gains.gain);
+  const std::vector<std::size_t> pairing = suggest_pairing(rga);
+
+  std::vector<std::string> outputs, inputs;
+  for (const std::size_t i : analysis.gains.outputs)
+    outputs.push_back(plant.states()[i].name);
+  for (const std::size_t j : analysis.gains.inputs)
+    inputs.push_back(plant.inputs()[j].name);
+  nlohmann::json operating_inputs, operating_state, pairs = nlohmann::json::array();
+  for (std::size_t i = 0; i < plant.input_count(); ++i) {
+    operating_inputs[plant.inputs()[i].name] = analysis.conditions.inputs[i];
+  }
+  for (std::size_t i = 0; i < plant.state_count(); ++i) {
+    operating_state[plant.states()[i].name] = gains.operating_point.state[i];
+  }
+  std::string pairing_text;
+  for (std::size_t i = 0; i < pairing.size(); ++i) {
+    const double lambda = rga(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(pairing[i]));
+    pairs.push_back({{"output", outputs[i]}, {"input", inputs[pairing[i]]}, {"lambda", lambda}});
+    pairing_text += fmt::format("  {} <- {} (lambda = {:.6g}){}\n", outputs[i], inputs[pairing[i]],
+                                lambda, lambda < 0.0 ? "  warning: negative relative gain" : "");
+  }
+  const auto& horizon = analysis.gains.horizon;
+  const nlohmann::json result{
+      {"gainsched_version", kVersion},
+      {"experiment", experiment.name()},
+      {"outputs", outputs},
+      {"inputs", inputs},
+      {"operating_point", {{"inputs", operating_inputs}, {"state", operating_state}}},
+      {"method", horizon ? fmt::format("response {} time units after a step of each input, from "
+                                       "the operating point's steady state; central differences",
+                                       *horizon)
+                         : std::string("steady-state gains; central differences")},
+      {"horizon", horizon ? nlohmann::json(*horizon) : nlohmann::json(nullptr)},
+      {"relative_step", analysis.gains.relative_step},
+      {"input_steps", gains.input_steps},
+      {"gain", matrix_json(gains.gain)},
+      {"rga", matrix_json(rga)},
+      {"pairing", pairs}};
+  write_file_atomically(out / "rga.json", result.dump(2) + "\n");
+
+  std::printf("%s", fmt::format("{} of plant '{}' at {}\n",
+                                horizon ? fmt::format("gains after a horizon of {}", *horizon)
+                                        : std::string("steady-state gains"),
+                                experiment.plant_plugin(), operating_inputs.dump())
+                        .c_str());
+  std::printf("gain matrix K (outputs x inputs):\n%s",
+              matrix_text(gains.gain, outputs, inputs).c_str());
+  std::printf("relative gain array K .* inv(K)^T:\n%s", matrix_text(rga, outputs, inputs).c_str());
+  std::printf("suggested pairing:\n%s", pairing_text.c_str());
+  std::printf("results in %s\n", out.string().c_str());
+  return 0;
+}
+
+}  // namespace
+
+int analyze(const AnalyzeOptions& options) {
+  if (options.what != "steady-state" && options.what != "rga") {
+    throw ConfigError(
+        fmt::format("analyze: unknown analysis '{}' (steady-state or rga)", options.what));
+  }
+  const auto experiment = Experiment::load(options.experiment);
+  const AnalysisSettings settings = analysis_settings(*experiment);
+  const fs::path out = options.out.empty()
+                           ? fs::path("results") / experiment->name() / ("analyze-" + options.what)
+                           : fs::path(options.out);
+  if (options.what == "rga")
+    return analyze_rga(*experiment, settings.rga, out, options.force);
+  return analyze_steady_state(*experiment, settings.steady_state, out, options.force);
+}
+
+}  // namespace gs::cli

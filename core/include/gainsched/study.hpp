@@ -1,0 +1,84 @@
+#pragma once
+// A study: every controller of an experiment trained for several seeds, every trained policy
+// evaluated on every test scenario, and the comparison written as tables, CSV and plots.
+//
+// The `run:` section of an experiment file:
+//   run:
+//     controllers: [cirl, static_pid]   # default: every controller
+//     test_scenarios: [test]            # required
+//     seeds: 10                         # training seeds per controller (default 1)
+//     reps: 10                          # noisy evaluation rollouts per policy and scenario
+//     noise: true                       # noise of the evaluation rollouts
+//     seed: 0                           # seed of the evaluation noise
+// A controller with a `training:` section is trained with seeds s, s+1, ... (s: its training
+// seed); one without is evaluated as configured, once. Rollout r of every policy sees the same
+// noise (common random numbers), so differences between controllers are not noise.
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "gainsched/trajectory.hpp"
+#include "gainsched/training.hpp"
+
+namespace gs {
+
+class ConfigNode;
+class Experiment;
+
+struct StudyPlan {
+  std::vector<std::string> controllers;
+  std::vector<std::string> test_scenarios;
+  std::size_t seeds = 1;
+  std::size_t reps = 10;
+  bool noise = true;
+  std::uint64_t seed = 0;
+  std::string budget;  ///< applied to every trained controller ("" for none)
+};
+
+/// Reads `run:`; ConfigError for unknown controllers or scenarios.
+StudyPlan parse_study_plan(const ConfigNode& node, const Experiment& experiment);
+
+/// One trained (or fixed) policy of a controller.
+struct StudyPolicy {
+  std::string controller;
+  std::size_t seed_index = 0;
+  std::uint64_t training_seed = 0;
+  bool trained = false;
+  std::vector<double> parameters;
+  TrainingOutcome training;  ///< empty unless trained
+};
+
+/// A policy's rollouts on one test scenario.
+struct StudyEvaluation {
+  std::string controller;
+  std::size_t seed_index = 0;
+  std::string scenario;
+  std::vector<double> rewards;  ///< one per rep
+  double mean_reward = 0.0;
+  Trajectory first_rollout;     ///< rep 0
+  std::size_t failed_reps = 0;
+};
+
+struct StudyResult {
+  StudyPlan plan;
+  std::vector<StudyPolicy> policies;
+  std::vector<StudyEvaluation> evaluations;
+  double seconds = 0.0;
+};
+
+/// Progress messages ("training cirl seed 3/10 ..."), one line each.
+using StudyLog = std::function<void(const std::string&)>;
+
+/// Trains and evaluates as `plan` says, on `threads` threads (0: every core).
+StudyResult run_study(const Experiment& experiment, const StudyPlan& plan, std::size_t threads,
+                      const StudyLog& log);
+
+/// Writes summary.json, summary.md, metrics.csv, learning_curves.csv, trajectories/, policies
+/// and plots/ into `out` (which must exist).
+void write_study(const Experiment& experiment, const StudyResult& result,
+                 const std::filesystem::path& out, const StudyLog& log);
+
+}  // namespace gs

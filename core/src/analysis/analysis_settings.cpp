@@ -1,0 +1,309 @@
+// The experiment file's `analysis:` section (see steady_state.hpp):
+//   analysis:
+//     steady_state: {sweep: {Tc: [290, 450, 161]}, inputs: {Fin: 100}, disturbances: {Caf: 1},
+//                    outputs: [Cb, Ca, T], initial_state: {V: 100}, continuation: false,
+//                    interval: 1, tolerance: 1e-9, max_time: 1e4}
+//     rga: {inputs: {Fin: 100, Tc: 302}, fixed_inputs: {}, outputs: [Cb, V], relative_step: 1e-3,
+//           horizon: 10, disturbances: ..., initial_state: ..., interval, tolerance, max_time}
+
+#include <algorithm>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "gainsched/error.hpp"
+#include "gainsched/experiment.hpp"
+#include "gainsched/steady_state.hpp"
+
+namespace gs {
+
+namespace {
+
+template <class Info>
+std::vector<std::string> names_of(const std::vector<Info>& infos) {
+  std::vector<std::string> names;
+  for (const auto& info : infos)
+    names.push_back(info.name);
+  return names;
+}
+
+std::size_t index_in(const std::vector<std::string>& names, const std::string& name,
+                     const ConfigNode& where, const std::string& what) {
+  auto it = std::find(names.begin(), names.end(), name);
+  if (it != names.end())
+    return static_cast<std::size_t>(it - names.begin());
+  const std::string nearest = nearest_name(name, names);
+  where.fail(fmt::format("the plant has no {} named '{}'{} ({}s: {})", what, name,
+                         nearest.empty() ? "" : fmt::format("; did you mean '{}'?", nearest), what,
+                         names.empty() ? "none" : fmt::format("{}", fmt::join(names, ", "))));
+}
+
+/// {name: number} into `values` (indexed like `names`); names not given keep their value.
+void read_named_values(const ConfigNode& node, const std::vector<std::string>& names,
+                       const std::string& what, std::vector<double>& values) {
+  if (node.is_null())
+    return;
+  if (!node.is_map())
+    node.fail_expected(fmt::format("a mapping from {} names to numbers", what));
+  for (const auto& key : node.keys()) {
+    const ConfigNode entry = node[key];
+    values[index_in(names, key, entry, what)] = entry.as_double();
+  }
+}
+
+double positive(const ConfigNode& node) {
+  const double value = node.as_double();
+  if (!(value > 0.0))
+    node.fail_expected("a positive number");
+  return value;
+}
+
+void check_input_value(const Plant& plant, std::size_t input, double value,
+                       const ConfigNode& where) {
+  const InputInfo& info = plant.inputs()[input];
+  if (value < info.lower || value > info.upper) {
+    where.fail(fmt::format("{} = {} is outside the bounds of input '{}' [{}, {}]", info.name, value,
+                           info.name, info.lower, info.upper));
+  }
+}
+
+/// The initial state the experiment's `plant.initial_state` gives (or the plant's default).
+std::vector<double> experiment_initial_state(const Experiment& experiment) {
+  const Plant& plant = experiment.plant();
+  std::vector<double> state = plant.default_initial_state();
+  if (auto initial = experiment.document()["plant"].find("initial_state")) {
+    // Experiment::build has checked it already.
+    if (initial->is_sequence()) {
+      state = initial->as_doubles();
+    } else {
+      read_named_values(*initial, names_of(plant.states()), "state", state);
+    }
+  }
+  return state;
+}
+
+std::vector<std::size_t> read_outputs(const ConfigNode& node, const Plant& plant) {
+  if (!node.is_sequence() || node.size() == 0)
+    node.fail_expected("a list of state names");
+  std::vector<std::size_t> outputs;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    const ConfigNode entry = node.at(i);
+    const std::size_t index = index_in(names_of(plant.states()), entry.as_string(), entry, "state");
+    if (std::find(outputs.begin(), outputs.end(), index) != outputs.end()) {
+      entry.fail(fmt::format("'{}' is listed twice", entry.as_string()));
+    }
+    outputs.push_back(index);
+  }
+  return outputs;
+}
+
+/// The keys both sections share; `node` may be absent.
+void read_common(const std::optional<ConfigNode>& node, const Experiment& experiment,
+                 std::vector<double>& initial_state, OperatingConditions& conditions,
+                 SteadyStateOptions& options) {
+  const Plant& plant = experiment.plant();
+  initial_state = experiment_initial_state(experiment);
+  conditions.inputs = plant.nominal_inputs();
+  conditions.disturbances = plant.nominal_disturbances();
+  conditions.parameters = experiment.loop().parameters;
+  options.integrator = experiment.integrator();
+  options.interval = experiment.loop().dt;
+  options.tolerance = 1e-9;
+  if (node) {
+    if (auto initial = node->find("initial_state")) {
+      read_named_values(*initial, names_of(plant.states()), "state", initial_state);
+    }
+    if (auto disturbances = node->find("disturbances")) {
+      read_named_values(*disturbances, names_of(plant.disturbances()), "disturbance",
+                        conditions.disturbances);
+    }
+    if (auto interval = node->find("interval"))
+      options.interval = positive(*interval);
+    if (auto tolerance = node->find("tolerance"))
+      options.tolerance = positive(*tolerance);
+  }
+  options.max_time = 1e4 * options.interval;
+  if (node) {
+    if (auto max_time = node->find("max_time"))
+      options.max_time = positive(*max_time);
+  }
+}
+
+/// `Tc: [start, stop, points]` or `Tc: {values: [...]}`.
+SweepAxis read_axis(const ConfigNode& node, std::size_t input, const Plant& plant) {
+  SweepAxis axis{input, {}};
+  if (node.is_sequence()) {
+    if (node.size() != 3)
+      node.fail_expected("[start, stop, points] or {values: [...]}");
+    const double start = node.at(0).as_double();
+    const double stop = node.at(1).as_double();
+    const std::size_t points = node.at(2).as_size();
+    if (points < 2)
+      node.at(2).fail("expected at least 2 points");
+    for (std::size_t k = 0; k < points; ++k) {
+      // Computed from both ends so that the last value is exactly `stop`.
+      const double s = static_cast<double>(k) / static_cast<double>(points - 1);
+      axis.values.push_back(k + 1 == points ? stop : start + s * (stop - start));
+    }
+    check_input_value(plant, input, start, node.at(0));
+    check_input_value(plant, input, stop, node.at(1));
+  } else if (node.is_map()) {
+    node.allow_only({"values"});
+    const ConfigNode values = node["values"];
+    axis.values = values.as_doubles();
+    if (axis.values.empty())
+      values.fail("expected at least one value");
+    for (std::size_t k = 0; k < axis.values.size(); ++k) {
+      check_input_value(plant, input, axis.values[k], values.at(k));
+    }
+  } else {
+    node.fail_expected("[start, stop, points] or {values: [...]}");
+  }
+  return axis;
+}
+
+SteadyStateAnalysis parse_steady_state(const std::optional<ConfigNode>& node,
+                                       const Experiment& experiment) {
+  const Plant& plant = experiment.plant();
+  const auto input_names = names_of(plant.inputs());
+  SteadyStateAnalysis analysis;
+  if (node) {
+    if (!node->is_map())
+      node->fail_expected("a mapping (see the analysis section's keys)");
+    node->allow_only({"sweep", "inputs", "disturbances", "outputs", "initial_state", "continuation",
+                      "interval", "tolerance", "max_time"});
+  }
+  read_common(node, experiment, analysis.initial_state, analysis.conditions, analysis.options);
+  for (const std::size_t state : experiment.loop().controlled_states) {
+    analysis.outputs.push_back(state);
+  }
+  const auto sweep = node ? node->find("sweep") : std::nullopt;
+  if (sweep) {
+    if (!sweep->is_map() || sweep->keys().empty() || sweep->keys().size() > 2) {
+      sweep->fail_expected("a mapping from one or two input names to [start, stop, points]");
+    }
+    for (const auto& key : sweep->keys()) {
+      const ConfigNode entry = (*sweep)[key];
+      analysis.sweep.push_back(read_axis(entry, index_in(input_names, key, entry, "input"), plant));
+    }
+  } else if (plant.input_count() > 0) {
+    const InputInfo& first = plant.inputs().front();
+    SweepAxis axis{0, {}};
+    for (int k = 0; k <= 100; ++k)
+      axis.values.push_back(first.lower + (first.upper - first.lower) * k / 100.0);
+    analysis.sweep.push_back(axis);
+  }
+  if (node) {
+    if (auto inputs = node->find("inputs")) {
+      read_named_values(*inputs, input_names, "input", analysis.conditions.inputs);
+      for (const auto& key : inputs->keys()) {
+        const std::size_t index = index_in(input_names, key, (*inputs)[key], "input");
+        for (const auto& axis : analysis.sweep) {
+          if (axis.input == index) {
+            (*inputs)[key].fail(fmt::format("input '{}' is swept; it cannot also be held", key));
+          }
+        }
+        check_input_value(plant, index, analysis.conditions.inputs[index], (*inputs)[key]);
+      }
+    }
+    if (auto outputs = node->find("outputs"))
+      analysis.outputs = read_outputs(*outputs, plant);
+    analysis.continuation = node->get_bool("continuation", false);
+  }
+  return analysis;
+}
+
+RgaAnalysis parse_rga(const std::optional<ConfigNode>& node, const Experiment& experiment) {
+  const Plant& plant = experiment.plant();
+  const auto input_names = names_of(plant.inputs());
+  RgaAnalysis analysis;
+  if (node) {
+    if (!node->is_map())
+      node->fail_expected("a mapping (see the analysis section's keys)");
+    node->allow_only({"inputs", "fixed_inputs", "outputs", "relative_step", "horizon",
+                      "disturbances", "initial_state", "interval", "tolerance", "max_time"});
+  }
+  read_common(node, experiment, analysis.initial_state, analysis.conditions, analysis.options);
+  for (const std::size_t state : experiment.loop().controlled_states) {
+    analysis.gains.outputs.push_back(state);
+  }
+  const auto inputs = node ? node->find("inputs") : std::nullopt;
+  if (inputs) {
+    // The matrix's columns, in the order written.
+    if (!inputs->is_map() || inputs->keys().empty()) {
+      inputs->fail_expected("a mapping from input names to their operating values");
+    }
+    for (const auto& key : inputs->keys()) {
+      const ConfigNode entry = (*inputs)[key];
+      const std::size_t index = index_in(input_names, key, entry, "input");
+      analysis.conditions.inputs[index] = entry.as_double();
+      check_input_value(plant, index, analysis.conditions.inputs[index], entry);
+      analysis.gains.inputs.push_back(index);
+    }
+  } else {
+    for (std::size_t i = 0; i < plant.input_count(); ++i)
+      analysis.gains.inputs.push_back(i);
+  }
+  if (node) {
+    if (auto fixed = node->find("fixed_inputs")) {
+      read_named_values(*fixed, input_names, "input", analysis.conditions.inputs);
+      for (const auto& key : fixed->keys()) {
+        const std::size_t index = index_in(input_names, key, (*fixed)[key], "input");
+        if (std::find(analysis.gains.inputs.begin(), analysis.gains.inputs.end(), index) !=
+            analysis.gains.inputs.end()) {
+          (*fixed)[key].fail(
+              fmt::format("input '{}' is a column of the gain matrix (rga.inputs); "
+                          "it cannot also be fixed",
+                          key));
+        }
+        check_input_value(plant, index, analysis.conditions.inputs[index], (*fixed)[key]);
+      }
+    }
+    if (auto outputs = node->find("outputs"))
+      analysis.gains.outputs = read_outputs(*outputs, plant);
+    if (auto step = node->find("relative_step"))
+      analysis.gains.relative_step = positive(*step);
+    if (auto horizon = node->find("horizon"))
+      analysis.gains.horizon = positive(*horizon);
+  }
+  if (analysis.gains.outputs.size() != analysis.gains.inputs.size()) {
+    const std::string message =
+        fmt::format("the RGA needs as many outputs as inputs, found {} output(s) and {} input(s)",
+                    analysis.gains.outputs.size(), analysis.gains.inputs.size());
+    if (node)
+      node->fail(message);
+    throw ConfigError("analysis.rga: " + message);
+  }
+  return analysis;
+}
+
+}  // namespace
+
+AnalysisSettings parse_analysis(const ConfigNode& node, const Experiment& experiment) {
+  if (!node.is_null()) {
+    if (!node.is_map())
+      node.fail_expected("a mapping with keys steady_state, rga");
+    node.allow_only({"steady_state", "rga"});
+  }
+  const auto section = [&](const char* key) -> std::optional<ConfigNode> {
+    if (node.is_null())
+      return std::nullopt;
+    auto found = node.find(key);
+    // `steady_state:` with nothing under it means "all defaults".
+    if (found && found->is_null())
+      return std::nullopt;
+    return found;
+  };
+  AnalysisSettings settings;
+  settings.steady_state = parse_steady_state(section("steady_state"), experiment);
+  settings.rga = parse_rga(section("rga"), experiment);
+  return settings;
+}
+
+AnalysisSettings analysis_settings(const Experiment& experiment) {
+  if (auto node = experiment.document().find("analysis"))
+    return parse_analysis(*node, experiment);
+  return parse_analysis(ConfigNode::parse("", "(no analysis section)"), experiment);
+}
+
+}  // namespace gs

@@ -1,0 +1,241 @@
+#include "plots.hpp"
+
+#include <cstdlib>
+#include <map>
+
+#include <fmt/format.h>
+
+#include "gainsched/atomic_file.hpp"
+#include "gainsched/experiment.hpp"
+#include "statistics.hpp"
+
+namespace gs::detail {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd",
+                                    "#ff7f0e", "#8c564b", "#e377c2", "#17becf"};
+
+const char* colour(std::size_t i) { return kColours[i % std::size(kColours)]; }
+
+std::string quoted(const std::string& s) { return "\"" + s + "\""; }
+
+/// The rollouts (one per seed) of `controller` on `scenario`.
+std::vector<const Trajectory*> rollouts(const StudyResult& result, const std::string& controller,
+                                        const std::string& scenario) {
+  std::vector<const Trajectory*> found;
+  for (const auto& e : result.evaluations) {
+    if (e.controller == controller && e.scenario == scenario && e.first_rollout.rows() > 0) {
+      found.push_back(&e.first_rollout);
+    }
+  }
+  return found;
+}
+
+/// A CSV of t_start, t_end and, per column, its median, min and max over the rollouts.
+void write_band(const fs::path& file, const std::vector<const Trajectory*>& runs,
+                const std::vector<std::string>& columns, double dt) {
+  std::string text = "t_start,t_end";
+  for (const auto& c : columns) text += fmt::format(",{0}_med,{0}_min,{0}_max", c);
+  text += "\n";
+  std::size_t rows = runs.front()->rows();
+  for (const auto* r : runs) rows = std::min(rows, r->rows());
+  for (std::size_t row = 0; row < rows; ++row) {
+    // Each sub-episode restarts the clock; the row index lays them end to end.
+    const double t = static_cast<double>(row) * dt;
+    text += fmt::format("{:.10g},{:.10g}", t, t + dt);
+    for (const auto& c : columns) {
+      std::vector<double> values;
+      for (const auto* r : runs) values.push_back(r->at(row, r->column(c)));
+      const Spread s = spread_of(values);
+      text += fmt::format(",{:.10g},{:.10g},{:.10g}", s.median, s.min, s.max);
+    }
+    text += "\n";
+  }
+  write_file_atomically(file, text);
+}
+
+/// One panel: for every controller a min-max band and a median line of `column` from its band
+/// file; optionally the setpoint from the first controller's file.
+std::string panel(const std::vector<std::pair<std::string, fs::path>>& bands,
+                  const std::string& column, const std::string& x, const std::string& label,
+                  const std::string& setpoint_column) {
+  std::string s = fmt::format("set ylabel {}\nplot ", quoted(label));
+  std::string sep;
+  for (std::size_t i = 0; i < bands.size(); ++i) {
+    const std::string file = quoted(bands[i].second.string());
+    s += sep + fmt::format("{} using {}:{}:{} with filledcurves fs transparent solid 0.2 noborder "
+                           "lc rgb {} notitle",
+                           file, quoted(x), quoted(column + "_min"), quoted(column + "_max"),
+                           quoted(colour(i)));
+    sep = ", ";
+    s += sep + fmt::format("{} using {}:{} with lines lw 2 lc rgb {} title {}", file, quoted(x),
+                           quoted(column + "_med"), quoted(colour(i)), quoted(bands[i].first));
+  }
+  if (!setpoint_column.empty() && !bands.empty()) {
+    s += sep + fmt::format("{} using {}:{} with steps dt 2 lw 1.5 lc rgb \"black\" title "
+                           "\"setpoint\"",
+                           quoted(bands.front().second.string()), quoted("t_start"),
+                           quoted(setpoint_column + "_med"));
+  }
+  return s + "\n";
+}
+
+std::string header(const fs::path& output_stem, int width, int height) {
+  return fmt::format(
+      "set datafile separator \",\"\nset datafile columnheaders\nset grid\nset key outside right\n"
+      "set terminal pngcairo noenhanced size {},{} font \",10\"\nset output {}\n",
+      width, height, quoted(output_stem.string() + ".png"));
+}
+
+/// Runs the script twice: once for PNG, once for SVG.
+bool draw(const fs::path& script_file, std::string script, const fs::path& stem,
+          std::vector<fs::path>& written, std::string& problem) {
+  write_file_atomically(script_file, script);
+  const std::string png = fmt::format("gnuplot {} > {}.log 2>&1", quoted(script_file.string()),
+                                      quoted(script_file.string()));
+  if (std::system(png.c_str()) != 0) {
+    problem = fmt::format("gnuplot failed on {} (see {}.log)", script_file.string(),
+                          script_file.string());
+    return false;
+  }
+  const auto at = script.find("set terminal pngcairo");
+  const auto end = script.find('\n', script.find("set output", at));
+  const std::string svg_header = fmt::format("set terminal svg noenhanced size 1200,{} dynamic\nset output {}",
+                                             900, quoted(stem.string() + ".svg"));
+  script.replace(at, end - at, svg_header);
+  const fs::path svg_script = script_file.string() + ".svg.gp";
+  write_file_atomically(svg_script, script);
+  if (std::system(fmt::format("gnuplot {} >> {}.log 2>&1", quoted(svg_script.string()),
+                              quoted(script_file.string()))
+                      .c_str()) != 0) {
+    problem = fmt::format("gnuplot failed on {}", svg_script.string());
+    return false;
+  }
+  written.push_back(stem.string() + ".png");
+  written.push_back(stem.string() + ".svg");
+  return true;
+}
+
+}  // namespace
+
+std::vector<fs::path> write_plots(const Experiment& experiment, const StudyResult& result,
+                                  const fs::path& out, std::string& problem) {
+  std::vector<fs::path> written;
+  if (std::system("gnuplot --version > /dev/null 2>&1") != 0) {
+    problem = "gnuplot is not installed (Debian package gnuplot-nox); no plots were drawn";
+    return written;
+  }
+  const fs::path plots = out / "plots";
+  const fs::path data = plots / "data";
+  fs::create_directories(data);
+  const Plant& plant = experiment.plant();
+  const LoopSettings& loop = experiment.loop();
+  const StudyPlan& plan = result.plan;
+
+  for (const auto& scenario : plan.test_scenarios) {
+    std::vector<std::pair<std::string, fs::path>> bands;
+    for (const auto& controller : plan.controllers) {
+      const auto runs = rollouts(result, controller, scenario);
+      if (runs.empty()) continue;
+      std::vector<std::string> columns;
+      for (const auto& c : loop.controlled_names) {
+        columns.push_back(c);
+        columns.push_back(c + "_sp");
+      }
+      for (const auto& u : plant.inputs()) columns.push_back(u.name);
+      const fs::path file = data / fmt::format("{}__{}.csv", controller, scenario);
+      write_band(file, runs, columns, loop.dt);
+      bands.emplace_back(controller, file);
+
+      // The gains a controller scheduled, when it scheduled any (CIRL, gain tables).
+      std::vector<std::string> gains;
+      for (const auto& c : runs.front()->columns()) {
+        if (c.rfind("kp_", 0) == 0 || c.rfind("tau_i_", 0) == 0 || c.rfind("tau_d_", 0) == 0) {
+          gains.push_back(c);
+        }
+      }
+      bool varies = false;
+      for (const auto& g : gains) {
+        const std::size_t col = runs.front()->column(g);
+        for (std::size_t r = 1; r < runs.front()->rows() && !varies; ++r) {
+          varies = runs.front()->at(r, col) != runs.front()->at(0, col);
+        }
+      }
+      if (varies) {
+        const fs::path gain_file = data / fmt::format("gains__{}__{}.csv", controller, scenario);
+        write_band(gain_file, runs, gains, loop.dt);
+        const fs::path stem = plots / fmt::format("gains_{}_{}", controller, scenario);
+        std::string script = header(stem, 1200, 250 * static_cast<int>(gains.size()));
+        script += fmt::format("set multiplot layout {},1 title {}\nset xlabel \"time\"\n",
+                              gains.size(),
+                              quoted(fmt::format("PID gains of {} on {} (median and range over "
+                                                 "seeds)",
+                                                 controller, scenario)));
+        for (const auto& g : gains) {
+          script += panel({{controller, gain_file}}, g, "t_start", g, "");
+        }
+        script += "unset multiplot\n";
+        if (!draw(data / fmt::format("gains_{}_{}.gp", controller, scenario), script, stem,
+                  written, problem)) {
+          return written;
+        }
+      }
+    }
+    if (bands.empty()) continue;
+    const std::size_t panels = loop.controlled_names.size() + plant.input_count();
+    const fs::path stem = plots / fmt::format("tracking_{}", scenario);
+    std::string script = header(stem, 1200, 260 * static_cast<int>(panels));
+    script += fmt::format("set multiplot layout {},1 title {}\nset xlabel \"time\"\n", panels,
+                          quoted(fmt::format("{}: median and range over seeds", scenario)));
+    for (std::size_t j = 0; j < loop.controlled_names.size(); ++j) {
+      const auto& name = loop.controlled_names[j];
+      const auto& info = plant.states()[loop.controlled_states[j]];
+      script += panel(bands, name, "t_end", fmt::format("{} [{}]", name, info.unit), name + "_sp");
+    }
+    for (const auto& u : plant.inputs()) {
+      script += panel(bands, u.name, "t_start", fmt::format("{} [{}]", u.name, u.unit), "");
+    }
+    script += "unset multiplot\n";
+    if (!draw(data / fmt::format("tracking_{}.gp", scenario), script, stem, written, problem)) {
+      return written;
+    }
+  }
+
+  // Learning curves: the best cost so far against evaluations, median and range over seeds.
+  std::vector<std::pair<std::string, fs::path>> curves;
+  for (const auto& controller : plan.controllers) {
+    std::vector<const TrainingOutcome*> runs;
+    for (const auto& p : result.policies) {
+      if (p.controller == controller && p.trained && !p.training.curve.empty()) {
+        runs.push_back(&p.training);
+      }
+    }
+    if (runs.empty()) continue;
+    std::size_t batches = runs.front()->curve.size();
+    for (const auto* r : runs) batches = std::min(batches, r->curve.size());
+    std::string text = "evaluations,best_med,best_min,best_max\n";
+    for (std::size_t b = 0; b < batches; ++b) {
+      std::vector<double> best;
+      for (const auto* r : runs) best.push_back(r->curve[b].best);
+      const Spread s = spread_of(best);
+      text += fmt::format("{},{:.10g},{:.10g},{:.10g}\n", runs.front()->curve[b].evaluations,
+                          s.median, s.min, s.max);
+    }
+    const fs::path file = data / fmt::format("learning__{}.csv", controller);
+    write_file_atomically(file, text);
+    curves.emplace_back(controller, file);
+  }
+  if (!curves.empty()) {
+    const fs::path stem = plots / "learning_curves";
+    std::string script = header(stem, 1000, 600);
+    script += "set xlabel \"evaluations\"\nset logscale y\n";
+    script += panel(curves, "best", "evaluations", "best training cost", "");
+    draw(data / "learning_curves.gp", script, stem, written, problem);
+  }
+  return written;
+}
+
+}  // namespace gs::detail

@@ -1,0 +1,180 @@
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "gainsched/atomic_file.hpp"
+#include "gainsched/experiment.hpp"
+#include "gainsched/study.hpp"
+#include "gainsched/version.hpp"
+#include "plots.hpp"
+#include "statistics.hpp"
+
+namespace gs {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+nlohmann::json spread_json(const detail::Spread& s) {
+  return {{"median", s.median}, {"mean", s.mean}, {"min", s.min}, {"max", s.max}};
+}
+
+std::string number(double v) { return std::isnan(v) ? "n/a" : fmt::format("{:.4g}", v); }
+
+/// Test rewards per seed (each seed's mean over reps) of one controller on one scenario.
+std::vector<double> rewards_per_seed(const StudyResult& result, const std::string& controller,
+                                     const std::string& scenario) {
+  std::vector<double> values;
+  for (const auto& e : result.evaluations) {
+    if (e.controller == controller && e.scenario == scenario) values.push_back(e.mean_reward);
+  }
+  return values;
+}
+
+void write_trajectories(const StudyResult& result, const fs::path& folder) {
+  fs::create_directories(folder);
+  std::map<std::string, std::string> files;  // file name -> contents
+  for (const auto& e : result.evaluations) {
+    const std::string name = fmt::format("{}__{}.csv", e.controller, e.scenario);
+    std::string& text = files[name];
+    const Trajectory& t = e.first_rollout;
+    if (text.empty()) {
+      text = "seed";
+      for (const auto& c : t.columns()) text += "," + c;
+      text += "\n";
+    }
+    for (std::size_t r = 0; r < t.rows(); ++r) {
+      text += std::to_string(e.seed_index);
+      for (std::size_t c = 0; c < t.columns().size(); ++c) text += fmt::format(",{:.17g}", t.at(r, c));
+      text += "\n";
+    }
+  }
+  for (const auto& [name, text] : files) write_file_atomically(folder / name, text);
+}
+
+}  // namespace
+
+void write_study(const Experiment& experiment, const StudyResult& result, const fs::path& out,
+                 const StudyLog& log) {
+  const StudyPlan& plan = result.plan;
+
+  // Policies and learning curves, one folder per controller and seed.
+  std::string curves = "controller,seed,batch,evaluations,best,batch_best,batch_median,seconds\n";
+  nlohmann::json trainings = nlohmann::json::array();
+  for (const auto& policy : result.policies) {
+    const fs::path folder = out / "policies" / policy.controller / fmt::format("seed{}", policy.seed_index);
+    auto controller = experiment.create_controller(policy.controller);
+    controller->set_parameters(policy.parameters);
+    nlohmann::json saved = controller->save();
+    saved["gainsched"] = {{"controller", policy.controller},
+                          {"experiment", experiment.name()},
+                          {"trained", policy.trained},
+                          {"seed", policy.training_seed},
+                          {"best_cost", policy.training.best_cost}};
+    write_file_atomically(folder / "policy.json", saved.dump(1) + "\n");
+    for (const auto& p : policy.training.curve) {
+      curves += fmt::format("{},{},{},{},{:.17g},{:.17g},{:.17g},{:.6f}\n", policy.controller,
+                            policy.seed_index, p.batch, p.evaluations, p.best, p.batch_best,
+                            p.batch_median, p.seconds);
+    }
+    if (policy.trained) {
+      trainings.push_back({{"controller", policy.controller},
+                           {"seed", policy.training_seed},
+                           {"best_cost", policy.training.best_cost},
+                           {"evaluations", policy.training.evaluations},
+                           {"failed_evaluations", policy.training.failures},
+                           {"seconds", policy.training.seconds},
+                           {"threads", policy.training.threads}});
+    }
+  }
+  write_file_atomically(out / "learning_curves.csv", curves);
+  write_trajectories(result, out / "trajectories");
+
+  // The table of test rewards, as in the paper: one row per controller, one column per scenario.
+  nlohmann::json rewards = nlohmann::json::object();
+  std::string table = "| controller |";
+  std::string rule = "|---|";
+  for (const auto& s : plan.test_scenarios) {
+    table += fmt::format(" {} |", s);
+    rule += "---|";
+  }
+  table += "\n" + rule + "\n";
+  for (const auto& c : plan.controllers) {
+    table += fmt::format("| {} |", c);
+    for (const auto& s : plan.test_scenarios) {
+      const auto per_seed = rewards_per_seed(result, c, s);
+      const auto spread = detail::spread_of(per_seed);
+      nlohmann::json entry = spread_json(spread);
+      entry["per_seed"] = per_seed;
+      rewards[c][s] = entry;
+      table += per_seed.size() > 1
+                   ? fmt::format(" {} ({} to {}) |", number(spread.median), number(spread.min),
+                                 number(spread.max))
+                   : fmt::format(" {} |", number(spread.median));
+    }
+    table += "\n";
+  }
+
+  std::string failures;
+  for (const auto& e : result.evaluations) {
+    if (e.failed_reps > 0) {
+      failures += fmt::format("- {} seed {} on {}: {} of {} rollouts failed\n", e.controller,
+                              e.seed_index, e.scenario, e.failed_reps, plan.reps);
+    }
+  }
+
+  std::string problem;
+  const auto plots = detail::write_plots(experiment, result, out, problem);
+  if (!problem.empty()) log("plots: " + problem);
+
+  std::string markdown = fmt::format(
+      "# {}\n\nTest reward (minus the total cost of a rollout), the mean over {} {} rollout(s) "
+      "per policy; the median over {} training seed(s), with the range in brackets.\n\n{}\n",
+      experiment.name(), plan.reps, plan.noise ? "noisy" : "noise-free", plan.seeds, table);
+  if (!failures.empty()) markdown += "Failed rollouts (left out of the means):\n\n" + failures + "\n";
+  markdown += "Training:\n\n| controller | seed | best training cost | evaluations | seconds |\n"
+              "|---|---|---|---|---|\n";
+  for (const auto& t : trainings) {
+    markdown += fmt::format("| {} | {} | {:.6g} | {} | {:.1f} |\n", t["controller"].get<std::string>(),
+                            t["seed"].get<std::uint64_t>(), t["best_cost"].get<double>(),
+                            t["evaluations"].get<std::size_t>(), t["seconds"].get<double>());
+  }
+  if (!plots.empty()) {
+    markdown += "\nPlots:\n\n";
+    for (const auto& p : plots) {
+      if (p.extension() == ".png") {
+        markdown += fmt::format("![{}]({})\n", p.stem().string(), fs::relative(p, out).string());
+      }
+    }
+  }
+  write_file_atomically(out / "summary.md", markdown);
+
+  nlohmann::json summary{
+      {"gainsched_version", kVersion},
+      {"experiment", experiment.name()},
+      {"experiment_file", fs::absolute(experiment.document().file()).string()},
+      {"budget", plan.budget},
+      {"seeds", plan.seeds},
+      {"reps", plan.reps},
+      {"noise", plan.noise},
+      {"evaluation_seed", plan.seed},
+      {"controllers", plan.controllers},
+      {"test_scenarios", plan.test_scenarios},
+      {"test_reward", rewards},
+      {"training", trainings},
+      {"wall_seconds", result.seconds}};
+  write_file_atomically(out / "summary.json", summary.dump(2) + "\n");
+
+  // The experiment as it was run: the file itself, next to its results.
+  std::ifstream original(experiment.document().file(), std::ios::binary);
+  if (original) {
+    std::stringstream copy;
+    copy << original.rdbuf();
+    write_file_atomically(out / "experiment.yaml", copy.str());
+  }
+}
+
+}  // namespace gs

@@ -1,0 +1,14 @@
+# Included from the top-level CMakeLists.txt when GAINSCHED_FUZZ is ON, before any target is
+# declared: the library, the plugins and the fuzz targets all build with AddressSanitizer and
+# UndefinedBehaviorSanitizer, and with libFuzzer's coverage instrumentation, so that a bug in a
+# plugin is found (and reported) like a bug in the core.
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR
+    "GAINSCHED_FUZZ needs clang's libFuzzer: configure with -DCMAKE_CXX_COMPILER=clang++ "
+    "(Debian: apt-get install clang libclang-rt-14-dev, or scripts/install-deps.sh --fuzz)")
+endif()
+# -fsanitize=fuzzer-no-link instruments without linking libFuzzer's main(); only the fuzz
+# targets link it (fuzz/CMakeLists.txt). A UBSan finding aborts, so libFuzzer keeps it as a crash.
+add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                    -fno-omit-frame-pointer -g)
+add_link_options(-fsanitize=address,undefined)

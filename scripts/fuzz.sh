@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (clang, ASan + UBSan, in build-fuzz/) and runs each for a bounded
+# time. Exits non-zero when a target crashes, leaks, hangs or trips a sanitizer; the inputs that
+# did are kept in build-fuzz/crashes/<target>/.
+#
+#   scripts/fuzz.sh                    every target, FUZZ_SECONDS (default 60) seconds each
+#   scripts/fuzz.sh fuzz_policy        one target
+#   scripts/fuzz.sh --build-only       build, run nothing
+#
+# Environment: FUZZ_SECONDS (seconds per target), FUZZ_BUILD_DIR (default build-fuzz),
+# FUZZ_ARGS (extra libFuzzer flags). Re-run one crash with
+#   build-fuzz/bin/<target> build-fuzz/crashes/<target>/crash-...
+# The corpus grown by a run stays in build-fuzz/corpus/<target>/ and seeds the next one.
+set -euo pipefail
+
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+
+all_targets=(fuzz_experiment fuzz_policy)
+targets=()
+build_only=0
+for arg in "$@"; do
+  case "${arg}" in
+    --build-only) build_only=1 ;;
+    -h | --help)
+      sed -n '2,14p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+      exit 0
+      ;;
+    fuzz_*) targets+=("${arg}") ;;
+    *)
+      echo "fuzz.sh: unknown argument '${arg}' (try --help)" >&2
+      exit 2
+      ;;
+  esac
+done
+((${#targets[@]})) || targets=("${all_targets[@]}")
+
+"${root}/scripts/install-deps.sh" --fuzz
+
+seconds=${FUZZ_SECONDS:-60}
+build_dir=${FUZZ_BUILD_DIR:-${root}/build-fuzz}
+jobs=$(nproc 2>/dev/null || echo 2)
+
+set -x
+cmake -S "${root}" -B "${build_dir}" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_COMPILER=clang++ -DGAINSCHED_FUZZ=ON -DBUILD_TESTING=OFF
+cmake --build "${build_dir}" --parallel "${jobs}" --target "${targets[@]}"
+set +x
+((build_only)) && exit 0
+
+# Leaks count; a UBSan finding aborts (the build has -fno-sanitize-recover), so it is a crash.
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:symbolize=1}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1:abort_on_error=1}
+
+status=0
+for target in "${targets[@]}"; do
+  kind=${target#fuzz_}
+  corpus="${build_dir}/corpus/${target}"
+  crashes="${build_dir}/crashes/${target}"
+  mkdir -p "${corpus}" "${crashes}"
+  # New inputs go to the first folder (the grown corpus); the seeds stay as CMake copied them.
+  # -max_len: the paper's pure-RL policy is 400 kB; the small seeds cover its loader.
+  args=(
+    "-max_total_time=${seconds}" -timeout=20 -rss_limit_mb=2048 -max_len=16384
+    -print_final_stats=1 "-dict=${root}/fuzz/${kind}.dict"
+    "-artifact_prefix=${crashes}/"
+  )
+  echo "fuzz.sh: ${target} for ${seconds} s"
+  # stdin is /dev/null: a fuzzed file may name /dev/stdin as its policy.
+  if ! (cd "${crashes}" && "${build_dir}/bin/${target}" "${args[@]}" ${FUZZ_ARGS:-} \
+          "${corpus}" "${build_dir}/fuzz/seeds/${kind}" </dev/null); then
+    echo "fuzz.sh: ${target} FAILED; its input is in ${crashes}/" >&2
+    status=1
+  fi
+done
+if ((status == 0)); then
+  echo "fuzz.sh: every target ran ${seconds} s clean"
+fi
+exit "${status}"

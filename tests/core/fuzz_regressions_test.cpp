@@ -1,0 +1,88 @@
+// Inputs the fuzz targets (fuzz/) found to escape as something other than a ConfigError, each
+// cut down to a few lines. Every one must now be refused as bad input, with a located message.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <string>
+#include <typeinfo>
+#include <vector>
+
+#include "gainsched/config.hpp"
+#include "gainsched/error.hpp"
+#include "gainsched/experiment.hpp"
+
+namespace gs {
+namespace {
+
+using ::testing::HasSubstr;
+
+// The paper preset and one PID: a valid file, to which each case adds its one bad line.
+constexpr const char* kPaperPid = R"(preset: paper
+controllers:
+  pid:
+    plugin: pid
+    settings:
+      loops:
+        - {measured: Cb, input: Tc, kp: 3.09, tau_i: 0.034, tau_d: 0.83,
+           bounds: {kp: [-5, 25], tau_i: [0, 20], tau_d: [0.01, 10]}}
+)";
+
+// The ConfigError's message; a failure for any other outcome, naming the exception's type.
+std::string error_of(const std::string& yaml) {
+  try {
+    Experiment::parse(yaml, "fuzz.yaml");
+  } catch (const ConfigError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "expected a ConfigError, got " << typeid(e).name() << ": " << e.what();
+    return "";
+  }
+  ADD_FAILURE() << "expected a ConfigError for:\n" << yaml;
+  return "";
+}
+
+TEST(FuzzRegressions, TheValidBaseFileLoads) {
+  EXPECT_NO_THROW(Experiment::parse(kPaperPid, "fuzz.yaml"));
+}
+
+// core/src/config.cpp, ConfigNode::keys(): a key that is a sequence or a mapping made yaml-cpp's
+// as<std::string>() throw YAML::TypedBadConversion out of the loader.
+TEST(FuzzRegressions, ASequenceAsKeyIsBadInput) {
+  const std::string message = error_of(std::string(kPaperPid) + "[a, b]: 1\n");
+  EXPECT_THAT(message, HasSubstr("fuzz.yaml:9:1: (top level): expected a name as key, found a sequence"));
+}
+
+TEST(FuzzRegressions, AMappingAsANestedKeyIsBadInput) {
+  const std::string message =
+      error_of(std::string(kPaperPid) + "simulate:\n  ? {seed: 1}\n  : 2\n");
+  EXPECT_THAT(message, HasSubstr("fuzz.yaml:10:5: simulate: expected a name as key, found a mapping"));
+}
+
+TEST(FuzzRegressions, KeysOfAConfigNodeRefuseNonScalarKeys) {
+  const ConfigNode node = ConfigNode::parse("ok: 1\n[x]: 2\n", "keys.yaml");
+  try {
+    (void)node.keys();
+    ADD_FAILURE() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("keys.yaml:2:1: (top level): expected a name as key"));
+  }
+  // A null key keeps reading as "null", as before.
+  EXPECT_EQ(ConfigNode::parse("~: 1\n", "keys.yaml").keys(), std::vector<std::string>{"null"});
+}
+
+// core/src/schedule.cpp, parse_schedule(): block i's start i * block_steps wrapped around for a
+// huge block_steps, passed the horizon check, and the schedule's constructor threw a gs::Error
+// ("start steps must increase strictly") rather than a located ConfigError.
+TEST(FuzzRegressions, AHugeBlockLengthIsBeyondTheHorizon) {
+  const std::string message = error_of(std::string(kPaperPid) + R"(scenarios:
+  test:
+    steps: 100
+    setpoints: {V: 100, Cb: {blocks: [1, 2, 3, 4, 5], block_steps: 4611686018427387904}}
+)");
+  EXPECT_THAT(message, HasSubstr("fuzz.yaml:12:30: scenarios.test.setpoints.Cb.blocks: block 1 would "
+                                 "start at step 4.611686018427388e+18, beyond the 100 steps"));
+}
+
+}  // namespace
+}  // namespace gs
