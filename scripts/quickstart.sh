@@ -15,22 +15,27 @@ cmake -S "${root}" -B "${build_dir}" -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build "${build_dir}" --parallel "${jobs}"
 
 cli="${build_dir}/bin/gainsched"
-experiment=examples/cstr_paper/static_pid.yaml
-out=results/quickstart
 
-simulate_args=(simulate "${experiment}" --noise off --out "${out}" --force)
+# 1. The reference's static PID on its test scenario: the framework reproduces the authors' code.
+echo "+ ${cli} simulate examples/cstr_paper/static_pid.yaml --noise off --out results/quickstart/simulate --force"
+"${cli}" simulate examples/cstr_paper/static_pid.yaml --noise off --out results/quickstart/simulate --force
 
-echo "+ ${cli} ${simulate_args[*]}"
-"${cli}" "${simulate_args[@]}"
+# 2. The paper's comparison (CIRL, static PID tuned by differential evolution, pure RL) with the
+#    quick training budget: every controller trained for 10 seeds, tested on the normal test.
+echo
+echo "+ ${cli} run examples/cstr_paper/setpoint_tracking.yaml --budget quick --out results/quickstart/comparison --force"
+"${cli}" run examples/cstr_paper/setpoint_tracking.yaml --budget quick \
+  --out results/quickstart/comparison --force
 
-for file in trajectory.csv summary.json; do
-  if [[ ! -s "${out}/${file}" ]]; then
-    echo "quickstart.sh: ${out}/${file} was not written" >&2
+for file in simulate/trajectory.csv simulate/summary.json comparison/summary.md comparison/summary.json; do
+  if [[ ! -s "results/quickstart/${file}" ]]; then
+    echo "quickstart.sh: results/quickstart/${file} was not written" >&2
     exit 1
   fi
 done
 
 echo
 echo "Results:"
-echo "  ${root}/${out}/trajectory.csv   the closed-loop trajectory, one row per control step"
-echo "  ${root}/${out}/summary.json     the run in brief, with its total cost"
+echo "  ${root}/results/quickstart/simulate/     the static PID's trajectory.csv and summary.json"
+echo "  ${root}/results/quickstart/comparison/   summary.md (the table above), summary.json,"
+echo "                                           plots/*.png|svg, trajectories/, policies/"

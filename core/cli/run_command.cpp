@@ -29,6 +29,10 @@ int run(const RunOptions& options) {
                                  (options.budget.empty() ? std::string("run")
                                                          : fmt::format("run-{}", options.budget))
                            : fs::path(options.out);
+  for (const auto& name : plan.controllers) {
+    // A misspelt budget is refused before anything is created or trained.
+    if (experiment->controller_spec(name).training) experiment->training(name, plan.budget);
+  }
   prepare_output(out, {"summary.json", "summary.md"}, options.force);
 
   const auto log = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };

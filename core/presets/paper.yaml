@@ -102,3 +102,18 @@ controller_defaults:
       setpoints: {Cb: [0, 1], V: [99, 101]}
     network: {hidden: [128, 128], activation: relu, output_activation: tanh}
     inputs: {Tc: [290, 400], Fin: [99, 105]}
+# `gainsched analyze steady-state|rga`: the operating space (steady Cb, Ca, T against Tc at
+# Fin = Fout = 100, so V stays at its initial 100) and the RGA of the paper's appendix, ordered
+# like it: outputs (Cb, V), inputs (Fin, Tc). V integrates (dV/dt = Fin - Fout) and has no
+# steady-state gain, so the gains are the responses 10 time units after a step of each input.
+analysis:
+  steady_state:
+    sweep: {Tc: [290, 450, 161]}
+    inputs: {Fin: 100}
+    initial_state: {V: 100}
+    outputs: [Cb, Ca, T]
+  rga:
+    inputs: {Fin: 100, Tc: 302}
+    outputs: [Cb, V]
+    initial_state: {V: 100}
+    horizon: 10

@@ -217,7 +217,9 @@ void Mlp::load_json(const nlohmann::json& json) {
         "policy JSON: expected an object with 'layers', 'activation' and "
         "'output_activation'");
   }
-  for (const auto& [key, value] : json.items()) {
+  for (const auto& item : json.items()) {
+    // Not a structured binding: clang before 16 cannot capture one in the lambda below.
+    const std::string& key = item.key();
     static const std::array<const char*, 5> known{"activation", "output_activation", "layers",
                                                   "source", "gainsched"};
     if (std::find_if(known.begin(), known.end(), [&](const char* k) { return key == k; }) ==

@@ -180,6 +180,67 @@ controllers:
   EXPECT_THAT(bad.output, HasSubstr("not valid JSON"));
 }
 
+TEST_F(CliTest, RunComparesControllersOverSeeds) {
+  const std::string file = write("study.yaml", R"(preset: paper
+controllers:
+  tuned:
+    plugin: pid
+    settings:
+      loops:
+        - {measured: Cb, input: Tc, kp: 3.09, tau_i: 0.034, tau_d: 0.83,
+           bounds: {kp: [-5, 25], tau_i: [0, 20], tau_d: [0.01, 10]}}
+        - {measured: V, input: Fin, kp: 0.84, tau_i: 1.85, tau_d: 0.08,
+           bounds: {kp: [0, 1], tau_i: [0, 2], tau_d: [0.01, 1]}}
+    training:
+      optimizer: random_search
+      settings: {batch_size: 4}
+      scenarios: training
+      evaluations: 8
+      budgets:
+        tiny: {evaluations: 4}
+  reference:
+    plugin: pid
+    settings:
+      loops:
+        - {measured: Cb, input: Tc, kp: 3.09, tau_i: 0.034, tau_d: 0.83,
+           bounds: {kp: [-5, 25], tau_i: [0, 20], tau_d: [0.01, 10]}}
+        - {measured: V, input: Fin, kp: 0.84, tau_i: 1.85, tau_d: 0.08,
+           bounds: {kp: [0, 1], tau_i: [0, 2], tau_d: [0.01, 1]}}
+run:
+  test_scenarios: [test, test_high_op]
+  seeds: 3
+  reps: 2
+)");
+  const fs::path out = out_ / "study";
+  const CommandResult r = run("run " + file + " --budget tiny --seeds 2 --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("| controller | test | test_high_op |"));
+  EXPECT_THAT(r.output, HasSubstr("tuned: seed 1 (2/2) trained with random_search"));
+  EXPECT_THAT(r.output, HasSubstr("reference: fixed parameters"));
+  for (const char* f : {"summary.json", "summary.md", "learning_curves.csv", "experiment.yaml",
+                        "trajectories/tuned__test.csv", "trajectories/reference__test_high_op.csv",
+                        "policies/tuned/seed1/policy.json", "policies/reference/seed0/policy.json"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  std::ifstream summary_file(out / "summary.json");
+  const auto summary = nlohmann::json::parse(summary_file);
+  EXPECT_EQ(summary["seeds"], 2);
+  EXPECT_EQ(summary["budget"], "tiny");
+  EXPECT_EQ(summary["test_reward"]["tuned"]["test"]["per_seed"].size(), 2u);
+  // The fixed controller is the reference's static PID: its noisy test reward is near -1.86.
+  const double fixed = summary["test_reward"]["reference"]["test"]["median"].get<double>();
+  EXPECT_NEAR(fixed, -1.864, 0.05);
+  EXPECT_EQ(summary["training"].size(), 2u);
+
+  const CommandResult again = run("run " + file + " --budget tiny --out " + out.string());
+  EXPECT_EQ(again.status, 2);
+  EXPECT_THAT(again.output, HasSubstr("already exists"));
+  const CommandResult no_budget = run("run " + file + " --budget huge --out " + (out_ / "x").string());
+  EXPECT_EQ(no_budget.status, 2);
+  EXPECT_THAT(no_budget.output, HasSubstr("no budget named 'huge'"));
+  EXPECT_FALSE(fs::exists(out_ / "x"));
+}
+
 TEST_F(CliTest, PluginsListsTheShippedPlugins) {
   const CommandResult r = run("plugins");
   EXPECT_EQ(r.status, 0);

@@ -1,0 +1,40 @@
+# The paper's disturbance case study: CIRL and pure RL trained while the feed concentration Caf
+# steps up (1.7, 1.6, 1.9 from step 71), tested with a step to Caf = 1.75.
+#
+#   gainsched run examples/cstr_paper/disturbance_rejection.yaml [--budget quick] [--seeds N]
+name: cstr_disturbance_rejection
+preset: paper
+
+controllers:
+  cirl:
+    description: control-informed RL trained on the disturbance scenario
+    plugin: cirl
+    training:
+      optimizer: pso
+      settings: {random_candidates: 30, particles: 30, iterations: 150, inertia: 0.6,
+                 cognitive: 1.0, social: 1.0, initial_range: [-0.1, 0.1]}
+      scenarios: [training_disturbance]
+      episodes: 3
+      evaluations: 4530
+      budgets:
+        quick: {settings: {iterations: 10}, evaluations: 330, episodes: 1}
+  pure_rl:
+    description: a network that outputs the inputs directly, trained on the same scenario
+    plugin: mlp
+    training:
+      optimizer: pso
+      settings: {random_candidates: 30, particles: 30, iterations: 150, inertia: 0.6,
+                 cognitive: 1.0, social: 1.0, initial_range: [-0.1, 0.1]}
+      scenarios: [training_disturbance]
+      episodes: 3
+      evaluations: 4530
+      budgets:
+        quick: {settings: {iterations: 10}, evaluations: 330, episodes: 1}
+
+run:
+  controllers: [cirl, pure_rl]
+  test_scenarios: [test_disturbance]
+  seeds: 10
+  reps: 10
+
+simulate: {controller: cirl, scenario: test_disturbance, seed: 1}

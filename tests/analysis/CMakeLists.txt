@@ -1,0 +1,2 @@
+gainsched_add_test(analysis_metrics_test SOURCES metrics_test.cpp)
+gainsched_add_test(analysis_steady_state_test SOURCES steady_state_test.cpp)
