@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "gainsched/closed_loop.hpp"
+#include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/metrics.hpp"
 
@@ -45,9 +46,9 @@ TEST(Metrics, ConstantErrorIntegrates) {
   EXPECT_EQ(s.end_step, 10u);
   EXPECT_TRUE(std::isnan(s.from));
   EXPECT_DOUBLE_EQ(s.to, 1.0);
-  EXPECT_DOUBLE_EQ(s.iae, 5.0);    // 10 steps x |1| x 0.5
-  EXPECT_DOUBLE_EQ(s.ise, 5.0);    // 10 steps x 1^2 x 0.5
-  EXPECT_DOUBLE_EQ(s.itae, 11.25);  // (0 + 0.5 + ... + 4.5) x 1 x 0.5
+  EXPECT_DOUBLE_EQ(s.iae, 5.0);                  // 10 steps x |1| x 0.5
+  EXPECT_DOUBLE_EQ(s.ise, 5.0);                  // 10 steps x 1^2 x 0.5
+  EXPECT_DOUBLE_EQ(s.itae, 11.25);               // (0 + 0.5 + ... + 4.5) x 1 x 0.5
   EXPECT_TRUE(std::isnan(s.overshoot_percent));  // no step in the first segment
   EXPECT_TRUE(std::isnan(s.rise_time));
   EXPECT_TRUE(std::isnan(s.settling_time));  // never within 2 % of |r|
@@ -91,7 +92,8 @@ TEST(Metrics, FirstOrderStepResponse) {
 TEST(Metrics, OscillatingResponsesUpAndDown) {
   // Step 1 -> 3 at step 2 (size 2), then 3 -> 2 at step 9 (size -1).
   const std::vector<double> sp{1, 1, 3, 3, 3, 3, 3, 3, 3, 2, 2, 2, 2, 2, 2, 2};
-  const std::vector<double> y{1, 1, 1, 2, 3.5, 3.2, 2.9, 3.0, 3.0, 3.0, 2.5, 1.8, 2.1, 2.0, 2.0, 2.0};
+  const std::vector<double> y{1,   1,   1,   2,   3.5, 3.2, 2.9, 3.0,
+                              3.0, 3.0, 2.5, 1.8, 2.1, 2.0, 2.0, 2.0};
   const std::vector<double> u{0, 1, 3, 2, 2, 2, 2, 2, 2, 2, 2, 5, 5, 5, 5, 5};
   const Trajectory t = one_loop(sp, y, u, 1.0);
   const TrajectoryMetrics m = compute_metrics(t, loop_settings(1.0), {"u"}, {{1.0}});
@@ -199,11 +201,13 @@ controllers:
       compute_metrics(trajectory, experiment->loop(), experiment->plant(), scenario);
   const auto& w = experiment->loop().cost.setpoint_error;
   double cost = 0.0;
-  for (std::size_t j = 0; j < m.loops.size(); ++j) cost += w[j] * m.loops[j].ise / experiment->loop().dt;
+  for (std::size_t j = 0; j < m.loops.size(); ++j)
+    cost += w[j] * m.loops[j].ise / experiment->loop().dt;
   EXPECT_NEAR(cost, result.total_cost, 1e-9 * result.total_cost);
   // Three sub-episodes of three Cb setpoints each, one V setpoint each.
   std::size_t cb_segments = 0;
-  for (const auto& s : m.steps) cb_segments += s.controlled == "Cb" ? 1 : 0;
+  for (const auto& s : m.steps)
+    cb_segments += s.controlled == "Cb" ? 1 : 0;
   EXPECT_EQ(cb_segments, 9u);
   EXPECT_EQ(m.steps.size(), 12u);
   EXPECT_EQ(m.input_segments.size(), 2u * 9u);
