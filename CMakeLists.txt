@@ -49,6 +49,17 @@ if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
 
+# Micro-benchmarks (bench/, Google Benchmark): on by default wherever the library is installed.
+find_package(benchmark QUIET)
+option(GAINSCHED_BUILD_BENCHMARKS "Build the benchmarks in bench/ (needs Google Benchmark)"
+       ${benchmark_FOUND})
+if(GAINSCHED_BUILD_BENCHMARKS)
+  if(NOT benchmark_FOUND)
+    find_package(benchmark REQUIRED)
+  endif()
+  add_subdirectory(bench)
+endif()
+
 if(GAINSCHED_FUZZ)
   add_subdirectory(fuzz)  # scripts/fuzz.sh
 endif()

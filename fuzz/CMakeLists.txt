@@ -8,8 +8,7 @@
 
 get_property(gainsched_plugins GLOBAL PROPERTY GAINSCHED_PLUGIN_TARGETS)
 
-# The experiment every target builds its controllers from, and keeps loaded so that the plugin
-# libraries (and their coverage counters) stay in place from one input to the next.
+# The shipped experiments fuzz_policy builds its controllers from.
 set(GAINSCHED_FUZZ_EXPERIMENTS
   "${PROJECT_SOURCE_DIR}/examples/cstr_paper/setpoint_tracking.yaml"
   "${PROJECT_SOURCE_DIR}/examples/cstr_paper/static_pid.yaml"
@@ -21,7 +20,9 @@ foreach(target fuzz_experiment fuzz_policy)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE gainsched::gainsched gainsched::warnings fmt::fmt)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
-  target_compile_definitions(${target} PRIVATE GAINSCHED_FUZZ_EXPERIMENTS="${fuzz_experiments}")
+  target_compile_definitions(${target} PRIVATE GAINSCHED_FUZZ_EXPERIMENTS="${fuzz_experiments}"
+                                               GAINSCHED_PLUGIN_BUILD_DIR="${GAINSCHED_PLUGIN_BUILD_DIR}")
+  target_link_libraries(${target} PRIVATE ${CMAKE_DL_LIBS})
   # The plugins are loaded at run time from the build tree: build them with the target.
   add_dependencies(${target} ${gainsched_plugins})
 endforeach()

@@ -13,7 +13,7 @@
 #include "gainsched/experiment.hpp"
 
 extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
-  gs::fuzz::shipped_experiments();
+  gs::fuzz::keep_plugins_loaded();
   return 0;
 }
 

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <system_error>
 #include <utility>
 #include <vector>
 
@@ -41,6 +42,12 @@ controllers:
     plugin: mlp
     settings: {network: {hidden: [3]}}
 )";
+
+// One file per process: libFuzzer's -jobs/-workers run several at once.
+std::filesystem::path policy_file() {
+  return std::filesystem::temp_directory_path() /
+         fmt::format("gainsched-fuzz-policy-{}.json", ::getpid());
+}
 
 struct Target {
   const gs::Experiment* experiment;
@@ -70,9 +77,11 @@ Targets& targets() {
     for (const char* name : {"small_cirl", "small_mlp"}) {
       made.targets.push_back({made.small.get(), name});
     }
-    // One file per process: libFuzzer's -jobs/-workers run several at once.
-    made.file = std::filesystem::temp_directory_path() /
-                fmt::format("gainsched-fuzz-policy-{}.json", ::getpid());
+    made.file = policy_file();
+    std::atexit([] {
+      std::error_code ignored;
+      std::filesystem::remove(policy_file(), ignored);
+    });
     made.policy_node = gs::ConfigNode::parse(fmt::format("policy: '{}'", made.file.string()),
                                              "fuzz.yaml")["policy"];
     return made;

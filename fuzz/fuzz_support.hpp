@@ -1,10 +1,13 @@
 #pragma once
-// What the fuzz targets share: the experiments that keep the plugins loaded, and the report of
-// an exception that must not come out.
+// What the fuzz targets share: every plugin kept loaded, the shipped experiments, and the report
+// of an exception that must not come out.
+
+#include <dlfcn.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <filesystem>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -15,11 +18,29 @@
 
 namespace gs::fuzz {
 
-/// The shipped experiments (GAINSCHED_FUZZ_EXPERIMENTS, colon-separated), loaded once. Holding
-/// them keeps every plugin library open for the whole run: a library closed and reopened per
-/// input would be slow, and would move its coverage counters under libFuzzer's feet.
+/// Opens every plugin of the build tree (GAINSCHED_PLUGIN_BUILD_DIR) once and never closes it.
+/// An experiment's loader opens and closes its plugins; when the last holder closed one, the
+/// library went away with its coverage counters still registered with libFuzzer, which then
+/// cleared them after each input, writing over whatever the heap had put there since (ASan:
+/// heap-use-after-free in TracePC::ClearInlineCounters). Loaded once, they are also fast.
+inline void keep_plugins_loaded() {
+  static const bool done = [] {
+    for (const auto& entry : std::filesystem::directory_iterator(GAINSCHED_PLUGIN_BUILD_DIR)) {
+      if (entry.path().extension() != ".so") continue;
+      if (::dlopen(entry.path().c_str(), RTLD_NOW | RTLD_LOCAL) == nullptr) {
+        std::fprintf(stderr, "fuzz: cannot open %s: %s\n", entry.path().c_str(), ::dlerror());
+        std::abort();
+      }
+    }
+    return true;
+  }();
+  (void)done;
+}
+
+/// The shipped experiments (GAINSCHED_FUZZ_EXPERIMENTS, colon-separated), loaded once.
 inline const std::vector<std::unique_ptr<Experiment>>& shipped_experiments() {
   static const std::vector<std::unique_ptr<Experiment>> experiments = [] {
+    keep_plugins_loaded();
     std::vector<std::unique_ptr<Experiment>> loaded;
     std::stringstream list(GAINSCHED_FUZZ_EXPERIMENTS);
     std::string file;

@@ -171,7 +171,7 @@ std::string matrix_text(const Eigen::MatrixXd& m, const std::vector<std::string>
   for (Eigen::Index i = 0; i < m.rows(); ++i) {
     s += fmt::format("{:>8}", rows[static_cast<std::size_t>(i)]);
     for (Eigen::Index j = 0; j < m.cols(); ++j)
-      s += fmt::format(" {:>14.6g}", m(i, j));
+      s += fmt::format(" {:>14.6g}", m(i, j) + 0.0);  // + 0.0: no "-0"
     s += "\n";
   }
   return s;
@@ -191,6 +191,13 @@ nlohmann::json matrix_json(const Eigen::MatrixXd& m) {
 int analyze_rga(const Experiment& experiment, const RgaAnalysis& analysis, const fs::path& out,
                 bool force) {
   const Plant& plant = experiment.plant();
+  if (analysis.gains.outputs.size() != analysis.gains.inputs.size()) {
+    throw ConfigError(fmt::format(
+        "analysis.rga: the RGA needs as many outputs as inputs, found {} output(s) (the "
+        "controlled variables) and {} input(s) (every input); say which in analysis.rga.outputs "
+        "and analysis.rga.inputs",
+        analysis.gains.outputs.size(), analysis.gains.inputs.size()));
+  }
   prepare_output(out, {"rga.json"}, force);
   const GainMatrix gains = gain_matrix(plant, analysis.initial_state, analysis.conditions,
                                        analysis.gains, analysis.options);

@@ -26,6 +26,7 @@ struct TrainOptions {
   std::size_t threads = 0;  // 0: every core
   std::string out;
   bool force = false;
+  std::string resume;  // a folder holding checkpoint.json: continue that run there
 };
 
 struct EvaluateOptions {

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "analyze_command.hpp"
 #include "commands.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/version.hpp"
@@ -35,8 +36,13 @@ int main(int argc, char** argv) {
   train_cmd->add_option("--seed", train.seed, "Seed of the run")->check(CLI::NonNegativeNumber);
   train_cmd->add_option("--threads", train.threads, "Worker threads (0: every core)")
       ->check(CLI::NonNegativeNumber);
-  train_cmd->add_option("--out", train.out, "Output folder");
-  train_cmd->add_flag("--force", train.force, "Overwrite existing results");
+  auto* train_out = train_cmd->add_option("--out", train.out, "Output folder");
+  auto* train_force = train_cmd->add_flag("--force", train.force, "Overwrite existing results");
+  train_cmd
+      ->add_option("--resume", train.resume,
+                   "Continue the interrupted run in this folder from its checkpoint.json")
+      ->excludes(train_out)
+      ->excludes(train_force);
 
   gs::cli::EvaluateOptions evaluate;
   auto* evaluate_cmd = app.add_subcommand(
@@ -66,6 +72,16 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--out", run.out, "Output folder");
   run_cmd->add_flag("--force", run.force, "Overwrite existing results");
 
+  gs::cli::AnalyzeOptions analyze;
+  auto* analyze_cmd = app.add_subcommand(
+      "analyze", "Steady states over a grid of inputs, or the gain matrix and RGA of the plant");
+  analyze_cmd->add_option("analysis", analyze.what, "steady-state or rga")
+      ->required()
+      ->check(CLI::IsMember({"steady-state", "rga"}));
+  analyze_cmd->add_option("experiment", analyze.experiment, "Experiment file (YAML)")->required();
+  analyze_cmd->add_option("--out", analyze.out, "Output folder");
+  analyze_cmd->add_flag("--force", analyze.force, "Overwrite existing results");
+
   std::string validate_file;
   auto* validate_cmd = app.add_subcommand("validate", "Check an experiment file without running it");
   validate_cmd->add_option("experiment", validate_file, "Experiment file (YAML)")->required();
@@ -83,6 +99,7 @@ int main(int argc, char** argv) {
     if (*run_cmd) return gs::cli::run(run);
     if (*train_cmd) return gs::cli::train(train);
     if (*evaluate_cmd) return gs::cli::evaluate(evaluate);
+    if (*analyze_cmd) return gs::cli::analyze(analyze);
     if (*validate_cmd) return gs::cli::validate(validate_file);
     if (*plugins_cmd) return gs::cli::list_plugins();
   } catch (const gs::ConfigError& e) {

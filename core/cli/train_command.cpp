@@ -1,6 +1,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <mutex>
+#include <optional>
+#include <system_error>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -33,11 +35,13 @@ std::string format_duration(double seconds) {
   return fmt::format("{}m{:02}s", static_cast<int>(seconds / 60), static_cast<int>(seconds) % 60);
 }
 
+// No wall-clock column: the file of a resumed run is then byte for byte the uninterrupted one's
+// (the timing is in summary.json).
 void write_learning_curve(const fs::path& file, const std::vector<LearningCurvePoint>& curve) {
-  std::string text = "batch,evaluations,best,batch_best,batch_median,seconds\n";
+  std::string text = "batch,evaluations,best,batch_best,batch_median\n";
   for (const auto& p : curve) {
-    text += fmt::format("{},{},{:.17g},{:.17g},{:.17g},{:.6f}\n", p.batch, p.evaluations, p.best,
-                        p.batch_best, p.batch_median, p.seconds);
+    text += fmt::format("{},{},{:.17g},{:.17g},{:.17g}\n", p.batch, p.evaluations, p.best,
+                        p.batch_best, p.batch_median);
   }
   write_file_atomically(file, text);
 }
@@ -46,15 +50,54 @@ void write_learning_curve(const fs::path& file, const std::vector<LearningCurveP
 
 int train(const TrainOptions& options) {
   const auto experiment = Experiment::load(options.experiment);
-  const std::string controller =
-      options.controller.empty() ? default_trainable(*experiment) : options.controller;
-  TrainingSpec spec = experiment->training(controller, options.budget);
-  if (options.seed) spec.seed = *options.seed;
-  const fs::path out = options.out.empty()
+  std::optional<TrainingCheckpoint> checkpoint;
+  if (!options.resume.empty()) {
+    const fs::path file = fs::path(options.resume) / "checkpoint.json";
+    if (!fs::exists(file)) {
+      throw ConfigError(
+          fmt::format("'{}' does not exist: nothing to resume (a finished run "
+                      "deletes its checkpoint)",
+                      file.string()));
+    }
+    checkpoint = read_checkpoint(file);
+  }
+  // Resuming, what the command line leaves out is taken from the checkpoint, so `--resume DIR`
+  // alone continues a run started with --controller, --budget or --seed.
+  const std::string controller = !options.controller.empty() ? options.controller
+                                 : checkpoint                ? checkpoint->controller
+                                                             : default_trainable(*experiment);
+  const std::string budget_name = !options.budget.empty() || !checkpoint
+                                      ? options.budget
+                                      : checkpoint->spec.value("budget", std::string());
+  TrainingSpec spec = experiment->training(controller, budget_name);
+  if (options.seed) {
+    spec.seed = *options.seed;
+  } else if (checkpoint) {
+    spec.seed = checkpoint->spec.value("seed", spec.seed);
+  }
+  if (checkpoint)
+    check_checkpoint_matches(*checkpoint, experiment->name(), controller, spec);
+  const fs::path out = checkpoint ? fs::path(options.resume)
+                       : options.out.empty()
                            ? fs::path("results") / experiment->name() /
                                  fmt::format("train-{}-seed{}", controller, spec.seed)
                            : fs::path(options.out);
-  prepare_output(out, {"policy.json", "learning_curve.csv", "summary.json"}, options.force);
+  const fs::path checkpoint_file = out / "checkpoint.json";
+  if (!checkpoint) {
+    if (fs::exists(checkpoint_file)) {
+      if (!options.force) {
+        throw ConfigError(
+            fmt::format("'{}' is the checkpoint of an unfinished run: continue it "
+                        "with --resume {}, or pass --force to start again",
+                        checkpoint_file.string(), out.string()));
+      }
+      // A stale checkpoint must not outlive the run that replaces it (--resume would find it).
+      fs::remove(checkpoint_file);
+    }
+    prepare_output(out, {"policy.json", "learning_curve.csv", "summary.json"}, options.force);
+  }
+  // The files of a resumed run may exist already when it was killed while writing them at the
+  // end; they are rewritten with the same contents.
 
   std::fprintf(stderr, "%s\n",
                fmt::format("training '{}' with {} on {} ({} episode(s) per evaluation, budget {}, "
@@ -65,6 +108,13 @@ int train(const TrainOptions& options) {
                                                  : fmt::format("{} evaluations", spec.evaluations),
                            spec.seed)
                    .c_str());
+  if (checkpoint) {
+    std::fprintf(stderr, "%s\n",
+                 fmt::format("resuming from {} at batch {} ({} evaluation(s) done)",
+                             checkpoint_file.string(), checkpoint->next_batch,
+                             checkpoint->curve.empty() ? 0 : checkpoint->curve.back().evaluations)
+                     .c_str());
+  }
   double last_print = -1.0;
   const auto progress = [&](const LearningCurvePoint& p, std::size_t budget) {
     const bool last = budget != 0 && p.evaluations >= budget;
@@ -84,7 +134,15 @@ int train(const TrainOptions& options) {
                              p.batch_best, p.batch_median, format_duration(p.seconds), remaining)
                      .c_str());
   };
-  const TrainingOutcome outcome = gs::train(*experiment, controller, spec, options.threads, progress);
+  TrainingRunOptions run;
+  run.threads = options.threads;
+  run.progress = progress;
+  run.checkpoint_file = checkpoint_file;
+  run.resume_from = std::move(checkpoint);
+  run.warning = [](const std::string& message) {
+    std::fprintf(stderr, "warning: %s\n", message.c_str());
+  };
+  const TrainingOutcome outcome = gs::train(*experiment, controller, spec, run);
 
   auto policy = experiment->create_controller(controller);
   policy->set_parameters(outcome.best);
@@ -107,8 +165,24 @@ int train(const TrainOptions& options) {
   summary["failed_evaluations"] = outcome.failures;
   summary["threads"] = outcome.threads;
   summary["wall_seconds"] = outcome.seconds;
+  if (outcome.resumed_at_batch)
+    summary["resumed_at_batch"] = *outcome.resumed_at_batch;
   summary["experiment_file"] = fs::absolute(options.experiment).string();
   write_file_atomically(out / "summary.json", summary.dump(2) + "\n");
+  // Deleted only now that the results are in place: a folder with a checkpoint is an unfinished
+  // run, one without is a finished one. A kill before this line leaves a checkpoint whose resume
+  // rewrites the same results.
+  std::error_code ignored;
+  fs::remove(checkpoint_file, ignored);
+  // A kill while a checkpoint was being written leaves write_file_atomically's temporary
+  // (.checkpoint.json.tmp.<pid>, never a whole checkpoint) behind; a finished run needs none.
+  for (auto it = fs::directory_iterator(out, ignored); !ignored && it != fs::directory_iterator();
+       it.increment(ignored)) {
+    if (it->path().filename().string().starts_with(".checkpoint.json.tmp.")) {
+      std::error_code unremovable;  // a leftover that cannot go is harmless: it is hidden
+      fs::remove(it->path(), unremovable);
+    }
+  }
 
   std::printf("%s\n", fmt::format("{}: best cost {:.10g} after {} evaluations in {} ({} thread(s){})",
                                   controller, outcome.best_cost, outcome.evaluations,

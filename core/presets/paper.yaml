@@ -13,10 +13,13 @@
 description: CSTR A -> B -> C, Cb paired with Tc and V with Fin, as in the authors' reference code
 plant:
   plugin: cstr
+# dp45 (hand-written Dormand-Prince) at the reference's own tolerance is the fastest setting
+# that keeps every golden test green: 3.7e-7 from the reference's open-loop states, about the
+# reference's own error (see docs/performance.md, which also has every other method's figures).
 integrator:
-  method: dopri5
-  rtol: 1.0e-10
-  atol: 1.0e-10
+  method: dp45
+  rtol: 1.5e-8
+  atol: 1.5e-8
 loop:
   dt: 0.8403361344537815  # 100/119: the reference spaces 120 points over [0, 100]
   controlled: [Cb, V]
@@ -106,14 +109,17 @@ controller_defaults:
 # Fin = Fout = 100, so V stays at its initial 100) and the RGA of the paper's appendix, ordered
 # like it: outputs (Cb, V), inputs (Fin, Tc). V integrates (dV/dt = Fin - Fout) and has no
 # steady-state gain, so the gains are the responses 10 time units after a step of each input.
+# CVODE's BDF settles to residuals near 1e-14 where dopri5 hovers around 1e-9 at high Tc.
 analysis:
   steady_state:
     sweep: {Tc: [290, 450, 161]}
     inputs: {Fin: 100}
     initial_state: {V: 100}
     outputs: [Cb, Ca, T]
+    integrator: {method: cvode_bdf}
   rga:
     inputs: {Fin: 100, Tc: 302}
     outputs: [Cb, V]
     initial_state: {V: 100}
     horizon: 10
+    integrator: {method: cvode_bdf}

@@ -86,6 +86,10 @@ double ClosedLoop::run_sub_episode(const Scenario& scenario, std::size_t index,
 
   Controller& controller = *controller_;
   controller.reset();
+  // The integrator may carry a step size from interval to interval; starting each sub-episode
+  // afresh keeps its result independent of what this worker ran before (training's 1 = N
+  // threads guarantee).
+  integrator_->reset();
   double total = 0.0;
   double time = 0.0;
   std::size_t step = 0;

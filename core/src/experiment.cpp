@@ -8,6 +8,7 @@
 
 #include "gainsched/error.hpp"
 #include "gainsched/presets.hpp"
+#include "gainsched/steady_state.hpp"
 
 namespace gs {
 
@@ -130,6 +131,8 @@ void Experiment::build() {
   parse_controllers();
   for (const auto& spec : controllers_) check_training(spec);
   parse_simulate();
+  // Checked now so that `validate` refuses what `analyze` would; parsing integrates nothing.
+  if (auto analysis = document_.find("analysis")) parse_analysis(*analysis, *this);
 }
 
 void Experiment::parse_plant() {

@@ -1,7 +1,109 @@
 #include "gainsched/optimizer.hpp"
 
+#include <bit>
+#include <cmath>
+#include <cstdlib>
+
+#include <fmt/format.h>
+
+#include "gainsched/error.hpp"
+#include "gainsched/random.hpp"
+
 namespace gs {
 
 Optimizer::~Optimizer() = default;
+
+nlohmann::json Optimizer::save_state() const {
+  throw Error("this optimizer cannot save its state (it does not implement save_state)");
+}
+
+void Optimizer::load_state(const nlohmann::json&) {
+  throw Error("this optimizer cannot load a saved state (it does not implement load_state)");
+}
+
+nlohmann::json exact_json(double value) {
+  if (std::isfinite(value))
+    return value;
+  if (std::isinf(value))
+    return value > 0 ? "inf" : "-inf";
+  return fmt::format("nan({:#018x})", std::bit_cast<std::uint64_t>(value));
+}
+
+nlohmann::json exact_json(std::span<const double> values) {
+  nlohmann::json list = nlohmann::json::array();
+  for (double v : values)
+    list.push_back(exact_json(v));
+  return list;
+}
+
+nlohmann::json exact_json(const std::vector<Candidate>& candidates) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& c : candidates)
+    list.push_back(exact_json(std::span<const double>(c)));
+  return list;
+}
+
+double exact_double(const nlohmann::json& value, const char* what) {
+  if (value.is_number())
+    return value.get<double>();
+  if (value.is_string()) {
+    const auto& text = value.get_ref<const std::string&>();
+    if (text == "inf")
+      return std::numeric_limits<double>::infinity();
+    if (text == "-inf")
+      return -std::numeric_limits<double>::infinity();
+    if (text.size() == 23 && text.starts_with("nan(0x") && text.back() == ')') {
+      char* end = nullptr;
+      const std::string digits = text.substr(6, 16);
+      const std::uint64_t bits = std::strtoull(digits.c_str(), &end, 16);
+      const double nan = std::bit_cast<double>(bits);
+      if (end == digits.c_str() + digits.size() && std::isnan(nan))
+        return nan;
+    }
+  }
+  throw Error(fmt::format("{}: expected a number, \"inf\", \"-inf\" or \"nan(0x...)\", found {}",
+                          what, value.dump()));
+}
+
+std::vector<double> exact_doubles(const nlohmann::json& values, const char* what) {
+  if (!values.is_array()) {
+    throw Error(fmt::format("{}: expected a list of numbers, found {}", what, values.type_name()));
+  }
+  std::vector<double> result;
+  result.reserve(values.size());
+  for (const auto& v : values)
+    result.push_back(exact_double(v, what));
+  return result;
+}
+
+std::vector<Candidate> exact_candidates(const nlohmann::json& values, const char* what) {
+  if (!values.is_array()) {
+    throw Error(fmt::format("{}: expected a list of lists, found {}", what, values.type_name()));
+  }
+  std::vector<Candidate> result;
+  result.reserve(values.size());
+  for (const auto& v : values)
+    result.push_back(exact_doubles(v, what));
+  return result;
+}
+
+nlohmann::json random_state_json(const Random& random) {
+  const RandomState state = random.state();
+  return {{"words", state.words},
+          {"spare_normal", exact_json(state.spare_normal)},
+          {"has_spare", state.has_spare}};
+}
+
+void load_random_state(Random& random, const nlohmann::json& state) {
+  try {
+    RandomState restored;
+    restored.words = state.at("words").get<std::array<std::uint64_t, 4>>();
+    restored.spare_normal = exact_double(state.at("spare_normal"), "random engine spare_normal");
+    restored.has_spare = state.at("has_spare").get<bool>();
+    random.set_state(restored);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(fmt::format("not a random engine state: {}", e.what()));
+  }
+}
 
 }  // namespace gs

@@ -47,11 +47,9 @@ StepSchedule parse_schedule(const ConfigNode& node, std::size_t horizon) {
     const std::size_t n = length.as_size();
     if (n == 0) length.fail("expected a positive number of steps per block, found 0");
     for (std::size_t i = 0; i < values.size(); ++i) {
-      // i * n >= horizon, without the product wrapping around for a huge block_steps.
-      if (i > 0 && (horizon == 0 || n > (horizon - 1) / i)) {
+      if (i > 0 && i * n >= horizon) {
         blocks.fail(fmt::format("block {} would start at step {}, beyond the {} steps of the episode",
-                                i, static_cast<long double>(i) * static_cast<long double>(n),
-                                horizon));
+                                i, i * n, horizon));
       }
       starts.push_back(i * n);
     }

@@ -205,7 +205,98 @@ class DifferentialEvolution final : public Optimizer {
   double best_cost() const override { return best_cost_; }
   std::size_t evaluations() const override { return evaluations_; }
 
+  nlohmann::json save_state() const override {
+    return {{"optimizer", "de"},
+            {"version", 1},
+            {"settings", settings_json()},
+            {"lower", exact_json(std::span<const double>(box_.lower))},
+            {"upper", exact_json(std::span<const double>(box_.upper))},
+            {"budget", budget_},
+            {"evaluations", evaluations_},
+            {"generation", generation_},
+            {"converged", converged_},
+            {"members", members_},
+            {"asked", asked_},
+            {"population", exact_json(population_)},
+            {"energies", exact_json(std::span<const double>(energies_))},
+            {"trials", exact_json(trials_)},
+            {"best", exact_json(std::span<const double>(best_))},
+            {"best_cost", exact_json(best_cost_)},
+            {"random", random_state_json(random_)}};
+  }
+
+  void load_state(const nlohmann::json& state) override {
+    try {
+      if (state.at("optimizer") != "de" || state.at("version") != 1) {
+        throw Error(fmt::format("de: not a de state of version 1 (optimizer {}, version {})",
+                                state.at("optimizer").dump(), state.at("version").dump()));
+      }
+      // The settings decide every later generation: a state saved under others cannot continue.
+      if (state.at("settings") != settings_json()) {
+        throw Error(fmt::format("de: the state was saved with settings {}, this optimizer has {}",
+                                state.at("settings").dump(), settings_json().dump()));
+      }
+      // Everything is read and checked before anything is replaced, so a bad state leaves this
+      // optimizer as it was.
+      SearchBox box{exact_doubles(state.at("lower"), "de lower"),
+                    exact_doubles(state.at("upper"), "de upper")};
+      if (box.lower.empty() || box.lower.size() != box.upper.size()) {
+        throw Error("de: the saved box needs as many lower as upper bounds, at least one");
+      }
+      const std::size_t n = box.dimension();
+      const auto members = state.at("members").get<std::size_t>();
+      std::vector<Candidate> population = exact_candidates(state.at("population"), "de population");
+      std::vector<double> energies = exact_doubles(state.at("energies"), "de energies");
+      std::vector<Candidate> trials = exact_candidates(state.at("trials"), "de trials");
+      Candidate best = exact_doubles(state.at("best"), "de best");
+      const auto asked = state.at("asked").get<std::size_t>();
+      bool fits = members == std::max<std::size_t>(5, popsize_ * n) &&
+                  population.size() == members && energies.size() == members &&
+                  trials.size() <= members && best.size() == n && asked <= members;
+      for (const auto& c : population)
+        fits = fits && c.size() == n;
+      for (const auto& c : trials)
+        fits = fits && c.size() == n;
+      if (!fits)
+        throw Error("de: the saved state's sizes do not fit together or the settings");
+      Random random = random_;
+      load_random_state(random, state.at("random"));
+      const auto budget = state.at("budget").get<std::size_t>();
+      const auto evaluations = state.at("evaluations").get<std::size_t>();
+      const auto generation = state.at("generation").get<std::size_t>();
+      const bool converged = state.at("converged").get<bool>();
+      const double best_cost = exact_double(state.at("best_cost"), "de best_cost");
+
+      box_ = std::move(box);
+      population_ = std::move(population);
+      energies_ = std::move(energies);
+      trials_ = std::move(trials);
+      best_ = std::move(best);
+      random_ = random;
+      members_ = members;
+      budget_ = budget;
+      evaluations_ = evaluations;
+      generation_ = generation;
+      converged_ = converged;
+      asked_ = asked;
+      best_cost_ = best_cost;
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(fmt::format("de: not a valid saved state: {}", e.what()));
+    }
+  }
+
  private:
+  nlohmann::json settings_json() const {
+    return {{"popsize", popsize_},
+            {"mutation",
+             nlohmann::json::array({exact_json(mutation_low_), exact_json(mutation_high_)})},
+            {"dither", dither_},
+            {"recombination", exact_json(recombination_)},
+            {"maxiter", maxiter_},
+            {"init", latin_hypercube_ ? "latinhypercube" : "random"},
+            {"tol", exact_json(tol_)}};
+  }
+
   std::vector<Candidate> initial_population() {
     const std::size_t n = box_.dimension();
     std::vector<Candidate> population(members_, Candidate(n));

@@ -36,6 +36,9 @@
 // everywhere; pagmo's own draws use std::mt19937 through the standard distributions, so runs are
 // reproducible on one standard library (libstdc++ here) but not bit-identical across them.
 //
+// Checkpoints: save_state() and load_state() refuse (see there), so the trainer runs pagmo
+// trainings without checkpoints and `--resume` cannot continue them.
+//
 // Candidates always lie in the box: force_bounds is on for cmaes and xnes (the others keep to the
 // bounds themselves), and the bridge clips as a last resort. NaN costs reach pagmo as +inf.
 //
@@ -485,6 +488,20 @@ class PagmoBridge final : public Optimizer {
   const Candidate& best_candidate() const override { return best_; }
   double best_cost() const override { return best_cost_; }
   std::size_t evaluations() const override { return evaluations_; }
+
+  // Saving would mean serialising pagmo's algorithm objects (their std::mt19937 engines and
+  // adapted state) through Boost.Serialization, across a plugin boundary; until that is done and
+  // tested for a bitwise round trip, the bridge says plainly that it cannot.
+  nlohmann::json save_state() const override {
+    throw Error(
+        "pagmo: the pagmo bridge cannot save its state (pagmo's algorithm objects are not "
+        "serialised): its runs cannot be checkpointed or resumed");
+  }
+  void load_state(const nlohmann::json&) override {
+    throw Error(
+        "pagmo: the pagmo bridge cannot load a saved state (pagmo's algorithm objects are "
+        "not serialised)");
+  }
 
  private:
   // pagmo reports through std exceptions; the engine expects gainsched's.

@@ -192,6 +192,104 @@ class ParticleSwarm final : public Optimizer {
   double best_cost() const override { return best_cost_; }
   std::size_t evaluations() const override { return evaluations_; }
 
+  nlohmann::json save_state() const override {
+    nlohmann::json swarm = nlohmann::json::array();
+    for (const Particle& p : swarm_) {
+      swarm.push_back({{"x", exact_json(std::span<const double>(p.x))},
+                       {"v", exact_json(std::span<const double>(p.v))},
+                       {"best_x", exact_json(std::span<const double>(p.best_x))},
+                       {"best_cost", exact_json(p.best_cost)}});
+    }
+    return {{"optimizer", "pso"},
+            {"version", 1},
+            {"settings", settings_json()},
+            {"lower", exact_json(std::span<const double>(box_.lower))},
+            {"upper", exact_json(std::span<const double>(box_.upper))},
+            {"draw_low", exact_json(std::span<const double>(draw_low_))},
+            {"draw_high", exact_json(std::span<const double>(draw_high_))},
+            {"velocity_limit", exact_json(std::span<const double>(velocity_limit_))},
+            {"budget", budget_},
+            {"evaluations", evaluations_},
+            {"iteration", iteration_},
+            {"in_swarm_phase", in_swarm_phase_},
+            {"asked", asked_},
+            {"random_batch", exact_json(random_batch_)},
+            {"swarm", std::move(swarm)},
+            {"best", exact_json(std::span<const double>(best_))},
+            {"best_cost", exact_json(best_cost_)},
+            {"random", random_state_json(random_)}};
+  }
+
+  void load_state(const nlohmann::json& state) override {
+    try {
+      if (state.at("optimizer") != "pso" || state.at("version") != 1) {
+        throw Error(fmt::format("pso: not a pso state of version 1 (optimizer {}, version {})",
+                                state.at("optimizer").dump(), state.at("version").dump()));
+      }
+      // The settings decide every later move: a state saved under others cannot continue here.
+      if (state.at("settings") != settings_json()) {
+        throw Error(fmt::format("pso: the state was saved with settings {}, this optimizer has {}",
+                                state.at("settings").dump(), settings_json().dump()));
+      }
+      // Everything is read and checked before anything is replaced, so a bad state leaves this
+      // optimizer as it was.
+      SearchBox box{exact_doubles(state.at("lower"), "pso lower"),
+                    exact_doubles(state.at("upper"), "pso upper")};
+      check_box(box);
+      const std::size_t n = box.dimension();
+      std::vector<double> draw_low = exact_doubles(state.at("draw_low"), "pso draw_low");
+      std::vector<double> draw_high = exact_doubles(state.at("draw_high"), "pso draw_high");
+      std::vector<double> velocity_limit =
+          exact_doubles(state.at("velocity_limit"), "pso velocity_limit");
+      std::vector<Candidate> random_batch =
+          exact_candidates(state.at("random_batch"), "pso random_batch");
+      std::vector<Particle> swarm;
+      for (const auto& p : state.at("swarm")) {
+        swarm.push_back(Particle{exact_doubles(p.at("x"), "pso particle x"),
+                                 exact_doubles(p.at("v"), "pso particle v"),
+                                 exact_doubles(p.at("best_x"), "pso particle best_x"),
+                                 exact_double(p.at("best_cost"), "pso particle best_cost")});
+      }
+      Candidate best = exact_doubles(state.at("best"), "pso best");
+      const bool in_swarm_phase = state.at("in_swarm_phase").get<bool>();
+      const auto asked = state.at("asked").get<std::size_t>();
+      bool fits = draw_low.size() == n && draw_high.size() == n && best.size() == n &&
+                  velocity_limit.size() == (max_velocity_ ? n : 0) &&
+                  swarm.size() == (in_swarm_phase ? particles_ : 0) &&
+                  asked <= (in_swarm_phase ? particles_ : random_batch.size());
+      for (const auto& c : random_batch)
+        fits = fits && c.size() == n;
+      for (const auto& p : swarm) {
+        fits = fits && p.x.size() == n && p.v.size() == n && p.best_x.size() == n;
+      }
+      if (!fits)
+        throw Error("pso: the saved state's sizes do not fit together or the settings");
+      Random random = random_;
+      load_random_state(random, state.at("random"));
+      const auto budget = state.at("budget").get<std::size_t>();
+      const auto evaluations = state.at("evaluations").get<std::size_t>();
+      const auto iteration = state.at("iteration").get<std::size_t>();
+      const double best_cost = exact_double(state.at("best_cost"), "pso best_cost");
+
+      box_ = std::move(box);
+      draw_low_ = std::move(draw_low);
+      draw_high_ = std::move(draw_high);
+      velocity_limit_ = std::move(velocity_limit);
+      random_batch_ = std::move(random_batch);
+      swarm_ = std::move(swarm);
+      best_ = std::move(best);
+      random_ = random;
+      budget_ = budget;
+      evaluations_ = evaluations;
+      iteration_ = iteration;
+      in_swarm_phase_ = in_swarm_phase;
+      asked_ = asked;
+      best_cost_ = best_cost;
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(fmt::format("pso: not a valid saved state: {}", e.what()));
+    }
+  }
+
  private:
   struct Particle {
     Candidate x;
@@ -199,6 +297,18 @@ class ParticleSwarm final : public Optimizer {
     Candidate best_x;
     double best_cost = kInf;
   };
+
+  nlohmann::json settings_json() const {
+    return {
+        {"random_candidates", random_candidates_},
+        {"particles", particles_},
+        {"iterations", iterations_},
+        {"inertia", exact_json(inertia_)},
+        {"cognitive", exact_json(cognitive_)},
+        {"social", exact_json(social_)},
+        {"initial_range", nlohmann::json::array({exact_json(range_low_), exact_json(range_high_)})},
+        {"max_velocity", max_velocity_ ? exact_json(*max_velocity_) : nlohmann::json()}};
+  }
 
   static void check_box(const SearchBox& box) {
     if (box.lower.size() != box.upper.size() || box.lower.empty()) {

@@ -24,7 +24,8 @@ class RandomSearch final : public Optimizer {
     args.settings.allow_only({"batch_size"});
     if (auto batch = args.settings.find("batch_size")) {
       batch_size_ = batch->as_size();
-      if (batch_size_ == 0) batch->fail_expected("a positive batch size");
+      if (batch_size_ == 0)
+        batch->fail_expected("a positive batch size");
     }
   }
 
@@ -44,7 +45,8 @@ class RandomSearch final : public Optimizer {
     evaluations_ = 0;
     best_cost_ = std::numeric_limits<double>::infinity();
     best_.assign(box.lower.size(), 0.0);
-    for (std::size_t i = 0; i < best_.size(); ++i) best_[i] = 0.5 * (box.lower[i] + box.upper[i]);
+    for (std::size_t i = 0; i < best_.size(); ++i)
+      best_[i] = 0.5 * (box.lower[i] + box.upper[i]);
   }
 
   bool finished() const override { return evaluations_ >= budget_; }
@@ -79,7 +81,61 @@ class RandomSearch final : public Optimizer {
   double best_cost() const override { return best_cost_; }
   std::size_t evaluations() const override { return evaluations_; }
 
+  nlohmann::json save_state() const override {
+    return {{"optimizer", "random_search"},
+            {"version", 1},
+            {"settings", settings_json()},
+            {"lower", exact_json(std::span<const double>(box_.lower))},
+            {"upper", exact_json(std::span<const double>(box_.upper))},
+            {"budget", budget_},
+            {"evaluations", evaluations_},
+            {"best", exact_json(std::span<const double>(best_))},
+            {"best_cost", exact_json(best_cost_)},
+            {"random", random_state_json(random_)}};
+  }
+
+  void load_state(const nlohmann::json& state) override {
+    try {
+      if (state.at("optimizer") != "random_search" || state.at("version") != 1) {
+        throw Error(
+            fmt::format("random_search: not a random_search state of version 1 "
+                        "(optimizer {}, version {})",
+                        state.at("optimizer").dump(), state.at("version").dump()));
+      }
+      // The settings decide every later batch: a state saved under others cannot continue here.
+      if (state.at("settings") != settings_json()) {
+        throw Error(
+            fmt::format("random_search: the state was saved with settings {}, this "
+                        "optimizer has {}",
+                        state.at("settings").dump(), settings_json().dump()));
+      }
+      // Everything is read before anything is replaced, so a bad state leaves this one intact.
+      SearchBox box{exact_doubles(state.at("lower"), "random_search lower"),
+                    exact_doubles(state.at("upper"), "random_search upper")};
+      Candidate best = exact_doubles(state.at("best"), "random_search best");
+      if (box.lower.empty() || box.lower.size() != box.upper.size() ||
+          best.size() != box.lower.size()) {
+        throw Error("random_search: the saved box and best candidate do not fit together");
+      }
+      Random random = random_;
+      load_random_state(random, state.at("random"));
+      const auto budget = state.at("budget").get<std::size_t>();
+      const auto evaluations = state.at("evaluations").get<std::size_t>();
+      const double best_cost = exact_double(state.at("best_cost"), "random_search best_cost");
+      box_ = std::move(box);
+      best_ = std::move(best);
+      random_ = random;
+      budget_ = budget;
+      evaluations_ = evaluations;
+      best_cost_ = best_cost;
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(fmt::format("random_search: not a valid saved state: {}", e.what()));
+    }
+  }
+
  private:
+  nlohmann::json settings_json() const { return {{"batch_size", batch_size_}}; }
+
   std::size_t batch_size_ = 30;
   SearchBox box_;
   Random random_;

@@ -3,8 +3,15 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
+#include <array>
 #include <cmath>
-#include <numeric>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
 
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
@@ -185,7 +192,7 @@ controllers:
     settings:
       loops:
         - {measured: Cb, input: Tc, kp: 3.09, tau_i: 0.034, tau_d: 0.83,
-           bounds: {kp: [-5, 25], tau_i: [0, 20], tau_d: [0.01, 10]}}
+           bounds: {kp: [-5, 25], tau_i: [0.01, 20], tau_d: [0.01, 10]}}
 )",
                                             "plain.yaml");
   const AnalysisSettings a = analysis_settings(*experiment);
@@ -197,16 +204,13 @@ controllers:
   EXPECT_DOUBLE_EQ(a.steady_state.options.max_time, 5000.0);
   EXPECT_EQ(a.steady_state.outputs, (std::vector<std::size_t>{1}));
   EXPECT_DOUBLE_EQ(a.steady_state.initial_state[4], 102.0);
-  // The RGA needs as many outputs as inputs: one controlled variable, two inputs.
-  const std::string message = [&] {
-    try {
+  // One controlled variable and two inputs: the default RGA is not square, which matters only
+  // when the RGA is asked for (the CLI refuses then); naming one input makes it square.
+  EXPECT_EQ(a.rga.gains.inputs.size(), 2u);
+  const AnalysisSettings b =
       parse_analysis(ConfigNode::parse("{rga: {inputs: {Tc: 300}}}", "x.yaml"), *experiment);
-    } catch (const ConfigError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  }();
-  EXPECT_EQ(message, "");
+  EXPECT_EQ(b.rga.gains.inputs, (std::vector<std::size_t>{0}));
+  EXPECT_DOUBLE_EQ(b.rga.conditions.inputs[0], 300.0);
 }
 
 TEST(AnalysisSection, RefusesBadKeysAndNames) {
@@ -214,8 +218,9 @@ TEST(AnalysisSection, RefusesBadKeysAndNames) {
               HasSubstr("analysis.rga.horizn: unknown key 'horizn'; did you mean 'horizon'?"));
   EXPECT_THAT(error_of("analysis: {steady_states: {}}\n"),
               HasSubstr("unknown key 'steady_states'; did you mean 'steady_state'?"));
-  EXPECT_THAT(error_of("analysis: {rga: {outputs: [Cb, W]}}\n"),
-              HasSubstr("the plant has no state named 'W'; did you mean 'V'?"));
+  EXPECT_THAT(error_of("analysis: {rga: {outputs: [Cbb, V]}}\n"),
+              HasSubstr("analysis.rga.outputs[0]: the plant has no state named 'Cbb'; did you "
+                        "mean 'Cb'?"));
   EXPECT_THAT(error_of("analysis: {steady_state: {sweep: {Tcc: [290, 450, 3]}}}\n"),
               HasSubstr("analysis.steady_state.sweep.Tcc: the plant has no input named 'Tcc'"));
   EXPECT_THAT(error_of("analysis: {steady_state: {sweep: {Tc: [200, 450, 3]}}}\n"),
@@ -233,6 +238,79 @@ TEST(AnalysisSection, RefusesBadKeysAndNames) {
               HasSubstr("no disturbance named 'Cab'; did you mean 'Caf'?"));
   EXPECT_THAT(error_of("analysis: {rga: {initial_state: {T: hot}}}\n"),
               HasSubstr("analysis.rga.initial_state.T: expected a number, found 'hot'"));
+}
+
+TEST(AnalysisSection, AFilesSweepAndColumnsReplaceThePresetsInsteadOfMergingWithThem) {
+  const auto experiment = paper(R"(
+analysis:
+  steady_state: {sweep: {Fin: [99, 101, 3]}}
+  rga: {inputs: {Tc: 302, Fin: 100}}
+)");
+  const AnalysisSettings a = analysis_settings(*experiment);
+  const Plant& plant = experiment->plant();
+  // The preset sweeps Tc and holds Fin; this file sweeps Fin alone, Tc at its nominal value.
+  ASSERT_EQ(a.steady_state.sweep.size(), 1u);
+  EXPECT_EQ(a.steady_state.sweep[0].input, plant.input_index("Fin"));
+  EXPECT_DOUBLE_EQ(a.steady_state.conditions.inputs[plant.input_index("Tc")], 302.0);
+  // The preset's other keys still apply.
+  EXPECT_DOUBLE_EQ(a.steady_state.initial_state[plant.state_index("V")], 100.0);
+  EXPECT_EQ(a.rga.gains.inputs,
+            (std::vector<std::size_t>{plant.input_index("Tc"), plant.input_index("Fin")}));
+  EXPECT_TRUE(a.rga.gains.horizon.has_value());
+}
+
+struct CommandResult {
+  int status = -1;
+  std::string output;
+};
+
+CommandResult run_cli(const std::string& arguments) {
+  const std::string command = std::string(GAINSCHED_CLI) + " " + arguments + " 2>&1";
+  CommandResult result;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (!pipe)
+    return result;
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), buffer.size(), pipe))
+    result.output += buffer.data();
+  const int status = ::pclose(pipe);
+  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+TEST(AnalyzeCommand, RgaAndSteadyStatesOfTheStaticPidExample) {
+  namespace fs = std::filesystem;
+  const fs::path out = fs::temp_directory_path() / "gainsched-analyze-test";
+  fs::remove_all(out);
+  const std::string example =
+      std::string(GAINSCHED_SOURCE_DIR) + "/examples/cstr_paper/static_pid.yaml";
+
+  CommandResult r = run_cli("analyze rga " + example + " --out " + (out / "rga").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("Cb <- Tc"));
+  EXPECT_THAT(r.output, HasSubstr("V <- Fin"));
+  std::ifstream file(out / "rga" / "rga.json");
+  const nlohmann::json rga = nlohmann::json::parse(file);
+  EXPECT_EQ(rga["inputs"], nlohmann::json({"Fin", "Tc"}));
+  EXPECT_NEAR(rga["rga"][0][1].get<double>(), 1.0, 1e-9);
+  EXPECT_EQ(rga["pairing"][0]["input"], "Tc");
+  r = run_cli("analyze rga " + example + " --out " + (out / "rga").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.output, HasSubstr("already exists"));
+
+  r = run_cli("analyze steady-state " + example + " --out " + (out / "ss").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("161 steady states"));
+  EXPECT_TRUE(fs::exists(out / "ss" / "steady_states.csv"));
+  std::ifstream csv(out / "ss" / "steady_states.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "Tc,Fin,Ca,Cb,Cc,T,V,converged,residual,time");
+  if (std::system("gnuplot --version > /dev/null 2>&1") == 0) {
+    EXPECT_GT(fs::file_size(out / "ss" / "steady_states.png"), 1000u);
+    EXPECT_GT(fs::file_size(out / "ss" / "steady_states.svg"), 1000u);
+  }
+  fs::remove_all(out);
 }
 
 }  // namespace

@@ -3,11 +3,19 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <algorithm>
 #include <array>
+#include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sys/wait.h>
+#include <sstream>
+#include <thread>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -162,7 +170,7 @@ controllers:
   std::ifstream curve(out_ / "t" / "learning_curve.csv");
   std::string header;
   std::getline(curve, header);
-  EXPECT_EQ(header, "batch,evaluations,best,batch_best,batch_median,seconds");
+  EXPECT_EQ(header, "batch,evaluations,best,batch_best,batch_median");
 
   // The policy's noise-free training return is the cost training reported for it.
   const CommandResult evaluated =
@@ -219,7 +227,8 @@ run:
   EXPECT_THAT(r.output, HasSubstr("reference: fixed parameters"));
   for (const char* f : {"summary.json", "summary.md", "learning_curves.csv", "experiment.yaml",
                         "trajectories/tuned__test.csv", "trajectories/reference__test_high_op.csv",
-                        "policies/tuned/seed1/policy.json", "policies/reference/seed0/policy.json"}) {
+                        "policies/tuned/seed1/policy.json", "policies/reference/seed0/policy.json",
+                        "metrics/step_metrics.csv", "metrics/input_variation.csv"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
   std::ifstream summary_file(out / "summary.json");
@@ -231,6 +240,9 @@ run:
   const double fixed = summary["test_reward"]["reference"]["test"]["median"].get<double>();
   EXPECT_NEAR(fixed, -1.864, 0.05);
   EXPECT_EQ(summary["training"].size(), 2u);
+  EXPECT_GT(summary["metrics_median"]["reference"]["test"]["Cb.iae"].get<double>(), 0.0);
+  EXPECT_GT(summary["metrics_median"]["tuned"]["test_high_op"]["Tc.total_variation"].get<double>(),
+            0.0);
 
   const CommandResult again = run("run " + file + " --budget tiny --out " + out.string());
   EXPECT_EQ(again.status, 2);
@@ -239,6 +251,127 @@ run:
   EXPECT_EQ(no_budget.status, 2);
   EXPECT_THAT(no_budget.output, HasSubstr("no budget named 'huge'"));
   EXPECT_FALSE(fs::exists(out_ / "x"));
+}
+
+std::string read_text(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Starts the CLI with `arguments` as a child process, its output going to `log`.
+pid_t start(const std::vector<std::string>& arguments, const fs::path& log) {
+  // Everything is allocated before fork(): the child only calls async-signal-safe functions.
+  std::vector<char*> argv{const_cast<char*>(GAINSCHED_CLI)};
+  for (const auto& a : arguments)
+    argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const std::string log_file = log.string();
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fd = ::open(log_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, STDOUT_FILENO);
+      ::dup2(fd, STDERR_FILENO);
+    }
+    ::execv(GAINSCHED_CLI, argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+// kill -9 in the middle of a training, then --resume: the policy and learning curve are byte for
+// byte those of an uninterrupted run with the same seed.
+TEST_F(CliTest, ATrainingKilledWithSigkillResumesToTheSameResults) {
+  const std::string file = write("cirl.yaml", R"(preset: paper
+controllers:
+  cirl:
+    plugin: cirl
+    training:
+      optimizer: pso
+      settings: {random_candidates: 8, particles: 8, iterations: 6}
+      scenarios: training
+      episodes: 4
+      checkpoint_every: 1
+      seed: 7
+)");
+  const fs::path killed = out_ / "killed";
+  const fs::path saved = out_ / "saved-checkpoint.json";
+  // One thread and four episodes per evaluation make a batch take long enough (tens of
+  // milliseconds) for the kill to land between two checkpoints.
+  const pid_t pid =
+      start({"train", file, "--threads", "1", "--out", killed.string()}, out_ / "killed.log");
+  ASSERT_GT(pid, 0);
+  // Wait for a checkpoint, keep a copy (in case the run wins the race and finishes, deleting
+  // its own), and kill the run without warning.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(5);
+  bool copied = false;
+  int status = 0;
+  bool exited = false;
+  while (!copied && std::chrono::steady_clock::now() < deadline) {
+    if (::waitpid(pid, &status, WNOHANG) == pid) {
+      exited = true;
+      break;
+    }
+    std::error_code error;
+    // The checkpoint is replaced by a rename, so a copy is always of one whole checkpoint.
+    copied = fs::copy_file(killed / "checkpoint.json", saved, fs::copy_options::overwrite_existing,
+                           error);
+    if (!copied)
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  if (!exited) {
+    ::kill(pid, SIGKILL);
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  }
+  ASSERT_TRUE(copied) << "no checkpoint appeared; the run said:\n"
+                      << read_text(out_ / "killed.log");
+  const bool interrupted = WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
+  RecordProperty("killed_mid_run", interrupted ? "yes" : "no, resumed from a copied checkpoint");
+  if (!interrupted || !fs::exists(killed / "checkpoint.json") ||
+      fs::exists(killed / "policy.json")) {
+    // The run finished before the kill landed: interrupt it after the fact, by putting back the
+    // earlier checkpoint and taking away what the end of the run wrote.
+    fs::remove(killed / "policy.json");
+    fs::remove(killed / "learning_curve.csv");
+    fs::remove(killed / "summary.json");
+    fs::copy_file(saved, killed / "checkpoint.json", fs::copy_options::overwrite_existing);
+  }
+  const auto checkpoint = nlohmann::json::parse(read_text(killed / "checkpoint.json"));
+  const std::size_t next_batch = checkpoint["next_batch"].get<std::size_t>();
+  EXPECT_GE(next_batch, 1u);
+  EXPECT_EQ(checkpoint["controller"], "cirl");
+
+  // A new run into the folder of an unfinished one is refused, pointing at --resume.
+  CommandResult r = run("train " + file + " --out " + killed.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.output, HasSubstr("checkpoint of an unfinished run: continue it with --resume"));
+  // A resume of another training is refused, naming what differs.
+  r = run("train " + file + " --seed 8 --resume " + killed.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.output, HasSubstr("training seed 8 (checkpoint: 7)"));
+  r = run("train " + file + " --resume " + (out_ / "nowhere").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.output, HasSubstr("nothing to resume"));
+
+  r = run("train " + file + " --threads 2 --resume " + killed.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("resuming from"));
+  EXPECT_THAT(r.output, HasSubstr("at batch " + std::to_string(next_batch)));
+  EXPECT_FALSE(fs::exists(killed / "checkpoint.json")) << "a finished run deletes its checkpoint";
+  const auto summary = nlohmann::json::parse(read_text(killed / "summary.json"));
+  EXPECT_EQ(summary["resumed_at_batch"], next_batch);
+  EXPECT_EQ(summary["evaluations"], 56);
+
+  const fs::path whole = out_ / "whole";
+  r = run("train " + file + " --threads 2 --out " + whole.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_FALSE(fs::exists(whole / "checkpoint.json"));
+  EXPECT_EQ(read_text(killed / "policy.json"), read_text(whole / "policy.json"));
+  const std::string curve = read_text(whole / "learning_curve.csv");
+  EXPECT_EQ(read_text(killed / "learning_curve.csv"), curve);
+  EXPECT_EQ(std::count(curve.begin(), curve.end(), '\n'), 8);  // header and 7 batches
 }
 
 TEST_F(CliTest, PluginsListsTheShippedPlugins) {

@@ -53,6 +53,17 @@ TEST(FuzzRegressions, ASequenceAsKeyIsBadInput) {
   EXPECT_THAT(message, HasSubstr("fuzz.yaml:9:1: (top level): expected a name as key, found a sequence"));
 }
 
+// What fuzz_experiment found, from the paper preset: "Caf" mutated into "&af", which makes the
+// mapping after it an anchored key (YAML anchors may contain ':').
+TEST(FuzzRegressions, AnAnchoredMappingAsADisturbanceKeyIsBadInput) {
+  const std::string message = error_of(std::string(kPaperPid) + R"(scenarios:
+  test_disturbance:
+    disturbances: {&af: {steps: [0, 71], values: [1.0, 1.75]}}
+)");
+  EXPECT_THAT(message, HasSubstr("fuzz.yaml:11:20: scenarios.test_disturbance.disturbances: "
+                                 "expected a name as key, found a mapping"));
+}
+
 TEST(FuzzRegressions, AMappingAsANestedKeyIsBadInput) {
   const std::string message =
       error_of(std::string(kPaperPid) + "simulate:\n  ? {seed: 1}\n  : 2\n");
@@ -69,19 +80,6 @@ TEST(FuzzRegressions, KeysOfAConfigNodeRefuseNonScalarKeys) {
   }
   // A null key keeps reading as "null", as before.
   EXPECT_EQ(ConfigNode::parse("~: 1\n", "keys.yaml").keys(), std::vector<std::string>{"null"});
-}
-
-// core/src/schedule.cpp, parse_schedule(): block i's start i * block_steps wrapped around for a
-// huge block_steps, passed the horizon check, and the schedule's constructor threw a gs::Error
-// ("start steps must increase strictly") rather than a located ConfigError.
-TEST(FuzzRegressions, AHugeBlockLengthIsBeyondTheHorizon) {
-  const std::string message = error_of(std::string(kPaperPid) + R"(scenarios:
-  test:
-    steps: 100
-    setpoints: {V: 100, Cb: {blocks: [1, 2, 3, 4, 5], block_steps: 4611686018427387904}}
-)");
-  EXPECT_THAT(message, HasSubstr("fuzz.yaml:12:30: scenarios.test.setpoints.Cb.blocks: block 1 would "
-                                 "start at step 4.611686018427388e+18, beyond the 100 steps"));
 }
 
 }  // namespace

@@ -151,7 +151,8 @@ INSTANTIATE_TEST_SUITE_P(Cstr, CstrGolden,
                          ::testing::Values(GoldenCase{IntegrationMethod::cvode_bdf, 1e-10},
                                            GoldenCase{IntegrationMethod::cvode_adams, 1e-10},
                                            GoldenCase{IntegrationMethod::arkode_erk, 1e-10},
-                                           GoldenCase{IntegrationMethod::dopri5, 1e-10}),
+                                           GoldenCase{IntegrationMethod::dopri5, 1e-10},
+                                           GoldenCase{IntegrationMethod::dp45, 1e-10}),
                          [](const auto& test) {
                            return std::string(gs::method_name(test.param.method));
                          });

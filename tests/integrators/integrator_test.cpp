@@ -261,13 +261,13 @@ TEST_P(EveryMethod, WrongStateSizeIsRefused) {
 INSTANTIATE_TEST_SUITE_P(Integrators, EveryMethod,
                          ::testing::Values(IntegrationMethod::cvode_bdf,
                                            IntegrationMethod::cvode_adams,
-                                           IntegrationMethod::arkode_erk,
-                                           IntegrationMethod::dopri5),
+                                           IntegrationMethod::arkode_erk, IntegrationMethod::dopri5,
+                                           IntegrationMethod::dp45),
                          [](const auto& test) { return std::string(gs::method_name(test.param)); });
 
 TEST(IntegratorSettings, MethodNamesAreInDeclarationOrder) {
   EXPECT_EQ(gs::method_names(),
-            (std::vector<std::string>{"cvode_bdf", "cvode_adams", "arkode_erk", "dopri5"}));
+            (std::vector<std::string>{"cvode_bdf", "cvode_adams", "arkode_erk", "dopri5", "dp45"}));
 }
 
 TEST(IntegratorSettings, EveryKeyIsOptional) {

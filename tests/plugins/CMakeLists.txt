@@ -32,3 +32,8 @@ gainsched_add_test(training_test SOURCES training_test.cpp)
 add_dependencies(training_test ${test_plugins})
 target_compile_definitions(training_test PRIVATE
   GAINSCHED_TEST_PLUGIN_DIR="${GAINSCHED_TEST_PLUGIN_DIR}")
+
+gainsched_add_test(checkpoint_test SOURCES checkpoint_test.cpp)
+add_dependencies(checkpoint_test ${test_plugins})
+target_compile_definitions(checkpoint_test PRIVATE
+  GAINSCHED_TEST_PLUGIN_DIR="${GAINSCHED_TEST_PLUGIN_DIR}")

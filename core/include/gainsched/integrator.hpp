@@ -4,6 +4,12 @@
 // An Integrator object owns its solver memory (SUNDIALS or Boost.Odeint work vectors) sized for
 // one plant at construction, and reuses it for every interval: advance() allocates nothing.
 // It is not thread-safe; each episode worker owns one.
+//
+// An integrator may carry what it learnt in one interval into the next (dp45 carries its step
+// size), which makes an interval's result depend on the intervals before it. reset() forgets all
+// of that; whoever runs episodes calls it at the start of each one (ClosedLoop does, for every
+// sub-episode), so that a result depends on its episode alone and never on which worker ran what.
+// See docs/performance.md for the speed and accuracy of each method.
 
 #include <cstddef>
 #include <memory>
@@ -23,6 +29,8 @@ enum class IntegrationMethod {
   cvode_adams,  ///< SUNDIALS CVODE, Adams-Moulton with fixed-point iteration (non-stiff)
   arkode_erk,   ///< SUNDIALS ARKODE ERKStep, adaptive explicit Runge-Kutta (default table)
   dopri5,       ///< Boost.Odeint controlled Dormand-Prince 5(4), error-controlled steps
+  dp45,  ///< Dormand-Prince 5(4) written out (FSAL, PI step control, step size carried between
+         ///< intervals until reset()): the fastest method for non-stiff plants
 };
 
 struct IntegratorSettings {
@@ -32,7 +40,7 @@ struct IntegratorSettings {
   std::size_t max_steps = 50000;  ///< internal steps allowed per control interval
 };
 
-/// The YAML name of a method ("cvode_bdf", "cvode_adams", "arkode_erk", "dopri5").
+/// The YAML name of a method ("cvode_bdf", "cvode_adams", "arkode_erk", "dopri5", "dp45").
 std::string_view method_name(IntegrationMethod method);
 /// All method names, in declaration order.
 std::vector<std::string> method_names();
@@ -47,6 +55,11 @@ class Integrator {
   /// Replaces x (the state at t) by the state at t + dt, with `held` constant over the interval.
   /// Throws IntegrationError naming the method, the time reached and the state there.
   virtual void advance(const PlantInputs& held, double t, double dt, std::span<double> x) = 0;
+
+  /// Forgets everything carried over from earlier intervals (a step size, a history), so the next
+  /// advance() behaves as on a new integrator. The default does nothing: the SUNDIALS and
+  /// Boost.Odeint methods restart at every interval anyway.
+  virtual void reset();
 
   const IntegratorSettings& settings() const { return settings_; }
   const Plant& plant() const { return plant_; }

@@ -9,9 +9,12 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 namespace gs {
 
 class ConfigNode;
+class Random;
 
 /// What an optimizer plugin's constructor receives.
 struct OptimizerArgs {
@@ -44,8 +47,31 @@ class Optimizer {
   virtual double best_cost() const = 0;
   virtual std::size_t evaluations() const = 0;
 
+  /// Everything needed to continue the run bit for bit: the box, budget, counters, populations,
+  /// bests and random engine states. Called between a tell() and the next ask() (training
+  /// checkpoints). Throws Error when the optimizer cannot do it; that is the default.
+  virtual nlohmann::json save_state() const;
+  /// Replaces the whole run state with one save_state() returned, on an optimizer built with the
+  /// same settings (the trainer checks that). The next ask() returns what the saved optimizer's
+  /// next ask() would have. No start() is needed before it. Throws Error for a state that is not
+  /// this optimizer's or does not fit its settings; the default throws like save_state().
+  virtual void load_state(const nlohmann::json& state);
+
  protected:
   Optimizer() = default;
 };
+
+// Exact JSON for optimizer states. nlohmann::json writes a finite double so that it parses back to
+// the same bits, but writes inf and NaN as null; these helpers keep those as strings ("inf",
+// "-inf", "nan(0x7ff8000000000000)" with the bit pattern), so a restored state is bitwise equal.
+nlohmann::json exact_json(double value);
+nlohmann::json exact_json(std::span<const double> values);
+nlohmann::json exact_json(const std::vector<Candidate>& candidates);
+/// The inverse of exact_json; throws Error naming `what` for anything else.
+double exact_double(const nlohmann::json& value, const char* what);
+std::vector<double> exact_doubles(const nlohmann::json& values, const char* what);
+std::vector<Candidate> exact_candidates(const nlohmann::json& values, const char* what);
+nlohmann::json random_state_json(const Random& random);
+void load_random_state(Random& random, const nlohmann::json& state);
 
 }  // namespace gs

@@ -2,6 +2,7 @@
 // Seeds and random numbers that do not depend on thread scheduling: every stream is derived from
 // a run seed and the coordinates of the work it serves (sub-episode, repetition, member...).
 
+#include <array>
 #include <cstdint>
 #include <initializer_list>
 #include <limits>
@@ -22,6 +23,15 @@ constexpr std::uint64_t derive_seed(std::uint64_t seed, std::initializer_list<st
   for (std::uint64_t c : coordinates) s = mix_seed(s ^ mix_seed(c + 0x632be59bd9b4e019ULL));
   return s;
 }
+
+/// Everything a Random holds: restoring it continues the stream exactly where it was saved
+/// (checkpoints need that, and a reseed could not give it back).
+struct RandomState {
+  std::array<std::uint64_t, 4> words{};
+  double spare_normal = 0.0;  ///< the second value of the last polar-method pair
+  bool has_spare = false;     ///< whether normal() returns spare_normal next
+  friend bool operator==(const RandomState&, const RandomState&) = default;
+};
 
 /// xoshiro256** (Blackman & Vigna): small, fast, and the same on every platform, unlike the
 /// standard distributions whose output is implementation-defined.
@@ -52,9 +62,16 @@ class Random {
   /// Standard normal (Marsaglia's polar method, deterministic given the stream).
   double normal();
 
+  RandomState state() const { return {state_, spare_normal_, has_spare_}; }
+  void set_state(const RandomState& state) {
+    state_ = state.words;
+    spare_normal_ = state.spare_normal;
+    has_spare_ = state.has_spare;
+  }
+
  private:
   static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-  std::uint64_t state_[4]{};
+  std::array<std::uint64_t, 4> state_{};
   double spare_normal_ = 0.0;
   bool has_spare_ = false;
 };

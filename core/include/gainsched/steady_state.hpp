@@ -153,11 +153,13 @@ struct AnalysisSettings {
   RgaAnalysis rga;
 };
 
-/// Reads an `analysis:` section (`node` may be null: every default). Every key is validated and
-/// every name checked against the experiment's plant. Defaults: sweep the first input over its
-/// bounds in 101 points; outputs the controlled variables; rga over every input at its nominal
-/// value; the experiment's initial state, nominal disturbances, parameters and integrator;
-/// interval = loop dt; max_time = 10000 intervals; tolerance 1e-9; relative_step 1e-3.
+/// Reads an `analysis:` section (`node` may be null: every default; keys in
+/// core/src/analysis/analysis_settings.cpp). An experiment file's `sweep` and `rga.inputs` replace
+/// its preset's rather than merging with them; `rga.horizon: null` cancels a preset's horizon.
+/// Every key is validated and every name checked against the experiment's plant. Defaults: sweep
+/// the first input over its bounds in 101 points; outputs the controlled variables; rga over every
+/// input at its nominal value; the experiment's initial state, nominal disturbances, parameters and
+/// integrator; interval = loop dt; max_time = 10000 intervals; tolerance 1e-9; relative_step 1e-3.
 AnalysisSettings parse_analysis(const ConfigNode& node, const Experiment& experiment);
 /// parse_analysis of the experiment's `analysis:` section, or of nothing when it has none.
 AnalysisSettings analysis_settings(const Experiment& experiment);

@@ -6,13 +6,22 @@
 // cost of the training scenarios. The noise of return e of candidate m in batch t comes from
 // derive_seed(seed, {t, m, e, scenario}), never from thread order, so a run gives bitwise the
 // same result on 1 or N threads.
+//
+// Checkpoints: every `checkpoint_every` batches the trainer writes the optimizer's state, the
+// learning curve and the failure count to a file (atomically). A run resumed from one continues
+// with the next batch, and since the noise seeds depend only on (seed, batch, member, episode),
+// it ends bitwise where the uninterrupted run would have.
 
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "gainsched/closed_loop.hpp"
 #include "gainsched/config.hpp"
@@ -25,7 +34,7 @@ class Experiment;
 
 /// A controller's `training:` section, with a named budget applied.
 struct TrainingSpec {
-  std::string optimizer;          ///< plugin name or path
+  std::string optimizer;  ///< plugin name or path
   ConfigNode optimizer_settings = ConfigNode::parse("{}", "(no settings)");  ///< `settings:`
   std::vector<std::string> scenarios;
   std::size_t episodes = 1;
@@ -36,7 +45,14 @@ struct TrainingSpec {
   double failure_cost = 1.0e6;
   std::uint64_t seed = 0;
   std::string budget;  ///< the budget applied, "" for none
+  /// Batches between checkpoints (when the run has a checkpoint file); 0 writes none.
+  std::size_t checkpoint_every = 10;
 };
+
+/// What a checkpoint must match to be resumed: the optimizer, its settings, the scenarios,
+/// episodes, evaluations, noise, failure cost, seed and budget. Not the thread count (results do
+/// not depend on it) nor checkpoint_every.
+nlohmann::json training_fingerprint(const TrainingSpec& spec);
 
 /// Reads `training:` (with `budgets.<budget>` layered over it when `budget` is not empty).
 TrainingSpec parse_training(const ConfigNode& training, const std::string& budget,
@@ -77,8 +93,34 @@ struct LearningCurvePoint {
   double best = std::numeric_limits<double>::infinity();  ///< best cost so far
   double batch_best = std::numeric_limits<double>::infinity();
   double batch_median = std::numeric_limits<double>::infinity();
+  /// Wall-clock time since the run started (resumed runs include the time before the
+  /// interruption). For progress reports only: it is the one value that differs between runs.
   double seconds = 0.0;
 };
+
+/// A training run stopped after a batch, everything needed to continue it bit for bit.
+struct TrainingCheckpoint {
+  static constexpr int kFormatVersion = 1;
+  std::string experiment;  ///< Experiment::name()
+  std::string controller;
+  nlohmann::json spec;                    ///< training_fingerprint() of the run's spec
+  nlohmann::json parameters;              ///< {names, lower, upper} of the trained parameters
+  std::size_t next_batch = 0;             ///< the batch the continuation starts with
+  nlohmann::json optimizer_state;         ///< Optimizer::save_state()
+  std::vector<LearningCurvePoint> curve;  ///< batches 0 .. next_batch - 1
+  std::size_t failures = 0;               ///< failed evaluations so far
+  double seconds = 0.0;                   ///< wall-clock time spent so far
+};
+
+nlohmann::json to_json(const TrainingCheckpoint& checkpoint);
+/// Throws ConfigError, naming `source`, for anything that is not a checkpoint of this format.
+TrainingCheckpoint checkpoint_from_json(const nlohmann::json& json, const std::string& source);
+/// Reads a file to_json() wrote; ConfigError when it is missing, truncated or not a checkpoint.
+TrainingCheckpoint read_checkpoint(const std::filesystem::path& file);
+/// Throws ConfigError naming every difference between the checkpoint and this run (experiment,
+/// controller, and each field of the training spec), so a resume never mixes two trainings.
+void check_checkpoint_matches(const TrainingCheckpoint& checkpoint, const std::string& experiment,
+                              const std::string& controller, const TrainingSpec& spec);
 
 struct TrainingOutcome {
   Candidate best;
@@ -88,12 +130,33 @@ struct TrainingOutcome {
   std::size_t failures = 0;
   double seconds = 0.0;
   std::size_t threads = 1;
+  std::optional<std::size_t> resumed_at_batch;  ///< set when the run continued a checkpoint
+  std::size_t checkpoints_written = 0;
 };
 
 /// Called after every batch; `budget` is the evaluation budget (0 when the optimizer decides).
 using TrainingProgress = std::function<void(const LearningCurvePoint&, std::size_t budget)>;
 
-/// Trains `controller` of `experiment` as `spec` says, on `threads` threads (0: all cores).
+/// How train() runs, as opposed to what it trains (the TrainingSpec).
+struct TrainingRunOptions {
+  std::size_t threads = 0;  ///< 0: every core
+  TrainingProgress progress;
+  /// Where to write checkpoints (every spec.checkpoint_every batches); empty: none.
+  std::filesystem::path checkpoint_file;
+  /// A checkpoint of this same training (check_checkpoint_matches) to continue from.
+  std::optional<TrainingCheckpoint> resume_from;
+  /// Told, once, when checkpoints were asked for but the optimizer cannot save its state; the
+  /// run then goes on without them.
+  std::function<void(const std::string&)> warning;
+};
+
+/// Trains `controller` of `experiment` as `spec` says. A resumed run gives the outcome, curve
+/// included, of the uninterrupted one (but its own `seconds`).
+TrainingOutcome train(const Experiment& experiment, const std::string& controller,
+                      const TrainingSpec& spec, const TrainingRunOptions& options);
+
+/// Trains `controller` of `experiment` as `spec` says, on `threads` threads (0: all cores),
+/// without checkpoints.
 TrainingOutcome train(const Experiment& experiment, const std::string& controller,
                       const TrainingSpec& spec, std::size_t threads,
                       const TrainingProgress& progress = {});

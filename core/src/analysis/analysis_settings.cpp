@@ -2,9 +2,12 @@
 //   analysis:
 //     steady_state: {sweep: {Tc: [290, 450, 161]}, inputs: {Fin: 100}, disturbances: {Caf: 1},
 //                    outputs: [Cb, Ca, T], initial_state: {V: 100}, continuation: false,
-//                    interval: 1, tolerance: 1e-9, max_time: 1e4}
+//                    integrator: {method: cvode_bdf}, interval: 1, tolerance: 1e-9, max_time: 1e4}
 //     rga: {inputs: {Fin: 100, Tc: 302}, fixed_inputs: {}, outputs: [Cb, V], relative_step: 1e-3,
-//           horizon: 10, disturbances: ..., initial_state: ..., interval, tolerance, max_time}
+//           horizon: 10, disturbances, initial_state, integrator, interval, tolerance, max_time}
+// A sweep: [start, stop, points] or {values: [...]}. `sweep` and `rga.inputs` are taken from the
+// one file that writes them (an experiment's replaces its preset's); every other mapping merges
+// key by key, as everywhere in an experiment. `integrator` layers over the experiment's.
 
 #include <algorithm>
 
@@ -49,6 +52,18 @@ void read_named_values(const ConfigNode& node, const std::vector<std::string>& n
     const ConfigNode entry = node[key];
     values[index_in(names, key, entry, what)] = entry.as_double();
   }
+}
+
+/// The keys of a mapping that its uppermost layer gives. An experiment's mapping is merged key
+/// by key over its preset's, which suits held values but not a sweep or the gain matrix's
+/// columns: sweeping Fin in a file must not also sweep the preset's Tc, nor change its order.
+std::vector<std::string> own_keys(const ConfigNode& node) {
+  std::vector<std::string> keys = node.keys();
+  if (keys.empty())
+    return keys;
+  const auto file = node[keys.front()].file();
+  std::erase_if(keys, [&](const std::string& key) { return node[key].file() != file; });
+  return keys;
 }
 
 double positive(const ConfigNode& node) {
@@ -117,6 +132,13 @@ void read_common(const std::optional<ConfigNode>& node, const Experiment& experi
       read_named_values(*disturbances, names_of(plant.disturbances()), "disturbance",
                         conditions.disturbances);
     }
+    if (auto integrator = node->find("integrator")) {
+      // Over the experiment's integrator section: `integrator: {method: cvode_bdf}` keeps its
+      // tolerances.
+      const auto base = experiment.document().find("integrator");
+      options.integrator =
+          parse_integrator_settings(base ? integrator->layered_over(*base) : *integrator);
+    }
     if (auto interval = node->find("interval"))
       options.interval = positive(*interval);
     if (auto tolerance = node->find("tolerance"))
@@ -171,7 +193,7 @@ SteadyStateAnalysis parse_steady_state(const std::optional<ConfigNode>& node,
     if (!node->is_map())
       node->fail_expected("a mapping (see the analysis section's keys)");
     node->allow_only({"sweep", "inputs", "disturbances", "outputs", "initial_state", "continuation",
-                      "interval", "tolerance", "max_time"});
+                      "integrator", "interval", "tolerance", "max_time"});
   }
   read_common(node, experiment, analysis.initial_state, analysis.conditions, analysis.options);
   for (const std::size_t state : experiment.loop().controlled_states) {
@@ -179,10 +201,10 @@ SteadyStateAnalysis parse_steady_state(const std::optional<ConfigNode>& node,
   }
   const auto sweep = node ? node->find("sweep") : std::nullopt;
   if (sweep) {
-    if (!sweep->is_map() || sweep->keys().empty() || sweep->keys().size() > 2) {
+    if (!sweep->is_map() || own_keys(*sweep).empty() || own_keys(*sweep).size() > 2) {
       sweep->fail_expected("a mapping from one or two input names to [start, stop, points]");
     }
-    for (const auto& key : sweep->keys()) {
+    for (const auto& key : own_keys(*sweep)) {
       const ConfigNode entry = (*sweep)[key];
       analysis.sweep.push_back(read_axis(entry, index_in(input_names, key, entry, "input"), plant));
     }
@@ -195,15 +217,26 @@ SteadyStateAnalysis parse_steady_state(const std::optional<ConfigNode>& node,
   }
   if (node) {
     if (auto inputs = node->find("inputs")) {
-      read_named_values(*inputs, input_names, "input", analysis.conditions.inputs);
+      if (!inputs->is_map())
+        inputs->fail_expected("a mapping from input names to numbers");
       for (const auto& key : inputs->keys()) {
-        const std::size_t index = index_in(input_names, key, (*inputs)[key], "input");
-        for (const auto& axis : analysis.sweep) {
-          if (axis.input == index) {
-            (*inputs)[key].fail(fmt::format("input '{}' is swept; it cannot also be held", key));
+        const ConfigNode entry = (*inputs)[key];
+        const std::size_t index = index_in(input_names, key, entry, "input");
+        const bool swept = std::any_of(analysis.sweep.begin(), analysis.sweep.end(),
+                                       [&](const SweepAxis& a) { return a.input == index; });
+        if (swept) {
+          // Held by the preset and swept by the experiment file: the file's sweep wins. Anything
+          // else (one file, or a held value that a preset's sweep would ignore) is refused.
+          const bool preset_value_under_own_sweep =
+              sweep && entry.file() != experiment.document().file() &&
+              (*sweep)[own_keys(*sweep).front()].file() == experiment.document().file();
+          if (!preset_value_under_own_sweep) {
+            entry.fail(fmt::format("input '{}' is swept; it cannot also be held", key));
           }
+          continue;
         }
-        check_input_value(plant, index, analysis.conditions.inputs[index], (*inputs)[key]);
+        analysis.conditions.inputs[index] = entry.as_double();
+        check_input_value(plant, index, analysis.conditions.inputs[index], entry);
       }
     }
     if (auto outputs = node->find("outputs"))
@@ -221,7 +254,8 @@ RgaAnalysis parse_rga(const std::optional<ConfigNode>& node, const Experiment& e
     if (!node->is_map())
       node->fail_expected("a mapping (see the analysis section's keys)");
     node->allow_only({"inputs", "fixed_inputs", "outputs", "relative_step", "horizon",
-                      "disturbances", "initial_state", "interval", "tolerance", "max_time"});
+                      "disturbances", "initial_state", "integrator", "interval", "tolerance",
+                      "max_time"});
   }
   read_common(node, experiment, analysis.initial_state, analysis.conditions, analysis.options);
   for (const std::size_t state : experiment.loop().controlled_states) {
@@ -229,11 +263,11 @@ RgaAnalysis parse_rga(const std::optional<ConfigNode>& node, const Experiment& e
   }
   const auto inputs = node ? node->find("inputs") : std::nullopt;
   if (inputs) {
-    // The matrix's columns, in the order written.
-    if (!inputs->is_map() || inputs->keys().empty()) {
+    // The matrix's columns, in the order written (in one file: see own_keys).
+    if (!inputs->is_map() || own_keys(*inputs).empty()) {
       inputs->fail_expected("a mapping from input names to their operating values");
     }
-    for (const auto& key : inputs->keys()) {
+    for (const auto& key : own_keys(*inputs)) {
       const ConfigNode entry = (*inputs)[key];
       const std::size_t index = index_in(input_names, key, entry, "input");
       analysis.conditions.inputs[index] = entry.as_double();
@@ -263,16 +297,17 @@ RgaAnalysis parse_rga(const std::optional<ConfigNode>& node, const Experiment& e
       analysis.gains.outputs = read_outputs(*outputs, plant);
     if (auto step = node->find("relative_step"))
       analysis.gains.relative_step = positive(*step);
-    if (auto horizon = node->find("horizon"))
+    // `horizon: null` asks for true steady-state gains over a preset that sets a horizon.
+    if (auto horizon = node->find("horizon"); horizon && !horizon->is_null()) {
       analysis.gains.horizon = positive(*horizon);
+    }
   }
-  if (analysis.gains.outputs.size() != analysis.gains.inputs.size()) {
-    const std::string message =
+  // Without a section the defaults may not be square (one controlled variable, two inputs):
+  // that is an error only when the RGA is asked for, not when the steady states are.
+  if (node && analysis.gains.outputs.size() != analysis.gains.inputs.size()) {
+    node->fail(
         fmt::format("the RGA needs as many outputs as inputs, found {} output(s) and {} input(s)",
-                    analysis.gains.outputs.size(), analysis.gains.inputs.size());
-    if (node)
-      node->fail(message);
-    throw ConfigError("analysis.rga: " + message);
+                    analysis.gains.outputs.size(), analysis.gains.inputs.size()));
   }
   return analysis;
 }

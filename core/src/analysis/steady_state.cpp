@@ -109,6 +109,13 @@ SteadyState SteadyStateSolver::solve(const std::vector<double>& initial_state,
           "still changing: {}",
           result.time, result.residual, options_.tolerance,
           drifting_states(plant_, result.state, result.derivative, options_.tolerance));
+      if (result.residual < 1e-5) {
+        // Explicit integrators hover at their error tolerance near a stiff steady state, which
+        // puts a floor under the residual; an implicit one does not.
+        result.problem +=
+            " (a small residual that stalls may be the integrator's accuracy: try integrator: "
+            "{method: cvode_bdf} in the analysis section, or a larger tolerance)";
+      }
       return result;
     }
     const double h = std::min(options_.interval, options_.max_time - result.time);

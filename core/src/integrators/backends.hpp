@@ -15,6 +15,8 @@ std::unique_ptr<Integrator> make_arkode_integrator(const Plant& plant,
                                                    const IntegratorSettings& settings);
 std::unique_ptr<Integrator> make_dopri5_integrator(const Plant& plant,
                                                    const IntegratorSettings& settings);
+std::unique_ptr<Integrator> make_dp45_integrator(const Plant& plant,
+                                                 const IntegratorSettings& settings);
 
 /// Refuses a state of the wrong size and a non-finite or negative interval. Callers own the state
 /// vector, so a mismatch is a programming error rather than a numerical failure.

@@ -13,9 +13,9 @@
 namespace gs {
 namespace {
 
-constexpr IntegrationMethod kMethods[] = {IntegrationMethod::cvode_bdf,
-                                          IntegrationMethod::cvode_adams,
-                                          IntegrationMethod::arkode_erk, IntegrationMethod::dopri5};
+constexpr IntegrationMethod kMethods[] = {
+    IntegrationMethod::cvode_bdf, IntegrationMethod::cvode_adams, IntegrationMethod::arkode_erk,
+    IntegrationMethod::dopri5, IntegrationMethod::dp45};
 
 // Settings built in code never pass through parse_integrator_settings, so the constructor checks
 // them again; a zero tolerance would otherwise surface much later as an obscure solver flag.
@@ -53,6 +53,8 @@ std::string_view method_name(IntegrationMethod method) {
       return "arkode_erk";
     case IntegrationMethod::dopri5:
       return "dopri5";
+    case IntegrationMethod::dp45:
+      return "dp45";
   }
   return "unknown";
 }
@@ -75,7 +77,7 @@ IntegratorSettings parse_integrator_settings(const ConfigNode& node) {
 
   if (const auto method = node.find("method")) {
     const std::string name =
-        method->as_choice({"cvode_bdf", "cvode_adams", "arkode_erk", "dopri5"});
+        method->as_choice({"cvode_bdf", "cvode_adams", "arkode_erk", "dopri5", "dp45"});
     for (const auto candidate : kMethods) {
       if (method_name(candidate) == name)
         settings.method = candidate;
@@ -104,6 +106,8 @@ Integrator::Integrator(const Plant& plant, const IntegratorSettings& settings)
 
 Integrator::~Integrator() = default;
 
+void Integrator::reset() {}
+
 void Integrator::fail(double t_start, double dt, double t_reached, std::span<const double> x,
                       const std::string& reason) const {
   std::string state;
@@ -129,6 +133,8 @@ std::unique_ptr<Integrator> make_integrator(const Plant& plant,
       return detail::make_arkode_integrator(plant, settings);
     case IntegrationMethod::dopri5:
       return detail::make_dopri5_integrator(plant, settings);
+    case IntegrationMethod::dp45:
+      return detail::make_dp45_integrator(plant, settings);
   }
   throw std::invalid_argument("make_integrator: unknown integration method");
 }

@@ -7,6 +7,7 @@
 
 #include "gainsched/atomic_file.hpp"
 #include "gainsched/experiment.hpp"
+#include "gainsched/metrics.hpp"
 #include "gainsched/study.hpp"
 #include "gainsched/version.hpp"
 #include "plots.hpp"
@@ -55,6 +56,44 @@ void write_trajectories(const StudyResult& result, const fs::path& folder) {
   for (const auto& [name, text] : files) write_file_atomically(folder / name, text);
 }
 
+/// step_metrics.csv and input_variation.csv of every first rollout, labelled by controller, seed
+/// and scenario; returns, per controller and scenario, the medians over seeds of each loop's IAE
+/// and ISE and of each input's total variation.
+nlohmann::json write_metrics(const Experiment& experiment, const StudyResult& result,
+                             const fs::path& folder) {
+  fs::create_directories(folder);
+  std::string steps;
+  std::string inputs;
+  std::map<std::string, std::map<std::string, std::map<std::string, std::vector<double>>>> totals;
+  for (const auto& e : result.evaluations) {
+    if (e.first_rollout.rows() == 0) continue;
+    const TrajectoryMetrics m = compute_metrics(e.first_rollout, experiment.loop(), experiment.plant(),
+                                                experiment.scenario(e.scenario));
+    const CsvLabels labels{{"controller", e.controller},
+                           {"seed", std::to_string(e.seed_index)},
+                           {"scenario", e.scenario}};
+    steps += step_metrics_csv(m, labels, steps.empty());
+    inputs += input_variation_csv(m, labels, inputs.empty());
+    auto& t = totals[e.controller][e.scenario];
+    for (const auto& loop : m.loops) {
+      t[loop.controlled + ".iae"].push_back(loop.iae);
+      t[loop.controlled + ".ise"].push_back(loop.ise);
+    }
+    for (const auto& input : m.inputs) t[input.input + ".total_variation"].push_back(input.total_variation);
+  }
+  write_file_atomically(folder / "step_metrics.csv", steps);
+  write_file_atomically(folder / "input_variation.csv", inputs);
+  nlohmann::json medians = nlohmann::json::object();
+  for (const auto& [controller, scenarios] : totals) {
+    for (const auto& [scenario, values] : scenarios) {
+      for (const auto& [name, per_seed] : values) {
+        medians[controller][scenario][name] = detail::spread_of(per_seed).median;
+      }
+    }
+  }
+  return medians;
+}
+
 }  // namespace
 
 void write_study(const Experiment& experiment, const StudyResult& result, const fs::path& out,
@@ -62,7 +101,8 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
   const StudyPlan& plan = result.plan;
 
   // Policies and learning curves, one folder per controller and seed.
-  std::string curves = "controller,seed,batch,evaluations,best,batch_best,batch_median,seconds\n";
+  // No wall-clock column, as in `train`'s learning_curve.csv: the timing is in summary.json.
+  std::string curves = "controller,seed,batch,evaluations,best,batch_best,batch_median\n";
   nlohmann::json trainings = nlohmann::json::array();
   for (const auto& policy : result.policies) {
     const fs::path folder = out / "policies" / policy.controller / fmt::format("seed{}", policy.seed_index);
@@ -76,9 +116,9 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
                           {"best_cost", policy.training.best_cost}};
     write_file_atomically(folder / "policy.json", saved.dump(1) + "\n");
     for (const auto& p : policy.training.curve) {
-      curves += fmt::format("{},{},{},{},{:.17g},{:.17g},{:.17g},{:.6f}\n", policy.controller,
-                            policy.seed_index, p.batch, p.evaluations, p.best, p.batch_best,
-                            p.batch_median, p.seconds);
+      curves +=
+          fmt::format("{},{},{},{},{:.17g},{:.17g},{:.17g}\n", policy.controller, policy.seed_index,
+                      p.batch, p.evaluations, p.best, p.batch_best, p.batch_median);
     }
     if (policy.trained) {
       trainings.push_back({{"controller", policy.controller},
@@ -92,6 +132,7 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
   }
   write_file_atomically(out / "learning_curves.csv", curves);
   write_trajectories(result, out / "trajectories");
+  const nlohmann::json metrics = write_metrics(experiment, result, out / "metrics");
 
   // The table of test rewards, as in the paper: one row per controller, one column per scenario.
   nlohmann::json rewards = nlohmann::json::object();
@@ -135,6 +176,31 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
       "per policy; the median over {} training seed(s), with the range in brackets.\n\n{}\n",
       experiment.name(), plan.reps, plan.noise ? "noisy" : "noise-free", plan.seeds, table);
   if (!failures.empty()) markdown += "Failed rollouts (left out of the means):\n\n" + failures + "\n";
+  if (!metrics.empty()) {
+    // Column names from the first entry: every controller has the same loops and inputs.
+    const auto& first = metrics.begin().value().begin().value();
+    markdown += "Control metrics of the first rollout (median over seeds; IAE and ISE per loop, "
+                "total input variation per input; per-step metrics in metrics/):\n\n"
+                "| controller | scenario |";
+    std::string metric_rule = "|---|---|";
+    for (const auto& [name, value] : first.items()) {
+      markdown += fmt::format(" {} |", name);
+      metric_rule += "---|";
+    }
+    markdown += "\n" + metric_rule + "\n";
+    for (const auto& [controller, scenarios] : metrics.items()) {
+      for (const auto& [scenario, values] : scenarios.items()) {
+        markdown += fmt::format("| {} | {} |", controller, scenario);
+        for (const auto& [name, value] : first.items()) {
+          markdown += fmt::format(" {} |", values.contains(name) && values[name].is_number()
+                                               ? number(values[name].get<double>())
+                                               : std::string("n/a"));
+        }
+        markdown += "\n";
+      }
+    }
+    markdown += "\n";
+  }
   markdown += "Training:\n\n| controller | seed | best training cost | evaluations | seconds |\n"
               "|---|---|---|---|---|\n";
   for (const auto& t : trainings) {
@@ -164,6 +230,7 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
       {"controllers", plan.controllers},
       {"test_scenarios", plan.test_scenarios},
       {"test_reward", rewards},
+      {"metrics_median", metrics},
       {"training", trainings},
       {"wall_seconds", result.seconds}};
   write_file_atomically(out / "summary.json", summary.dump(2) + "\n");

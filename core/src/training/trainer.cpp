@@ -1,40 +1,213 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <fstream>
+#include <sstream>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
+#include "gainsched/atomic_file.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/training.hpp"
+#include "gainsched/version.hpp"
 
 namespace gs {
 
 namespace {
 
+constexpr const char* kCheckpointFormat = "gainsched-training-checkpoint";
+
 double median(std::vector<double> values) {
-  if (values.empty()) return std::nan("");
+  if (values.empty())
+    return std::nan("");
   const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
   std::nth_element(values.begin(), middle, values.end());
-  if (values.size() % 2 == 1) return *middle;
+  if (values.size() % 2 == 1)
+    return *middle;
   const double upper = *middle;
   const double lower = *std::max_element(values.begin(), middle);
   return 0.5 * (lower + upper);
 }
 
+// A YAML tree as JSON, scalars kept as the text written: two settings sections are the same
+// training exactly when their trees are equal (key order aside, which json's map ignores).
+nlohmann::json config_json(const ConfigNode& node) {
+  if (node.is_map()) {
+    nlohmann::json object = nlohmann::json::object();
+    for (const auto& key : node.keys())
+      object[key] = config_json(node.at(key));
+    return object;
+  }
+  if (node.is_sequence()) {
+    nlohmann::json list = nlohmann::json::array();
+    for (std::size_t i = 0; i < node.size(); ++i)
+      list.push_back(config_json(node.at(i)));
+    return list;
+  }
+  if (node.is_null())
+    return nullptr;
+  return node.as_string();
+}
+
+nlohmann::json parameters_json(const ParameterSpace& space) {
+  return {{"names", space.names},
+          {"lower", exact_json(std::span<const double>(space.lower))},
+          {"upper", exact_json(std::span<const double>(space.upper))}};
+}
+
 }  // namespace
+
+nlohmann::json training_fingerprint(const TrainingSpec& spec) {
+  return {{"optimizer", spec.optimizer},
+          {"settings", config_json(spec.optimizer_settings)},
+          {"scenarios", spec.scenarios},
+          {"episodes", spec.episodes},
+          {"evaluations", spec.evaluations},
+          {"noise", spec.noise},
+          {"failure_cost", exact_json(spec.failure_cost)},
+          {"seed", spec.seed},
+          {"budget", spec.budget}};
+}
+
+nlohmann::json to_json(const TrainingCheckpoint& checkpoint) {
+  nlohmann::json curve = nlohmann::json::array();
+  for (const auto& p : checkpoint.curve) {
+    curve.push_back({{"batch", p.batch},
+                     {"evaluations", p.evaluations},
+                     {"best", exact_json(p.best)},
+                     {"batch_best", exact_json(p.batch_best)},
+                     {"batch_median", exact_json(p.batch_median)},
+                     {"seconds", exact_json(p.seconds)}});
+  }
+  return {{"format", kCheckpointFormat},         {"version", TrainingCheckpoint::kFormatVersion},
+          {"gainsched_version", kVersion},       {"experiment", checkpoint.experiment},
+          {"controller", checkpoint.controller}, {"spec", checkpoint.spec},
+          {"parameters", checkpoint.parameters}, {"next_batch", checkpoint.next_batch},
+          {"failures", checkpoint.failures},     {"seconds", exact_json(checkpoint.seconds)},
+          {"curve", std::move(curve)},           {"optimizer_state", checkpoint.optimizer_state}};
+}
+
+TrainingCheckpoint checkpoint_from_json(const nlohmann::json& json, const std::string& source) {
+  try {
+    if (!json.is_object() || json.value("format", "") != kCheckpointFormat) {
+      throw ConfigError(fmt::format("{}: not a gainsched training checkpoint", source));
+    }
+    if (json.at("version") != TrainingCheckpoint::kFormatVersion) {
+      throw ConfigError(fmt::format("{}: checkpoint format version {}, this gainsched reads {}",
+                                    source, json.at("version").dump(),
+                                    TrainingCheckpoint::kFormatVersion));
+    }
+    TrainingCheckpoint checkpoint;
+    checkpoint.experiment = json.at("experiment").get<std::string>();
+    checkpoint.controller = json.at("controller").get<std::string>();
+    checkpoint.spec = json.at("spec");
+    checkpoint.parameters = json.at("parameters");
+    checkpoint.next_batch = json.at("next_batch").get<std::size_t>();
+    checkpoint.failures = json.at("failures").get<std::size_t>();
+    checkpoint.seconds = exact_double(json.at("seconds"), "seconds");
+    for (const auto& p : json.at("curve")) {
+      LearningCurvePoint point;
+      point.batch = p.at("batch").get<std::size_t>();
+      point.evaluations = p.at("evaluations").get<std::size_t>();
+      point.best = exact_double(p.at("best"), "curve best");
+      point.batch_best = exact_double(p.at("batch_best"), "curve batch_best");
+      point.batch_median = exact_double(p.at("batch_median"), "curve batch_median");
+      point.seconds = exact_double(p.at("seconds"), "curve seconds");
+      checkpoint.curve.push_back(point);
+    }
+    if (checkpoint.curve.size() != checkpoint.next_batch) {
+      throw ConfigError(
+          fmt::format("{}: the checkpoint's curve has {} batches, its next batch "
+                      "is {}",
+                      source, checkpoint.curve.size(), checkpoint.next_batch));
+    }
+    checkpoint.optimizer_state = json.at("optimizer_state");
+    return checkpoint;
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw ConfigError(fmt::format("{}: not a valid training checkpoint: {}", source, e.what()));
+  }
+}
+
+TrainingCheckpoint read_checkpoint(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in)
+    throw ConfigError(fmt::format("cannot read checkpoint '{}'", file.string()));
+  std::stringstream text;
+  text << in.rdbuf();
+  nlohmann::json json;
+  try {
+    json = nlohmann::json::parse(text.str());
+  } catch (const nlohmann::json::exception& e) {
+    throw ConfigError(fmt::format("{}: not valid JSON: {}", file.string(), e.what()));
+  }
+  return checkpoint_from_json(json, file.string());
+}
+
+void check_checkpoint_matches(const TrainingCheckpoint& checkpoint, const std::string& experiment,
+                              const std::string& controller, const TrainingSpec& spec) {
+  std::vector<std::string> differences;
+  if (checkpoint.experiment != experiment) {
+    differences.push_back(
+        fmt::format("experiment '{}' (checkpoint: '{}')", experiment, checkpoint.experiment));
+  }
+  if (checkpoint.controller != controller) {
+    differences.push_back(
+        fmt::format("controller '{}' (checkpoint: '{}')", controller, checkpoint.controller));
+  }
+  const nlohmann::json now = training_fingerprint(spec);
+  for (const auto& [key, value] : now.items()) {
+    const auto saved = checkpoint.spec.find(key);
+    if (saved == checkpoint.spec.end() || *saved != value) {
+      differences.push_back(fmt::format("training {} {} (checkpoint: {})", key, value.dump(),
+                                        saved == checkpoint.spec.end() ? "absent" : saved->dump()));
+    }
+  }
+  if (!differences.empty()) {
+    throw ConfigError(fmt::format("the checkpoint is of another training; this run has {}",
+                                  fmt::join(differences, "; ")));
+  }
+}
 
 TrainingOutcome train(const Experiment& experiment, const std::string& controller,
                       const TrainingSpec& spec, std::size_t threads,
                       const TrainingProgress& progress) {
+  TrainingRunOptions options;
+  options.threads = threads;
+  options.progress = progress;
+  return train(experiment, controller, spec, options);
+}
+
+TrainingOutcome train(const Experiment& experiment, const std::string& controller,
+                      const TrainingSpec& spec, const TrainingRunOptions& options) {
   const auto started = std::chrono::steady_clock::now();
-  FitnessEvaluator evaluator(experiment, controller, spec, threads);
+  const TrainingCheckpoint* resume = options.resume_from ? &*options.resume_from : nullptr;
+  if (resume)
+    check_checkpoint_matches(*resume, experiment.name(), controller, spec);
+  const double seconds_before = resume ? resume->seconds : 0.0;
+  const auto elapsed = [&] {
+    return seconds_before +
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  };
+
+  FitnessEvaluator evaluator(experiment, controller, spec, options.threads);
   const ParameterSpace space = evaluator.parameter_space();
   if (space.size() == 0) {
-    throw ConfigError(fmt::format("controller '{}' has no tunable parameters to train", controller));
+    throw ConfigError(
+        fmt::format("controller '{}' has no tunable parameters to train", controller));
   }
-  auto optimizer = experiment.loader().create_optimizer(spec.optimizer,
-                                                        OptimizerArgs{spec.optimizer_settings});
+  const nlohmann::json parameters = parameters_json(space);
+  if (resume && resume->parameters != parameters) {
+    throw ConfigError(
+        fmt::format("the checkpoint is of another training: controller '{}' now "
+                    "has other parameters or bounds than when it was saved",
+                    controller));
+  }
+  auto optimizer =
+      experiment.loader().create_optimizer(spec.optimizer, OptimizerArgs{spec.optimizer_settings});
   const std::size_t budget =
       spec.evaluations == 0 ? std::numeric_limits<std::size_t>::max() : spec.evaluations;
   const std::string& name = optimizer.plugin_name();
@@ -44,7 +217,8 @@ TrainingOutcome train(const Experiment& experiment, const std::string& controlle
     } catch (const Error&) {
       throw;
     } catch (const std::exception& e) {
-      throw PluginFailure(fmt::format("optimizer plugin '{}' failed in {}: {}", name, what, e.what()));
+      throw PluginFailure(
+          fmt::format("optimizer plugin '{}' failed in {}: {}", name, what, e.what()));
     }
   };
   plugin_call("start", [&] {
@@ -54,15 +228,66 @@ TrainingOutcome train(const Experiment& experiment, const std::string& controlle
 
   TrainingOutcome outcome;
   outcome.threads = evaluator.threads();
-  for (std::size_t batch = 0; !plugin_call("finished", [&] { return optimizer->finished(); });
-       ++batch) {
+  std::size_t first_batch = 0;
+  std::size_t failures_before = 0;
+  if (resume) {
+    try {
+      optimizer->load_state(resume->optimizer_state);
+    } catch (const std::exception& e) {
+      // The checkpoint is the input here: one the optimizer refuses is bad input, not a failure.
+      throw ConfigError(
+          fmt::format("optimizer plugin '{}' cannot continue from the checkpoint's "
+                      "state: {}",
+                      name, e.what()));
+    }
+    outcome.curve = resume->curve;
+    first_batch = resume->next_batch;
+    failures_before = resume->failures;
+    outcome.resumed_at_batch = first_batch;
+  }
+
+  bool checkpoints = !options.checkpoint_file.empty() && spec.checkpoint_every > 0;
+  if (checkpoints) {
+    // Asked once up front, so an optimizer that cannot save its state (the pagmo bridge) costs a
+    // warning at the start rather than a failed run at the first checkpoint.
+    try {
+      (void)optimizer->save_state();
+    } catch (const std::exception& e) {
+      checkpoints = false;
+      if (options.warning) {
+        options.warning(
+            fmt::format("optimizer plugin '{}' cannot save its state, so this run "
+                        "writes no checkpoints and cannot be resumed: {}",
+                        name, e.what()));
+      }
+    }
+  }
+  const auto write_checkpoint = [&](std::size_t next_batch) {
+    TrainingCheckpoint checkpoint;
+    checkpoint.experiment = experiment.name();
+    checkpoint.controller = controller;
+    checkpoint.spec = training_fingerprint(spec);
+    checkpoint.parameters = parameters;
+    checkpoint.next_batch = next_batch;
+    checkpoint.optimizer_state = plugin_call("save_state", [&] { return optimizer->save_state(); });
+    checkpoint.curve = outcome.curve;
+    checkpoint.failures = failures_before + evaluator.failures();
+    checkpoint.seconds = elapsed();
+    write_file_atomically(options.checkpoint_file, to_json(checkpoint).dump(1) + "\n");
+    ++outcome.checkpoints_written;
+  };
+
+  for (std::size_t batch = first_batch;
+       !plugin_call("finished", [&] { return optimizer->finished(); }); ++batch) {
     std::vector<Candidate> candidates = plugin_call("ask", [&] { return optimizer->ask(); });
-    if (candidates.empty()) break;
+    if (candidates.empty())
+      break;
     for (const auto& c : candidates) {
       if (c.size() != space.size()) {
-        throw PluginFailure(fmt::format("optimizer plugin '{}' proposed a candidate of {} values "
-                                        "for {} parameters",
-                                        name, c.size(), space.size()));
+        throw PluginFailure(
+            fmt::format("optimizer plugin '{}' proposed a candidate of {} values "
+                        "for {} parameters",
+                        name, c.size(), space.size()));
       }
     }
     const std::vector<double> costs = evaluator.evaluate(candidates, batch);
@@ -76,15 +301,18 @@ TrainingOutcome train(const Experiment& experiment, const std::string& controlle
     point.batch_best = *std::min_element(costs.begin(), costs.end());
     point.batch_median = median(costs);
     point.best = optimizer->best_cost();
-    point.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    point.seconds = elapsed();
     outcome.curve.push_back(point);
-    if (progress) progress(point, spec.evaluations);
+    if (checkpoints && (batch + 1) % spec.checkpoint_every == 0)
+      write_checkpoint(batch + 1);
+    if (options.progress)
+      options.progress(point, spec.evaluations);
   }
   outcome.best = optimizer->best_candidate();
   outcome.best_cost = optimizer->best_cost();
   outcome.evaluations = optimizer->evaluations();
-  outcome.failures = evaluator.failures();
-  outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  outcome.failures = failures_before + evaluator.failures();
+  outcome.seconds = elapsed();
   return outcome;
 }
 

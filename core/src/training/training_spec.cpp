@@ -9,9 +9,9 @@ namespace gs {
 
 TrainingSpec parse_training(const ConfigNode& training, const std::string& budget,
                             const Experiment& experiment) {
-  const std::vector<std::string> keys{"description", "optimizer", "settings", "scenarios",
-                                      "episodes",    "evaluations", "noise", "failure_cost",
-                                      "seed",        "budgets"};
+  const std::vector<std::string> keys{
+      "description", "optimizer",    "settings", "scenarios", "episodes",        "evaluations",
+      "noise",       "failure_cost", "seed",     "budgets",   "checkpoint_every"};
   training.allow_only(keys);
   ConfigNode node = training;
   TrainingSpec spec;
@@ -55,6 +55,7 @@ TrainingSpec parse_training(const ConfigNode& training, const std::string& budge
   spec.noise = node.get_bool("noise", true);
   if (auto cost = node.find("failure_cost")) spec.failure_cost = cost->as_double();
   if (auto seed = node.find("seed")) spec.seed = seed->as_uint64();
+  spec.checkpoint_every = node.get_size("checkpoint_every", spec.checkpoint_every);
   return spec;
 }
 

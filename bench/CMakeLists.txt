@@ -1,0 +1,21 @@
+# Benchmarks (issue 5): built with the project, never run by ctest. Timing is not testing: a
+# loaded machine must not fail a build. docs/performance.md says how each figure was taken.
+
+# gainsched_add_benchmark(<name> SOURCES <files...> [LIBRARIES <targets...>])
+function(gainsched_add_benchmark name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "SOURCES;LIBRARIES")
+  add_executable(${name} ${arg_SOURCES})
+  target_link_libraries(${name} PRIVATE gainsched::gainsched gainsched::warnings fmt::fmt
+                                        ${arg_LIBRARIES})
+  target_compile_definitions(${name} PRIVATE
+    GAINSCHED_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    GAINSCHED_PLUGIN_DIR="${GAINSCHED_PLUGIN_BUILD_DIR}")
+  # The benchmarks load the CSTR and CIRL plugins from the build tree.
+  get_property(plugins GLOBAL PROPERTY GAINSCHED_PLUGIN_TARGETS)
+  if(plugins)
+    add_dependencies(${name} ${plugins})
+  endif()
+endfunction()
+
+gainsched_add_benchmark(gainsched_bench SOURCES micro_benchmarks.cpp LIBRARIES benchmark::benchmark)
+gainsched_add_benchmark(gainsched_integrator_accuracy SOURCES integrator_accuracy.cpp)
