@@ -49,6 +49,17 @@ EpisodeResult ClosedLoop::run(const Scenario& scenario, std::uint64_t seed, bool
   return result;
 }
 
+void ClosedLoop::check_state_ranges(double time) const {
+  const auto& states = plant_.states();
+  for (std::size_t i = 0; i < state_.size(); ++i) {
+    if (state_[i] < states[i].lower || state_[i] > states[i].upper) {
+      throw IntegrationError(fmt::format(
+          "at t = {}: state {} = {} left its physical range [{}, {}] (loop.check_state_ranges)",
+          time + loop_.dt, states[i].name, state_[i], states[i].lower, states[i].upper));
+    }
+  }
+}
+
 double ClosedLoop::total_cost(const Scenario& scenario, std::uint64_t seed, bool with_noise) {
   double total = 0.0;
   for (std::size_t i = 0; i < scenario.sub_episodes.size(); ++i) {
@@ -144,6 +155,7 @@ double ClosedLoop::run_sub_episode(const Scenario& scenario, std::size_t index,
       }
 
       integrator_->advance(held, time, loop_.dt, state_);
+      if (loop_.check_state_ranges) check_state_ranges(time);
       if (noise_enters_state) add_noise(state_);
 
       if (record) {

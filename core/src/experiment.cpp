@@ -9,6 +9,7 @@
 #include "gainsched/error.hpp"
 #include "gainsched/presets.hpp"
 #include "gainsched/steady_state.hpp"
+#include "gainsched/study.hpp"
 
 namespace gs {
 
@@ -133,6 +134,7 @@ void Experiment::build() {
   parse_simulate();
   // Checked now so that `validate` refuses what `analyze` would; parsing integrates nothing.
   if (auto analysis = document_.find("analysis")) parse_analysis(*analysis, *this);
+  if (auto run = document_.find("run")) parse_study_plan(*run, *this);
 }
 
 void Experiment::parse_plant() {
@@ -164,7 +166,9 @@ void Experiment::parse_plant() {
 
 void Experiment::parse_loop() {
   const ConfigNode node = document_["loop"];
-  node.allow_only({"dt", "controlled", "cost", "noise", "warmup", "initial_inputs", "setpoint_lag"});
+  node.allow_only({"dt", "controlled", "cost", "noise", "warmup", "initial_inputs", "setpoint_lag",
+                   "check_state_ranges"});
+  loop_.check_state_ranges = node.get_bool("check_state_ranges", true);
   const Plant& plant = *plant_;
   const auto state_names = names_of(plant.states());
   const auto input_names = names_of(plant.inputs());
@@ -260,8 +264,8 @@ void Experiment::parse_loop() {
       for (std::size_t i = 0; i < lag->size(); ++i) loop_.setpoint_lags.push_back(lag->at(i).as_size());
       if (loop_.setpoint_lags.empty()) lag->fail("expected at least one lag");
     } else {
-      const std::size_t base = lag->as_size();
-      for (std::size_t age = 0; age < 8; ++age) loop_.setpoint_lags.push_back(base + age);
+      // Older ages continue one step further each (LoopSettings::shown_setpoint_lag).
+      loop_.setpoint_lags.push_back(lag->as_size());
     }
   }
 

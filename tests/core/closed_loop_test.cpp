@@ -1,10 +1,12 @@
 // The closed loop's step semantics on a plant simple enough to do by hand: dx/dt = u.
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "gainsched/closed_loop.hpp"
+#include "gainsched/error.hpp"
 
 namespace gs {
 namespace {
@@ -147,6 +149,33 @@ TEST_F(ClosedLoopTest, WarmupCanRepeatTheHistoryLikeTheReference) {
   // Before step 2 the reference holds [x2, x1, x1], not [x2, x1, x0].
   EXPECT_NEAR(c->oldest_measured[2], 1.0, 1e-10);
   EXPECT_NEAR(c->oldest_measured[3], 1.0, 1e-10);
+}
+
+TEST_F(ClosedLoopTest, AStateLeavingItsPhysicalRangeEndsTheEpisode) {
+  class BoundedPlant final : public Plant {
+   public:
+    BoundedPlant() {
+      declare_state({"x", "m", "", 0.0, -1.0, 2.5});
+      declare_input({"u", "m/s", "", -10.0, 10.0, 0.0});
+    }
+    void derivatives(double, std::span<const double>, const PlantInputs& held,
+                     std::span<double> dxdt) const override {
+      dxdt[0] = held.inputs[0];
+    }
+  } plant;
+  ClosedLoop loop(plant, loop_, integrator_,
+                  PluginPtr<Controller>(nullptr, std::make_unique<ConstantController>(1.0), "c"));
+  try {
+    loop.run(scenario_, 0, false);
+    FAIL() << "expected an IntegrationError";
+  } catch (const IntegrationError& e) {
+    // x = 1, 2, 3 after steps 0, 1, 2: step 2 leaves [-1, 2.5].
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("step 2"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("state x = 3"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("left its physical range [-1, 2.5]"));
+  }
+  loop_.check_state_ranges = false;
+  EXPECT_NO_THROW(loop.run(scenario_, 0, false));
 }
 
 TEST_F(ClosedLoopTest, SubEpisodesStartFromAResetAndAddUp) {

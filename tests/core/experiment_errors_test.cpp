@@ -155,6 +155,10 @@ INSTANTIATE_TEST_SUITE_P(
                 {"simulate.scenario: no scenario named 'tset'; did you mean 'test'?"}},
         BadFile{"simulate names an unknown controller", paper + "simulate: {controller: pdi}\n",
                 {"simulate.controller: no controller named 'pdi'; did you mean 'pid'?"}},
+        BadFile{"run names an unknown test scenario", paper + "run: {test_scenarios: [tst]}\n",
+                {"run.test_scenarios[0]: no scenario named 'tst'; did you mean 'test'?"}},
+        BadFile{"unknown run key", paper + "run: {test_scenarios: [test], sedes: 3}\n",
+                {"run.sedes: unknown key 'sedes'; did you mean 'seeds'?"}},
         BadFile{"simulate seed negative", paper + "simulate: {seed: -1}\n",
                 {"simulate.seed: expected a non-negative integer, found '-1'"}}),
     [](const ::testing::TestParamInfo<BadFile>& param_info) {

@@ -55,6 +55,7 @@ class ClosedLoop {
   double run_sub_episode(const Scenario& scenario, std::size_t index, std::uint64_t seed,
                          bool with_noise, Trajectory* record);
   void add_noise(std::span<double> values);
+  void check_state_ranges(double time) const;
 
   const Plant& plant_;
   const LoopSettings& loop_;

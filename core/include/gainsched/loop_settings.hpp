@@ -50,6 +50,10 @@ struct LoopSettings {
   /// The reference implementation does not shift its measurement history during warm-up: after
   /// a warm-up step the older slots all repeat the latest measurement.
   bool warmup_repeats_history = false;
+  /// A state leaving the physical range its plant declares (StateInfo::lower/upper) after an
+  /// integration ends the episode as an IntegrationError. The reference's noise, which enters the
+  /// state, pushes concentrations below zero, so its preset turns this off.
+  bool check_state_ranges = true;
   /// Plant parameter values, one per plant parameter.
   std::vector<double> parameters;
 };
