@@ -24,7 +24,7 @@ packages=(
   libeigen3-dev libsundials-dev libyaml-cpp-dev libboost-dev libboost-filesystem-dev
   libcli11-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  gnuplot-nox clang-format
+  libpagmo-dev gnuplot-nox clang-format time bc
 )
 # libtsan (scripts/test.sh --tsan) comes with gcc: libgcc-12-dev, a dependency of build-essential.
 if [[ "${fuzz}" == 1 ]]; then

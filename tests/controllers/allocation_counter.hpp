@@ -32,6 +32,33 @@ class CountAllocations {
 };
 }  // namespace gs::testing
 
+// Under AddressSanitizer or ThreadSanitizer, malloc is the sanitizer's: replacing it with
+// glibc's would hand glibc blocks to the sanitizer's free (ASan aborts at the first allocation,
+// before main: "CHECK failed: asan_posix.cpp ... tsd_key_inited"). Count through the sanitizer's
+// allocation hook instead, which sees every malloc, calloc, realloc and operator new.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define GAINSCHED_SANITIZED_ALLOCATOR 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define GAINSCHED_SANITIZED_ALLOCATOR 1
+#endif
+#endif
+
+#ifdef GAINSCHED_SANITIZED_ALLOCATOR
+// From <sanitizer/allocator_interface.h>, which gcc does not ship; both runtimes export it.
+extern "C" int __sanitizer_install_malloc_and_free_hooks(
+    void (*malloc_hook)(const volatile void*, std::size_t), void (*free_hook)(const volatile void*));
+
+namespace gs::testing::detail {
+inline void count_allocation(const volatile void* /*pointer*/, std::size_t /*size*/) {
+  if (counting_allocations)
+    ++allocations;
+}
+inline void ignore_free(const volatile void* /*pointer*/) {}
+inline const int hooks_installed =
+    __sanitizer_install_malloc_and_free_hooks(count_allocation, ignore_free);
+}  // namespace gs::testing::detail
+#else
 extern "C" void* malloc(std::size_t size) noexcept {
   if (gs::testing::counting_allocations)
     ++gs::testing::allocations;
@@ -47,3 +74,4 @@ extern "C" void* realloc(void* pointer, std::size_t size) noexcept {
     ++gs::testing::allocations;
   return __libc_realloc(pointer, size);
 }
+#endif
