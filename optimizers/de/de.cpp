@@ -23,11 +23,12 @@
 // the last batch is cut short (the first members' trials) when the budget is nearly spent.
 //
 // settings:
-//   popsize: 15                  population = max(5, popsize * dimension)
-//   mutation: [0.5, 1.0]         [lo, hi] with 0 <= lo < hi < 2 for dithering, or a number in [0,
-//   2) recombination: 0.7           crossover probability, in [0, 1] maxiter: 1000 generations
-//   after the initial population init: latinhypercube         or random (uniform in the box) tol:
-//   0.01                    relative convergence tolerance, >= 0; 0 disables the test
+//   popsize: 15               population = max(5, popsize * dimension)
+//   mutation: [0.5, 1.0]      [lo, hi], 0 <= lo < hi < 2, for dithering; or a number in [0, 2)
+//   recombination: 0.7        crossover probability, in [0, 1]
+//   maxiter: 1000             generations after the initial population
+//   init: latinhypercube      or random (uniform in the box)
+//   tol: 0.01                 relative convergence tolerance, >= 0; 0 disables the test
 #include <algorithm>
 #include <cmath>
 #include <limits>
