@@ -348,16 +348,7 @@ class PagmoBridge final : public Optimizer {
   PagmoBridge& operator=(const PagmoBridge&) = delete;
 
   void start(const SearchBox& box, std::uint64_t seed, std::size_t evaluation_budget) override {
-    if (box.lower.size() != box.upper.size() || box.lower.empty()) {
-      throw Error("pagmo: the box needs as many lower as upper bounds, at least one");
-    }
-    for (std::size_t i = 0; i < box.lower.size(); ++i) {
-      if (!(box.lower[i] <= box.upper[i]) || !std::isfinite(box.lower[i]) ||
-          !std::isfinite(box.upper[i])) {
-        throw Error(fmt::format("pagmo: bound {} is [{}, {}], expected finite lower <= upper", i,
-                                box.lower[i], box.upper[i]));
-      }
-    }
+    check_search_box(box, "pagmo");
     box_ = box;
     random_.reseed(derive_seed(seed, {0}));
     budget_ = evaluation_budget;

@@ -103,7 +103,7 @@ class ParticleSwarm final : public Optimizer {
   }
 
   void start(const SearchBox& box, std::uint64_t seed, std::size_t evaluation_budget) override {
-    check_box(box);
+    check_search_box(box, "pso");
     box_ = box;
     const std::size_t n = box.dimension();
     random_.reseed(seed);
@@ -235,7 +235,7 @@ class ParticleSwarm final : public Optimizer {
       // optimizer as it was.
       SearchBox box{exact_doubles(state.at("lower"), "pso lower"),
                     exact_doubles(state.at("upper"), "pso upper")};
-      check_box(box);
+      check_search_box(box, "pso");
       const std::size_t n = box.dimension();
       std::vector<double> draw_low = exact_doubles(state.at("draw_low"), "pso draw_low");
       std::vector<double> draw_high = exact_doubles(state.at("draw_high"), "pso draw_high");
@@ -308,19 +308,6 @@ class ParticleSwarm final : public Optimizer {
         {"social", exact_json(social_)},
         {"initial_range", nlohmann::json::array({exact_json(range_low_), exact_json(range_high_)})},
         {"max_velocity", max_velocity_ ? exact_json(*max_velocity_) : nlohmann::json()}};
-  }
-
-  static void check_box(const SearchBox& box) {
-    if (box.lower.size() != box.upper.size() || box.lower.empty()) {
-      throw Error("pso: the box needs as many lower as upper bounds, at least one");
-    }
-    for (std::size_t i = 0; i < box.lower.size(); ++i) {
-      if (!(box.lower[i] <= box.upper[i]) || !std::isfinite(box.lower[i]) ||
-          !std::isfinite(box.upper[i])) {
-        throw Error(fmt::format("pso: bound {} is [{}, {}], expected finite lower <= upper", i,
-                                box.lower[i], box.upper[i]));
-      }
-    }
   }
 
   Candidate random_point() {

@@ -30,15 +30,7 @@ class RandomSearch final : public Optimizer {
   }
 
   void start(const SearchBox& box, std::uint64_t seed, std::size_t evaluation_budget) override {
-    if (box.lower.size() != box.upper.size() || box.lower.empty()) {
-      throw Error("random_search: the box needs as many lower as upper bounds, at least one");
-    }
-    for (std::size_t i = 0; i < box.lower.size(); ++i) {
-      if (!(box.lower[i] <= box.upper[i])) {
-        throw Error(fmt::format("random_search: bound {} has lower {} above upper {}", i,
-                                box.lower[i], box.upper[i]));
-      }
-    }
+    check_search_box(box, "random_search");
     box_ = box;
     random_.reseed(seed);
     budget_ = evaluation_budget;

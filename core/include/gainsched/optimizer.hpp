@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -28,6 +29,10 @@ struct SearchBox {
 };
 
 using Candidate = std::vector<double>;
+
+/// Throws gs::Error, prefixed by `optimizer`, unless `box` has as many lower as upper bounds, at
+/// least one, each finite with lower <= upper: what every optimizer's start() must refuse.
+void check_search_box(const SearchBox& box, std::string_view optimizer);
 
 class Optimizer {
  public:
