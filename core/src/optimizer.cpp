@@ -15,8 +15,8 @@ Optimizer::~Optimizer() = default;
 
 void check_search_box(const SearchBox& box, std::string_view optimizer) {
   if (box.lower.size() != box.upper.size() || box.lower.empty()) {
-    throw Error(fmt::format("{}: the box needs as many lower as upper bounds, at least one",
-                            optimizer));
+    throw Error(
+        fmt::format("{}: the box needs as many lower as upper bounds, at least one", optimizer));
   }
   for (std::size_t i = 0; i < box.lower.size(); ++i) {
     if (!(box.lower[i] <= box.upper[i]) || !std::isfinite(box.lower[i]) ||
