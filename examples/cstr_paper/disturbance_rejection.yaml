@@ -12,7 +12,8 @@ controllers:
     training:
       optimizer: pso
       settings: {random_candidates: 30, particles: 30, iterations: 150, inertia: 0.6,
-                 cognitive: 1.0, social: 1.0, initial_range: [-0.1, 0.1]}
+                 cognitive: 1.0, social: 1.0, initial_range: [-0.1, 0.1],
+                 initial_velocity: [-0.2, 0.2]}
       scenarios: [training_disturbance]
       episodes: 3
       evaluations: 4530
@@ -24,7 +25,8 @@ controllers:
     training:
       optimizer: pso
       settings: {random_candidates: 30, particles: 30, iterations: 150, inertia: 0.6,
-                 cognitive: 1.0, social: 1.0, initial_range: [-0.1, 0.1]}
+                 cognitive: 1.0, social: 1.0, initial_range: [-0.1, 0.1],
+                 initial_velocity: [-0.2, 0.2]}
       scenarios: [training_disturbance]
       episodes: 3
       evaluations: 4530

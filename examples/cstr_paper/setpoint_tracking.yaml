@@ -17,10 +17,12 @@ controllers:
     plugin: cirl
     training:
       optimizer: pso
-      # The reference: 30 random policies in [-0.1, 0.1], the fittest seed 30 particles, 150
-      # iterations with inertia 0.6 and unit acceleration constants.
+      # The reference: 30 random policies in [-0.1, 0.1] seed 30 particles, which start with
+      # velocities uniform in [-0.2, 0.2] (its torch_pso), 150 iterations with inertia 0.6 and
+      # unit acceleration constants.
       settings: {random_candidates: 30, particles: 30, iterations: 150, inertia: 0.6,
-                 cognitive: 1.0, social: 1.0, initial_range: [-0.1, 0.1]}
+                 cognitive: 1.0, social: 1.0, initial_range: [-0.1, 0.1],
+                 initial_velocity: [-0.2, 0.2]}
       scenarios: [training]
       episodes: 3  # a fitness is the mean of 3 noisy training returns (3 x 360 steps)
       evaluations: 4530
@@ -51,7 +53,8 @@ controllers:
     training:
       optimizer: pso
       settings: {random_candidates: 30, particles: 30, iterations: 150, inertia: 0.6,
-                 cognitive: 1.0, social: 1.0, initial_range: [-0.1, 0.1]}
+                 cognitive: 1.0, social: 1.0, initial_range: [-0.1, 0.1],
+                 initial_velocity: [-0.2, 0.2]}
       scenarios: [training]
       episodes: 3
       evaluations: 4530

@@ -9,11 +9,12 @@
 //        v = w v + c1 r1 (pbest - x) + c2 r2 (gbest - x),   x = clamp(x + v, box)
 //      with r1, r2 drawn per coordinate, uniform in [0, 1); then the whole swarm is asked for.
 //
-// Initial velocities are zero. The seeds were chosen because they are good; a random initial
-// velocity would throw them out of the region the random search found before the swarm had learnt
-// anything, and the paper's update needs no velocity to start: the first move is pure attraction
-// towards the personal and global bests. The price is that the global best particle stands still
-// (and is evaluated again at the same point) until someone beats it.
+// Initial velocities are drawn per coordinate, uniform in `initial_velocity`. The default is the
+// reference's (its PSO, torch_pso, draws them in +-(hi - lo) of the initial range): with inertia
+// 0.6 a particle coasts about 2.5 times its first velocity, so the swarm explores well beyond the
+// range the random candidates came from. A swarm started at rest (`initial_velocity: [0, 0]`) only
+// contracts towards its bests; measured on the paper's CIRL training it ends with weights half
+// the size of the authors' and a training cost 40 % worse (docs/results.md).
 //
 // Positions leaving the box are clamped onto it; the velocity is left as computed, so the inertia
 // term decays it instead of the particle bouncing. gbest is the best evaluated point of the whole
@@ -27,6 +28,7 @@
 //   random_candidates: 30        particles: 30          iterations: 150
 //   inertia: 0.6 (in [0, 1.5])   cognitive: 1.0 (>= 0)  social: 1.0 (>= 0)
 //   initial_range: [-0.1, 0.1]   per coordinate, lo < hi
+//   initial_velocity: [-(hi - lo), hi - lo] of initial_range; per coordinate, lo <= hi
 //   max_velocity: absent = no limit; else |v_i| <= max_velocity * (upper_i - lower_i), > 0
 #include <algorithm>
 #include <cmath>
@@ -78,7 +80,7 @@ class ParticleSwarm final : public Optimizer {
   explicit ParticleSwarm(const OptimizerArgs& args) : random_(0) {
     const ConfigNode& s = args.settings;
     s.allow_only({"random_candidates", "particles", "iterations", "inertia", "cognitive", "social",
-                  "initial_range", "max_velocity"});
+                  "initial_range", "initial_velocity", "max_velocity"});
     random_candidates_ = positive_count(s, "random_candidates", random_candidates_);
     particles_ = positive_count(s, "particles", particles_);
     iterations_ = positive_count(s, "iterations", iterations_);
@@ -92,6 +94,18 @@ class ParticleSwarm final : public Optimizer {
       range_high_ = range->at(std::size_t{1}).as_double();
       if (!(range_low_ < range_high_)) {
         range->fail(fmt::format("expected lo < hi, found [{}, {}]", range_low_, range_high_));
+      }
+    }
+    velocity_low_ = -(range_high_ - range_low_);
+    velocity_high_ = range_high_ - range_low_;
+    if (auto velocity = s.find("initial_velocity")) {
+      if (!velocity->is_sequence() || velocity->size() != 2)
+        velocity->fail_expected("a pair [lo, hi]");
+      velocity_low_ = velocity->at(std::size_t{0}).as_double();
+      velocity_high_ = velocity->at(std::size_t{1}).as_double();
+      if (!(velocity_low_ <= velocity_high_)) {
+        velocity->fail(
+            fmt::format("expected lo <= hi, found [{}, {}]", velocity_low_, velocity_high_));
       }
     }
     if (auto velocity = s.find("max_velocity")) {
@@ -201,7 +215,7 @@ class ParticleSwarm final : public Optimizer {
                        {"best_cost", exact_json(p.best_cost)}});
     }
     return {{"optimizer", "pso"},
-            {"version", 1},
+            {"version", 2},
             {"settings", settings_json()},
             {"lower", exact_json(std::span<const double>(box_.lower))},
             {"upper", exact_json(std::span<const double>(box_.upper))},
@@ -222,8 +236,8 @@ class ParticleSwarm final : public Optimizer {
 
   void load_state(const nlohmann::json& state) override {
     try {
-      if (state.at("optimizer") != "pso" || state.at("version") != 1) {
-        throw Error(fmt::format("pso: not a pso state of version 1 (optimizer {}, version {})",
+      if (state.at("optimizer") != "pso" || state.at("version") != 2) {
+        throw Error(fmt::format("pso: not a pso state of version 2 (optimizer {}, version {})",
                                 state.at("optimizer").dump(), state.at("version").dump()));
       }
       // The settings decide every later move: a state saved under others cannot continue here.
@@ -307,6 +321,8 @@ class ParticleSwarm final : public Optimizer {
         {"cognitive", exact_json(cognitive_)},
         {"social", exact_json(social_)},
         {"initial_range", nlohmann::json::array({exact_json(range_low_), exact_json(range_high_)})},
+        {"initial_velocity",
+         nlohmann::json::array({exact_json(velocity_low_), exact_json(velocity_high_)})},
         {"max_velocity", max_velocity_ ? exact_json(*max_velocity_) : nlohmann::json()}};
   }
 
@@ -335,7 +351,9 @@ class ParticleSwarm final : public Optimizer {
         particle.x = random_point();
         particle.best_x = particle.x;  // attracts nothing: pbest - x is zero until evaluated
       }
-      particle.v.assign(box_.dimension(), 0.0);
+      particle.v.resize(box_.dimension());
+      for (double& v : particle.v)
+        v = random_.uniform(velocity_low_, velocity_high_);
     }
     random_batch_.clear();
     in_swarm_phase_ = true;
@@ -362,6 +380,8 @@ class ParticleSwarm final : public Optimizer {
   double social_ = 1.0;
   double range_low_ = -0.1;
   double range_high_ = 0.1;
+  double velocity_low_ = -0.2;
+  double velocity_high_ = 0.2;
   std::optional<double> max_velocity_;
 
   SearchBox box_;

@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -212,6 +213,47 @@ std::ostream& operator<<(std::ostream& out, const BadSetting& b) {
 
 class BadSettingTest : public ::testing::TestWithParam<BadSetting> {};
 
+// With no attraction (cognitive = social = 0) and inertia 1 a particle coasts at its initial
+// velocity, so the first swarm moves show where the velocities were drawn.
+std::vector<double> first_swarm_moves(const std::string& velocity_setting) {
+  PluginLoader loader;
+  const ConfigNode settings = ConfigNode::parse(
+      "{random_candidates: 4, particles: 4, iterations: 2, inertia: 1.0, cognitive: 0, social: 0, "
+      "initial_range: [-0.1, 0.1]" +
+          velocity_setting + "}",
+      "test.yaml");
+  auto optimizer = loader.create_optimizer("pso", OptimizerArgs{settings});
+  optimizer->start(cube(3, -10, 10), 7, 100);
+  const std::vector<Candidate> seeds = optimizer->ask();
+  optimizer->tell(seeds, std::vector<double>(seeds.size(), 1.0));
+  const std::vector<Candidate> moved = optimizer->ask();
+  std::vector<double> moves;
+  for (std::size_t p = 0; p < moved.size(); ++p)
+    for (std::size_t i = 0; i < 3; ++i)
+      moves.push_back(moved[p][i] - seeds[p][i]);
+  return moves;
+}
+
+TEST(ParticleSwarm, InitialVelocitiesSpanTwiceTheInitialRangeByDefault) {
+  const std::vector<double> moves = first_swarm_moves("");
+  ASSERT_EQ(moves.size(), 12u);
+  double largest = 0.0;
+  for (double m : moves) {
+    EXPECT_LE(std::abs(m), 0.2 + 1e-15);
+    largest = std::max(largest, std::abs(m));
+  }
+  // 12 uniform draws in [-0.2, 0.2] all below 0.1 in size has probability 2^-12; the seed is
+  // fixed, so this is a literal check that the range is not [-0.1, 0.1] or zero.
+  EXPECT_GT(largest, 0.1);
+}
+
+TEST(ParticleSwarm, InitialVelocityIsTheSetting) {
+  for (double m : first_swarm_moves(", initial_velocity: [0.5, 0.5]"))
+    EXPECT_DOUBLE_EQ(m, 0.5);
+  for (double m : first_swarm_moves(", initial_velocity: [0, 0]"))
+    EXPECT_EQ(m, 0.0);
+}
+
 TEST_P(BadSettingTest, IsRefusedNamingTheKey) {
   const BadSetting& bad = GetParam();
   if (!has_plugin(bad.plugin))
@@ -238,6 +280,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadSetting{"pso", "{social: -1}", "social: expected a non-negative number"},
         BadSetting{"pso", "{initial_range: [0.1, -0.1]}", "initial_range: expected lo < hi"},
         BadSetting{"pso", "{initial_range: [1]}", "initial_range: expected a pair [lo, hi]"},
+        BadSetting{"pso", "{initial_velocity: [0.2, -0.2]}", "initial_velocity: expected lo <= hi"},
+        BadSetting{"pso", "{initial_velocity: 0.2}", "initial_velocity: expected a pair [lo, hi]"},
         BadSetting{"pso", "{max_velocity: 0}", "max_velocity: expected a positive fraction"},
         BadSetting{"pso", "{particle: 10}", "unknown key 'particle'"},
         BadSetting{"de", "{popsize: 0}", "popsize: expected a positive count"},
