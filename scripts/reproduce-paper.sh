@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The paper's three CSTR case studies with the reference's training protocol (the `paper` budget:
 # every controller's training section as written) and 10 training seeds each, as in
-# docs/results.md. About 16 minutes of both cores of a 2-core machine.
+# docs/results.md. About 25 minutes on a 2-core machine (measured: 1,545 s wall, 1,982 s CPU).
 #
 #   scripts/reproduce-paper.sh                 builds gainsched in build/ first
 #   GAINSCHED_CLI=path/to/gainsched scripts/reproduce-paper.sh   uses that binary, no build
