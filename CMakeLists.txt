@@ -16,6 +16,7 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 
 option(GAINSCHED_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(GAINSCHED_FUZZ "Build libFuzzer targets (clang)" OFF)
+option(GAINSCHED_MPI "Distributed training and runs over MPI (docs/distributed.md)" OFF)
 if(GAINSCHED_FUZZ)
   # Sanitizers and coverage for every target, so this must come before any is declared.
   include(fuzz/FuzzFlags.cmake)

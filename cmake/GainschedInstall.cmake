@@ -20,4 +20,5 @@ write_basic_package_version_file("${PROJECT_BINARY_DIR}/gainschedConfigVersion.c
 install(FILES "${PROJECT_BINARY_DIR}/gainschedConfig.cmake"
               "${PROJECT_BINARY_DIR}/gainschedConfigVersion.cmake"
               cmake/GainschedPlugin.cmake
+              cmake/GainschedConformance.cmake
         DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/gainsched")

@@ -26,6 +26,7 @@ add_library(gainsched SHARED
   src/scenario.cpp
   src/observation_features.cpp
   src/pid_law.cpp
+  src/pid_settings.cpp
   src/closed_loop.cpp
   src/trajectory.cpp
   src/experiment.cpp
@@ -33,12 +34,16 @@ add_library(gainsched SHARED
   src/atomic_file.cpp
   src/plugin/plugin_loader.cpp
   src/network.cpp
+  src/distributed/distributed.cpp
+  $<IF:$<BOOL:${GAINSCHED_MPI}>,src/distributed/distributed_mpi.cpp,src/distributed/distributed_serial.cpp>
   src/training/thread_pool.cpp
   src/training/fitness.cpp
   src/training/training_spec.cpp
   src/training/trainer.cpp
+  src/training/training_outcome.cpp
   src/study/study_plan.cpp
   src/study/study_runner.cpp
+  src/study/training_record.cpp
   src/study/study_report.cpp
   src/study/plots.cpp
   src/integrators/integrator.cpp
@@ -64,8 +69,18 @@ target_link_libraries(gainsched
 target_compile_definitions(gainsched PRIVATE
   GAINSCHED_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/gainsched/plugins"
   GAINSCHED_PLUGIN_SUBDIR="gainsched/plugins")
+# MPI stays inside the library (src/distributed/distributed_mpi.cpp): the SDK headers and the
+# plugins never see it, and a build without it needs no MPI at all.
+if(GAINSCHED_MPI)
+  # The C API from C++ (the project enables no C), without the removed MPI C++ bindings.
+  set(MPI_CXX_SKIP_MPICXX ON)
+  find_package(MPI 3.0 REQUIRED COMPONENTS CXX)
+  target_link_libraries(gainsched PRIVATE MPI::MPI_CXX)
+endif()
 set_target_properties(gainsched PROPERTIES
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
   EXPORT_NAME gainsched)
 
 add_subdirectory(cli)
+# The CLI starts and ends the MPI session and gates its output by rank (src/distributed/).
+target_include_directories(gainsched_cli PRIVATE src)

@@ -1,1 +1,5 @@
 add_subdirectory(cstr)
+add_subdirectory(first_order)
+add_subdirectory(cstr_seborg)
+add_subdirectory(four_tank)
+add_subdirectory(multistage_extraction)

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (clang, ASan + UBSan, in build-fuzz/) and runs each for a bounded
-# time. Exits non-zero when a target crashes, leaks, hangs or trips a sanitizer; the inputs that
-# did are kept in build-fuzz/crashes/<target>/.
+# time. Exits non-zero when a target crashes, leaks, hangs, runs out of memory or trips a
+# sanitizer; the input that did is kept in build-fuzz/crashes/<target>/, and its path, size and
+# contents (base64) are printed, so a CI log alone is enough to reproduce it.
 #
 #   scripts/fuzz.sh                    every target, FUZZ_SECONDS (default 60) seconds each
 #   scripts/fuzz.sh fuzz_policy        one target
@@ -10,7 +11,9 @@
 # Environment: FUZZ_SECONDS (seconds per target), FUZZ_BUILD_DIR (default build-fuzz),
 # FUZZ_ARGS (extra libFuzzer flags). Re-run one crash with
 #   build-fuzz/bin/<target> build-fuzz/crashes/<target>/crash-...
-# The corpus grown by a run stays in build-fuzz/corpus/<target>/ and seeds the next one.
+# or, from a CI log, `base64 -d > input` with the printed contents, then the same command.
+# The seeds are the shipped examples and policies (fuzz/CMakeLists.txt copies them at configure
+# time); the corpus grown by a run stays in build-fuzz/corpus/<target>/ and seeds the next one.
 set -euo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -22,7 +25,7 @@ for arg in "$@"; do
   case "${arg}" in
     --build-only) build_only=1 ;;
     -h | --help)
-      sed -n '2,14p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+      sed -n '2,16p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
       exit 0
       ;;
     fuzz_*) targets+=("${arg}") ;;
@@ -65,10 +68,23 @@ for target in "${targets[@]}"; do
     "-artifact_prefix=${crashes}/"
   )
   echo "fuzz.sh: ${target} for ${seconds} s"
+  # The inputs already there are an earlier run's; only the new ones are this run's findings.
+  marker="${crashes}/.started"
+  touch "${marker}"
   # stdin is /dev/null: a fuzzed file may name /dev/stdin as its policy.
   if ! (cd "${crashes}" && "${build_dir}/bin/${target}" "${args[@]}" ${FUZZ_ARGS:-} \
           "${corpus}" "${build_dir}/fuzz/seeds/${kind}" </dev/null); then
-    echo "fuzz.sh: ${target} FAILED; its input is in ${crashes}/" >&2
+    echo "fuzz.sh: ${target} FAILED" >&2
+    found=0
+    while IFS= read -r -d '' input; do
+      found=1
+      echo "fuzz.sh: ${target}: failing input ${input} ($(stat -c %s "${input}") bytes)" >&2
+      echo "fuzz.sh: reproduce with: ${build_dir}/bin/${target} ${input}" >&2
+      echo "fuzz.sh: its contents, base64:" >&2
+      base64 "${input}" >&2
+      echo "fuzz.sh: (end of ${input})" >&2
+    done < <(find "${crashes}" -maxdepth 1 -type f ! -name .started -newer "${marker}" -print0)
+    ((found)) || echo "fuzz.sh: ${target} wrote no input to ${crashes}/ (see its output above)" >&2
     status=1
   fi
 done

@@ -24,7 +24,7 @@ packages=(
   libeigen3-dev libsundials-dev libyaml-cpp-dev libboost-dev libboost-filesystem-dev
   libcli11-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libpagmo-dev gnuplot-nox clang-format time bc
+  libpagmo-dev gnuplot-nox clang-format time bc libopenmpi-dev openmpi-bin
 )
 # libtsan (scripts/test.sh --tsan) comes with gcc: libgcc-12-dev, a dependency of build-essential.
 if [[ "${fuzz}" == 1 ]]; then

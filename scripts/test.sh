@@ -76,7 +76,7 @@ if [[ -n "${GAINSCHED_REFERENCE_DIR:-}" ]]; then
 fi
 
 set -x
-cmake -S "${root}" -B "${build_dir}" "${cmake_args[@]}"
+cmake -S "${root}" -B "${build_dir}" "${cmake_args[@]}" "-DGAINSCHED_MPI=$( ((sanitize || tsan)) && echo OFF || echo ON)"
 if ((tsan)); then
   # The executables holding those tests (their plugins and the CLI come with them).
   mapfile -t tsan_targets < <(grep -lE "TEST(_F)?\((${tsan_tests})," -r "${root}/tests" \

@@ -43,11 +43,12 @@ struct EvaluateOptions {
 
 struct RunOptions {
   std::string experiment;
-  std::string budget;
+  std::string budget;  // empty: none, or the started study's when resuming
   std::optional<std::size_t> seeds;
   std::size_t threads = 0;
   std::string out;
   bool force = false;
+  std::string resume;  // a folder holding progress/plan.json: continue that study there
 };
 
 int simulate(const SimulateOptions& options);

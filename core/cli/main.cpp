@@ -1,15 +1,51 @@
 #include <cstdio>
 #include <exception>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "analyze_command.hpp"
 #include "commands.hpp"
+#include "distributed/distributed.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/version.hpp"
 
+namespace {
+
+// Prints `error` (rank 0 alone, unless another rank fails on its own) and returns its status. In
+// a distributed run, an error the other ranks do not know of may leave them waiting in a
+// collective step forever: that one ends the whole job.
+int report(const std::exception_ptr& error) {
+  namespace distributed = gs::distributed;
+  const int status = distributed::exit_status(error);
+  std::string message;
+  try {
+    std::rethrow_exception(error);
+  } catch (const distributed::PeerFailure&) {
+    return status;  // rank 0 prints the failure
+  } catch (const std::exception& e) {
+    message = e.what();
+  } catch (...) {
+    message = "unknown error";
+  }
+  if (distributed::size() == 1) {
+    std::fprintf(stderr, "error: %s\n", message.c_str());
+    return status;
+  }
+  const std::string text = distributed::is_root()
+                               ? fmt::format("error: {}", message)
+                               : fmt::format("error: rank {} of {}: {}", distributed::rank(),
+                                             distributed::size(), message);
+  if (!distributed::peers_informed())
+    distributed::abort_job(text, status);
+  std::fprintf(stderr, "%s\n", text.c_str());
+  return status;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  const gs::distributed::Session session(argc, argv);
   CLI::App app{"gainsched: gain scheduling and control-informed reinforcement learning"};
   app.set_version_flag("--version", std::string("gainsched ") + gs::kVersion);
   app.require_subcommand(1);
@@ -48,7 +84,8 @@ int main(int argc, char** argv) {
   auto* evaluate_cmd = app.add_subcommand(
       "evaluate", "Reward of a controller (or a trained policy) over repeated noisy rollouts");
   evaluate_cmd->add_option("experiment", evaluate.experiment, "Experiment file (YAML)")->required();
-  evaluate_cmd->add_option("--controller", evaluate.controller, "Controller to evaluate")->required();
+  evaluate_cmd->add_option("--controller", evaluate.controller, "Controller to evaluate")
+      ->required();
   evaluate_cmd->add_option("--policy", evaluate.policy, "Parameters to load (policy.json)");
   evaluate_cmd->add_option("--scenario", evaluate.scenario, "Scenario to run");
   evaluate_cmd->add_option("--reps", evaluate.reps, "Rollouts")->check(CLI::PositiveNumber);
@@ -61,16 +98,22 @@ int main(int argc, char** argv) {
 
   gs::cli::RunOptions run;
   auto* run_cmd = app.add_subcommand(
-      "run", "Train every controller for every seed, evaluate them on the test scenarios, and "
-             "write the comparison (tables, CSV, plots)");
+      "run",
+      "Train every controller for every seed, evaluate them on the test scenarios, and "
+      "write the comparison (tables, CSV, plots)");
   run_cmd->add_option("experiment", run.experiment, "Experiment file (YAML)")->required();
   run_cmd->add_option("--budget", run.budget, "Named budget of the training sections");
   run_cmd->add_option("--seeds", run.seeds, "Training seeds per controller")
       ->check(CLI::PositiveNumber);
   run_cmd->add_option("--threads", run.threads, "Worker threads (0: every core)")
       ->check(CLI::NonNegativeNumber);
-  run_cmd->add_option("--out", run.out, "Output folder");
-  run_cmd->add_flag("--force", run.force, "Overwrite existing results");
+  auto* run_out = run_cmd->add_option("--out", run.out, "Output folder");
+  auto* run_force = run_cmd->add_flag("--force", run.force, "Overwrite existing results");
+  run_cmd
+      ->add_option("--resume", run.resume,
+                   "Continue the interrupted study in this folder from its progress/")
+      ->excludes(run_out)
+      ->excludes(run_force);
 
   gs::cli::AnalyzeOptions analyze;
   auto* analyze_cmd = app.add_subcommand(
@@ -83,7 +126,8 @@ int main(int argc, char** argv) {
   analyze_cmd->add_flag("--force", analyze.force, "Overwrite existing results");
 
   std::string validate_file;
-  auto* validate_cmd = app.add_subcommand("validate", "Check an experiment file without running it");
+  auto* validate_cmd =
+      app.add_subcommand("validate", "Check an experiment file without running it");
   validate_cmd->add_option("experiment", validate_file, "Experiment file (YAML)")->required();
 
   auto* plugins_cmd = app.add_subcommand("plugins", "List every plugin found, and where");
@@ -91,23 +135,40 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    // Every rank parses the same line; one says what is wrong with it.
+    if (!gs::distributed::is_root())
+      return e.get_exit_code() == 0 ? 0 : 2;
     return app.exit(e) == 0 ? 0 : 2;
   }
 
-  try {
-    if (*simulate_cmd) return gs::cli::simulate(simulate);
-    if (*run_cmd) return gs::cli::run(run);
-    if (*train_cmd) return gs::cli::train(train);
-    if (*evaluate_cmd) return gs::cli::evaluate(evaluate);
-    if (*analyze_cmd) return gs::cli::analyze(analyze);
-    if (*validate_cmd) return gs::cli::validate(validate_file);
-    if (*plugins_cmd) return gs::cli::list_plugins();
-  } catch (const gs::ConfigError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
+  if (gs::distributed::size() > 1 && !*train_cmd && !*run_cmd) {
+    // Each rank would write the same files: only the commands that split their work run here.
+    if (gs::distributed::is_root()) {
+      std::fprintf(stderr,
+                   "error: only 'train' and 'run' run distributed; start '%s' without "
+                   "mpirun (or with -n 1)\n",
+                   app.get_subcommands().front()->get_name().c_str());
+    }
     return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
+  }
+
+  try {
+    if (*simulate_cmd)
+      return gs::cli::simulate(simulate);
+    if (*run_cmd)
+      return gs::cli::run(run);
+    if (*train_cmd)
+      return gs::cli::train(train);
+    if (*evaluate_cmd)
+      return gs::cli::evaluate(evaluate);
+    if (*analyze_cmd)
+      return gs::cli::analyze(analyze);
+    if (*validate_cmd)
+      return gs::cli::validate(validate_file);
+    if (*plugins_cmd)
+      return gs::cli::list_plugins();
+  } catch (...) {
+    return report(std::current_exception());
   }
   return 2;
 }

@@ -1,9 +1,13 @@
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "distributed/distributed.hpp"
+#include "gainsched/atomic_file.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/study.hpp"
@@ -13,42 +17,135 @@ namespace gs::cli {
 
 namespace fs = std::filesystem;
 
-int run(const RunOptions& options) {
-  const auto experiment = Experiment::load(options.experiment);
-  const auto section = experiment->document().find("run");
-  if (!section) {
-    throw ConfigError(fmt::format("{}: the experiment has no run section (which controllers, "
-                                  "test scenarios, seeds and reps to compare)",
-                                  options.experiment));
-  }
-  StudyPlan plan = parse_study_plan(*section, *experiment);
-  if (options.seeds) plan.seeds = *options.seeds;
-  plan.budget = options.budget;
-  const fs::path out = options.out.empty()
-                           ? fs::path("results") / experiment->name() /
-                                 (options.budget.empty() ? std::string("run")
-                                                         : fmt::format("run-{}", options.budget))
-                           : fs::path(options.out);
-  for (const auto& name : plan.controllers) {
-    // A misspelt budget is refused before anything is created or trained.
-    if (experiment->controller_spec(name).training) experiment->training(name, plan.budget);
-  }
-  prepare_output(out, {"summary.json", "summary.md"}, options.force);
+namespace {
 
-  const auto log = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
-  log(fmt::format("{}: {} controller(s), {} seed(s), {} test scenario(s) x {} rollout(s){}",
+nlohmann::json read_json(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  try {
+    return nlohmann::json::parse(text.str());
+  } catch (const nlohmann::json::exception& e) {
+    throw ConfigError(fmt::format("'{}' is not a study plan: {}", file.string(), e.what()));
+  }
+}
+
+// What the command line leaves out is taken from the study as it was started, and what it gives
+// must agree with it: a resume never mixes two studies.
+void continue_plan(StudyPlan& plan, const fs::path& plan_file, const RunOptions& options) {
+  if (!fs::exists(plan_file)) {
+    throw ConfigError(fmt::format("'{}' holds no unfinished study (no {}): nothing to resume",
+                                  options.resume, plan_file.string()));
+  }
+  const nlohmann::json started = read_json(plan_file);
+  try {
+    if (!options.seeds)
+      plan.seeds = started.at("seeds").get<std::size_t>();
+    if (options.budget.empty())
+      plan.budget = started.at("budget").get<std::string>();
+  } catch (const nlohmann::json::exception& e) {
+    throw ConfigError(fmt::format("'{}' is not a study plan: {}", plan_file.string(), e.what()));
+  }
+  std::string differences;
+  const nlohmann::json now = to_json(plan);
+  for (const auto& [key, value] : now.items()) {
+    const nlohmann::json before = started.value(key, nlohmann::json());
+    if (value != before) {
+      differences += fmt::format("{}{} {} (started with {})", differences.empty() ? "" : ", ", key,
+                                 value.dump(), before.dump());
+    }
+  }
+  if (!differences.empty()) {
+    throw ConfigError(fmt::format("the study in '{}' was started with another plan: {}",
+                                  options.resume, differences));
+  }
+}
+
+}  // namespace
+
+int run(const RunOptions& options) {
+  // Every rank loads the experiment (collectively: one that fails to load on one rank ends them
+  // all) and takes part in every training; rank 0 alone prints and writes.
+  const bool root = distributed::is_root();
+  const auto experiment = distributed::collectively(
+      "loading the experiment", [&] { return Experiment::load(options.experiment); });
+  StudyPlan plan;
+  fs::path out;
+  const bool resuming = !options.resume.empty();
+  distributed::collectively("reading the run section", [&] {
+    const auto section = experiment->document().find("run");
+    if (!section) {
+      throw ConfigError(
+          fmt::format("{}: the experiment has no run section (which controllers, "
+                      "test scenarios, seeds and reps to compare)",
+                      options.experiment));
+    }
+    plan = parse_study_plan(*section, *experiment);
+    if (options.seeds)
+      plan.seeds = *options.seeds;
+    plan.budget = options.budget;
+    out = resuming ? fs::path(options.resume)
+          : options.out.empty()
+              ? fs::path("results") / experiment->name() /
+                    (options.budget.empty() ? std::string("run")
+                                            : fmt::format("run-{}", options.budget))
+              : fs::path(options.out);
+    const fs::path plan_file = out / "progress" / "plan.json";
+    if (resuming) {
+      continue_plan(plan, plan_file, options);
+    } else if (fs::exists(plan_file) && !options.force) {
+      throw ConfigError(
+          fmt::format("'{}' holds an unfinished run: continue it with --resume {}, or pass "
+                      "--force to start again",
+                      out.string(), out.string()));
+    }
+    for (const auto& name : plan.controllers) {
+      // A misspelt budget is refused before anything is created or trained.
+      if (experiment->controller_spec(name).training)
+        experiment->training(name, plan.budget);
+    }
+    if (root && !resuming) {
+      prepare_output(out, {"summary.json", "summary.md"}, options.force);
+      // A stale progress folder must not outlive the study that replaces it.
+      fs::remove_all(out / "progress");
+      fs::create_directories(out / "progress");
+      write_file_atomically(plan_file, to_json(plan).dump(1) + "\n");
+    }
+  });
+
+  const auto log = [root](const std::string& line) {
+    if (root)
+      std::fprintf(stderr, "%s\n", line.c_str());
+  };
+  log(fmt::format("{}: {} controller(s), {} seed(s), {} test scenario(s) x {} rollout(s){}{}",
                   experiment->name(), plan.controllers.size(), plan.seeds,
                   plan.test_scenarios.size(), plan.reps,
-                  plan.budget.empty() ? std::string() : fmt::format(", budget '{}'", plan.budget)));
-  const StudyResult result = run_study(*experiment, plan, options.threads, log);
-  write_study(*experiment, result, out, log);
+                  plan.budget.empty() ? std::string() : fmt::format(", budget '{}'", plan.budget),
+                  resuming ? fmt::format(", resuming {}", out.string()) : std::string()));
+  StudyRunOptions run;
+  run.threads = options.threads;
+  run.log = log;
+  run.progress_dir = out / "progress";
+  run.resume = resuming;
+  const StudyResult result = run_study(*experiment, plan, run);
+  distributed::collectively("writing the results", [&] {
+    if (root) {
+      write_study(*experiment, result, out, log);
+      // Only now that the results are in place: a folder with progress/ is an unfinished study.
+      fs::remove_all(out / "progress");
+    }
+  });
+  if (!root)
+    return 0;
 
   std::FILE* table = std::fopen((out / "summary.md").c_str(), "r");
   if (table) {
     char line[4096];
     while (std::fgets(line, sizeof line, table)) {
-      if (line[0] == '|') std::fputs(line, stdout);
-      if (std::string(line).rfind("Training:", 0) == 0) break;
+      if (line[0] == '|')
+        std::fputs(line, stdout);
+      if (std::string(line).rfind("Training:", 0) == 0)
+        break;
     }
     std::fclose(table);
   }

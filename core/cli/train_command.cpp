@@ -1,5 +1,6 @@
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <system_error>
@@ -9,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "distributed/distributed.hpp"
 #include "gainsched/atomic_file.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
@@ -24,14 +26,16 @@ namespace {
 
 std::string default_trainable(const Experiment& experiment) {
   for (const auto& spec : experiment.controllers()) {
-    if (spec.training) return spec.name;
+    if (spec.training)
+      return spec.name;
   }
   throw ConfigError(fmt::format("{}: no controller has a training section",
                                 experiment.document().file().string()));
 }
 
 std::string format_duration(double seconds) {
-  if (seconds < 60) return fmt::format("{:.1f} s", seconds);
+  if (seconds < 60)
+    return fmt::format("{:.1f} s", seconds);
   return fmt::format("{}m{:02}s", static_cast<int>(seconds / 60), static_cast<int>(seconds) % 60);
 }
 
@@ -46,10 +50,18 @@ void write_learning_curve(const fs::path& file, const std::vector<LearningCurveP
   write_file_atomically(file, text);
 }
 
-}  // namespace
+// What a training needs before it starts, read on every rank.
+struct Prepared {
+  std::unique_ptr<Experiment> experiment;
+  std::optional<TrainingCheckpoint> checkpoint;
+  std::string controller;
+  TrainingSpec spec;
+  fs::path out;
+  fs::path checkpoint_file;
+};
 
-int train(const TrainOptions& options) {
-  const auto experiment = Experiment::load(options.experiment);
+Prepared prepare(const TrainOptions& options) {
+  auto experiment = Experiment::load(options.experiment);
   std::optional<TrainingCheckpoint> checkpoint;
   if (!options.resume.empty()) {
     const fs::path file = fs::path(options.resume) / "checkpoint.json";
@@ -83,7 +95,7 @@ int train(const TrainOptions& options) {
                                  fmt::format("train-{}-seed{}", controller, spec.seed)
                            : fs::path(options.out);
   const fs::path checkpoint_file = out / "checkpoint.json";
-  if (!checkpoint) {
+  if (!checkpoint && distributed::is_root()) {
     if (fs::exists(checkpoint_file)) {
       if (!options.force) {
         throw ConfigError(
@@ -96,19 +108,44 @@ int train(const TrainOptions& options) {
     }
     prepare_output(out, {"policy.json", "learning_curve.csv", "summary.json"}, options.force);
   }
+  return {std::move(experiment), std::move(checkpoint), controller, std::move(spec), out,
+          checkpoint_file};
+}
+
+}  // namespace
+
+int train(const TrainOptions& options) {
+  // Collective: an experiment, plugin or checkpoint that cannot be read on one rank ends every
+  // rank here, with that rank's message printed by rank 0.
+  Prepared prepared =
+      distributed::collectively("loading the experiment", [&] { return prepare(options); });
+  const auto& experiment = prepared.experiment;
+  std::optional<TrainingCheckpoint>& checkpoint = prepared.checkpoint;
+  const std::string& controller = prepared.controller;
+  const TrainingSpec& spec = prepared.spec;
+  const fs::path& out = prepared.out;
+  const fs::path& checkpoint_file = prepared.checkpoint_file;
+  const bool root = distributed::is_root();
   // The files of a resumed run may exist already when it was killed while writing them at the
   // end; they are rewritten with the same contents.
 
-  std::fprintf(stderr, "%s\n",
-               fmt::format("training '{}' with {} on {} ({} episode(s) per evaluation, budget {}, "
-                           "seed {})",
-                           controller, spec.optimizer, fmt::join(spec.scenarios, " + "),
-                           spec.episodes,
-                           spec.evaluations == 0 ? std::string("set by the optimizer")
-                                                 : fmt::format("{} evaluations", spec.evaluations),
-                           spec.seed)
-                   .c_str());
-  if (checkpoint) {
+  // Rank 0 alone prints and writes; the other ranks only evaluate.
+  if (root) {
+    std::fprintf(
+        stderr, "%s\n",
+        fmt::format("training '{}' with {} on {} ({} episode(s) per evaluation, budget {}, "
+                    "seed {})",
+                    controller, spec.optimizer, fmt::join(spec.scenarios, " + "), spec.episodes,
+                    spec.evaluations == 0 ? std::string("set by the optimizer")
+                                          : fmt::format("{} evaluations", spec.evaluations),
+                    spec.seed)
+            .c_str());
+    if (distributed::size() > 1) {
+      std::fprintf(stderr, "%s\n",
+                   fmt::format("distributed over {} ranks", distributed::size()).c_str());
+    }
+  }
+  if (checkpoint && root) {
     std::fprintf(stderr, "%s\n",
                  fmt::format("resuming from {} at batch {} ({} evaluation(s) done)",
                              checkpoint_file.string(), checkpoint->next_batch,
@@ -118,13 +155,15 @@ int train(const TrainOptions& options) {
   double last_print = -1.0;
   const auto progress = [&](const LearningCurvePoint& p, std::size_t budget) {
     const bool last = budget != 0 && p.evaluations >= budget;
-    if (p.seconds - last_print < 0.5 && !last && p.batch != 0) return;
+    if (p.seconds - last_print < 0.5 && !last && p.batch != 0)
+      return;
     last_print = p.seconds;
     std::string remaining;
     if (budget != 0 && p.evaluations > 0) {
-      remaining = fmt::format(", ~{} left",
-                              format_duration(p.seconds / static_cast<double>(p.evaluations) *
-                                              static_cast<double>(budget - std::min(budget, p.evaluations))));
+      remaining = fmt::format(
+          ", ~{} left",
+          format_duration(p.seconds / static_cast<double>(p.evaluations) *
+                          static_cast<double>(budget - std::min(budget, p.evaluations))));
     }
     std::fprintf(stderr, "%s\n",
                  fmt::format("  batch {:4}  evaluations {:6}{}  best {:.6g}  batch best {:.6g}  "
@@ -144,54 +183,68 @@ int train(const TrainOptions& options) {
   };
   const TrainingOutcome outcome = gs::train(*experiment, controller, spec, run);
 
-  auto policy = experiment->create_controller(controller);
-  policy->set_parameters(outcome.best);
-  nlohmann::json saved = policy->save();
-  const nlohmann::json about{{"controller", controller},
-                             {"plugin", experiment->controller_spec(controller).plugin},
-                             {"experiment", experiment->name()},
-                             {"optimizer", spec.optimizer},
-                             {"budget", spec.budget},
-                             {"seed", spec.seed},
-                             {"best_cost", outcome.best_cost},
-                             {"evaluations", outcome.evaluations},
-                             {"gainsched_version", kVersion}};
-  saved["gainsched"] = about;
-  write_file_atomically(out / "policy.json", saved.dump(1) + "\n");
-  write_learning_curve(out / "learning_curve.csv", outcome.curve);
-  nlohmann::json summary = about;
-  summary["scenarios"] = spec.scenarios;
-  summary["episodes"] = spec.episodes;
-  summary["failed_evaluations"] = outcome.failures;
-  summary["threads"] = outcome.threads;
-  summary["wall_seconds"] = outcome.seconds;
-  if (outcome.resumed_at_batch)
-    summary["resumed_at_batch"] = *outcome.resumed_at_batch;
-  summary["experiment_file"] = fs::absolute(options.experiment).string();
-  write_file_atomically(out / "summary.json", summary.dump(2) + "\n");
-  // Deleted only now that the results are in place: a folder with a checkpoint is an unfinished
-  // run, one without is a finished one. A kill before this line leaves a checkpoint whose resume
-  // rewrites the same results.
-  std::error_code ignored;
-  fs::remove(checkpoint_file, ignored);
-  // A kill while a checkpoint was being written leaves write_file_atomically's temporary
-  // (.checkpoint.json.tmp.<pid>, never a whole checkpoint) behind; a finished run needs none.
-  for (auto it = fs::directory_iterator(out, ignored); !ignored && it != fs::directory_iterator();
-       it.increment(ignored)) {
-    if (it->path().filename().string().starts_with(".checkpoint.json.tmp.")) {
-      std::error_code unremovable;  // a leftover that cannot go is harmless: it is hidden
-      fs::remove(it->path(), unremovable);
+  // Collective, so that a rank 0 that cannot write ends with its error rather than an abort.
+  distributed::collectively("writing the results", [&] {
+    if (!root)
+      return;
+    auto policy = experiment->create_controller(controller);
+    policy->set_parameters(outcome.best);
+    nlohmann::json saved = policy->save();
+    const nlohmann::json about{{"controller", controller},
+                               {"plugin", experiment->controller_spec(controller).plugin},
+                               {"experiment", experiment->name()},
+                               {"optimizer", spec.optimizer},
+                               {"budget", spec.budget},
+                               {"seed", spec.seed},
+                               {"best_cost", outcome.best_cost},
+                               {"evaluations", outcome.evaluations},
+                               {"gainsched_version", kVersion}};
+    saved["gainsched"] = about;
+    write_file_atomically(out / "policy.json", saved.dump(1) + "\n");
+    write_learning_curve(out / "learning_curve.csv", outcome.curve);
+    nlohmann::json summary = about;
+    summary["scenarios"] = spec.scenarios;
+    summary["episodes"] = spec.episodes;
+    summary["failed_evaluations"] = outcome.failures;
+    summary["threads"] = outcome.threads;
+    summary["wall_seconds"] = outcome.seconds;
+    if (distributed::size() > 1)
+      summary["ranks"] = distributed::size();
+    if (outcome.resumed_at_batch)
+      summary["resumed_at_batch"] = *outcome.resumed_at_batch;
+    summary["experiment_file"] = fs::absolute(options.experiment).string();
+    write_file_atomically(out / "summary.json", summary.dump(2) + "\n");
+    // Deleted only now that the results are in place: a folder with a checkpoint is an unfinished
+    // run, one without is a finished one. A kill before this line leaves a checkpoint whose resume
+    // rewrites the same results.
+    std::error_code ignored;
+    fs::remove(checkpoint_file, ignored);
+    // A kill while a checkpoint was being written leaves write_file_atomically's temporary
+    // (.checkpoint.json.tmp.<pid>, never a whole checkpoint) behind; a finished run needs none.
+    for (auto it = fs::directory_iterator(out, ignored); !ignored && it != fs::directory_iterator();
+         it.increment(ignored)) {
+      if (it->path().filename().string().starts_with(".checkpoint.json.tmp.")) {
+        std::error_code unremovable;  // a leftover that cannot go is harmless: it is hidden
+        fs::remove(it->path(), unremovable);
+      }
     }
-  }
+  });
+  if (!root)
+    return 0;
 
-  std::printf("%s\n", fmt::format("{}: best cost {:.10g} after {} evaluations in {} ({} thread(s){})",
-                                  controller, outcome.best_cost, outcome.evaluations,
-                                  format_duration(outcome.seconds), outcome.threads,
-                                  outcome.failures ? fmt::format(", {} failed evaluations",
-                                                                 outcome.failures)
-                                                   : std::string())
-                          .c_str());
-  std::printf("results in %s (policy.json, learning_curve.csv, summary.json)\n", out.string().c_str());
+  const std::string where =
+      distributed::size() > 1
+          ? fmt::format("{} ranks x {} thread(s)", distributed::size(), outcome.threads)
+          : fmt::format("{} thread(s)", outcome.threads);
+  std::printf(
+      "%s\n",
+      fmt::format("{}: best cost {:.10g} after {} evaluations in {} ({}{})", controller,
+                  outcome.best_cost, outcome.evaluations, format_duration(outcome.seconds), where,
+                  outcome.failures ? fmt::format(", {} failed evaluations", outcome.failures)
+                                   : std::string())
+          .c_str());
+  std::printf("results in %s (policy.json, learning_curve.csv, summary.json)\n",
+              out.string().c_str());
   return 0;
 }
 

@@ -8,6 +8,20 @@
 
 namespace gs {
 
+namespace {
+
+std::size_t max_delay(const LoopSettings& loop, const Plant& plant) {
+  if (loop.input_delay.empty())
+    return 0;
+  if (loop.input_delay.size() != plant.input_count()) {
+    throw ConfigError(fmt::format("loop.input_delay has {} values for the plant's {} inputs",
+                                  loop.input_delay.size(), plant.input_count()));
+  }
+  return *std::max_element(loop.input_delay.begin(), loop.input_delay.end());
+}
+
+}  // namespace
+
 ClosedLoop::ClosedLoop(const Plant& plant, const LoopSettings& loop,
                        const IntegratorSettings& integrator, PluginPtr<Controller> controller)
     : plant_(plant),
@@ -24,15 +38,23 @@ ClosedLoop::ClosedLoop(const Plant& plant, const LoopSettings& loop,
       disturbances_(plant.disturbance_count()),
       measurements_(std::max<std::size_t>(1, controller_->history_depth()), plant.state_count()),
       shown_setpoints_(std::max<std::size_t>(1, controller_->history_depth()),
-                       loop.controlled_states.size()) {}
+                       loop.controlled_states.size()),
+      max_input_delay_(max_delay(loop, plant)),
+      past_inputs_(std::max<std::size_t>(1, max_input_delay_), plant.input_count()),
+      delayed_inputs_(plant.input_count()) {}
 
 std::vector<std::string> ClosedLoop::trajectory_columns() const {
   std::vector<std::string> columns{"sub_episode", "step", "time"};
-  for (const auto& name : loop_.controlled_names) columns.push_back(name + "_sp");
-  for (const auto& u : plant_.inputs()) columns.push_back(u.name);
-  for (const auto& x : plant_.states()) columns.push_back(x.name);
-  for (const auto& d : plant_.disturbances()) columns.push_back(d.name);
-  for (const auto& s : controller_->signal_names()) columns.push_back(s);
+  for (const auto& name : loop_.controlled_names)
+    columns.push_back(name + "_sp");
+  for (const auto& u : plant_.inputs())
+    columns.push_back(u.name);
+  for (const auto& x : plant_.states())
+    columns.push_back(x.name);
+  for (const auto& d : plant_.disturbances())
+    columns.push_back(d.name);
+  for (const auto& s : controller_->signal_names())
+    columns.push_back(s);
   columns.push_back("cost");
   return columns;
 }
@@ -71,15 +93,16 @@ double ClosedLoop::total_cost(const Scenario& scenario, std::uint64_t seed, bool
 void ClosedLoop::add_noise(std::span<double> values) {
   const auto& scale = loop_.noise.scale;
   for (std::size_t i = 0; i < values.size(); ++i) {
-    if (scale[i] == 0.0) continue;
+    if (scale[i] == 0.0)
+      continue;
     values[i] += loop_.noise.distribution == NoiseDistribution::uniform
                      ? random_.uniform(-scale[i], scale[i])
                      : scale[i] * random_.normal();
   }
 }
 
-double ClosedLoop::run_sub_episode(const Scenario& scenario, std::size_t index,
-                                   std::uint64_t seed, bool with_noise, Trajectory* record) {
+double ClosedLoop::run_sub_episode(const Scenario& scenario, std::size_t index, std::uint64_t seed,
+                                   bool with_noise, Trajectory* record) {
   const SubEpisode& sub = scenario.sub_episodes[index];
   const bool noisy = with_noise && loop_.noise.active();
   const bool noise_enters_state = noisy && loop_.noise.enters_state;
@@ -91,9 +114,16 @@ double ClosedLoop::run_sub_episode(const Scenario& scenario, std::size_t index,
   const std::size_t controlled = loop_.controlled_states.size();
   const std::size_t inputs = plant_.input_count();
   const auto& input_info = plant_.inputs();
-  const PlantInputs held{inputs_, disturbances_, loop_.parameters};
+  const bool delayed = max_input_delay_ > 0;
+  // Before step 0 the plant has been receiving u_-1 for as long as any delay reaches back.
+  if (delayed)
+    past_inputs_.fill(loop_.initial_inputs);
+  const PlantInputs held{
+      delayed ? std::span<const double>(delayed_inputs_) : std::span<const double>(inputs_),
+      disturbances_, loop_.parameters};
   const std::size_t signal_count = controller_->signal_names().size();
-  if (record) row_.assign(record->columns().size(), 0.0);
+  if (record)
+    row_.assign(record->columns().size(), 0.0);
 
   Controller& controller = *controller_;
   controller.reset();
@@ -106,12 +136,14 @@ double ClosedLoop::run_sub_episode(const Scenario& scenario, std::size_t index,
   std::size_t step = 0;
   try {
     for (step = 0; step < sub.steps; ++step) {
-      for (std::size_t j = 0; j < controlled; ++j) setpoint_[j] = sub.setpoints[j].at(step);
+      for (std::size_t j = 0; j < controlled; ++j)
+        setpoint_[j] = sub.setpoints[j].at(step);
       for (std::size_t j = 0; j < disturbances_.size(); ++j) {
         disturbances_[j] = sub.disturbances[j].at(step);
       }
       std::copy(state_.begin(), state_.end(), measurement_.begin());
-      if (noise_on_measurement) add_noise(measurement_);
+      if (noise_on_measurement)
+        add_noise(measurement_);
       if (step == 0) {
         measurements_.fill(measurement_);
       } else {
@@ -126,7 +158,8 @@ double ClosedLoop::run_sub_episode(const Scenario& scenario, std::size_t index,
         const std::size_t lag = loop_.shown_setpoint_lag(age);
         const std::size_t shown_step = step >= lag ? step - lag : 0;
         auto shown = shown_setpoints_.entry(age);
-        for (std::size_t j = 0; j < controlled; ++j) shown[j] = sub.setpoints[j].at(shown_step);
+        for (std::size_t j = 0; j < controlled; ++j)
+          shown[j] = sub.setpoints[j].at(shown_step);
       }
 
       const Observation observation(measurements_, shown_setpoints_, setpoint_, previous_inputs_,
@@ -135,10 +168,10 @@ double ClosedLoop::run_sub_episode(const Scenario& scenario, std::size_t index,
       try {
         controller.compute(observation, inputs_);
       } catch (const std::exception& e) {
-        throw PluginFailure(fmt::format("controller plugin '{}' failed in scenario '{}', "
-                                        "sub-episode {}, step {}: {}",
-                                        controller_.plugin_name(), scenario.name, index, step,
-                                        e.what()));
+        throw PluginFailure(
+            fmt::format("controller plugin '{}' failed in scenario '{}', "
+                        "sub-episode {}, step {}: {}",
+                        controller_.plugin_name(), scenario.name, index, step, e.what()));
       }
       if (step < loop_.warmup_steps) {
         std::copy(loop_.warmup_inputs.begin(), loop_.warmup_inputs.end(), inputs_.begin());
@@ -154,21 +187,36 @@ double ClosedLoop::run_sub_episode(const Scenario& scenario, std::size_t index,
         cost += loop_.cost.setpoint_error[j] * error * error;
       }
 
+      if (delayed) {
+        // past_inputs_ holds u_k-1 (age 0) back to u_k-max; u_k joins it after the read.
+        for (std::size_t i = 0; i < inputs; ++i) {
+          const std::size_t delay = loop_.input_delay[i];
+          delayed_inputs_[i] = delay == 0 ? inputs_[i] : past_inputs_.age(delay - 1)[i];
+        }
+        past_inputs_.push(inputs_);
+      }
       integrator_->advance(held, time, loop_.dt, state_);
-      if (loop_.check_state_ranges) check_state_ranges(time);
-      if (noise_enters_state) add_noise(state_);
+      if (loop_.check_state_ranges)
+        check_state_ranges(time);
+      if (noise_enters_state)
+        add_noise(state_);
 
       if (record) {
         std::size_t c = 0;
         row_[c++] = static_cast<double>(index);
         row_[c++] = static_cast<double>(step);
         row_[c++] = time;
-        for (double v : setpoint_) row_[c++] = v;
-        for (double v : inputs_) row_[c++] = v;
-        for (double v : state_) row_[c++] = v;
-        for (double v : disturbances_) row_[c++] = v;
+        for (double v : setpoint_)
+          row_[c++] = v;
+        for (double v : inputs_)
+          row_[c++] = v;
+        for (double v : state_)
+          row_[c++] = v;
+        for (double v : disturbances_)
+          row_[c++] = v;
         const auto signals = controller.signals();
-        for (std::size_t s = 0; s < signal_count; ++s) row_[c++] = signals[s];
+        for (std::size_t s = 0; s < signal_count; ++s)
+          row_[c++] = signals[s];
         row_[c++] = cost;
         record->append(row_);
       }
@@ -183,8 +231,9 @@ double ClosedLoop::run_sub_episode(const Scenario& scenario, std::size_t index,
     throw;
   } catch (const std::exception& e) {
     // Only the plant's derivatives can throw from here: integrators rethrow what they caught.
-    throw PluginFailure(fmt::format("the plant failed in scenario '{}', sub-episode {}, step {}: {}",
-                                    scenario.name, index, step, e.what()));
+    throw PluginFailure(
+        fmt::format("the plant failed in scenario '{}', sub-episode {}, step {}: {}", scenario.name,
+                    index, step, e.what()));
   }
   return total;
 }

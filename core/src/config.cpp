@@ -51,13 +51,14 @@ std::string describe(const YAML::Node& node) {
 // as<std::string>() throws its own exception for those, so refuse them here as bad input.
 std::string key_text(const YAML::Node& key, const std::filesystem::path& file,
                      const std::string& parent_path) {
-  if (key.IsScalar()) return key.Scalar();
-  if (key.IsNull()) return "null";  // what as<std::string>() makes of "~: 1" or "? : 1"
+  if (key.IsScalar())
+    return key.Scalar();
+  if (key.IsNull())
+    return "null";  // what as<std::string>() makes of "~: 1" or "? : 1"
   const YAML::Mark mark = key.Mark();
   throw ConfigError(fmt::format("{}:{}:{}: {}: expected a name as key, found {}", file.string(),
                                 mark.line + 1, mark.column + 1,
-                                parent_path.empty() ? "(top level)" : parent_path,
-                                describe(key)));
+                                parent_path.empty() ? "(top level)" : parent_path, describe(key)));
 }
 
 ConfigError parse_error(const std::string& source, const YAML::Exception& e) {
@@ -77,9 +78,9 @@ ConfigNode::~ConfigNode() = default;
 ConfigNode ConfigNode::load_file(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) {
-    throw ConfigError(fmt::format("cannot read experiment file '{}': {}", file.string(),
-                                  std::filesystem::exists(file) ? "permission denied or not a file"
-                                                                : "no such file"));
+    throw ConfigError(fmt::format(
+        "cannot read experiment file '{}': {}", file.string(),
+        std::filesystem::exists(file) ? "permission denied or not a file" : "no such file"));
   }
   std::stringstream text;
   text << in.rdbuf();
@@ -112,47 +113,66 @@ ConfigNode ConfigNode::layered_over(const ConfigNode& defaults) const {
     impl->layers = defaults.impl_->layers;
     impl->path = impl_->path;
   } else if (is_map() && defaults.is_map()) {
-    for (const auto& layer : defaults.impl_->layers) impl->layers.push_back(layer);
+    for (const auto& layer : defaults.impl_->layers)
+      impl->layers.push_back(layer);
   }
   return ConfigNode(std::move(impl));
 }
 
-bool ConfigNode::is_map() const { return impl_->layers.front().node.IsMap(); }
-bool ConfigNode::is_sequence() const { return impl_->layers.front().node.IsSequence(); }
-bool ConfigNode::is_scalar() const { return impl_->layers.front().node.IsScalar(); }
-bool ConfigNode::is_null() const { return impl_->layers.front().node.IsNull(); }
+bool ConfigNode::is_map() const {
+  return impl_->layers.front().node.IsMap();
+}
+bool ConfigNode::is_sequence() const {
+  return impl_->layers.front().node.IsSequence();
+}
+bool ConfigNode::is_scalar() const {
+  return impl_->layers.front().node.IsScalar();
+}
+bool ConfigNode::is_null() const {
+  return impl_->layers.front().node.IsNull();
+}
 
 std::optional<ConfigNode> ConfigNode::find(std::string_view key) const {
   auto impl = std::make_shared<Impl>();
   impl->path = child_path(impl_->path, key);
   const std::string k(key);
   for (const auto& layer : impl_->layers) {
-    if (!layer.node.IsMap()) break;
+    if (!layer.node.IsMap())
+      break;
     const YAML::Node& parent = layer.node;
     const YAML::Node child = parent[k];
-    if (!child) continue;
+    if (!child)
+      continue;
     // A map merges with the maps of lower layers; anything else hides them.
-    if (!impl->layers.empty() && !child.IsMap()) break;
+    if (!impl->layers.empty() && !child.IsMap())
+      break;
     impl->layers.push_back({child, layer.file});
-    if (!child.IsMap()) break;
+    if (!child.IsMap())
+      break;
   }
-  if (impl->layers.empty()) return std::nullopt;
+  if (impl->layers.empty())
+    return std::nullopt;
   return ConfigNode(std::move(impl));
 }
 
-bool ConfigNode::has(std::string_view key) const { return find(key).has_value(); }
+bool ConfigNode::has(std::string_view key) const {
+  return find(key).has_value();
+}
 
 ConfigNode ConfigNode::at(std::string_view key) const {
-  if (!is_map()) fail_expected(fmt::format("a mapping with key '{}'", key));
+  if (!is_map())
+    fail_expected(fmt::format("a mapping with key '{}'", key));
   auto child = find(key);
-  if (!child) fail(fmt::format("missing required key '{}'", key));
+  if (!child)
+    fail(fmt::format("missing required key '{}'", key));
   return *child;
 }
 
 std::vector<std::string> ConfigNode::keys() const {
   std::vector<std::string> result;
   for (const auto& layer : impl_->layers) {
-    if (!layer.node.IsMap()) break;
+    if (!layer.node.IsMap())
+      break;
     std::vector<std::pair<std::string, YAML::Mark>> in_layer;
     for (const auto& entry : layer.node) {
       auto name = key_text(entry.first, *layer.file, impl_->path);
@@ -166,7 +186,8 @@ std::vector<std::string> ConfigNode::keys() const {
         }
       }
       in_layer.emplace_back(name, entry.first.Mark());
-      if (std::find(result.begin(), result.end(), name) == result.end()) result.push_back(name);
+      if (std::find(result.begin(), result.end(), name) == result.end())
+        result.push_back(name);
     }
   }
   return result;
@@ -177,20 +198,25 @@ void ConfigNode::allow_only(std::initializer_list<std::string_view> allowed) con
 }
 
 void ConfigNode::allow_only(const std::vector<std::string>& allowed) const {
-  if (is_null()) return;
-  if (!is_map()) fail_expected("a mapping");
+  if (is_null())
+    return;
+  if (!is_map())
+    fail_expected("a mapping");
   for (const auto& key : keys()) {
-    if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+    if (std::find(allowed.begin(), allowed.end(), key) != allowed.end())
+      continue;
     const std::string nearest = nearest_name(key, allowed);
     const std::string hint = nearest.empty() ? "" : fmt::format("; did you mean '{}'?", nearest);
-    const std::string valid =
-        allowed.empty() ? "no keys are allowed here"
-                        : fmt::format("valid keys: {}", fmt::join(allowed, ", "));
+    const std::string valid = allowed.empty()
+                                  ? "no keys are allowed here"
+                                  : fmt::format("valid keys: {}", fmt::join(allowed, ", "));
     // Point at the key itself, not at its value.
     for (const auto& layer : impl_->layers) {
-      if (!layer.node.IsMap()) break;
+      if (!layer.node.IsMap())
+        break;
       for (const auto& entry : layer.node) {
-        if (key_text(entry.first, *layer.file, impl_->path) != key) continue;
+        if (key_text(entry.first, *layer.file, impl_->path) != key)
+          continue;
         const YAML::Mark mark = entry.first.Mark();
         throw ConfigError(fmt::format("{}:{}:{}: {}: unknown key '{}'{} ({})", layer.file->string(),
                                       mark.line + 1, mark.column + 1, child_path(impl_->path, key),
@@ -201,13 +227,16 @@ void ConfigNode::allow_only(const std::vector<std::string>& allowed) const {
 }
 
 std::size_t ConfigNode::size() const {
-  if (is_null()) return 0;
-  if (!is_sequence()) fail_expected("a sequence");
+  if (is_null())
+    return 0;
+  if (!is_sequence())
+    fail_expected("a sequence");
   return impl_->layers.front().node.size();
 }
 
 ConfigNode ConfigNode::at(std::size_t index) const {
-  if (index >= size()) fail(fmt::format("has no element {}", index));
+  if (index >= size())
+    fail(fmt::format("has no element {}", index));
   auto impl = std::make_shared<Impl>();
   const auto& layer = impl_->layers.front();
   const YAML::Node& sequence = layer.node;
@@ -217,17 +246,20 @@ ConfigNode ConfigNode::at(std::size_t index) const {
 }
 
 double ConfigNode::as_double() const {
-  if (!is_scalar()) fail_expected("a number");
+  if (!is_scalar())
+    fail_expected("a number");
   double value = 0.0;
   if (!YAML::convert<double>::decode(impl_->layers.front().node, value)) {
     fail_expected("a number");
   }
-  if (!std::isfinite(value)) fail_expected("a finite number");
+  if (!std::isfinite(value))
+    fail_expected("a finite number");
   return value;
 }
 
 std::int64_t ConfigNode::as_int() const {
-  if (!is_scalar()) fail_expected("an integer");
+  if (!is_scalar())
+    fail_expected("an integer");
   std::int64_t value = 0;
   if (!YAML::convert<std::int64_t>::decode(impl_->layers.front().node, value)) {
     fail_expected("an integer");
@@ -237,12 +269,14 @@ std::int64_t ConfigNode::as_int() const {
 
 std::size_t ConfigNode::as_size() const {
   const std::int64_t value = as_int();
-  if (value < 0) fail_expected("a non-negative integer");
+  if (value < 0)
+    fail_expected("a non-negative integer");
   return static_cast<std::size_t>(value);
 }
 
 std::uint64_t ConfigNode::as_uint64() const {
-  if (!is_scalar()) fail_expected("a non-negative integer");
+  if (!is_scalar())
+    fail_expected("a non-negative integer");
   std::uint64_t value = 0;
   const std::string& text = impl_->layers.front().node.Scalar();
   if (text.empty() || text.front() == '-' ||
@@ -253,7 +287,8 @@ std::uint64_t ConfigNode::as_uint64() const {
 }
 
 bool ConfigNode::as_bool() const {
-  if (!is_scalar()) fail_expected("true or false");
+  if (!is_scalar())
+    fail_expected("true or false");
   bool value = false;
   if (!YAML::convert<bool>::decode(impl_->layers.front().node, value)) {
     fail_expected("true or false");
@@ -262,21 +297,36 @@ bool ConfigNode::as_bool() const {
 }
 
 std::string ConfigNode::as_string() const {
-  if (!is_scalar()) fail_expected("a string");
+  if (!is_scalar())
+    fail_expected("a string");
   return impl_->layers.front().node.Scalar();
 }
 
 std::vector<double> ConfigNode::as_doubles() const {
-  if (!is_sequence()) fail_expected("a sequence of numbers");
+  if (!is_sequence())
+    fail_expected("a sequence of numbers");
   std::vector<double> values;
-  for (std::size_t i = 0; i < size(); ++i) values.push_back(at(i).as_double());
+  for (std::size_t i = 0; i < size(); ++i)
+    values.push_back(at(i).as_double());
   return values;
 }
 
+std::array<double, 2> ConfigNode::as_range() const {
+  const auto values = as_doubles();
+  if (values.size() != 2)
+    fail(fmt::format("expected [low, high], found {} values", values.size()));
+  if (!(values[0] < values[1])) {
+    fail(fmt::format("expected low < high, found [{}, {}]", values[0], values[1]));
+  }
+  return {values[0], values[1]};
+}
+
 std::vector<std::string> ConfigNode::as_strings() const {
-  if (!is_sequence()) fail_expected("a sequence of names");
+  if (!is_sequence())
+    fail_expected("a sequence of names");
   std::vector<std::string> values;
-  for (std::size_t i = 0; i < size(); ++i) values.push_back(at(i).as_string());
+  for (std::size_t i = 0; i < size(); ++i)
+    values.push_back(at(i).as_string());
   return values;
 }
 
@@ -300,7 +350,8 @@ std::string ConfigNode::get_string(std::string_view key, const std::string& fall
 std::string ConfigNode::as_choice(std::initializer_list<std::string_view> choices) const {
   std::vector<std::string> names(choices.begin(), choices.end());
   const std::string value = is_scalar() ? as_string() : std::string();
-  if (std::find(names.begin(), names.end(), value) != names.end() && is_scalar()) return value;
+  if (std::find(names.begin(), names.end(), value) != names.end() && is_scalar())
+    return value;
   const std::string nearest = is_scalar() ? nearest_name(value, names) : "";
   fail(fmt::format("expected one of {}, found {}{}", fmt::join(names, ", "),
                    describe(impl_->layers.front().node),
@@ -310,17 +361,23 @@ std::string ConfigNode::as_choice(std::initializer_list<std::string_view> choice
 std::string ConfigNode::location() const {
   const auto& layer = impl_->layers.front();
   const YAML::Mark mark = layer.node.Mark();
-  if (mark.is_null()) return layer.file->string();
+  if (mark.is_null())
+    return layer.file->string();
   return fmt::format("{}:{}:{}", layer.file->string(), mark.line + 1, mark.column + 1);
 }
 
-const std::string& ConfigNode::path() const { return impl_->path; }
+const std::string& ConfigNode::path() const {
+  return impl_->path;
+}
 
-std::filesystem::path ConfigNode::file() const { return *impl_->layers.front().file; }
+std::filesystem::path ConfigNode::file() const {
+  return *impl_->layers.front().file;
+}
 
 std::filesystem::path ConfigNode::resolve_path(const std::string& written) const {
   std::filesystem::path p(written);
-  if (p.is_absolute()) return p;
+  if (p.is_absolute())
+    return p;
   return file().parent_path() / p;
 }
 
@@ -339,7 +396,8 @@ std::string nearest_name(std::string_view name, const std::vector<std::string>& 
   for (const auto& candidate : candidates) {
     // Levenshtein distance, one row at a time.
     std::vector<std::size_t> row(candidate.size() + 1);
-    for (std::size_t j = 0; j <= candidate.size(); ++j) row[j] = j;
+    for (std::size_t j = 0; j <= candidate.size(); ++j)
+      row[j] = j;
     for (std::size_t i = 1; i <= name.size(); ++i) {
       std::size_t diagonal = row[0];
       row[0] = i;
@@ -354,7 +412,8 @@ std::string nearest_name(std::string_view name, const std::vector<std::string>& 
     // A name that is a prefix of the candidate ("batch" for "batch_size") is a near miss.
     const bool prefix = name.size() >= 3 && candidate.size() > name.size() &&
                         candidate.compare(0, name.size(), name) == 0;
-    if (prefix) row.back() = std::min<std::size_t>(row.back(), 1);
+    if (prefix)
+      row.back() = std::min<std::size_t>(row.back(), 1);
     if (row.back() < best_distance) {
       best_distance = row.back();
       best = candidate;

@@ -18,7 +18,8 @@ namespace {
 template <class Info>
 std::vector<std::string> names_of(const std::vector<Info>& infos) {
   std::vector<std::string> names;
-  for (const auto& info : infos) names.push_back(info.name);
+  for (const auto& info : infos)
+    names.push_back(info.name);
   return names;
 }
 
@@ -26,7 +27,8 @@ std::vector<std::string> names_of(const std::vector<Info>& infos) {
 std::size_t index_in(const std::vector<std::string>& names, const std::string& name,
                      const ConfigNode& where, const std::string& what) {
   auto it = std::find(names.begin(), names.end(), name);
-  if (it != names.end()) return static_cast<std::size_t>(it - names.begin());
+  if (it != names.end())
+    return static_cast<std::size_t>(it - names.begin());
   const std::string nearest = nearest_name(name, names);
   where.fail(fmt::format("the plant has no {} named '{}'{} ({}s: {})", what, name,
                          nearest.empty() ? "" : fmt::format("; did you mean '{}'?", nearest), what,
@@ -37,8 +39,10 @@ std::size_t index_in(const std::vector<std::string>& names, const std::string& n
 /// their value.
 void read_named_values(const ConfigNode& node, const std::vector<std::string>& names,
                        const std::string& what, std::vector<double>& values) {
-  if (node.is_null()) return;
-  if (!node.is_map()) node.fail_expected(fmt::format("a mapping from {} names to numbers", what));
+  if (node.is_null())
+    return;
+  if (!node.is_map())
+    node.fail_expected(fmt::format("a mapping from {} names to numbers", what));
   for (const auto& key : node.keys()) {
     const ConfigNode entry = node[key];
     values[index_in(names, key, entry, what)] = entry.as_double();
@@ -46,7 +50,8 @@ void read_named_values(const ConfigNode& node, const std::vector<std::string>& n
 }
 
 void require_non_negative(const ConfigNode& node, double value) {
-  if (value < 0.0) node.fail(fmt::format("expected a non-negative number, found {}", value));
+  if (value < 0.0)
+    node.fail(fmt::format("expected a non-negative number, found {}", value));
 }
 
 /// A plugin name as written, or, when it is a path (has a '/' or ends in .so), that path
@@ -99,18 +104,21 @@ std::unique_ptr<Experiment> Experiment::parse(const std::string& yaml_text,
 }
 
 void Experiment::build() {
-  if (document_.is_null()) document_.fail("the experiment file is empty");
-  if (!document_.is_map()) document_.fail_expected("a mapping of experiment sections");
+  if (document_.is_null())
+    document_.fail("the experiment file is empty");
+  if (!document_.is_map())
+    document_.fail_expected("a mapping of experiment sections");
   const std::vector<std::string> sections{
-      "name",     "description", "preset",     "plugin_paths",        "plant",
-      "integrator", "loop",      "scenarios",  "controllers",         "controller_defaults",
-      "simulate", "run",         "analysis"};
+      "name",       "description", "preset",    "plugin_paths", "plant",
+      "integrator", "loop",        "scenarios", "controllers",  "controller_defaults",
+      "simulate",   "run",         "analysis"};
   document_.allow_only(sections);
   if (auto preset = document_.find("preset")) {
     preset_ = preset->as_string();
     const ConfigNode defaults = load_preset(preset_, *preset);
     defaults.allow_only(sections);
-    if (defaults.has("preset")) defaults["preset"].fail("a preset cannot name another preset");
+    if (defaults.has("preset"))
+      defaults["preset"].fail("a preset cannot name another preset");
     document_ = document_.layered_over(defaults);
   }
   name_ = document_.get_string("name", document_.file().stem().string());
@@ -130,11 +138,14 @@ void Experiment::build() {
   parse_loop();
   parse_scenarios();
   parse_controllers();
-  for (const auto& spec : controllers_) check_training(spec);
+  for (const auto& spec : controllers_)
+    check_training(spec);
   parse_simulate();
   // Checked now so that `validate` refuses what `analyze` would; parsing integrates nothing.
-  if (auto analysis = document_.find("analysis")) parse_analysis(*analysis, *this);
-  if (auto run = document_.find("run")) parse_study_plan(*run, *this);
+  if (auto analysis = document_.find("analysis"))
+    parse_analysis(*analysis, *this);
+  if (auto run = document_.find("run"))
+    parse_study_plan(*run, *this);
 }
 
 void Experiment::parse_plant() {
@@ -143,7 +154,8 @@ void Experiment::parse_plant() {
   const ConfigNode plugin = node["plugin"];
   const std::string plugin_ref = plugin_reference(plugin);
   const ConfigNode settings = node.find("settings").value_or(empty_settings(node));
-  plant_ = create_plugin(plugin, [&] { return loader_->create_plant(plugin_ref, PlantArgs{settings}); });
+  plant_ =
+      create_plugin(plugin, [&] { return loader_->create_plant(plugin_ref, PlantArgs{settings}); });
 
   loop_.parameters = plant_->default_parameters();
   if (auto parameters = node.find("parameters")) {
@@ -167,7 +179,7 @@ void Experiment::parse_plant() {
 void Experiment::parse_loop() {
   const ConfigNode node = document_["loop"];
   node.allow_only({"dt", "controlled", "cost", "noise", "warmup", "initial_inputs", "setpoint_lag",
-                   "check_state_ranges"});
+                   "check_state_ranges", "input_delay"});
   loop_.check_state_ranges = node.get_bool("check_state_ranges", true);
   const Plant& plant = *plant_;
   const auto state_names = names_of(plant.states());
@@ -175,10 +187,12 @@ void Experiment::parse_loop() {
 
   const ConfigNode dt = node["dt"];
   loop_.dt = dt.as_double();
-  if (loop_.dt <= 0.0) dt.fail(fmt::format("expected a positive time step, found {}", loop_.dt));
+  if (loop_.dt <= 0.0)
+    dt.fail(fmt::format("expected a positive time step, found {}", loop_.dt));
 
   const ConfigNode controlled = node["controlled"];
-  if (controlled.size() == 0) controlled.fail("expected at least one controlled state");
+  if (controlled.size() == 0)
+    controlled.fail("expected at least one controlled state");
   for (std::size_t i = 0; i < controlled.size(); ++i) {
     const ConfigNode entry = controlled.at(i);
     const std::string name = entry.as_string();
@@ -215,14 +229,16 @@ void Experiment::parse_loop() {
   if (auto noise = node.find("noise")) {
     noise->allow_only({"distribution", "scale", "enters_state"});
     const std::string distribution =
-        noise->has("distribution") ? (*noise)["distribution"].as_choice({"none", "uniform", "gaussian"})
-                                   : "uniform";
+        noise->has("distribution")
+            ? (*noise)["distribution"].as_choice({"none", "uniform", "gaussian"})
+            : "uniform";
     loop_.noise.distribution = distribution == "none"      ? NoiseDistribution::none
                                : distribution == "uniform" ? NoiseDistribution::uniform
                                                            : NoiseDistribution::gaussian;
     if (auto scale = noise->find("scale")) {
       read_named_values(*scale, state_names, "state", loop_.noise.scale);
-      for (const auto& key : scale->keys()) require_non_negative((*scale)[key], (*scale)[key].as_double());
+      for (const auto& key : scale->keys())
+        require_non_negative((*scale)[key], (*scale)[key].as_double());
     }
     loop_.noise.enters_state = noise->get_bool("enters_state", false);
   }
@@ -257,15 +273,35 @@ void Experiment::parse_loop() {
       }
     }
   };
-  if (loop_.warmup_steps > 0) check_bounds(loop_.warmup_inputs, node["warmup"], "the warm-up value");
-  check_bounds(loop_.initial_inputs, node.find("initial_inputs").value_or(node), "the initial value");
+  if (loop_.warmup_steps > 0)
+    check_bounds(loop_.warmup_inputs, node["warmup"], "the warm-up value");
+  check_bounds(loop_.initial_inputs, node.find("initial_inputs").value_or(node),
+               "the initial value");
   if (auto lag = node.find("setpoint_lag")) {
     if (lag->is_sequence()) {
-      for (std::size_t i = 0; i < lag->size(); ++i) loop_.setpoint_lags.push_back(lag->at(i).as_size());
-      if (loop_.setpoint_lags.empty()) lag->fail("expected at least one lag");
+      for (std::size_t i = 0; i < lag->size(); ++i)
+        loop_.setpoint_lags.push_back(lag->at(i).as_size());
+      if (loop_.setpoint_lags.empty())
+        lag->fail("expected at least one lag");
     } else {
       // Older ages continue one step further each (LoopSettings::shown_setpoint_lag).
       loop_.setpoint_lags.push_back(lag->as_size());
+    }
+  }
+
+  if (auto delay = node.find("input_delay"); delay && !delay->is_null()) {
+    if (!delay->is_map())
+      delay->fail_expected("a mapping from input names to delays in steps");
+    // A dead time is a ring buffer of that many steps per loop: refuse sizes that are typos.
+    constexpr std::size_t max_steps = 100000;
+    loop_.input_delay.assign(plant.input_count(), 0);
+    for (const auto& key : delay->keys()) {
+      const ConfigNode entry = (*delay)[key];
+      const std::size_t steps = entry.as_size();
+      if (steps > max_steps) {
+        entry.fail(fmt::format("expected a delay of at most {} steps, found {}", max_steps, steps));
+      }
+      loop_.input_delay[index_in(input_names, key, entry, "input")] = steps;
     }
   }
 
@@ -279,7 +315,8 @@ SubEpisode Experiment::parse_sub_episode(const ConfigNode& node) const {
   SubEpisode sub;
   const ConfigNode steps = node["steps"];
   sub.steps = steps.as_size();
-  if (sub.steps == 0) steps.fail("expected a positive number of steps, found 0");
+  if (sub.steps == 0)
+    steps.fail("expected a positive number of steps, found 0");
 
   sub.initial_state = initial_state_;
   if (auto initial = node.find("initial_state")) {
@@ -287,16 +324,19 @@ SubEpisode Experiment::parse_sub_episode(const ConfigNode& node) const {
   }
 
   const ConfigNode setpoints = node["setpoints"];
-  if (!setpoints.is_map()) setpoints.fail_expected("a mapping from controlled states to schedules");
+  if (!setpoints.is_map())
+    setpoints.fail_expected("a mapping from controlled states to schedules");
   setpoints.allow_only(loop_.controlled_names);
   for (const auto& name : loop_.controlled_names) {
     auto schedule = setpoints.find(name);
-    if (!schedule) setpoints.fail(fmt::format("missing the setpoint of controlled state '{}'", name));
+    if (!schedule)
+      setpoints.fail(fmt::format("missing the setpoint of controlled state '{}'", name));
     sub.setpoints.push_back(parse_schedule(*schedule, sub.steps));
   }
 
   const auto disturbance_names = names_of(plant.disturbances());
-  for (const auto& d : plant.disturbances()) sub.disturbances.emplace_back(d.nominal);
+  for (const auto& d : plant.disturbances())
+    sub.disturbances.emplace_back(d.nominal);
   if (auto disturbances = node.find("disturbances")) {
     if (!disturbances->is_map()) {
       disturbances->fail_expected("a mapping from disturbance names to schedules");
@@ -311,12 +351,13 @@ SubEpisode Experiment::parse_sub_episode(const ConfigNode& node) const {
 }
 
 Scenario Experiment::parse_scenario(const std::string& name, const ConfigNode& node) const {
-  node.allow_only({"description", "steps", "initial_state", "setpoints", "disturbances",
-                   "sub_episodes"});
+  node.allow_only(
+      {"description", "steps", "initial_state", "setpoints", "disturbances", "sub_episodes"});
   Scenario scenario;
   scenario.name = name;
   if (auto subs = node.find("sub_episodes")) {
-    if (subs->size() == 0) subs->fail("expected at least one sub-episode");
+    if (subs->size() == 0)
+      subs->fail("expected at least one sub-episode");
     for (std::size_t i = 0; i < subs->size(); ++i) {
       const ConfigNode entry = subs->at(i);
       entry.allow_only({"steps", "initial_state", "setpoints", "disturbances"});
@@ -330,15 +371,19 @@ Scenario Experiment::parse_scenario(const std::string& name, const ConfigNode& n
 
 void Experiment::parse_scenarios() {
   const ConfigNode node = document_["scenarios"];
-  if (!node.is_map() || node.keys().empty()) node.fail_expected("a mapping of named scenarios");
-  for (const auto& name : node.keys()) scenarios_.push_back(parse_scenario(name, node[name]));
+  if (!node.is_map() || node.keys().empty())
+    node.fail_expected("a mapping of named scenarios");
+  for (const auto& name : node.keys())
+    scenarios_.push_back(parse_scenario(name, node[name]));
 }
 
 void Experiment::parse_controllers() {
   const ConfigNode node = document_["controllers"];
-  if (!node.is_map() || node.keys().empty()) node.fail_expected("a mapping of named controllers");
+  if (!node.is_map() || node.keys().empty())
+    node.fail_expected("a mapping of named controllers");
   const auto defaults = document_.find("controller_defaults");
-  if (defaults && !defaults->is_map()) defaults->fail_expected("a mapping from plugin names to settings");
+  if (defaults && !defaults->is_map())
+    defaults->fail_expected("a mapping from plugin names to settings");
   for (const auto& name : node.keys()) {
     const ConfigNode section = node[name];
     section.allow_only({"plugin", "description", "settings", "training"});
@@ -360,16 +405,18 @@ void Experiment::parse_controllers() {
 }
 
 void Experiment::check_training(const ControllerSpec& spec) const {
-  if (!spec.training) return;
+  if (!spec.training)
+    return;
   std::vector<std::string> budgets{""};
   if (auto named = spec.training->find("budgets")) {
-    for (const auto& name : named->keys()) budgets.push_back(name);
+    for (const auto& name : named->keys())
+      budgets.push_back(name);
   }
   for (const auto& budget : budgets) {
     const TrainingSpec training = parse_training(*spec.training, budget, *this);
     // Creating the optimizer checks its settings now rather than when training starts.
-    const ConfigNode optimizer = budget.empty() ? (*spec.training)["optimizer"]
-                                                : spec.training->at("optimizer");
+    const ConfigNode optimizer =
+        budget.empty() ? (*spec.training)["optimizer"] : spec.training->at("optimizer");
     create_plugin(optimizer, [&] {
       return loader_->create_optimizer(plugin_reference(optimizer),
                                        OptimizerArgs{training.optimizer_settings});
@@ -409,14 +456,16 @@ void Experiment::parse_simulate() {
       }
     }
     simulate_.noise = node->get_bool("noise", true);
-    if (auto seed = node->find("seed")) simulate_.seed = seed->as_uint64();
+    if (auto seed = node->find("seed"))
+      simulate_.seed = seed->as_uint64();
   }
 }
 
 const Scenario& Experiment::scenario(const std::string& name) const {
   std::vector<std::string> names;
   for (const auto& s : scenarios_) {
-    if (s.name == name) return s;
+    if (s.name == name)
+      return s;
     names.push_back(s.name);
   }
   const std::string nearest = nearest_name(name, names);
@@ -428,7 +477,8 @@ const Scenario& Experiment::scenario(const std::string& name) const {
 const ControllerSpec& Experiment::controller_spec(const std::string& name) const {
   std::vector<std::string> names;
   for (const auto& c : controllers_) {
-    if (c.name == name) return c;
+    if (c.name == name)
+      return c;
     names.push_back(c.name);
   }
   const std::string nearest = nearest_name(name, names);

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <fstream>
+#include <optional>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -67,6 +68,29 @@ void check_activation(const nlohmann::json& json, const char* key, Activation co
   }
 }
 
+// The parameter count (weights and biases) of the layers `sizes` describes; nullopt when it does
+// not fit in a size_t (hidden: [18446744073709551615, 2] would wrap around to a small number).
+std::optional<std::size_t> parameter_count_of(const std::vector<std::size_t>& sizes) {
+  std::size_t count = 0;
+  for (std::size_t layer = 0; layer + 1 < sizes.size(); ++layer) {
+    std::size_t weights = 0;
+    if (__builtin_mul_overflow(sizes[layer + 1], sizes[layer], &weights) ||
+        __builtin_add_overflow(count, weights, &count) ||
+        __builtin_add_overflow(count, sizes[layer + 1], &count)) {
+      return std::nullopt;
+    }
+  }
+  return count;
+}
+
+std::string parameter_count_text(const std::optional<std::size_t>& count) {
+  return count ? fmt::format("{} parameters", *count) : std::string("more than 2^64 parameters");
+}
+
+bool over_limit(const std::optional<std::size_t>& count) {
+  return !count || *count > kMaxNetworkParameters;
+}
+
 }  // namespace
 
 const char* activation_name(Activation activation) {
@@ -106,6 +130,16 @@ NetworkShape NetworkShape::from_config(const ConfigNode& node) {
     if (shape.hidden.back() == 0)
       width.fail("expected a layer width of at least 1, found 0");
   }
+  // The weights between hidden layers are known here, where the key can be named; Mlp's
+  // constructor adds the input and output layers and checks the whole again.
+  const auto between = parameter_count_of(shape.hidden);
+  if (over_limit(between)) {
+    hidden.fail(fmt::format(
+        "hidden layers {} need {} between them, more than the limit of {} "
+        "for a network",
+        shape_text(shape.hidden), parameter_count_text(between), kMaxNetworkParameters));
+  }
+  shape.origin = fmt::format("{}: {}", hidden.location(), hidden.path());
   const auto read = [&](const char* key, Activation& into) {
     if (auto value = node.find(key)) {
       into = parse_activation(value->as_choice({"identity", "relu", "tanh", "sigmoid"}));
@@ -123,6 +157,13 @@ Mlp::Mlp(std::size_t inputs, const NetworkShape& shape, std::size_t outputs) : s
   if (std::find(sizes_.begin(), sizes_.end(), std::size_t{0}) != sizes_.end()) {
     throw ConfigError(
         fmt::format("a network needs every layer at least 1 wide, found {}", shape_text(sizes_)));
+  }
+  // Before any allocation: a fuzzed or mistyped width must not exhaust memory.
+  const auto total = parameter_count_of(sizes_);
+  if (over_limit(total)) {
+    throw ConfigError(fmt::format("{}{}network {} has {}, more than the limit of {}", shape_.origin,
+                                  shape_.origin.empty() ? "" : ": ", shape_text(sizes_),
+                                  parameter_count_text(total), kMaxNetworkParameters));
   }
   std::size_t count = 0;
   for (std::size_t layer = 0; layer + 1 < sizes_.size(); ++layer) {

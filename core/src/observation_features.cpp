@@ -18,14 +18,11 @@ auto read_features(const ConfigNode& node, Resolve resolve) {
     double high;
   };
   std::vector<Entry> entries;
-  if (!node.is_map()) node.fail_expected("a mapping from names to [low, high]");
+  if (!node.is_map())
+    node.fail_expected("a mapping from names to [low, high]");
   for (const auto& name : node.keys()) {
     const ConfigNode range = node[name];
-    const auto bounds = range.as_doubles();
-    if (bounds.size() != 2) range.fail_expected("[low, high]");
-    if (!(bounds[0] < bounds[1])) {
-      range.fail(fmt::format("expected low < high, found [{}, {}]", bounds[0], bounds[1]));
-    }
+    const auto bounds = range.as_range();
     entries.push_back({name, resolve(name, range), bounds[0], bounds[1]});
   }
   return entries;
@@ -38,9 +35,10 @@ ObservationFeatures::ObservationFeatures(const ConfigNode& node, const Plant& pl
   node.allow_only({"history", "measurements", "setpoints"});
   const ConfigNode history = node["history"];
   history_ = history.as_size();
-  if (history_ == 0) history.fail("expected a history of at least 1 step, found 0");
+  if (history_ == 0)
+    history.fail("expected a history of at least 1 step, found 0");
   if (auto measurements = node.find("measurements")) {
-    for (auto& e : read_features(*measurements, [&](const std::string& name, const ConfigNode& at) {
+    for (auto& e : read_features(*measurements, [&](const std::string&name, const ConfigNode&at) {
            try {
              return plant.state_index(name);
            } catch (const std::exception& error) {
@@ -51,7 +49,7 @@ ObservationFeatures::ObservationFeatures(const ConfigNode& node, const Plant& pl
     }
   }
   if (auto setpoints = node.find("setpoints")) {
-    for (auto& e : read_features(*setpoints, [&](const std::string& name, const ConfigNode& at) {
+    for (auto& e : read_features(*setpoints, [&](const std::string&name, const ConfigNode&at) {
            return loop.controlled_index(name, at);
          })) {
       setpoints_.push_back({e.name, e.index, e.low, e.high});
@@ -68,10 +66,12 @@ std::vector<std::string> ObservationFeatures::names() const {
     return age == 0 ? std::string("[k]") : fmt::format("[k-{}]", age);
   };
   for (std::size_t age = 0; age < history_; ++age) {
-    for (const auto& f : measured_) names.push_back(f.name + lag(age));
+    for (const auto& f : measured_)
+      names.push_back(f.name + lag(age));
   }
   for (std::size_t age = 0; age < history_; ++age) {
-    for (const auto& f : setpoints_) names.push_back(f.name + "_sp" + lag(age));
+    for (const auto& f : setpoints_)
+      names.push_back(f.name + "_sp" + lag(age));
   }
   return names;
 }

@@ -36,8 +36,14 @@
 // everywhere; pagmo's own draws use std::mt19937 through the standard distributions, so runs are
 // reproducible on one standard library (libstdc++ here) but not bit-identical across them.
 //
-// Checkpoints: save_state() and load_state() refuse (see there), so the trainer runs pagmo
-// trainings without checkpoints and `--resume` cannot continue them.
+// Checkpoints: the state is not pagmo's objects but the run's inputs: the box, seed and budget,
+// and every batch of costs told so far (with a digest of its candidates). load_state() starts a
+// fresh bridge and replays the run, asking and telling those costs again; the bridge being
+// deterministic, that rebuilds pagmo's algorithm, population and RNGs exactly as they were,
+// without serialising them (their Boost.Serialization archives are neither stable across pagmo
+// versions nor meant to cross a plugin boundary). The digests catch a replay that diverges (the
+// state saved by another build of pagmo or of the standard library): load_state() refuses it.
+// Replaying costs no cost evaluations, only pagmo's own work for the generations run so far.
 //
 // Candidates always lie in the box: force_bounds is on for cmaes and xnes (the others keep to the
 // bounds themselves), and the bridge clips as a last resort. NaN costs reach pagmo as +inf.
@@ -58,6 +64,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <map>
@@ -97,6 +104,24 @@ VectorKey key_of(const pagmo::vector_double& x) {
   for (std::size_t i = 0; i < x.size(); ++i)
     key[i] = std::bit_cast<std::uint64_t>(x[i]);
   return key;
+}
+
+// FNV-1a over the bits of a batch: enough to tell a replayed batch from the one saved.
+std::uint64_t digest_of(std::span<const Candidate> batch) {
+  std::uint64_t hash = 0xcbf29ce484222325ULL;
+  const auto mix = [&](std::uint64_t word) {
+    for (int byte = 0; byte < 8; ++byte) {
+      hash ^= (word >> (8 * byte)) & 0xffU;
+      hash *= 0x100000001b3ULL;
+    }
+  };
+  mix(batch.size());
+  for (const Candidate& x : batch) {
+    mix(x.size());
+    for (double v : x)
+      mix(std::bit_cast<std::uint64_t>(v));
+  }
+  return hash;
 }
 
 // What the problem's fitness() consults; owned by the bridge, shared by every copy of the problem.
@@ -276,6 +301,42 @@ class AlgorithmSettings {
                                            neighb_type_, neighb_param_, false, seed));
   }
 
+  /// Every setting, exactly: a saved state continues only under the same ones.
+  nlohmann::json to_json() const {
+    nlohmann::json json{{"algorithm", name_}, {"population", population_}};
+    json["gen"] = gen_ ? nlohmann::json(*gen_) : nlohmann::json(nullptr);
+    const auto put = [&](const char* key, double value) { json[key] = exact_json(value); };
+    put("ftol", ftol_);
+    put("xtol", xtol_);
+    if (name_ == "cmaes") {
+      put("cc", cc_);
+      put("cs", cs_);
+      put("c1", c1_);
+      put("cmu", cmu_);
+      put("sigma0", sigma0_);
+    } else if (name_ == "xnes") {
+      put("eta_mu", eta_mu_);
+      put("eta_sigma", eta_sigma_);
+      put("eta_b", eta_b_);
+      put("sigma0", sigma0_);
+    } else if (name_ == "sade") {
+      json["variant"] = variant_;
+      json["variant_adptv"] = variant_adptv_;
+    } else if (name_ == "de1220") {
+      json["allowed_variants"] = allowed_variants_;
+      json["variant_adptv"] = variant_adptv_;
+    } else {
+      put("omega", omega_);
+      put("eta1", eta1_);
+      put("eta2", eta2_);
+      put("max_vel", max_vel_);
+      json["variant"] = variant_;
+      json["neighb_type"] = neighb_type_;
+      json["neighb_param"] = neighb_param_;
+    }
+    return json;
+  }
+
   const std::string& name() const { return name_; }
   std::size_t population() const { return population_; }
   std::optional<std::size_t> generations() const { return gen_; }
@@ -344,18 +405,21 @@ class AlgorithmSettings {
 class PagmoBridge final : public Optimizer {
  public:
   explicit PagmoBridge(const OptimizerArgs& args) : settings_(args.settings), random_(0) {}
-  PagmoBridge(const PagmoBridge&) = delete;  // the problem copies point at oracle_
+  explicit PagmoBridge(const AlgorithmSettings& settings) : settings_(settings), random_(0) {}
+  PagmoBridge(const PagmoBridge&) = delete;  // the problem copies point at *oracle_
   PagmoBridge& operator=(const PagmoBridge&) = delete;
 
   void start(const SearchBox& box, std::uint64_t seed, std::size_t evaluation_budget) override {
     check_search_box(box, "pagmo");
     box_ = box;
+    seed_ = seed;
+    history_.clear();
     random_.reseed(derive_seed(seed, {0}));
     budget_ = evaluation_budget;
     evaluations_ = 0;
     generations_ = 0;
     converged_ = false;
-    oracle_ = Oracle{};
+    *oracle_ = Oracle{};
     pending_.clear();
     asked_ = 0;
     initial_.clear();
@@ -363,8 +427,8 @@ class PagmoBridge final : public Optimizer {
     best_.assign(box.dimension(), 0.0);
     for (std::size_t i = 0; i < best_.size(); ++i)
       best_[i] = 0.5 * (box.lower[i] + box.upper[i]);
-    oracle_.generation_size = settings_.population();
-    oracle_.stop_after_missing_generation = settings_.replays_from_start();
+    oracle_->generation_size = settings_.population();
+    oracle_->stop_after_missing_generation = settings_.replays_from_start();
     guarded([&] {
       // Enough generations to spend the budget when replaying from the start.
       const std::size_t generations =
@@ -373,8 +437,9 @@ class PagmoBridge final : public Optimizer {
       algorithm_ = settings_.make(static_cast<unsigned>(derive_seed(seed, {1})),
                                   static_cast<unsigned>(std::min<std::size_t>(
                                       generations, std::numeric_limits<unsigned>::max())));
-      population_ = pagmo::population(pagmo::problem(BridgeProblem{&oracle_, box.lower, box.upper}),
-                                      0u, static_cast<unsigned>(derive_seed(seed, {2})));
+      population_ =
+          pagmo::population(pagmo::problem(BridgeProblem{oracle_.get(), box.lower, box.upper}), 0u,
+                            static_cast<unsigned>(derive_seed(seed, {2})));
     });
     started_ = true;
   }
@@ -402,9 +467,9 @@ class PagmoBridge final : public Optimizer {
       return initial_;
     }
     while (true) {
-      oracle_.missing.clear();
-      oracle_.calls = 0;
-      oracle_.first_miss.reset();
+      oracle_->missing.clear();
+      oracle_->calls = 0;
+      oracle_->first_miss.reset();
       pagmo::algorithm trial_algorithm = algorithm_;
       pagmo::population evolved;
       try {
@@ -413,13 +478,13 @@ class PagmoBridge final : public Optimizer {
       }
       if (settings_.replays_from_start()) {
         generations_ =
-            (oracle_.first_miss ? *oracle_.first_miss : oracle_.calls) / settings_.population();
+            (oracle_->first_miss ? *oracle_->first_miss : oracle_->calls) / settings_.population();
         // A pass without a miss is the whole run: pagmo stopped or used up its generations.
-        if (!oracle_.first_miss)
+        if (!oracle_->first_miss)
           converged_ = true;
       }
-      if (!oracle_.missing.empty()) {
-        pending_ = oracle_.missing;
+      if (!oracle_->missing.empty()) {
+        pending_ = oracle_->missing;
         if (pending_.size() > left)
           pending_.resize(left);
         asked_ = pending_.size();
@@ -435,9 +500,9 @@ class PagmoBridge final : public Optimizer {
       // Every cost was known: this pass is the real generation.
       algorithm_ = std::move(trial_algorithm);
       population_ = std::move(evolved);
-      oracle_.told.clear();
+      oracle_->told.clear();
       ++generations_;
-      if (oracle_.calls == 0)
+      if (oracle_->calls == 0)
         converged_ = true;
       if (finished())
         return {};
@@ -468,10 +533,11 @@ class PagmoBridge final : public Optimizer {
       initial_.clear();
     } else {
       for (std::size_t i = 0; i < costs.size(); ++i) {
-        oracle_.told[key_of(pending_[i])] = std::isnan(costs[i]) ? kInf : costs[i];
+        oracle_->told[key_of(pending_[i])] = std::isnan(costs[i]) ? kInf : costs[i];
       }
       pending_.clear();
     }
+    history_.push_back({digest_of(candidates), std::vector<double>(costs.begin(), costs.end())});
     evaluations_ += costs.size();
     asked_ = 0;
   }
@@ -480,21 +546,103 @@ class PagmoBridge final : public Optimizer {
   double best_cost() const override { return best_cost_; }
   std::size_t evaluations() const override { return evaluations_; }
 
-  // Saving would mean serialising pagmo's algorithm objects (their std::mt19937 engines and
-  // adapted state) through Boost.Serialization, across a plugin boundary; until that is done and
-  // tested for a bitwise round trip, the bridge says plainly that it cannot.
   nlohmann::json save_state() const override {
-    throw Error(
-        "pagmo: the pagmo bridge cannot save its state (pagmo's algorithm objects are not "
-        "serialised): its runs cannot be checkpointed or resumed");
+    if (!started_)
+      throw Error("pagmo: save_state() before start()");
+    if (asked_ != 0)
+      throw Error("pagmo: save_state() between ask() and tell(): the asked batch has no costs");
+    nlohmann::json batches = nlohmann::json::array();
+    for (const ToldBatch& told : history_) {
+      batches.push_back(
+          {{"digest", told.digest}, {"costs", exact_json(std::span<const double>(told.costs))}});
+    }
+    return {{"optimizer", "pagmo"},
+            {"version", 1},
+            {"settings", settings_.to_json()},
+            {"lower", exact_json(std::span<const double>(box_.lower))},
+            {"upper", exact_json(std::span<const double>(box_.upper))},
+            {"seed", seed_},
+            {"budget", budget_},
+            {"evaluations", evaluations_},
+            {"best_cost", exact_json(best_cost_)},
+            {"batches", std::move(batches)}};
   }
-  void load_state(const nlohmann::json&) override {
-    throw Error(
-        "pagmo: the pagmo bridge cannot load a saved state (pagmo's algorithm objects are "
-        "not serialised)");
+
+  void load_state(const nlohmann::json& state) override {
+    // Replayed into a fresh bridge, taken over only when the whole run matched: a refused state
+    // leaves this one as it was.
+    auto replay = std::make_unique<PagmoBridge>(settings_);
+    try {
+      if (state.at("optimizer") != "pagmo" || state.at("version") != 1) {
+        throw Error(fmt::format("pagmo: not a pagmo state of version 1 (optimizer {}, version {})",
+                                state.at("optimizer").dump(), state.at("version").dump()));
+      }
+      if (state.at("settings") != settings_.to_json()) {
+        throw Error(
+            fmt::format("pagmo: the state was saved with settings {}, this optimizer "
+                        "has {}",
+                        state.at("settings").dump(), settings_.to_json().dump()));
+      }
+      const SearchBox box{exact_doubles(state.at("lower"), "pagmo lower"),
+                          exact_doubles(state.at("upper"), "pagmo upper")};
+      const auto seed = state.at("seed").get<std::uint64_t>();
+      const auto budget = state.at("budget").get<std::size_t>();
+      const auto evaluations = state.at("evaluations").get<std::size_t>();
+      const double best_cost = exact_double(state.at("best_cost"), "pagmo best_cost");
+      const auto& batches = state.at("batches");
+      if (!batches.is_array())
+        throw Error("pagmo: not a valid saved state: 'batches' is not a list");
+      replay->start(box, seed, budget);
+      for (std::size_t b = 0; b < batches.size(); ++b) {
+        const auto digest = batches[b].at("digest").get<std::uint64_t>();
+        const std::vector<double> costs = exact_doubles(batches[b].at("costs"), "pagmo costs");
+        const std::vector<Candidate> candidates =
+            replay->finished() ? std::vector<Candidate>{} : replay->ask();
+        if (candidates.size() != costs.size() || digest_of(candidates) != digest) {
+          throw Error(fmt::format(
+              "pagmo: the saved run does not replay: its batch {} of {} comes out differently "
+              "({} candidates now, {} saved; a state from another build of pagmo or of the "
+              "standard library?)",
+              b + 1, batches.size(), candidates.size(), costs.size()));
+        }
+        replay->tell(candidates, costs);
+      }
+      if (replay->evaluations_ != evaluations || std::bit_cast<std::uint64_t>(replay->best_cost_) !=
+                                                     std::bit_cast<std::uint64_t>(best_cost)) {
+        throw Error(
+            fmt::format("pagmo: the saved run does not replay: it ends at {} evaluations "
+                        "and best cost {}, the state says {} and {}",
+                        replay->evaluations_, replay->best_cost_, evaluations, best_cost));
+      }
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(fmt::format("pagmo: not a valid saved state: {}", e.what()));
+    }
+    take_run(*replay);
   }
 
  private:
+  // Every member but the settings (which are the same), from a bridge about to be dropped. The
+  // oracle moves with its address, so the problem inside the population keeps pointing at it.
+  void take_run(PagmoBridge& other) {
+    box_ = std::move(other.box_);
+    random_ = other.random_;
+    started_ = other.started_;
+    seed_ = other.seed_;
+    budget_ = other.budget_;
+    evaluations_ = other.evaluations_;
+    generations_ = other.generations_;
+    converged_ = other.converged_;
+    oracle_ = std::move(other.oracle_);
+    algorithm_ = std::move(other.algorithm_);
+    population_ = std::move(other.population_);
+    initial_ = std::move(other.initial_);
+    pending_ = std::move(other.pending_);
+    asked_ = other.asked_;
+    best_ = std::move(other.best_);
+    best_cost_ = other.best_cost_;
+    history_ = std::move(other.history_);
+  }
+
   // pagmo reports through std exceptions; the engine expects gainsched's.
   template <class Call>
   void guarded(Call&& call) {
@@ -511,11 +659,13 @@ class PagmoBridge final : public Optimizer {
   SearchBox box_;
   Random random_;
   bool started_ = false;
+  std::uint64_t seed_ = 0;
   std::size_t budget_ = 0;
   std::size_t evaluations_ = 0;
   std::size_t generations_ = 0;
   bool converged_ = false;
-  Oracle oracle_;
+  // On the heap: load_state() moves it from the bridge it replayed into, address and all.
+  std::unique_ptr<Oracle> oracle_ = std::make_unique<Oracle>();
   pagmo::algorithm algorithm_;
   pagmo::population population_;
   std::vector<Candidate> initial_;
@@ -523,6 +673,12 @@ class PagmoBridge final : public Optimizer {
   std::size_t asked_ = 0;
   Candidate best_;
   double best_cost_ = kInf;
+  // Every batch told since start(), which is what save_state() writes.
+  struct ToldBatch {
+    std::uint64_t digest;
+    std::vector<double> costs;
+  };
+  std::vector<ToldBatch> history_;
 };
 
 }  // namespace

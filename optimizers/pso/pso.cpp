@@ -13,8 +13,8 @@
 // reference's (its PSO, torch_pso, draws them in +-(hi - lo) of the initial range): with inertia
 // 0.6 a particle coasts about 2.5 times its first velocity, so the swarm explores well beyond the
 // range the random candidates came from. A swarm started at rest (`initial_velocity: [0, 0]`) only
-// contracts towards its bests; measured on the paper's CIRL training it ends with weights half
-// the size of the authors' and a training cost 40 % worse (docs/results.md).
+// contracts towards its bests: on the paper's CIRL training it ends with weights half the size of
+// the authors' and a best training cost of 6.2 to 7.7 against 4.9 (docs/results.md).
 //
 // Positions leaving the box are clamped onto it; the velocity is left as computed, so the inertia
 // term decays it instead of the particle bouncing. gbest is the best evaluated point of the whole

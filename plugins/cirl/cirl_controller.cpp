@@ -32,43 +32,12 @@
 #include "gainsched/network.hpp"
 #include "gainsched/observation_features.hpp"
 #include "gainsched/pid_law.hpp"
+#include "gainsched/pid_settings.hpp"
 #include "gainsched/plant.hpp"
 #include "gainsched/plugin.hpp"
 
 namespace gs::plugins {
 namespace {
-
-constexpr std::array<const char*, 3> kGainNames{"kp", "tau_i", "tau_d"};
-
-PidOptions read_pid_options(const ConfigNode& s) {
-  PidOptions options;
-  if (auto form = s.find("form")) {
-    options.form = form->as_choice({"velocity", "position"}) == "velocity" ? PidForm::velocity
-                                                                           : PidForm::position;
-  }
-  if (auto sign = s.find("derivative_sign")) {
-    options.derivative_sign = sign->as_double();
-    if (options.derivative_sign != 1.0 && options.derivative_sign != -1.0) {
-      sign->fail_expected("1 or -1");
-    }
-  }
-  if (auto offset = s.find("tau_i_offset")) {
-    options.tau_i_offset = offset->as_double();
-    if (options.tau_i_offset < 0.0)
-      offset->fail_expected("a non-negative number");
-  }
-  return options;
-}
-
-std::array<double, 2> read_range(const ConfigNode& range) {
-  const auto values = range.as_doubles();
-  if (values.size() != 2)
-    range.fail_expected("[low, high]");
-  if (!(values[0] < values[1])) {
-    range.fail(fmt::format("expected low < high, found [{}, {}]", values[0], values[1]));
-  }
-  return {values[0], values[1]};
-}
 
 class CirlController final : public Controller {
  public:
@@ -80,55 +49,25 @@ class CirlController final : public Controller {
     const PidOptions options = read_pid_options(s);
 
     const ConfigNode loops = s["loops"];
-    if (!loops.is_sequence() || loops.size() == 0)
-      loops.fail("expected at least one loop");
-    std::vector<PidLoop> pid_loops;
-    std::vector<bool> input_used(args.plant.input_count(), false);
-    for (std::size_t i = 0; i < loops.size(); ++i) {
-      const ConfigNode loop = loops.at(i);
-      for (const char* gain : kGainNames) {
+    for (std::size_t i = 0; loops.is_sequence() && i < loops.size(); ++i) {
+      for (const char* gain : kPidGainNames) {
         // A pid-style loop pasted in: say why rather than just "unknown key".
-        if (auto fixed = loop.find(gain)) {
+        if (auto fixed = loops.at(i).find(gain)) {
           fixed->fail(
               fmt::format("cirl loops take no fixed gains (the network sets {} at every "
                           "step within bounds.{})",
                           gain, gain));
         }
       }
-      loop.allow_only({"measured", "input", "bounds"});
-      const ConfigNode measured = loop["measured"];
-      const std::string measured_name = measured.as_string();
-      PidLoop pid_loop;
-      pid_loop.setpoint_index = args.loop.controlled_index(measured_name, measured);
-      pid_loop.state_index = args.loop.controlled_states[pid_loop.setpoint_index];
-      const ConfigNode input = loop["input"];
-      try {
-        pid_loop.input_index = args.plant.input_index(input.as_string());
-      } catch (const ConfigError& e) {
-        input.fail(e.what());
-      }
-      if (input_used[pid_loop.input_index]) {
-        input.fail(
-            fmt::format("input '{}' is already manipulated by another loop", input.as_string()));
-      }
-      input_used[pid_loop.input_index] = true;
-      pid_loops.push_back(pid_loop);
-
-      // The network's actions are mapped onto the bounds, so every gain needs them.
-      const ConfigNode bounds = loop["bounds"];
-      bounds.allow_only({"kp", "tau_i", "tau_d"});
-      for (std::size_t g = 0; g < kGainNames.size(); ++g) {
-        const ConfigNode range = bounds[kGainNames[g]];
-        const auto [low, high] = read_range(range);
-        if (g == 1 && low + options.tau_i_offset <= 0.0) {
-          range.fail(
-              fmt::format("tau_i may reach {} but tau_i + tau_i_offset must stay positive "
-                          "(tau_i_offset is {})",
-                          low, options.tau_i_offset));
-        }
-        gain_low_.push_back(low);
-        gain_high_.push_back(high);
-        signal_names_.push_back(fmt::format("{}_{}", kGainNames[g], measured_name));
+    }
+    // The network's actions are mapped onto the bounds, so every gain needs them.
+    std::vector<PidLoop> pid_loops;
+    for (const auto& loop : read_pid_loops(loops, args, options, PidBoundsRule::required, {})) {
+      pid_loops.push_back(loop.loop);
+      for (std::size_t g = 0; g < kPidGainNames.size(); ++g) {
+        gain_low_.push_back(loop.bounds[g][0]);
+        gain_high_.push_back(loop.bounds[g][1]);
+        signal_names_.push_back(fmt::format("{}_{}", kPidGainNames[g], loop.measured));
       }
     }
     const std::size_t actions = gain_low_.size();
@@ -139,7 +78,7 @@ class CirlController final : public Controller {
     double weight_low = -10.0;
     double weight_high = 10.0;
     if (auto wb = s.find("weight_bounds")) {
-      const auto range = read_range(*wb);
+      const auto range = wb->as_range();
       weight_low = range[0];
       weight_high = range[1];
     }
@@ -147,12 +86,7 @@ class CirlController final : public Controller {
     space_.lower.assign(network_.parameter_count(), weight_low);
     space_.upper.assign(network_.parameter_count(), weight_high);
 
-    std::vector<double> lower;
-    std::vector<double> upper;
-    for (const auto& u : args.plant.inputs()) {
-      lower.push_back(u.lower);
-      upper.push_back(u.upper);
-    }
+    auto [lower, upper] = input_bounds(args.plant);
     layer_ = PidLayer(std::move(pid_loops), options, std::move(lower), std::move(upper));
     features_buffer_.assign(features_.size(), 0.0);
     gains_.resize(layer_.loops().size());

@@ -29,16 +29,12 @@
 #include "gainsched/controller.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/pid_law.hpp"
+#include "gainsched/pid_settings.hpp"
 #include "gainsched/plant.hpp"
 #include "gainsched/plugin.hpp"
 
 namespace gs::plugins {
 namespace {
-
-constexpr std::array<const char*, 3> kGainNames{"kp", "tau_i", "tau_d"};
-// As the pid plugin's: wide, but finite so that an optimizer has a box to search.
-constexpr std::array<std::array<double, 2>, 3> kDefaultBounds{
-    {{-100.0, 100.0}, {0.01, 1000.0}, {0.0, 100.0}}};
 
 class GainTableController final : public Controller {
  public:
@@ -61,61 +57,18 @@ class GainTableController final : public Controller {
     }
     const std::size_t points = breakpoints_.size();
 
-    const ConfigNode loops = s["loops"];
-    if (!loops.is_sequence() || loops.size() == 0)
-      loops.fail("expected at least one loop");
+    const auto loops = read_pid_loops(
+        s["loops"], args, options,
+        normalised_ ? PidBoundsRule::normalised : PidBoundsRule::optional, {"table"});
     std::vector<PidLoop> pid_loops;
-    std::vector<bool> input_used(args.plant.input_count(), false);
     std::vector<double> initial;
-    for (std::size_t i = 0; i < loops.size(); ++i) {
-      const ConfigNode loop = loops.at(i);
-      loop.allow_only({"measured", "input", "bounds", "table"});
-      const ConfigNode measured = loop["measured"];
-      const std::string measured_name = measured.as_string();
-      PidLoop pid_loop;
-      pid_loop.setpoint_index = args.loop.controlled_index(measured_name, measured);
-      pid_loop.state_index = args.loop.controlled_states[pid_loop.setpoint_index];
-      const ConfigNode input = loop["input"];
-      try {
-        pid_loop.input_index = args.plant.input_index(input.as_string());
-      } catch (const ConfigError& e) {
-        input.fail(e.what());
-      }
-      if (input_used[pid_loop.input_index]) {
-        input.fail(
-            fmt::format("input '{}' is already manipulated by another loop", input.as_string()));
-      }
-      input_used[pid_loop.input_index] = true;
-      pid_loops.push_back(pid_loop);
-
-      const auto bounds = loop.find("bounds");
-      if (bounds)
-        bounds->allow_only({"kp", "tau_i", "tau_d"});
-      const ConfigNode table = loop["table"];
+    for (const auto& loop : loops) {
+      pid_loops.push_back(loop.loop);
+      const ConfigNode table = loop.node["table"];
       table.allow_only({"kp", "tau_i", "tau_d"});
-      for (std::size_t g = 0; g < kGainNames.size(); ++g) {
-        double low = kDefaultBounds[g][0];
-        double high = kDefaultBounds[g][1];
-        if (bounds && bounds->has(kGainNames[g])) {
-          const ConfigNode range = (*bounds)[kGainNames[g]];
-          const auto values = range.as_doubles();
-          if (values.size() != 2)
-            range.fail_expected("[low, high]");
-          low = values[0];
-          high = values[1];
-          if (!(low < high)) {
-            range.fail(fmt::format("expected low < high, found [{}, {}]", low, high));
-          }
-        } else if (normalised_) {
-          loop.fail(fmt::format("normalised gains need bounds.{} for this loop", kGainNames[g]));
-        }
-        if (g == 1 && low + options.tau_i_offset <= 0.0) {
-          (bounds && bounds->has("tau_i") ? (*bounds)["tau_i"] : loop)
-              .fail(fmt::format("tau_i may reach {} but tau_i + tau_i_offset must stay positive "
-                                "(tau_i_offset is {})",
-                                low, options.tau_i_offset));
-        }
-        const ConfigNode column = table[kGainNames[g]];
+      for (std::size_t g = 0; g < kPidGainNames.size(); ++g) {
+        const auto [low, high] = loop.bounds[g];
+        const ConfigNode column = table[kPidGainNames[g]];
         const auto values = column.as_doubles();
         if (values.size() != points) {
           column.fail(fmt::format("expected {} values (one per breakpoint), found {}", points,
@@ -126,22 +79,17 @@ class GainTableController final : public Controller {
             column.at(p).fail(
                 fmt::format("{} is outside its bounds [{}, {}]", values[p], low, high));
           }
-          space_.names.push_back(fmt::format("{}.{}[{}]", measured_name, kGainNames[g], p));
+          space_.names.push_back(fmt::format("{}.{}[{}]", loop.measured, kPidGainNames[g], p));
           space_.lower.push_back(normalised_ ? -1.0 : low);
           space_.upper.push_back(normalised_ ? 1.0 : high);
           gain_low_.push_back(low);
           gain_high_.push_back(high);
           initial.push_back(normalised_ ? to_unit_interval(values[p], low, high) : values[p]);
         }
-        signal_names_.push_back(fmt::format("{}_{}", kGainNames[g], measured_name));
+        signal_names_.push_back(fmt::format("{}_{}", kPidGainNames[g], loop.measured));
       }
     }
-    std::vector<double> lower;
-    std::vector<double> upper;
-    for (const auto& u : args.plant.inputs()) {
-      lower.push_back(u.lower);
-      upper.push_back(u.upper);
-    }
+    auto [lower, upper] = input_bounds(args.plant);
     layer_ = PidLayer(std::move(pid_loops), options, std::move(lower), std::move(upper));
     gains_.resize(layer_.loops().size());
     signals_.assign(signal_names_.size(), 0.0);
@@ -228,26 +176,10 @@ class GainTableController final : public Controller {
   }
 
   PidOptions read_options(const ConfigNode& s) {
-    PidOptions options;
-    if (auto form = s.find("form")) {
-      options.form = form->as_choice({"velocity", "position"}) == "velocity" ? PidForm::velocity
-                                                                             : PidForm::position;
-    }
     if (auto p = s.find("parameterisation")) {
       normalised_ = p->as_choice({"physical", "normalised"}) == "normalised";
     }
-    if (auto sign = s.find("derivative_sign")) {
-      options.derivative_sign = sign->as_double();
-      if (options.derivative_sign != 1.0 && options.derivative_sign != -1.0) {
-        sign->fail_expected("1 or -1");
-      }
-    }
-    if (auto offset = s.find("tau_i_offset")) {
-      options.tau_i_offset = offset->as_double();
-      if (options.tau_i_offset < 0.0)
-        offset->fail_expected("a non-negative number");
-    }
-    return options;
+    return read_pid_options(s);
   }
 
   bool schedule_on_setpoint_ = true;

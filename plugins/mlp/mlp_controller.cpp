@@ -30,16 +30,6 @@
 namespace gs::plugins {
 namespace {
 
-std::array<double, 2> read_range(const ConfigNode& range) {
-  const auto values = range.as_doubles();
-  if (values.size() != 2)
-    range.fail_expected("[low, high]");
-  if (!(values[0] < values[1])) {
-    range.fail(fmt::format("expected low < high, found [{}, {}]", values[0], values[1]));
-  }
-  return {values[0], values[1]};
-}
-
 class MlpController final : public Controller {
  public:
   explicit MlpController(const ControllerArgs& args) {
@@ -65,7 +55,7 @@ class MlpController final : public Controller {
       } catch (const ConfigError& e) {
         range.fail(e.what());
       }
-      const auto [low, high] = read_range(range);
+      const auto [low, high] = range.as_range();
       outputs.push_back({index, low, high});
     }
     std::sort(outputs.begin(), outputs.end(),
@@ -84,7 +74,7 @@ class MlpController final : public Controller {
     double weight_low = -10.0;
     double weight_high = 10.0;
     if (auto wb = s.find("weight_bounds")) {
-      const auto range = read_range(*wb);
+      const auto range = wb->as_range();
       weight_low = range[0];
       weight_high = range[1];
     }

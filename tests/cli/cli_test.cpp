@@ -33,21 +33,25 @@ CommandResult run(const std::string& arguments) {
   const std::string command = std::string(GAINSCHED_CLI) + " " + arguments + " 2>&1";
   CommandResult result;
   FILE* pipe = ::popen(command.c_str(), "r");
-  if (!pipe) return result;
+  if (!pipe)
+    return result;
   std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe)) result.output += buffer.data();
+  while (std::fgets(buffer.data(), buffer.size(), pipe))
+    result.output += buffer.data();
   const int status = ::pclose(pipe);
   result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
 }
 
-const std::string kExample = std::string(GAINSCHED_SOURCE_DIR) + "/examples/cstr_paper/static_pid.yaml";
+const std::string kExample =
+    std::string(GAINSCHED_SOURCE_DIR) + "/examples/cstr_paper/static_pid.yaml";
 
 class CliTest : public ::testing::Test {
  protected:
   void SetUp() override {
     out_ = fs::temp_directory_path() /
-           ("gainsched-cli-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+           ("gainsched-cli-" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(out_);
   }
   void TearDown() override { fs::remove_all(out_); }
@@ -77,7 +81,8 @@ TEST_F(CliTest, SimulateStaticPidReproducesTheReferenceTotal) {
             "sub_episode,step,time,Cb_sp,V_sp,Tc,Fin,Ca,Cb,Cc,T,V,Caf,kp_Cb,tau_i_Cb,tau_d_Cb,"
             "kp_V,tau_i_V,tau_d_V,cost");
   int rows = 0;
-  for (std::string line; std::getline(trajectory, line);) ++rows;
+  for (std::string line; std::getline(trajectory, line);)
+    ++rows;
   EXPECT_EQ(rows, 119);
 }
 
@@ -86,7 +91,9 @@ TEST_F(CliTest, NoisyRunsDependOnTheSeedOnly) {
   const CommandResult b = run("simulate " + kExample + " --seed 3 --out " + (out_ / "b").string());
   const CommandResult c = run("simulate " + kExample + " --seed 4 --out " + (out_ / "c").string());
   ASSERT_EQ(a.status, 0) << a.output;
-  const auto total = [](const CommandResult& r) { return r.output.substr(0, r.output.find("results in")); };
+  const auto total = [](const CommandResult& r) {
+    return r.output.substr(0, r.output.find("results in"));
+  };
   EXPECT_EQ(total(a), total(b));
   EXPECT_NE(total(a), total(c));
   EXPECT_THAT(a.output, HasSubstr("noise on, seed 3"));
@@ -128,11 +135,12 @@ TEST_F(CliTest, UnknownScenarioAndOptionsAreBadInput) {
 
 TEST_F(CliTest, FailedRunExitsWithStatusOne) {
   // max_steps: 1 cannot cover a control interval: the integration fails at run time.
-  const std::string file = write("stiff.yaml", "preset: paper\nintegrator: {method: cvode_bdf, max_steps: 1}\n"
-                                               "controllers:\n  p:\n    plugin: pid\n"
-                                               "    settings:\n      loops: [{measured: V, input: "
-                                               "Fin, kp: 0.5, tau_i: 1, tau_d: 0.1, bounds: {kp: "
-                                               "[0, 1], tau_i: [0, 2], tau_d: [0.01, 1]}}]\n");
+  const std::string file = write("stiff.yaml",
+                                 "preset: paper\nintegrator: {method: cvode_bdf, max_steps: 1}\n"
+                                 "controllers:\n  p:\n    plugin: pid\n"
+                                 "    settings:\n      loops: [{measured: V, input: "
+                                 "Fin, kp: 0.5, tau_i: 1, tau_d: 0.1, bounds: {kp: "
+                                 "[0, 1], tau_i: [0, 2], tau_d: [0.01, 1]}}]\n");
   const CommandResult r = run("simulate " + file + " --noise off --out " + (out_ / "o").string());
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_THAT(r.output, HasSubstr("scenario 'training', sub-episode 0, step 0"));
@@ -157,7 +165,8 @@ controllers:
       evaluations: 8
       noise: false
 )");
-  const CommandResult trained = run("train " + file + " --threads 2 --seed 5 --out " + (out_ / "t").string());
+  const CommandResult trained =
+      run("train " + file + " --threads 2 --seed 5 --out " + (out_ / "t").string());
   ASSERT_EQ(trained.status, 0) << trained.output;
   EXPECT_THAT(trained.output, HasSubstr("training 'pid' with random_search on training"));
   EXPECT_THAT(trained.output, HasSubstr("evaluations      8/8"));
@@ -173,9 +182,9 @@ controllers:
   EXPECT_EQ(header, "batch,evaluations,best,batch_best,batch_median");
 
   // The policy's noise-free training return is the cost training reported for it.
-  const CommandResult evaluated =
-      run("evaluate " + file + " --controller pid --policy " + (out_ / "t" / "policy.json").string() +
-          " --scenario training --noise off --reps 2 --out " + (out_ / "e").string());
+  const CommandResult evaluated = run(
+      "evaluate " + file + " --controller pid --policy " + (out_ / "t" / "policy.json").string() +
+      " --scenario training --noise off --reps 2 --out " + (out_ / "e").string());
   ASSERT_EQ(evaluated.status, 0) << evaluated.output;
   std::ifstream summary_file(out_ / "e" / "summary.json");
   const auto summary = nlohmann::json::parse(summary_file);
@@ -247,7 +256,8 @@ run:
   const CommandResult again = run("run " + file + " --budget tiny --out " + out.string());
   EXPECT_EQ(again.status, 2);
   EXPECT_THAT(again.output, HasSubstr("already exists"));
-  const CommandResult no_budget = run("run " + file + " --budget huge --out " + (out_ / "x").string());
+  const CommandResult no_budget =
+      run("run " + file + " --budget huge --out " + (out_ / "x").string());
   EXPECT_EQ(no_budget.status, 2);
   EXPECT_THAT(no_budget.output, HasSubstr("no budget named 'huge'"));
   EXPECT_FALSE(fs::exists(out_ / "x"));
@@ -372,6 +382,110 @@ controllers:
   const std::string curve = read_text(whole / "learning_curve.csv");
   EXPECT_EQ(read_text(killed / "learning_curve.csv"), curve);
   EXPECT_EQ(std::count(curve.begin(), curve.end(), '\n'), 8);  // header and 7 batches
+}
+
+// kill -9 in the middle of a study, then `run --resume`: the finished trainings are taken from
+// their records, the interrupted one continues from its checkpoint, and the policies, learning
+// curves and test rewards are those of an uninterrupted study.
+TEST_F(CliTest, AStudyKilledWithSigkillResumesToTheSameResults) {
+  const std::string file = write("study.yaml", R"(preset: paper
+controllers:
+  cirl:
+    plugin: cirl
+    training:
+      optimizer: pso
+      settings: {random_candidates: 6, particles: 6, iterations: 20}
+      scenarios: training
+      episodes: 3
+      checkpoint_every: 1
+      seed: 3
+  reference:
+    plugin: pid
+    settings:
+      loops:
+        - {measured: Cb, input: Tc, kp: 3.09, tau_i: 0.034, tau_d: 0.83,
+           bounds: {kp: [-5, 25], tau_i: [0, 20], tau_d: [0.01, 10]}}
+        - {measured: V, input: Fin, kp: 0.84, tau_i: 1.85, tau_d: 0.08,
+           bounds: {kp: [0, 1], tau_i: [0, 2], tau_d: [0.01, 1]}}
+run:
+  test_scenarios: [test]
+  seeds: 2
+  reps: 2
+)");
+  const fs::path killed = out_ / "killed";
+  const fs::path progress = killed / "progress";
+  const fs::path saved = out_ / "saved-progress";
+  const pid_t pid =
+      start({"run", file, "--threads", "1", "--out", killed.string()}, out_ / "killed.log");
+  ASSERT_GT(pid, 0);
+  // Wait until the first training is recorded and the second has checkpointed, keep a copy of
+  // the progress (in case the run wins the race and finishes), and kill the run.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(5);
+  bool copied = false;
+  int status = 0;
+  bool exited = false;
+  while (!copied && std::chrono::steady_clock::now() < deadline) {
+    if (::waitpid(pid, &status, WNOHANG) == pid) {
+      exited = true;
+      break;
+    }
+    if (fs::exists(progress / "cirl-seed0.json") &&
+        fs::exists(progress / "cirl-seed1.checkpoint.json")) {
+      std::error_code error;
+      fs::remove_all(saved, error);
+      fs::copy(progress, saved, fs::copy_options::recursive, error);
+      // Both files are replaced by renames, so a copy holds whole files; a copy taken while the
+      // second training was finishing may miss its checkpoint: then try again.
+      copied = !error && fs::exists(saved / "cirl-seed0.json") &&
+               fs::exists(saved / "cirl-seed1.checkpoint.json");
+    }
+    if (!copied)
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  if (!exited) {
+    ::kill(pid, SIGKILL);
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  }
+  ASSERT_TRUE(copied) << "the study never reached its second training; it said:\n"
+                      << read_text(out_ / "killed.log");
+  const bool interrupted = WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
+  RecordProperty("killed_mid_run", interrupted ? "yes" : "no, resumed from copied progress");
+  if (!interrupted || fs::exists(killed / "summary.json")) {
+    // The study finished before the kill landed: interrupt it after the fact.
+    fs::remove_all(killed);
+    fs::create_directories(killed);
+    fs::copy(saved, progress, fs::copy_options::recursive);
+  }
+  // A new study into the folder of an unfinished one is refused, pointing at --resume.
+  CommandResult r = run("run " + file + " --out " + killed.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.output, HasSubstr("holds an unfinished run: continue it with --resume"));
+  // A resume of another study is refused, naming what differs.
+  r = run("run " + file + " --seeds 3 --resume " + killed.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.output, HasSubstr("seeds 3 (started with 2)"));
+  r = run("run " + file + " --resume " + (out_ / "nowhere").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.output, HasSubstr("nothing to resume"));
+
+  r = run("run " + file + " --threads 2 --resume " + killed.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("cirl: seed 3 (1/2) taken from"));
+  EXPECT_THAT(r.output, HasSubstr("cirl: seed 4 continues from"));
+  EXPECT_FALSE(fs::exists(progress)) << "a finished study deletes its progress";
+
+  const fs::path whole = out_ / "whole";
+  r = run("run " + file + " --threads 2 --out " + whole.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* f :
+       {"policies/cirl/seed0/policy.json", "policies/cirl/seed1/policy.json", "learning_curves.csv",
+        "trajectories/cirl__test.csv", "metrics/step_metrics.csv"}) {
+    EXPECT_EQ(read_text(killed / f), read_text(whole / f)) << f;
+  }
+  const auto resumed_summary = nlohmann::json::parse(read_text(killed / "summary.json"));
+  const auto whole_summary = nlohmann::json::parse(read_text(whole / "summary.json"));
+  EXPECT_EQ(resumed_summary["test_reward"], whole_summary["test_reward"]);
+  EXPECT_EQ(resumed_summary["test_reward"]["cirl"]["test"]["per_seed"].size(), 2u);
 }
 
 TEST_F(CliTest, PluginsListsTheShippedPlugins) {

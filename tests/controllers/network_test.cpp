@@ -11,6 +11,7 @@
 #include "allocation_counter.hpp"
 #include "gainsched/config.hpp"
 #include "gainsched/error.hpp"
+#include "gainsched/experiment.hpp"
 #include "gainsched/network.hpp"
 
 namespace gs {
@@ -252,6 +253,73 @@ TEST(Network, ShapeFromYaml) {
   EXPECT_THAT(shape_error("{activation: relu}"), HasSubstr("missing required key 'hidden'"));
   EXPECT_THAT(shape_error("{hidden: [16], activations: relu}"),
               HasSubstr("unknown key 'activations'"));
+}
+
+// A network is refused, before its parameters are allocated, past kMaxNetworkParameters: a
+// mistyped or fuzzed width must not exhaust memory.
+TEST(Network, MoreParametersThanTheLimitAreRefusedBeforeAllocating) {
+  EXPECT_EQ(kMaxNetworkParameters, 10'000'000u);
+  // Exactly at the limit: 10 x (999,999 weights + 1 bias).
+  EXPECT_EQ(Mlp(999'999, NetworkShape{}, 10).parameter_count(), 10'000'000u);
+  try {
+    Mlp(1'000'000, NetworkShape{}, 10);
+    ADD_FAILURE() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(),
+                 "network 1000000 -> 10 has 10000010 parameters, more than the limit of 10000000");
+  }
+  // 10^12 x 10^12 weights do not fit in 64 bits; the count must not wrap around to a small one.
+  NetworkShape wide;
+  wide.hidden = {1'000'000'000'000};
+  try {
+    Mlp(1'000'000'000'000, wide, 1);
+    ADD_FAILURE() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("has more than 2^64 parameters"));
+  }
+
+  // From YAML, the hidden layers alone are checked where the key is known...
+  EXPECT_THAT(shape_error("{hidden: [100000, 101]}"),
+              HasSubstr("network.yaml:1:10: hidden: hidden layers 100000 -> 101 need 10100101 "
+                        "parameters between them, more than the limit of 10000000"));
+  EXPECT_THAT(shape_error("{hidden: [4294967296, 4294967296, 4294967296]}"),
+              HasSubstr("need more than 2^64 parameters between them"));
+  // ... and the network with its inputs and outputs names that key too.
+  const NetworkShape shape =
+      NetworkShape::from_config(ConfigNode::parse("{hidden: [5000]}", "network.yaml"));
+  EXPECT_EQ(shape.origin, "network.yaml:1:10: hidden");
+  try {
+    Mlp(15, shape, 2000);
+    ADD_FAILURE() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    // 5000 x (15 + 1) + 2000 x (5000 + 1)
+    EXPECT_STREQ(e.what(),
+                 "network.yaml:1:10: hidden: network 15 -> 5000 -> 2000 has 10082000 parameters, "
+                 "more than the limit of 10000000");
+  }
+}
+
+// Where experiment files set layer widths: the cirl and mlp plugins, through the SDK.
+TEST(Network, ThePolicyPluginsRefuseANetworkOverTheLimitNamingTheKey) {
+  // Loading checks every controller, so the error comes out of parse().
+  const auto error_of = [](const std::string& controller) -> std::string {
+    try {
+      const auto experiment =
+          Experiment::parse("preset: paper\ncontrollers:\n  " + controller, "big.yaml");
+      (void)experiment->create_controller(controller.substr(0, controller.find(':')));
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    ADD_FAILURE() << "expected a ConfigError for " << controller;
+    return "";
+  };
+  // The paper's pure RL observes 15 features and sets 2 inputs: 700000 x 16 + 2 x 700001.
+  EXPECT_THAT(error_of("big_mlp: {plugin: mlp, settings: {network: {hidden: [700000]}}}"),
+              HasSubstr("controllers.big_mlp.settings.network.hidden: network 15 -> 700000 -> 2 "
+                        "has 12600002 parameters, more than the limit of 10000000"));
+  EXPECT_THAT(error_of("big_cirl: {plugin: cirl, settings: {network: {hidden: [5000, 5000]}}}"),
+              HasSubstr("controllers.big_cirl.settings.network.hidden: hidden layers 5000 -> 5000 "
+                        "need 25005000 parameters between them"));
 }
 
 }  // namespace

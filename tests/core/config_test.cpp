@@ -35,8 +35,18 @@ TEST(ConfigNode, ErrorsCarryFileLineColumnAndPath) {
   const ConfigNode root = ConfigNode::parse("loop:\n  gains:\n    - 1\n    - fast\n", "exp.yaml");
   EXPECT_EQ(error_of([&] { root["loop"]["gains"].as_doubles(); }),
             "exp.yaml:4:7: loop.gains[1]: expected a number, found 'fast'");
-  EXPECT_EQ(error_of([&] { root["loop"]["dt"]; }),
-            "exp.yaml:2:3: loop: missing required key 'dt'");
+  EXPECT_EQ(error_of([&] { root["loop"]["dt"]; }), "exp.yaml:2:3: loop: missing required key 'dt'");
+}
+
+TEST(ConfigNode, RangesArePairsWithLowBelowHigh) {
+  const ConfigNode root =
+      ConfigNode::parse("a: [-5, 25]\nb: [2, 2]\nc: [1, 2, 3]\nd: 4\n", "r.yaml");
+  EXPECT_EQ(root["a"].as_range(), (std::array<double, 2>{-5.0, 25.0}));
+  EXPECT_EQ(error_of([&] { root["b"].as_range(); }),
+            "r.yaml:2:4: b: expected low < high, found [2, 2]");
+  EXPECT_EQ(error_of([&] { root["c"].as_range(); }),
+            "r.yaml:3:4: c: expected [low, high], found 3 values");
+  EXPECT_THAT(error_of([&] { root["d"].as_range(); }), HasSubstr("expected a sequence of numbers"));
 }
 
 TEST(ConfigNode, RefusesNonFiniteNumbers) {
@@ -49,19 +59,24 @@ TEST(ConfigNode, RefusesNonFiniteNumbers) {
 TEST(ConfigNode, RefusesNegativeAndFractionalCounts) {
   const ConfigNode root = ConfigNode::parse("a: -3\nb: 2.5\n", "t");
   EXPECT_THAT(error_of([&] { root["a"].as_size(); }), HasSubstr("expected a non-negative integer"));
-  EXPECT_THAT(error_of([&] { root["b"].as_size(); }), HasSubstr("expected an integer, found '2.5'"));
+  EXPECT_THAT(error_of([&] { root["b"].as_size(); }),
+              HasSubstr("expected an integer, found '2.5'"));
 }
 
 TEST(ConfigNode, UnknownKeysSuggestTheNearest) {
   const ConfigNode root = ConfigNode::parse("dt: 1\ncontroled: [x]\n", "exp.yaml");
-  EXPECT_EQ(error_of([&] { root.allow_only({"dt", "controlled"}); }),
+  EXPECT_EQ(error_of([&] {
+              root.allow_only({"dt", "controlled"});
+            }),
             "exp.yaml:2:1: controled: unknown key 'controled'; did you mean 'controlled'? (valid "
             "keys: dt, controlled)");
 }
 
 TEST(ConfigNode, ChoicesListTheValidValues) {
   const ConfigNode root = ConfigNode::parse("method: cvode_bfd\n", "t");
-  EXPECT_THAT(error_of([&] { root["method"].as_choice({"cvode_bdf", "dopri5"}); }),
+  EXPECT_THAT(error_of([&] {
+                root["method"].as_choice({"cvode_bdf", "dopri5"});
+              }),
               HasSubstr("expected one of cvode_bdf, dopri5, found 'cvode_bfd' (did you mean "
                         "'cvode_bdf'?)"));
 }

@@ -7,7 +7,10 @@
 # 3. with the installed CLI: `gainsched plugins` lists heated_tank when GAINSCHED_PLUGIN_PATH names
 #    the plugin's folder, and `gainsched simulate experiment.yaml` runs and prints a finite total
 #    cost when the plugin is found (a) through GAINSCHED_PLUGIN_PATH, (b) through the
-#    experiment's plugin_paths, and (c) by the absolute path of the .so.
+#    experiment's plugin_paths, and (c) by the absolute path of the .so;
+# 4. configures tests/install/conformance_consumer (find_package(gainsched COMPONENTS conformance)
+#    and one gainsched_add_plant_conformance_test() over that .so) against the prefix, builds it
+#    and runs its ctest: the installed conformance kit passes the custom plant.
 set -euo pipefail
 shopt -s inherit_errexit
 
@@ -109,4 +112,35 @@ echo "total cost: ${cost_env} (GAINSCHED_PLUGIN_PATH), ${cost_paths} (plugin_pat
   "${cost_path} (by path)"
 [[ "${cost_env}" == "${cost_paths}" && "${cost_env}" == "${cost_path}" ]] ||
   fail "the same experiment gave different costs depending on how the plugin was found"
+step "the installed conformance kit over ${plugin}"
+consumer_build="${work}/conformance_consumer"
+consumer_args=(-S "${source_dir}/tests/install/conformance_consumer" -B "${consumer_build}" -G Ninja
+  -DCMAKE_BUILD_TYPE=Release "-DCMAKE_PREFIX_PATH=${prefix}" "-DPLANT_PLUGIN=${plugin}")
+if [[ -n "${GAINSCHED_CXX:-}" ]]; then
+  consumer_args+=("-DCMAKE_CXX_COMPILER=${GAINSCHED_CXX}")
+fi
+# A sanitized libgainsched needs a sanitized executable (the runtime must come first).
+if [[ -n "${GAINSCHED_CXX_FLAGS:-}" ]]; then
+  consumer_args+=("-DCMAKE_CXX_FLAGS=${GAINSCHED_CXX_FLAGS}")
+fi
+if [[ -n "${GAINSCHED_EXE_LINKER_FLAGS:-}" ]]; then
+  consumer_args+=("-DCMAKE_EXE_LINKER_FLAGS=${GAINSCHED_EXE_LINKER_FLAGS}")
+fi
+if [[ -n "${GAINSCHED_CXX_LAUNCHER:-}" ]]; then
+  consumer_args+=("-DCMAKE_CXX_COMPILER_LAUNCHER=${GAINSCHED_CXX_LAUNCHER}")
+fi
+"${cmake}" "${consumer_args[@]}" >"${work}/consumer-configure.log" 2>&1 ||
+  { cat "${work}/consumer-configure.log" >&2; fail "configuring the conformance consumer failed"; }
+"${cmake}" --build "${consumer_build}" >"${work}/consumer-build.log" 2>&1 ||
+  { cat "${work}/consumer-build.log" >&2; fail "building the conformance consumer failed"; }
+ctest=${GAINSCHED_CTEST:-$(dirname "${cmake}")/ctest}
+[[ -x "${ctest}" ]] || ctest=ctest
+kit_output=$("${ctest}" --test-dir "${consumer_build}" --output-on-failure --no-tests=error 2>&1) ||
+  { echo "${kit_output}" >&2; fail "the conformance kit failed on ${plugin}"; }
+echo "${kit_output}" | tail -n 3
+# Every check ran: the suite has 10, and heated_tank has a Jacobian, so none is skipped.
+grep -qE '^100% tests passed, 0 tests failed out of 10$' <<<"${kit_output}" ||
+  fail "expected the 10 conformance checks to pass"
+! grep -q 'Skipped' <<<"${kit_output}" || fail "a conformance check was skipped"
+
 echo "PASS"

@@ -6,3 +6,8 @@ foreach(plugin pso de random_search pagmo)
     add_dependencies(optimizers_test gainsched_optimizer_${plugin})
   endif()
 endforeach()
+
+gainsched_add_test(pagmo_checkpoint_test SOURCES pagmo_checkpoint_test.cpp)
+if(TARGET gainsched_optimizer_pagmo)
+  add_dependencies(pagmo_checkpoint_test gainsched_optimizer_pagmo)
+endif()

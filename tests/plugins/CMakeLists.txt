@@ -4,7 +4,7 @@ set(GAINSCHED_TEST_PLUGIN_DIR "${CMAKE_CURRENT_BINARY_DIR}/test_plugins")
 set(test_plugins "")
 foreach(plugin bad_abi:plant-bad_abi throwing_plant:plant-throwing
                throwing_controller:controller-throwing_controller not_a_plugin:not_a_plugin
-               fragile_plant:plant-fragile)
+               fragile_plant:plant-fragile forgetful_optimizer:optimizer-forgetful)
   string(REPLACE ":" ";" parts "${plugin}")
   list(GET parts 0 source)
   list(GET parts 1 file)

@@ -372,18 +372,13 @@ controllers:
 }
 
 TEST(TrainingCheckpoint, AnOptimizerThatCannotSaveItsStateTrainsWithoutCheckpoints) {
-  PluginLoader loader;
-  try {
-    loader.find(PluginKind::optimizer, "pagmo");
-  } catch (const PluginNotFoundError&) {
-    GTEST_SKIP() << "the pagmo plugin is not built";
-  }
-  const auto experiment =
-      Experiment::parse(static_pid("{optimizer: pagmo, settings: {algorithm: sade, population: 7}, "
-                                   "scenarios: training, evaluations: 14, checkpoint_every: 1}"),
-                        "pagmo.yaml");
+  const auto experiment = Experiment::parse(
+      std::string("plugin_paths: [\"") + GAINSCHED_TEST_PLUGIN_DIR + "\"]\n" +
+          static_pid("{optimizer: forgetful, scenarios: training, evaluations: 14, "
+                     "checkpoint_every: 1}"),
+      "forgetful.yaml");
   const fs::path file = fs::temp_directory_path() /
-                        ("gainsched-checkpoint-pagmo-" + std::to_string(::getpid()) + ".json");
+                        ("gainsched-checkpoint-forgetful-" + std::to_string(::getpid()) + ".json");
   TrainingRunOptions options;
   options.threads = 1;
   options.checkpoint_file = file;
@@ -395,7 +390,7 @@ TEST(TrainingCheckpoint, AnOptimizerThatCannotSaveItsStateTrainsWithoutCheckpoin
   EXPECT_EQ(outcome.checkpoints_written, 0u);
   EXPECT_FALSE(fs::exists(file));
   ASSERT_EQ(warnings.size(), 1u);
-  EXPECT_THAT(warnings[0], HasSubstr("optimizer plugin 'pagmo' cannot save its state"));
+  EXPECT_THAT(warnings[0], HasSubstr("optimizer plugin 'forgetful' cannot save its state"));
 }
 
 }  // namespace

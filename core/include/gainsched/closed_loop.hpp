@@ -6,7 +6,8 @@
 //   r_k, the shown setpoints (r_{k-lag}...) and u_{k-1};
 //   u_k = warm-up inputs for k < warmup_steps, else the controller's, clamped to the input bounds;
 //   cost_k = sum_j w_j (r_j,k - x_j,k)^2 + sum_i q_i (u_i,k - u_i,k-1)^2;
-//   x_{k+1} = x_k integrated over dt with u_k and d_k held (+ noise when it enters the state).
+//   x_{k+1} = x_k integrated over dt with u_k and d_k held (+ noise when it enters the state);
+//   with loop.input_delay, the plant is given u_i,k-N_i instead of u_i,k.
 // A ClosedLoop owns its integrator and controller copy; use one per thread.
 
 #include <cstdint>
@@ -73,6 +74,11 @@ class ClosedLoop {
   std::vector<double> row_;
   History measurements_;
   History shown_setpoints_;
+  // Dead time (LoopSettings::input_delay): the commanded inputs of the last max_input_delay_
+  // steps, and the delayed inputs the plant is given. Sized once; unused without a delay.
+  std::size_t max_input_delay_ = 0;
+  History past_inputs_;
+  std::vector<double> delayed_inputs_;
 };
 
 }  // namespace gs

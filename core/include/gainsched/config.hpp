@@ -6,6 +6,7 @@
 // A node can be layered over defaults (a preset): lookups try the upper layer first, mappings are
 // merged key by key, and a value keeps the location of the layer it came from.
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <initializer_list>
@@ -61,6 +62,8 @@ class ConfigNode {
   bool as_bool() const;
   std::string as_string() const;
   std::vector<double> as_doubles() const;  ///< a sequence of numbers
+  /// A pair [low, high] with low < high.
+  std::array<double, 2> as_range() const;
   std::vector<std::string> as_strings() const;
 
   double get_double(std::string_view key, double fallback) const;

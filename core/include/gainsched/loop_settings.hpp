@@ -43,8 +43,10 @@ struct LoopSettings {
   /// The reference implementation shows {1, 3, 4}: one step late, and its older slots later still.
   std::vector<std::size_t> setpoint_lags;
   std::size_t shown_setpoint_lag(std::size_t age) const {
-    if (setpoint_lags.empty()) return age;
-    if (age < setpoint_lags.size()) return setpoint_lags[age];
+    if (setpoint_lags.empty())
+      return age;
+    if (age < setpoint_lags.size())
+      return setpoint_lags[age];
     return setpoint_lags.back() + (age - setpoint_lags.size() + 1);
   }
   /// The reference implementation does not shift its measurement history during warm-up: after
@@ -56,6 +58,10 @@ struct LoopSettings {
   bool check_state_ranges = true;
   /// Plant parameter values, one per plant parameter.
   std::vector<double> parameters;
+  /// Dead time of each plant input, in control steps: step k integrates the plant with
+  /// u_i,k-input_delay[i] (before step 0, `initial_inputs`). The controller, the input-change cost
+  /// and the trajectory see the commanded u_k. Empty (or all zero) means no dead time.
+  std::vector<std::size_t> input_delay;
 };
 
 }  // namespace gs

@@ -22,6 +22,11 @@
 // In YAML the shape is written
 //   network: {hidden: [16, 16], activation: relu, output_activation: tanh}
 // The input and output sizes come from the controller (its observation and its actions).
+//
+// Size limit: a network has at most kMaxNetworkParameters parameters. A policy that size is
+// already far beyond what the optimizers search (the paper's largest has 18,434), and an
+// experiment file that asks for more (hidden: [100000, 100000]) is refused with a ConfigError
+// naming the key and the count, before anything is allocated, instead of exhausting memory.
 
 #include <cstddef>
 #include <span>
@@ -35,6 +40,9 @@ namespace gs {
 
 class ConfigNode;
 
+/// The most parameters (weights and biases) one network may have.
+inline constexpr std::size_t kMaxNetworkParameters = 10'000'000;
+
 enum class Activation { identity, relu, tanh, sigmoid };
 
 /// "identity", "relu", "tanh" or "sigmoid".
@@ -47,16 +55,23 @@ struct NetworkShape {
   std::vector<std::size_t> hidden;  ///< hidden layer widths, input side first; may be empty
   Activation activation = Activation::relu;
   Activation output_activation = Activation::tanh;
+  /// Where `hidden` was read ("file:line:column: key.path"), empty for a shape made in code.
+  /// Mlp's size-limit error starts with it, since only the network knows its input and output
+  /// widths.
+  std::string origin;
 
   /// Reads {hidden: [...], activation: ..., output_activation: ...}. `hidden` is required (an
   /// empty list makes a single affine layer); the activations default to relu and tanh.
+  /// ConfigError when a width is 0, or when the hidden layers alone (a width, or the weights
+  /// between two of them) already exceed kMaxNetworkParameters.
   static NetworkShape from_config(const ConfigNode& node);
 };
 
 class Mlp {
  public:
   Mlp() = default;
-  /// A network with every parameter 0. Throws ConfigError when a size is 0.
+  /// A network with every parameter 0. Throws ConfigError when a size is 0, or when it would
+  /// have more than kMaxNetworkParameters parameters (checked before allocating them).
   Mlp(std::size_t inputs, const NetworkShape& shape, std::size_t outputs);
 
   std::size_t input_size() const { return sizes_.empty() ? 0 : sizes_.front(); }

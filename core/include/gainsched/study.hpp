@@ -20,8 +20,10 @@
 #include <string>
 #include <vector>
 
-#include "gainsched/trajectory.hpp"
+#include <nlohmann/json.hpp>
+
 #include "gainsched/training.hpp"
+#include "gainsched/trajectory.hpp"
 
 namespace gs {
 
@@ -58,7 +60,7 @@ struct StudyEvaluation {
   std::string scenario;
   std::vector<double> rewards;  ///< one per rep
   double mean_reward = 0.0;
-  Trajectory first_rollout;     ///< rep 0
+  Trajectory first_rollout;  ///< rep 0
   std::size_t failed_reps = 0;
 };
 
@@ -72,9 +74,29 @@ struct StudyResult {
 /// Progress messages ("training cirl seed 3/10 ..."), one line each.
 using StudyLog = std::function<void(const std::string&)>;
 
-/// Trains and evaluates as `plan` says, on `threads` threads (0: every core).
+/// How run_study() runs, as opposed to what it runs (the StudyPlan).
+struct StudyRunOptions {
+  std::size_t threads = 0;  ///< 0: every core
+  StudyLog log = [](const std::string&) {};
+  /// Where the study keeps a record of every training it has finished and the checkpoints
+  /// (every `checkpoint_every` batches of its training section) of the one in progress; empty:
+  /// nowhere, and a killed study starts again from nothing.
+  std::filesystem::path progress_dir;
+  /// Take the trainings recorded in progress_dir as they are and continue a checkpointed one,
+  /// so that a study killed at any point ends with the results of an uninterrupted one.
+  bool resume = false;
+};
+
+StudyResult run_study(const Experiment& experiment, const StudyPlan& plan,
+                      const StudyRunOptions& options);
+
+/// Trains and evaluates as `plan` says, on `threads` threads (0: every core), keeping no
+/// progress.
 StudyResult run_study(const Experiment& experiment, const StudyPlan& plan, std::size_t threads,
                       const StudyLog& log);
+
+/// The plan as JSON, to check that a resumed study is the one that was started.
+nlohmann::json to_json(const StudyPlan& plan);
 
 /// Writes summary.json, summary.md, metrics.csv, learning_curves.csv, trajectories/, policies
 /// and plots/ into `out` (which must exist).

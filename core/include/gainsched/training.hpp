@@ -59,32 +59,60 @@ TrainingSpec parse_training(const ConfigNode& training, const std::string& budge
                             const Experiment& experiment);
 
 /// Evaluates batches of candidates of one controller in parallel. This is the one place that
-/// decides where evaluations run.
+/// decides where evaluations run: on this process's threads and, in a distributed (MPI) run, on
+/// every rank's threads.
+///
+/// Distributed, every rank constructs the evaluator (a collective step: a controller that cannot
+/// be created on one rank is an error on all of them). Rank 0 (leads()) calls evaluate(), which
+/// sends the batch to every rank, evaluates its own slice and gathers the others' costs; each
+/// other rank calls serve(), which evaluates its slices until rank 0 calls finish() or fail().
+/// Members are split in contiguous slices, and a member's cost depends only on its batch and
+/// index, so the costs are bitwise those of a single process whatever the number of ranks.
 class FitnessEvaluator {
  public:
   FitnessEvaluator(const Experiment& experiment, const std::string& controller,
                    const TrainingSpec& spec, std::size_t threads);
   ~FitnessEvaluator();
 
-  /// The costs of `candidates`, batch number `batch` (which seeds their noise).
+  /// The costs of `candidates`, batch number `batch` (which seeds their noise). On rank 0 only.
+  /// An error on any rank (other than an integration failure) is thrown here, naming the rank.
   std::vector<double> evaluate(const std::vector<Candidate>& candidates, std::size_t batch);
 
-  /// The fitness of one candidate, as evaluate() computes it, on the calling thread's worker 0.
+  /// The fitness of one candidate, as evaluate() computes it, on the calling thread's worker 0
+  /// (this process only).
   double evaluate_one(const Candidate& candidate, std::size_t batch, std::size_t member);
 
+  /// Whether this process drives the evaluation: true unless it is a rank other than 0.
+  bool leads() const;
+  /// On the ranks other than 0: evaluates the slices rank 0 sends until it calls finish(),
+  /// whose `result` it returns, or fail(), after which it throws distributed::PeerFailure.
+  std::string serve();
+  /// On rank 0: ends serve() on every other rank, handing it `result`. No-op in one process.
+  void finish(const std::string& result);
+  /// On rank 0, for an error that ends the run: ends serve() on every other rank with a
+  /// failure of exit status `status` (the error itself is rank 0's to report).
+  void fail(int status);
+
   ParameterSpace parameter_space() const;
+  /// Failed evaluations so far, on every rank (on rank 0; elsewhere this rank's own).
   std::size_t failures() const;
   std::size_t threads() const { return pool_.size(); }
 
  private:
   double fitness(ClosedLoop& loop, const Candidate& candidate, std::size_t batch,
                  std::size_t member);
+  /// Evaluates members [first, last) of `candidates` into costs[first, last) on this process's
+  /// threads; returns the integration failures among them.
+  std::size_t evaluate_slice(const std::vector<Candidate>& candidates, std::size_t batch,
+                             std::size_t first, std::size_t last, std::vector<double>& costs);
 
   const TrainingSpec spec_;
   std::vector<const Scenario*> scenarios_;
   ThreadPool pool_;
   std::vector<std::unique_ptr<ClosedLoop>> workers_;
   std::vector<std::size_t> failures_;  // per worker
+  std::size_t remote_failures_ = 0;    // reported by the other ranks
+  bool open_ = false;                  // rank 0: serve() is running on the other ranks
 };
 
 struct LearningCurvePoint {
@@ -160,5 +188,12 @@ TrainingOutcome train(const Experiment& experiment, const std::string& controlle
 TrainingOutcome train(const Experiment& experiment, const std::string& controller,
                       const TrainingSpec& spec, std::size_t threads,
                       const TrainingProgress& progress = {});
+
+/// A learning curve and a training's outcome as JSON whose doubles read back to the same bits.
+nlohmann::json to_json(const std::vector<LearningCurvePoint>& curve);
+std::vector<LearningCurvePoint> learning_curve_from_json(const nlohmann::json& json);
+nlohmann::json to_json(const TrainingOutcome& outcome);
+/// The inverse of to_json(TrainingOutcome); throws for anything else.
+TrainingOutcome training_outcome_from_json(const nlohmann::json& json);
 
 }  // namespace gs

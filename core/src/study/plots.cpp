@@ -18,9 +18,13 @@ namespace {
 constexpr const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd",
                                     "#ff7f0e", "#8c564b", "#e377c2", "#17becf"};
 
-const char* colour(std::size_t i) { return kColours[i % std::size(kColours)]; }
+const char* colour(std::size_t i) {
+  return kColours[i % std::size(kColours)];
+}
 
-std::string quoted(const std::string& s) { return "\"" + s + "\""; }
+std::string quoted(const std::string& s) {
+  return "\"" + s + "\"";
+}
 
 /// The rollouts (one per seed) of `controller` on `scenario`.
 std::vector<const Trajectory*> rollouts(const StudyResult& result, const std::string& controller,
@@ -38,17 +42,20 @@ std::vector<const Trajectory*> rollouts(const StudyResult& result, const std::st
 void write_band(const fs::path& file, const std::vector<const Trajectory*>& runs,
                 const std::vector<std::string>& columns, double dt) {
   std::string text = "t_start,t_end";
-  for (const auto& c : columns) text += fmt::format(",{0}_med,{0}_min,{0}_max", c);
+  for (const auto& c : columns)
+    text += fmt::format(",{0}_med,{0}_min,{0}_max", c);
   text += "\n";
   std::size_t rows = runs.front()->rows();
-  for (const auto* r : runs) rows = std::min(rows, r->rows());
+  for (const auto* r : runs)
+    rows = std::min(rows, r->rows());
   for (std::size_t row = 0; row < rows; ++row) {
     // Each sub-episode restarts the clock; the row index lays them end to end.
     const double t = static_cast<double>(row) * dt;
     text += fmt::format("{:.10g},{:.10g}", t, t + dt);
     for (const auto& c : columns) {
       std::vector<double> values;
-      for (const auto* r : runs) values.push_back(r->at(row, r->column(c)));
+      for (const auto* r : runs)
+        values.push_back(r->at(row, r->column(c)));
       const Spread s = spread_of(values);
       text += fmt::format(",{:.10g},{:.10g},{:.10g}", s.median, s.min, s.max);
     }
@@ -66,19 +73,21 @@ std::string panel(const std::vector<std::pair<std::string, fs::path>>& bands,
   std::string sep;
   for (std::size_t i = 0; i < bands.size(); ++i) {
     const std::string file = quoted(bands[i].second.string());
-    s += sep + fmt::format("{} using {}:{}:{} with filledcurves fs transparent solid 0.2 noborder "
-                           "lc rgb {} notitle",
-                           file, quoted(x), quoted(column + "_min"), quoted(column + "_max"),
-                           quoted(colour(i)));
+    s += sep + fmt::format(
+                   "{} using {}:{}:{} with filledcurves fs transparent solid 0.2 noborder "
+                   "lc rgb {} notitle",
+                   file, quoted(x), quoted(column + "_min"), quoted(column + "_max"),
+                   quoted(colour(i)));
     sep = ", ";
     s += sep + fmt::format("{} using {}:{} with lines lw 2 lc rgb {} title {}", file, quoted(x),
                            quoted(column + "_med"), quoted(colour(i)), quoted(bands[i].first));
   }
   if (!setpoint_column.empty() && !bands.empty()) {
-    s += sep + fmt::format("{} using {}:{} with steps dt 2 lw 1.5 lc rgb \"black\" title "
-                           "\"setpoint\"",
-                           quoted(bands.front().second.string()), quoted("t_start"),
-                           quoted(setpoint_column + "_med"));
+    s += sep + fmt::format(
+                   "{} using {}:{} with steps dt 2 lw 1.5 lc rgb \"black\" title "
+                   "\"setpoint\"",
+                   quoted(bands.front().second.string()), quoted("t_start"),
+                   quoted(setpoint_column + "_med"));
   }
   return s + "\n";
 }
@@ -103,8 +112,9 @@ bool draw(const fs::path& script_file, std::string script, const fs::path& stem,
   }
   const auto at = script.find("set terminal pngcairo");
   const auto end = script.find('\n', script.find("set output", at));
-  const std::string svg_header = fmt::format("set terminal svg noenhanced size 1200,{} dynamic\nset output {}",
-                                             900, quoted(stem.string() + ".svg"));
+  const std::string svg_header =
+      fmt::format("set terminal svg noenhanced size 1200,{} dynamic\nset output {}", 900,
+                  quoted(stem.string() + ".svg"));
   script.replace(at, end - at, svg_header);
   const fs::path svg_script = script_file.string() + ".svg.gp";
   write_file_atomically(svg_script, script);
@@ -139,13 +149,15 @@ std::vector<fs::path> write_plots(const Experiment& experiment, const StudyResul
     std::vector<std::pair<std::string, fs::path>> bands;
     for (const auto& controller : plan.controllers) {
       const auto runs = rollouts(result, controller, scenario);
-      if (runs.empty()) continue;
+      if (runs.empty())
+        continue;
       std::vector<std::string> columns;
       for (const auto& c : loop.controlled_names) {
         columns.push_back(c);
         columns.push_back(c + "_sp");
       }
-      for (const auto& u : plant.inputs()) columns.push_back(u.name);
+      for (const auto& u : plant.inputs())
+        columns.push_back(u.name);
       const fs::path file = data / fmt::format("{}__{}.csv", controller, scenario);
       write_band(file, runs, columns, loop.dt);
       bands.emplace_back(controller, file);
@@ -169,22 +181,23 @@ std::vector<fs::path> write_plots(const Experiment& experiment, const StudyResul
         write_band(gain_file, runs, gains, loop.dt);
         const fs::path stem = plots / fmt::format("gains_{}_{}", controller, scenario);
         std::string script = header(stem, 1200, 250 * static_cast<int>(gains.size()));
-        script += fmt::format("set multiplot layout {},1 title {}\nset xlabel \"time\"\n",
-                              gains.size(),
-                              quoted(fmt::format("PID gains of {} on {} (median and range over "
-                                                 "seeds)",
-                                                 controller, scenario)));
+        script +=
+            fmt::format("set multiplot layout {},1 title {}\nset xlabel \"time\"\n", gains.size(),
+                        quoted(fmt::format("PID gains of {} on {} (median and range over "
+                                           "seeds)",
+                                           controller, scenario)));
         for (const auto& g : gains) {
           script += panel({{controller, gain_file}}, g, "t_start", g, "");
         }
         script += "unset multiplot\n";
-        if (!draw(data / fmt::format("gains_{}_{}.gp", controller, scenario), script, stem,
-                  written, problem)) {
+        if (!draw(data / fmt::format("gains_{}_{}.gp", controller, scenario), script, stem, written,
+                  problem)) {
           return written;
         }
       }
     }
-    if (bands.empty()) continue;
+    if (bands.empty())
+      continue;
     const std::size_t panels = loop.controlled_names.size() + plant.input_count();
     const fs::path stem = plots / fmt::format("tracking_{}", scenario);
     std::string script = header(stem, 1200, 260 * static_cast<int>(panels));
@@ -213,13 +226,16 @@ std::vector<fs::path> write_plots(const Experiment& experiment, const StudyResul
         runs.push_back(&p.training);
       }
     }
-    if (runs.empty()) continue;
+    if (runs.empty())
+      continue;
     std::size_t batches = runs.front()->curve.size();
-    for (const auto* r : runs) batches = std::min(batches, r->curve.size());
+    for (const auto* r : runs)
+      batches = std::min(batches, r->curve.size());
     std::string text = "evaluations,best_med,best_min,best_max\n";
     for (std::size_t b = 0; b < batches; ++b) {
       std::vector<double> best;
-      for (const auto* r : runs) best.push_back(r->curve[b].best);
+      for (const auto* r : runs)
+        best.push_back(r->curve[b].best);
       const Spread s = spread_of(best);
       text += fmt::format("{},{:.10g},{:.10g},{:.10g}\n", runs.front()->curve[b].evaluations,
                           s.median, s.min, s.max);

@@ -18,7 +18,8 @@ struct Spread {
 inline Spread spread_of(std::vector<double> values) {
   std::erase_if(values, [](double v) { return std::isnan(v); });
   Spread s;
-  if (values.empty()) return s;
+  if (values.empty())
+    return s;
   std::sort(values.begin(), values.end());
   const std::size_t n = values.size();
   s.median = n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);

@@ -23,14 +23,17 @@ nlohmann::json spread_json(const detail::Spread& s) {
   return {{"median", s.median}, {"mean", s.mean}, {"min", s.min}, {"max", s.max}};
 }
 
-std::string number(double v) { return std::isnan(v) ? "n/a" : fmt::format("{:.4g}", v); }
+std::string number(double v) {
+  return std::isnan(v) ? "n/a" : fmt::format("{:.4g}", v);
+}
 
 /// Test rewards per seed (each seed's mean over reps) of one controller on one scenario.
 std::vector<double> rewards_per_seed(const StudyResult& result, const std::string& controller,
                                      const std::string& scenario) {
   std::vector<double> values;
   for (const auto& e : result.evaluations) {
-    if (e.controller == controller && e.scenario == scenario) values.push_back(e.mean_reward);
+    if (e.controller == controller && e.scenario == scenario)
+      values.push_back(e.mean_reward);
   }
   return values;
 }
@@ -44,16 +47,19 @@ void write_trajectories(const StudyResult& result, const fs::path& folder) {
     const Trajectory& t = e.first_rollout;
     if (text.empty()) {
       text = "seed";
-      for (const auto& c : t.columns()) text += "," + c;
+      for (const auto& c : t.columns())
+        text += "," + c;
       text += "\n";
     }
     for (std::size_t r = 0; r < t.rows(); ++r) {
       text += std::to_string(e.seed_index);
-      for (std::size_t c = 0; c < t.columns().size(); ++c) text += fmt::format(",{:.17g}", t.at(r, c));
+      for (std::size_t c = 0; c < t.columns().size(); ++c)
+        text += fmt::format(",{:.17g}", t.at(r, c));
       text += "\n";
     }
   }
-  for (const auto& [name, text] : files) write_file_atomically(folder / name, text);
+  for (const auto& [name, text] : files)
+    write_file_atomically(folder / name, text);
 }
 
 /// step_metrics.csv and input_variation.csv of every first rollout, labelled by controller, seed
@@ -66,9 +72,10 @@ nlohmann::json write_metrics(const Experiment& experiment, const StudyResult& re
   std::string inputs;
   std::map<std::string, std::map<std::string, std::map<std::string, std::vector<double>>>> totals;
   for (const auto& e : result.evaluations) {
-    if (e.first_rollout.rows() == 0) continue;
-    const TrajectoryMetrics m = compute_metrics(e.first_rollout, experiment.loop(), experiment.plant(),
-                                                experiment.scenario(e.scenario));
+    if (e.first_rollout.rows() == 0)
+      continue;
+    const TrajectoryMetrics m = compute_metrics(
+        e.first_rollout, experiment.loop(), experiment.plant(), experiment.scenario(e.scenario));
     const CsvLabels labels{{"controller", e.controller},
                            {"seed", std::to_string(e.seed_index)},
                            {"scenario", e.scenario}};
@@ -79,7 +86,8 @@ nlohmann::json write_metrics(const Experiment& experiment, const StudyResult& re
       t[loop.controlled + ".iae"].push_back(loop.iae);
       t[loop.controlled + ".ise"].push_back(loop.ise);
     }
-    for (const auto& input : m.inputs) t[input.input + ".total_variation"].push_back(input.total_variation);
+    for (const auto& input : m.inputs)
+      t[input.input + ".total_variation"].push_back(input.total_variation);
   }
   write_file_atomically(folder / "step_metrics.csv", steps);
   write_file_atomically(folder / "input_variation.csv", inputs);
@@ -105,7 +113,8 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
   std::string curves = "controller,seed,batch,evaluations,best,batch_best,batch_median\n";
   nlohmann::json trainings = nlohmann::json::array();
   for (const auto& policy : result.policies) {
-    const fs::path folder = out / "policies" / policy.controller / fmt::format("seed{}", policy.seed_index);
+    const fs::path folder =
+        out / "policies" / policy.controller / fmt::format("seed{}", policy.seed_index);
     auto controller = experiment.create_controller(policy.controller);
     controller->set_parameters(policy.parameters);
     nlohmann::json saved = controller->save();
@@ -151,10 +160,9 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
       nlohmann::json entry = spread_json(spread);
       entry["per_seed"] = per_seed;
       rewards[c][s] = entry;
-      table += per_seed.size() > 1
-                   ? fmt::format(" {} ({} to {}) |", number(spread.median), number(spread.min),
-                                 number(spread.max))
-                   : fmt::format(" {} |", number(spread.median));
+      table += per_seed.size() > 1 ? fmt::format(" {} ({} to {}) |", number(spread.median),
+                                                 number(spread.min), number(spread.max))
+                                   : fmt::format(" {} |", number(spread.median));
     }
     table += "\n";
   }
@@ -169,19 +177,22 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
 
   std::string problem;
   const auto plots = detail::write_plots(experiment, result, out, problem);
-  if (!problem.empty()) log("plots: " + problem);
+  if (!problem.empty())
+    log("plots: " + problem);
 
   std::string markdown = fmt::format(
       "# {}\n\nTest reward (minus the total cost of a rollout), the mean over {} {} rollout(s) "
       "per policy; the median over {} training seed(s), with the range in brackets.\n\n{}\n",
       experiment.name(), plan.reps, plan.noise ? "noisy" : "noise-free", plan.seeds, table);
-  if (!failures.empty()) markdown += "Failed rollouts (left out of the means):\n\n" + failures + "\n";
+  if (!failures.empty())
+    markdown += "Failed rollouts (left out of the means):\n\n" + failures + "\n";
   if (!metrics.empty()) {
     // Column names from the first entry: every controller has the same loops and inputs.
     const auto& first = metrics.begin().value().begin().value();
-    markdown += "Control metrics of the first rollout (median over seeds; IAE and ISE per loop, "
-                "total input variation per input; per-step metrics in metrics/):\n\n"
-                "| controller | scenario |";
+    markdown +=
+        "Control metrics of the first rollout (median over seeds; IAE and ISE per loop, "
+        "total input variation per input; per-step metrics in metrics/):\n\n"
+        "| controller | scenario |";
     std::string metric_rule = "|---|---|";
     for (const auto& [name, value] : first.items()) {
       markdown += fmt::format(" {} |", name);
@@ -201,12 +212,14 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
     }
     markdown += "\n";
   }
-  markdown += "Training:\n\n| controller | seed | best training cost | evaluations | seconds |\n"
-              "|---|---|---|---|---|\n";
+  markdown +=
+      "Training:\n\n| controller | seed | best training cost | evaluations | seconds |\n"
+      "|---|---|---|---|---|\n";
   for (const auto& t : trainings) {
-    markdown += fmt::format("| {} | {} | {:.6g} | {} | {:.1f} |\n", t["controller"].get<std::string>(),
-                            t["seed"].get<std::uint64_t>(), t["best_cost"].get<double>(),
-                            t["evaluations"].get<std::size_t>(), t["seconds"].get<double>());
+    markdown +=
+        fmt::format("| {} | {} | {:.6g} | {} | {:.1f} |\n", t["controller"].get<std::string>(),
+                    t["seed"].get<std::uint64_t>(), t["best_cost"].get<double>(),
+                    t["evaluations"].get<std::size_t>(), t["seconds"].get<double>());
   }
   if (!plots.empty()) {
     markdown += "\nPlots:\n\n";
@@ -218,21 +231,20 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
   }
   write_file_atomically(out / "summary.md", markdown);
 
-  nlohmann::json summary{
-      {"gainsched_version", kVersion},
-      {"experiment", experiment.name()},
-      {"experiment_file", fs::absolute(experiment.document().file()).string()},
-      {"budget", plan.budget},
-      {"seeds", plan.seeds},
-      {"reps", plan.reps},
-      {"noise", plan.noise},
-      {"evaluation_seed", plan.seed},
-      {"controllers", plan.controllers},
-      {"test_scenarios", plan.test_scenarios},
-      {"test_reward", rewards},
-      {"metrics_median", metrics},
-      {"training", trainings},
-      {"wall_seconds", result.seconds}};
+  nlohmann::json summary{{"gainsched_version", kVersion},
+                         {"experiment", experiment.name()},
+                         {"experiment_file", fs::absolute(experiment.document().file()).string()},
+                         {"budget", plan.budget},
+                         {"seeds", plan.seeds},
+                         {"reps", plan.reps},
+                         {"noise", plan.noise},
+                         {"evaluation_seed", plan.seed},
+                         {"controllers", plan.controllers},
+                         {"test_scenarios", plan.test_scenarios},
+                         {"test_reward", rewards},
+                         {"metrics_median", metrics},
+                         {"training", trainings},
+                         {"wall_seconds", result.seconds}};
   write_file_atomically(out / "summary.json", summary.dump(2) + "\n");
 
   // The experiment as it was run: the file itself, next to its results.

@@ -3,13 +3,17 @@
 
 #include <fmt/format.h>
 
+#include "distributed/distributed.hpp"
 #include "gainsched/closed_loop.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/random.hpp"
 #include "gainsched/study.hpp"
+#include "training_record.hpp"
 
 namespace gs {
+
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -21,7 +25,16 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 
 StudyResult run_study(const Experiment& experiment, const StudyPlan& plan, std::size_t threads,
                       const StudyLog& log) {
+  StudyRunOptions options;
+  options.threads = threads;
+  options.log = log;
+  return run_study(experiment, plan, options);
+}
+
+StudyResult run_study(const Experiment& experiment, const StudyPlan& plan,
+                      const StudyRunOptions& options) {
   const auto started = std::chrono::steady_clock::now();
+  const StudyLog& log = options.log;
   StudyResult result;
   result.plan = plan;
 
@@ -33,6 +46,9 @@ StudyResult run_study(const Experiment& experiment, const StudyPlan& plan, std::
     specs.push_back(spec.training ? std::optional(experiment.training(name, plan.budget))
                                   : std::nullopt);
   }
+  const bool keeps_progress = !options.progress_dir.empty();
+  if (keeps_progress)
+    fs::create_directories(options.progress_dir);
 
   for (std::size_t c = 0; c < plan.controllers.size(); ++c) {
     const std::string& name = plan.controllers[c];
@@ -52,9 +68,36 @@ StudyResult run_study(const Experiment& experiment, const StudyPlan& plan, std::
       policy.seed_index = k;
       policy.training_seed = spec.seed;
       policy.trained = true;
-      policy.training = train(experiment, name, spec, threads);
+      const fs::path record = options.progress_dir / fmt::format("{}-seed{}.json", name, k);
+      const fs::path checkpoint =
+          options.progress_dir / fmt::format("{}-seed{}.checkpoint.json", name, k);
+      if (keeps_progress && options.resume && fs::exists(record)) {
+        policy.training = detail::read_training_record(record, experiment.name(), name, spec);
+        log(fmt::format("{}: seed {} ({}/{}) taken from {}: best cost {:.6g}", name, spec.seed,
+                        k + 1, plan.seeds, record.string(), policy.training.best_cost));
+      } else {
+        TrainingRunOptions run;
+        run.threads = options.threads;
+        if (keeps_progress) {
+          run.checkpoint_file = checkpoint;
+          if (options.resume && fs::exists(checkpoint)) {
+            run.resume_from = read_checkpoint(checkpoint);
+            log(fmt::format("{}: seed {} continues from {} at batch {}", name, spec.seed,
+                            checkpoint.string(), run.resume_from->next_batch));
+          }
+          run.warning = [&log](const std::string& message) { log("warning: " + message); };
+        }
+        policy.training = train(experiment, name, spec, run);
+        if (keeps_progress && distributed::is_root()) {
+          detail::write_training_record(record, experiment.name(), name, spec, policy.training);
+          // The record now holds the training: its checkpoint is of no further use.
+          std::error_code ignored;
+          fs::remove(checkpoint, ignored);
+        }
+      }
       policy.parameters = policy.training.best;
-      log(fmt::format("{}: seed {} ({}/{}) trained with {}: best cost {:.6g} after {} evaluations "
+      log(
+          fmt::format("{}: seed {} ({}/{}) trained with {}: best cost {:.6g} after {} evaluations "
                       "in {:.1f} s{}",
                       name, spec.seed, k + 1, plan.seeds, spec.optimizer, policy.training.best_cost,
                       policy.training.evaluations, policy.training.seconds,

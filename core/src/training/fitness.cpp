@@ -1,8 +1,12 @@
 #include <algorithm>
+#include <cstdint>
+#include <cstring>
 #include <numeric>
+#include <type_traits>
 
 #include <fmt/format.h>
 
+#include "distributed/distributed.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/random.hpp"
@@ -10,26 +14,117 @@
 
 namespace gs {
 
+namespace {
+
+// The messages between rank 0 and the others. Doubles travel as their bytes, so a cost or a
+// candidate arrives bit for bit; every rank is the same build on the same kind of machine.
+enum class Request : std::uint8_t { kBatch = 1, kFinish = 2, kFail = 3 };
+
+class Writer {
+ public:
+  template <class T>
+  void put(const T& value) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    bytes_.append(reinterpret_cast<const char*>(&value), sizeof value);
+  }
+  void put_doubles(const double* values, std::size_t count) {
+    bytes_.append(reinterpret_cast<const char*>(values), count * sizeof(double));
+  }
+  void put_text(const std::string& text) { bytes_ += text; }
+  std::string& bytes() { return bytes_; }
+
+ private:
+  std::string bytes_;
+};
+
+class Reader {
+ public:
+  explicit Reader(const std::string& bytes) : bytes_(bytes) {}
+  template <class T>
+  T get() {
+    T value;
+    std::memcpy(&value, take(sizeof value), sizeof value);
+    return value;
+  }
+  void get_doubles(double* values, std::size_t count) {
+    std::memcpy(values, take(count * sizeof(double)), count * sizeof(double));
+  }
+  std::string rest() {
+    std::string text = bytes_.substr(offset_);
+    offset_ = bytes_.size();
+    return text;
+  }
+
+ private:
+  const char* take(std::size_t n) {
+    if (bytes_.size() - offset_ < n) {
+      throw Error(
+          fmt::format("distributed evaluation: a truncated message ({} bytes, {} more "
+                      "expected at byte {})",
+                      bytes_.size(), n, offset_));
+    }
+    const char* p = bytes_.data() + offset_;
+    offset_ += n;
+    return p;
+  }
+  const std::string& bytes_;
+  std::size_t offset_ = 0;
+};
+
+// Members [first, last) of a batch of `count` are rank r's: contiguous slices, as even as can be.
+std::pair<std::size_t, std::size_t> slice(std::size_t count, int rank, int ranks) {
+  const auto r = static_cast<std::size_t>(rank);
+  const auto n = static_cast<std::size_t>(ranks);
+  return {count * r / n, count * (r + 1) / n};
+}
+
+std::string message_of(const std::exception_ptr& error) {
+  try {
+    std::rethrow_exception(error);
+  } catch (const std::exception& e) {
+    return e.what();
+  } catch (...) {
+    return "unknown error";
+  }
+}
+
+}  // namespace
+
 FitnessEvaluator::FitnessEvaluator(const Experiment& experiment, const std::string& controller,
                                    const TrainingSpec& spec, std::size_t threads)
     : spec_(spec), pool_(threads) {
-  for (const auto& name : spec_.scenarios) scenarios_.push_back(&experiment.scenario(name));
-  for (std::size_t w = 0; w < pool_.size(); ++w) {
-    workers_.push_back(std::make_unique<ClosedLoop>(experiment.plant(), experiment.loop(),
-                                                    experiment.integrator(),
-                                                    experiment.create_controller(controller)));
-  }
+  // Collective: a controller plugin that cannot be created on one rank must stop every rank
+  // here, not leave rank 0 waiting for costs that never come.
+  distributed::collectively(fmt::format("creating controller '{}' for training", controller), [&] {
+    for (const auto& name : spec_.scenarios)
+      scenarios_.push_back(&experiment.scenario(name));
+    for (std::size_t w = 0; w < pool_.size(); ++w) {
+      workers_.push_back(std::make_unique<ClosedLoop>(experiment.plant(), experiment.loop(),
+                                                      experiment.integrator(),
+                                                      experiment.create_controller(controller)));
+    }
+  });
   failures_.assign(pool_.size(), 0);
+  open_ = distributed::size() > 1 && leads();
 }
 
-FitnessEvaluator::~FitnessEvaluator() = default;
+FitnessEvaluator::~FitnessEvaluator() {
+  // An exception that left rank 0 without finish() or fail(): the other ranks still wait in
+  // serve(), and must be let go rather than hang.
+  if (open_)
+    fail(1);
+}
+
+bool FitnessEvaluator::leads() const {
+  return distributed::is_root();
+}
 
 ParameterSpace FitnessEvaluator::parameter_space() const {
   return workers_.front()->controller().parameter_space();
 }
 
 std::size_t FitnessEvaluator::failures() const {
-  return std::accumulate(failures_.begin(), failures_.end(), std::size_t{0});
+  return std::accumulate(failures_.begin(), failures_.end(), remote_failures_);
 }
 
 double FitnessEvaluator::fitness(ClosedLoop& loop, const Candidate& candidate, std::size_t batch,
@@ -45,10 +140,12 @@ double FitnessEvaluator::fitness(ClosedLoop& loop, const Candidate& candidate, s
   return sum / static_cast<double>(spec_.episodes);
 }
 
-std::vector<double> FitnessEvaluator::evaluate(const std::vector<Candidate>& candidates,
-                                               std::size_t batch) {
-  std::vector<double> costs(candidates.size());
-  pool_.run(candidates.size(), [&](std::size_t member, std::size_t worker) {
+std::size_t FitnessEvaluator::evaluate_slice(const std::vector<Candidate>& candidates,
+                                             std::size_t batch, std::size_t first, std::size_t last,
+                                             std::vector<double>& costs) {
+  const std::size_t failures_before = failures();
+  pool_.run(last - first, [&](std::size_t task, std::size_t worker) {
+    const std::size_t member = first + task;
     try {
       costs[member] = fitness(*workers_[worker], candidates[member], batch, member);
     } catch (const IntegrationError&) {
@@ -58,7 +155,131 @@ std::vector<double> FitnessEvaluator::evaluate(const std::vector<Candidate>& can
       ++failures_[worker];
     }
   });
+  return failures() - failures_before;
+}
+
+std::vector<double> FitnessEvaluator::evaluate(const std::vector<Candidate>& candidates,
+                                               std::size_t batch) {
+  std::vector<double> costs(candidates.size());
+  const int ranks = distributed::size();
+  if (ranks == 1) {
+    evaluate_slice(candidates, batch, 0, candidates.size(), costs);
+    return costs;
+  }
+  if (!leads()) {
+    throw Error("FitnessEvaluator::evaluate called on a rank other than 0 (which serve()s)");
+  }
+
+  Writer request;
+  request.put(Request::kBatch);
+  request.put(static_cast<std::uint64_t>(batch));
+  request.put(static_cast<std::uint64_t>(candidates.size()));
+  const std::size_t dimension = candidates.empty() ? 0 : candidates.front().size();
+  request.put(static_cast<std::uint64_t>(dimension));
+  for (const auto& c : candidates) {
+    if (c.size() != dimension) {
+      throw Error(fmt::format("distributed evaluation: candidates of {} and {} values in batch {}",
+                              dimension, c.size(), batch));
+    }
+    request.put_doubles(c.data(), c.size());
+  }
+  distributed::broadcast(request.bytes());
+
+  // Rank 0's own slice; its error, if any, waits until the others have answered.
+  std::exception_ptr local_error;
+  const auto [first, last] = slice(candidates.size(), 0, ranks);
+  try {
+    evaluate_slice(candidates, batch, first, last, costs);
+  } catch (...) {
+    local_error = std::current_exception();
+  }
+  const std::vector<std::string> replies = distributed::gather(std::string());
+  std::string remote_error;
+  int remote_status = 0;
+  for (int r = 1; r < ranks; ++r) {
+    Reader reply(replies[static_cast<std::size_t>(r)]);
+    const auto status = reply.get<std::int32_t>();
+    if (status != 0) {
+      if (remote_error.empty()) {
+        remote_error = fmt::format("rank {} of {}: {}", r, ranks, reply.rest());
+        remote_status = status;
+      }
+      continue;
+    }
+    remote_failures_ += static_cast<std::size_t>(reply.get<std::uint64_t>());
+    const auto [begin, end] = slice(candidates.size(), r, ranks);
+    reply.get_doubles(costs.data() + begin, end - begin);
+  }
+  if (local_error)
+    std::rethrow_exception(local_error);
+  if (!remote_error.empty()) {
+    if (remote_status == 2)
+      throw ConfigError(remote_error);
+    throw Error(remote_error);
+  }
   return costs;
+}
+
+std::string FitnessEvaluator::serve() {
+  std::vector<Candidate> candidates;
+  std::vector<double> costs;
+  for (;;) {
+    std::string bytes;
+    distributed::broadcast(bytes);
+    Reader request(bytes);
+    const auto kind = request.get<Request>();
+    if (kind == Request::kFinish)
+      return request.rest();
+    if (kind == Request::kFail) {
+      throw distributed::PeerFailure("rank 0 ended the training with an error",
+                                     request.get<std::int32_t>());
+    }
+    const auto batch = static_cast<std::size_t>(request.get<std::uint64_t>());
+    const auto count = static_cast<std::size_t>(request.get<std::uint64_t>());
+    const auto dimension = static_cast<std::size_t>(request.get<std::uint64_t>());
+    candidates.resize(count);
+    for (auto& c : candidates) {
+      c.resize(dimension);
+      request.get_doubles(c.data(), dimension);
+    }
+    costs.assign(count, 0.0);
+    const auto [first, last] = slice(count, distributed::rank(), distributed::size());
+    Writer reply;
+    try {
+      const std::size_t failed = evaluate_slice(candidates, batch, first, last, costs);
+      Writer ok;
+      ok.put(std::int32_t{0});
+      ok.put(static_cast<std::uint64_t>(failed));
+      ok.put_doubles(costs.data() + first, last - first);
+      reply = std::move(ok);
+    } catch (...) {
+      // Reported to rank 0, which fails the run; this rank then receives kFail.
+      reply.put(static_cast<std::int32_t>(distributed::exit_status(std::current_exception())));
+      reply.put_text(message_of(std::current_exception()));
+    }
+    distributed::gather(reply.bytes());
+  }
+}
+
+void FitnessEvaluator::finish(const std::string& result) {
+  if (!open_)
+    return;
+  open_ = false;
+  Writer request;
+  request.put(Request::kFinish);
+  request.put_text(result);
+  distributed::broadcast(request.bytes());
+}
+
+void FitnessEvaluator::fail(int status) {
+  if (!open_)
+    return;
+  open_ = false;
+  Writer request;
+  request.put(Request::kFail);
+  request.put(static_cast<std::int32_t>(status));
+  distributed::broadcast(request.bytes());
+  distributed::note_peers_informed();
 }
 
 double FitnessEvaluator::evaluate_one(const Candidate& candidate, std::size_t batch,

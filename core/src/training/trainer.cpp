@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "distributed/distributed.hpp"
 #include "gainsched/atomic_file.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
@@ -57,6 +58,11 @@ nlohmann::json parameters_json(const ParameterSpace& space) {
           {"upper", exact_json(std::span<const double>(space.upper))}};
 }
 
+TrainingOutcome lead_training(const Experiment& experiment, const std::string& controller,
+                              const TrainingSpec& spec, const TrainingRunOptions& options,
+                              FitnessEvaluator& evaluator,
+                              std::chrono::steady_clock::time_point started);
+
 }  // namespace
 
 nlohmann::json training_fingerprint(const TrainingSpec& spec) {
@@ -72,15 +78,7 @@ nlohmann::json training_fingerprint(const TrainingSpec& spec) {
 }
 
 nlohmann::json to_json(const TrainingCheckpoint& checkpoint) {
-  nlohmann::json curve = nlohmann::json::array();
-  for (const auto& p : checkpoint.curve) {
-    curve.push_back({{"batch", p.batch},
-                     {"evaluations", p.evaluations},
-                     {"best", exact_json(p.best)},
-                     {"batch_best", exact_json(p.batch_best)},
-                     {"batch_median", exact_json(p.batch_median)},
-                     {"seconds", exact_json(p.seconds)}});
-  }
+  nlohmann::json curve = to_json(checkpoint.curve);
   return {{"format", kCheckpointFormat},         {"version", TrainingCheckpoint::kFormatVersion},
           {"gainsched_version", kVersion},       {"experiment", checkpoint.experiment},
           {"controller", checkpoint.controller}, {"spec", checkpoint.spec},
@@ -107,16 +105,7 @@ TrainingCheckpoint checkpoint_from_json(const nlohmann::json& json, const std::s
     checkpoint.next_batch = json.at("next_batch").get<std::size_t>();
     checkpoint.failures = json.at("failures").get<std::size_t>();
     checkpoint.seconds = exact_double(json.at("seconds"), "seconds");
-    for (const auto& p : json.at("curve")) {
-      LearningCurvePoint point;
-      point.batch = p.at("batch").get<std::size_t>();
-      point.evaluations = p.at("evaluations").get<std::size_t>();
-      point.best = exact_double(p.at("best"), "curve best");
-      point.batch_best = exact_double(p.at("batch_best"), "curve batch_best");
-      point.batch_median = exact_double(p.at("batch_median"), "curve batch_median");
-      point.seconds = exact_double(p.at("seconds"), "curve seconds");
-      checkpoint.curve.push_back(point);
-    }
+    checkpoint.curve = learning_curve_from_json(json.at("curve"));
     if (checkpoint.curve.size() != checkpoint.next_batch) {
       throw ConfigError(
           fmt::format("{}: the checkpoint's curve has {} batches, its next batch "
@@ -184,6 +173,29 @@ TrainingOutcome train(const Experiment& experiment, const std::string& controlle
 TrainingOutcome train(const Experiment& experiment, const std::string& controller,
                       const TrainingSpec& spec, const TrainingRunOptions& options) {
   const auto started = std::chrono::steady_clock::now();
+  // Every rank of a distributed run evaluates (this constructor is collective), but rank 0 alone
+  // runs the optimizer, writes checkpoints and reports progress; the others serve until it sends
+  // them the outcome.
+  FitnessEvaluator evaluator(experiment, controller, spec, options.threads);
+  if (!evaluator.leads())
+    return training_outcome_from_json(nlohmann::json::parse(evaluator.serve()));
+  try {
+    TrainingOutcome outcome =
+        lead_training(experiment, controller, spec, options, evaluator, started);
+    evaluator.finish(to_json(outcome).dump());
+    return outcome;
+  } catch (...) {
+    evaluator.fail(distributed::exit_status(std::current_exception()));
+    throw;
+  }
+}
+
+namespace {
+
+TrainingOutcome lead_training(const Experiment& experiment, const std::string& controller,
+                              const TrainingSpec& spec, const TrainingRunOptions& options,
+                              FitnessEvaluator& evaluator,
+                              std::chrono::steady_clock::time_point started) {
   const TrainingCheckpoint* resume = options.resume_from ? &*options.resume_from : nullptr;
   if (resume)
     check_checkpoint_matches(*resume, experiment.name(), controller, spec);
@@ -193,7 +205,6 @@ TrainingOutcome train(const Experiment& experiment, const std::string& controlle
            std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   };
 
-  FitnessEvaluator evaluator(experiment, controller, spec, options.threads);
   const ParameterSpace space = evaluator.parameter_space();
   if (space.size() == 0) {
     throw ConfigError(
@@ -315,5 +326,7 @@ TrainingOutcome train(const Experiment& experiment, const std::string& controlle
   outcome.seconds = elapsed();
   return outcome;
 }
+
+}  // namespace
 
 }  // namespace gs

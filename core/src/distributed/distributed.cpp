@@ -1,0 +1,34 @@
+// What a distributed run shares with a single process, whichever implementation is built.
+
+#include "distributed/distributed.hpp"
+
+namespace gs::distributed {
+
+namespace {
+bool g_peers_informed = false;
+}  // namespace
+
+void note_peers_informed() {
+  g_peers_informed = true;
+}
+bool peers_informed() {
+  return g_peers_informed;
+}
+
+PeerFailure::PeerFailure(const std::string& message, int status)
+    : Error(message), status_(status) {}
+PeerFailure::~PeerFailure() = default;
+
+int exit_status(const std::exception_ptr& error) {
+  try {
+    std::rethrow_exception(error);
+  } catch (const PeerFailure& e) {
+    return e.status();
+  } catch (const ConfigError&) {
+    return 2;
+  } catch (...) {
+    return 1;
+  }
+}
+
+}  // namespace gs::distributed

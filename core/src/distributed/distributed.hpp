@@ -1,0 +1,108 @@
+#pragma once
+// The processes of a distributed run (MPI ranks) and the few collective operations gainsched
+// needs. This header names no MPI type: MPI is confined to distributed_mpi.cpp, and a build
+// without MPI (distributed_serial.cpp) is one process of rank 0, where every operation is local.
+//
+// The model is SPMD: every rank runs the same command on the same experiment. Only the
+// FitnessEvaluator hands work to other ranks; everything else runs everywhere, with rank 0 alone
+// writing files and printing.
+//
+// MPI is initialised only when the process was started by an MPI launcher (mpirun, mpiexec,
+// srun): run on its own, an MPI build behaves exactly like a build without MPI and pays no
+// MPI start-up.
+
+#include <cstddef>
+#include <exception>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "gainsched/error.hpp"
+
+namespace gs::distributed {
+
+/// Whether this gainsched was built with MPI (GAINSCHED_MPI=ON).
+bool built_with_mpi();
+
+/// Joins the job for the lifetime of the object when the process was started by an MPI
+/// launcher (MPI_Init_thread, MPI_THREAD_FUNNELED: only the main thread communicates), and
+/// leaves it (MPI_Finalize) on destruction. One per process, made in main().
+class Session {
+ public:
+  Session(int& argc, char**& argv);
+  ~Session();
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+ private:
+  bool initialised_ = false;
+};
+
+/// This process's rank and the number of ranks; 0 and 1 outside a distributed run.
+int rank();
+int size();
+inline bool is_root() {
+  return rank() == 0;
+}
+
+/// Thrown on the ranks other than the one that failed, once every rank knows of the failure:
+/// the failing rank's message is printed by rank 0, so these exit quietly with `status()`.
+class PeerFailure : public Error {
+ public:
+  PeerFailure(const std::string& message, int status);
+  ~PeerFailure() override;
+  int status() const { return status_; }
+
+ private:
+  int status_;
+};
+
+/// The exit status the CLI gives an error: 2 for bad input (ConfigError), 1 otherwise.
+int exit_status(const std::exception_ptr& error);
+
+/// Collective: every rank says whether its part of a step (`what`, e.g. "loading the
+/// experiment") failed. If none did, returns. Otherwise throws on every rank, so that all leave
+/// together and none waits for the others: on rank 0 an error of the same status whose message
+/// names the rank that failed (the lowest, with its message), elsewhere a PeerFailure.
+void agree(const std::exception_ptr& local, const std::string& what);
+
+/// Runs `step`, then agree()s on its outcome: the wrapper for work before a collective that can
+/// fail on some ranks only (a file missing or a plugin that does not load on one node).
+template <class Step>
+auto collectively(const std::string& what, Step&& step) -> decltype(step()) {
+  std::exception_ptr error;
+  if constexpr (std::is_void_v<decltype(step())>) {
+    try {
+      step();
+    } catch (...) {
+      error = std::current_exception();
+    }
+    agree(error, what);
+  } else {
+    decltype(step()) result{};
+    try {
+      result = step();
+    } catch (...) {
+      error = std::current_exception();
+    }
+    agree(error, what);
+    return result;
+  }
+}
+
+/// Records that every other rank knows the run is ending with an error (agree() failed, or
+/// rank 0 told them): main() can then return its status instead of aborting the job.
+void note_peers_informed();
+bool peers_informed();
+
+/// Collective: rank 0's `bytes` replace every other rank's.
+void broadcast(std::string& bytes);
+
+/// Collective: on rank 0, every rank's `bytes` in rank order; elsewhere, an empty vector.
+std::vector<std::string> gather(const std::string& bytes);
+
+/// Ends every rank of the job now, with `status`, after printing `message` to stderr. For an
+/// error after which the other ranks may be waiting in a collective this rank will never reach.
+[[noreturn]] void abort_job(const std::string& message, int status);
+
+}  // namespace gs::distributed

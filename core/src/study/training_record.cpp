@@ -1,0 +1,79 @@
+#include "training_record.hpp"
+
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "gainsched/atomic_file.hpp"
+#include "gainsched/error.hpp"
+
+namespace gs::detail {
+
+namespace {
+
+constexpr const char* kRecordFormat = "gainsched-finished-training";
+constexpr int kRecordVersion = 1;
+
+}  // namespace
+
+void write_training_record(const std::filesystem::path& file, const std::string& experiment,
+                           const std::string& controller, const TrainingSpec& spec,
+                           const TrainingOutcome& outcome) {
+  const nlohmann::json record{{"format", kRecordFormat},
+                              {"version", kRecordVersion},
+                              {"experiment", experiment},
+                              {"controller", controller},
+                              {"spec", training_fingerprint(spec)},
+                              {"outcome", to_json(outcome)}};
+  write_file_atomically(file, record.dump(1) + "\n");
+}
+
+TrainingOutcome read_training_record(const std::filesystem::path& file,
+                                     const std::string& experiment, const std::string& controller,
+                                     const TrainingSpec& spec) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in)
+    throw ConfigError(fmt::format("cannot read the training record '{}'", file.string()));
+  std::stringstream text;
+  text << in.rdbuf();
+  nlohmann::json record;
+  try {
+    record = nlohmann::json::parse(text.str());
+  } catch (const nlohmann::json::exception& e) {
+    throw ConfigError(fmt::format("'{}' is not a training record: {}", file.string(), e.what()));
+  }
+  if (!record.is_object() || record.value("format", "") != kRecordFormat ||
+      record.value("version", 0) != kRecordVersion) {
+    throw ConfigError(fmt::format("'{}' is not a training record of format {} version {}",
+                                  file.string(), kRecordFormat, kRecordVersion));
+  }
+  std::string differences;
+  const auto differ = [&](const std::string& what, const nlohmann::json& now,
+                          const nlohmann::json& recorded) {
+    if (now != recorded) {
+      differences += fmt::format("{}{} {} (recorded: {})", differences.empty() ? "" : ", ", what,
+                                 now.dump(), recorded.dump());
+    }
+  };
+  differ("experiment", experiment, record.value("experiment", nlohmann::json()));
+  differ("controller", controller, record.value("controller", nlohmann::json()));
+  const nlohmann::json now = training_fingerprint(spec);
+  const nlohmann::json recorded = record.value("spec", nlohmann::json::object());
+  for (const auto& [key, value] : now.items()) {
+    differ("training " + key, value, recorded.value(key, nlohmann::json()));
+  }
+  if (!differences.empty()) {
+    throw ConfigError(fmt::format("'{}' records another training than this run's: {}",
+                                  file.string(), differences));
+  }
+  try {
+    return training_outcome_from_json(record.at("outcome"));
+  } catch (const std::exception& e) {
+    throw ConfigError(
+        fmt::format("'{}': not a valid training record: {}", file.string(), e.what()));
+  }
+}
+
+}  // namespace gs::detail

@@ -1,0 +1,1 @@
+gainsched_add_plugin(first_order KIND plant SOURCES first_order.cpp)

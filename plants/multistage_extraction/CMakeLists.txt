@@ -1,0 +1,1 @@
+gainsched_add_plugin(multistage_extraction KIND plant SOURCES multistage_extraction.cpp)

@@ -1,0 +1,4 @@
+# Physics tests of the plant plugins in plants/: each loads its plugin from the build tree.
+foreach(plant first_order cstr_seborg four_tank multistage_extraction)
+  gainsched_add_test(${plant}_test SOURCES ${plant}_test.cpp)
+endforeach()
