@@ -79,7 +79,7 @@ set -x
 cmake -S "${root}" -B "${build_dir}" "${cmake_args[@]}" "-DGAINSCHED_MPI=$( ((sanitize || tsan)) && echo OFF || echo ON)"
 if ((tsan)); then
   # The executables holding those tests (their plugins and the CLI come with them).
-  mapfile -t tsan_targets < <(grep -lE "TEST(_F)?\((${tsan_tests})," -r "${root}/tests" \
+  mapfile -t tsan_targets < <(grep -lE "TEST(_F|_P)?\((${tsan_tests})[A-Za-z]*," -r "${root}/tests" \
                                 --include='*.cpp' | xargs -n1 basename | sed 's/\.cpp$//')
   if ((${#tsan_targets[@]} == 0)); then
     echo "test.sh: no test matches '${tsan_tests}'" >&2
