@@ -28,4 +28,6 @@ function(gainsched_add_plugin name)
   include(GNUInstallDirs)
   install(TARGETS ${target} LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}/gainsched/plugins")
   set_property(GLOBAL APPEND PROPERTY GAINSCHED_PLUGIN_TARGETS ${target})
+  # So that the caller can link more libraries to the plugin it just declared.
+  set(GAINSCHED_LAST_PLUGIN_TARGET ${target} PARENT_SCOPE)
 endfunction()
