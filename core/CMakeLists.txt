@@ -43,6 +43,8 @@ add_library(gainsched SHARED
   src/training/training_outcome.cpp
   src/study/study_plan.cpp
   src/study/study_runner.cpp
+  src/study/study_trainings.cpp
+  src/study/policy_evaluation.cpp
   src/study/training_record.cpp
   src/study/study_report.cpp
   src/study/plots.cpp

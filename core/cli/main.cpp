@@ -28,14 +28,14 @@ int report(const std::exception_ptr& error) {
   } catch (...) {
     message = "unknown error";
   }
-  if (distributed::size() == 1) {
+  if (distributed::job_size() == 1) {
     std::fprintf(stderr, "error: %s\n", message.c_str());
     return status;
   }
-  const std::string text = distributed::is_root()
-                               ? fmt::format("error: {}", message)
-                               : fmt::format("error: rank {} of {}: {}", distributed::rank(),
-                                             distributed::size(), message);
+  const std::string text =
+      distributed::is_job_root()
+          ? fmt::format("error: {}", message)
+          : fmt::format("error: {}: {}", distributed::describe_rank(distributed::rank()), message);
   if (!distributed::peers_informed())
     distributed::abort_job(text, status);
   std::fprintf(stderr, "%s\n", text.c_str());

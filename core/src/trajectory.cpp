@@ -11,14 +11,23 @@ namespace gs {
 
 std::size_t Trajectory::column(const std::string& name) const {
   auto it = std::find(columns_.begin(), columns_.end(), name);
-  if (it == columns_.end()) throw Error(fmt::format("trajectory has no column '{}'", name));
+  if (it == columns_.end())
+    throw Error(fmt::format("trajectory has no column '{}'", name));
   return static_cast<std::size_t>(it - columns_.begin());
+}
+
+Trajectory::Trajectory(std::vector<std::string> columns, std::vector<double> values)
+    : columns_(std::move(columns)), values_(std::move(values)) {
+  if (columns_.empty() ? !values_.empty() : values_.size() % columns_.size() != 0) {
+    throw Error(fmt::format("a trajectory of {} values cannot fill rows of {} columns",
+                            values_.size(), columns_.size()));
+  }
 }
 
 void Trajectory::append(const std::vector<double>& row) {
   if (row.size() != columns_.size()) {
-    throw Error(fmt::format("trajectory row has {} values for {} columns", row.size(),
-                            columns_.size()));
+    throw Error(
+        fmt::format("trajectory row has {} values for {} columns", row.size(), columns_.size()));
   }
   values_.insert(values_.end(), row.begin(), row.end());
 }
@@ -26,13 +35,15 @@ void Trajectory::append(const std::vector<double>& row) {
 void Trajectory::write_csv(const std::filesystem::path& file) const {
   std::string text;
   for (std::size_t c = 0; c < columns_.size(); ++c) {
-    if (c > 0) text += ',';
+    if (c > 0)
+      text += ',';
     text += columns_[c];
   }
   text += '\n';
   for (std::size_t r = 0; r < rows(); ++r) {
     for (std::size_t c = 0; c < columns_.size(); ++c) {
-      if (c > 0) text += ',';
+      if (c > 0)
+        text += ',';
       text += fmt::format("{:.17g}", at(r, c));
     }
     text += '\n';

@@ -87,6 +87,9 @@ struct StudyRunOptions {
   bool resume = false;
 };
 
+/// In a distributed run (docs/distributed.md) every rank calls this: the trainings are shared
+/// out in teams of ranks and the evaluations over every rank, and rank 0 alone gets the
+/// evaluations (the other ranks' results hold the policies only).
 StudyResult run_study(const Experiment& experiment, const StudyPlan& plan,
                       const StudyRunOptions& options);
 

@@ -12,11 +12,17 @@ class Trajectory {
  public:
   Trajectory() = default;
   explicit Trajectory(std::vector<std::string> columns) : columns_(std::move(columns)) {}
+  /// A trajectory of `values`, row after row; gs::Error unless they fill whole rows.
+  Trajectory(std::vector<std::string> columns, std::vector<double> values);
 
   const std::vector<std::string>& columns() const { return columns_; }
   std::size_t column(const std::string& name) const;  ///< throws gs::Error when absent
   std::size_t rows() const { return columns_.empty() ? 0 : values_.size() / columns_.size(); }
-  double at(std::size_t row, std::size_t column) const { return values_[row * columns_.size() + column]; }
+  /// Every value, row after row.
+  const std::vector<double>& values() const { return values_; }
+  double at(std::size_t row, std::size_t column) const {
+    return values_[row * columns_.size() + column];
+  }
 
   /// Appends a row; `row` has one value per column.
   void append(const std::vector<double>& row);

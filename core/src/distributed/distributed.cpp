@@ -19,6 +19,17 @@ PeerFailure::PeerFailure(const std::string& message, int status)
     : Error(message), status_(status) {}
 PeerFailure::~PeerFailure() = default;
 
+int Teams::first_rank_of(int team, int count, int job_size) {
+  return static_cast<int>(static_cast<long long>(team) * job_size / count);
+}
+
+int Teams::team_of(int job_rank, int count, int job_size) {
+  int team = count - 1;
+  while (team > 0 && first_rank_of(team, count, job_size) > job_rank)
+    --team;
+  return team;
+}
+
 int exit_status(const std::exception_ptr& error) {
   try {
     std::rethrow_exception(error);

@@ -3,9 +3,14 @@
 // needs. This header names no MPI type: MPI is confined to distributed_mpi.cpp, and a build
 // without MPI (distributed_serial.cpp) is one process of rank 0, where every operation is local.
 //
-// The model is SPMD: every rank runs the same command on the same experiment. Only the
-// FitnessEvaluator hands work to other ranks; everything else runs everywhere, with rank 0 alone
-// writing files and printing.
+// The model is SPMD: every rank runs the same command on the same experiment. Two places hand
+// work to other ranks: the FitnessEvaluator (the members of a batch, over the ranks of a team) and
+// the study runner (whole trainings, one team each, and the evaluation rollouts). Everything else
+// runs everywhere, with rank 0 of the job alone writing files and printing.
+//
+// A team is a set of consecutive ranks that trains together. Outside a Teams scope the whole job
+// is one team; inside one, rank(), size() and the collectives below act within this process's
+// team, so a training runs the same code whether it has the job or a part of it.
 //
 // MPI is initialised only when the process was started by an MPI launcher (mpirun, mpiexec,
 // srun): run on its own, an MPI build behaves exactly like a build without MPI and pays no
@@ -13,6 +18,7 @@
 
 #include <cstddef>
 #include <exception>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -38,12 +44,63 @@ class Session {
   bool initialised_ = false;
 };
 
-/// This process's rank and the number of ranks; 0 and 1 outside a distributed run.
+/// This process's rank in its team and the size of the team; 0 and 1 outside a distributed run.
 int rank();
 int size();
 inline bool is_root() {
   return rank() == 0;
 }
+
+/// This process's rank in the job and the number of ranks of the job, whatever team is in scope.
+int job_rank();
+int job_size();
+inline bool is_job_root() {
+  return job_rank() == 0;
+}
+
+/// "rank 4 of 6": rank `team_rank` of this process's team as the job numbers it, for messages.
+std::string describe_rank(int team_rank);
+
+/// Splits the job into `count` teams of consecutive ranks, as even as can be, for the lifetime of
+/// the object. Collective over the whole job; `count` in [1, job_size()]. Not nested.
+class Teams {
+ public:
+  explicit Teams(int count);
+  ~Teams();
+  Teams(const Teams&) = delete;
+  Teams& operator=(const Teams&) = delete;
+
+  int count() const { return count_; }
+  /// This process's team, in [0, count()).
+  int mine() const { return mine_; }
+  /// The team of rank `job_rank` when the job is split into `count`; its first rank leads it.
+  static int team_of(int job_rank, int count, int job_size);
+  static int first_rank_of(int team, int count, int job_size);
+
+ private:
+  int count_;
+  int mine_;
+};
+
+/// Letters to rank 0 of the job, outside every collective and whatever team either is in: how
+/// the teams of a study report what they finished while rank 0 trains too. Letters from one rank
+/// arrive in the order they were posted.
+struct Letter {
+  int from = 0;  ///< the sender's rank in the job
+  std::string bytes;
+};
+/// On a rank other than 0 of the job: sends `bytes` without waiting for rank 0 to take them.
+void post_to_job_root(std::string bytes);
+/// Waits until rank 0 has taken every letter this rank posted (before this rank leaves the job).
+void flush_posts();
+/// On rank 0 of the job: a letter that has arrived, if any.
+std::optional<Letter> poll_letter();
+/// On rank 0 of the job: the next letter, waiting for it.
+Letter wait_for_letter();
+
+/// For a rank whose failure rank 0 of the job has been told of: waits for rank 0 to end the job
+/// (abort_job), which it does once it has printed the failure.
+[[noreturn]] void wait_for_abort();
 
 /// Thrown on the ranks other than the one that failed, once every rank knows of the failure:
 /// the failing rank's message is printed by rank 0, so these exit quietly with `status()`.

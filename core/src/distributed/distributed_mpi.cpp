@@ -7,6 +7,8 @@
 #include <climits>
 #include <cstdio>
 #include <cstdlib>
+#include <list>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -16,9 +18,24 @@ namespace gs::distributed {
 
 namespace {
 
+// The job (a duplicate of MPI_COMM_WORLD) and the team in scope, which is the job outside a
+// Teams scope. Teams are consecutive ranks, so a team rank is the job rank less the team's first.
+MPI_Comm g_job = MPI_COMM_NULL;
+int g_job_rank = 0;
+int g_job_size = 1;
 MPI_Comm g_comm = MPI_COMM_NULL;
 int g_rank = 0;
 int g_size = 1;
+int g_team_first = 0;
+
+// Tags: agree()'s failure message travels within a team, letters within the job; kNever is sent
+// by no one, for a rank that waits to be aborted.
+constexpr int kFailureTag = 1;
+constexpr int kLetterTag = 2;
+constexpr int kNeverTag = 3;
+
+// Letters posted and not yet known to be received, with their buffers, which MPI reads until then.
+std::list<std::pair<std::string, MPI_Request>> g_posted;
 
 // Set by mpirun/mpiexec of Open MPI, MPICH and Intel MPI, and by srun --mpi=pmi2/pmix. A process
 // started otherwise is a single process, and MPI_Init would cost it a second (Open MPI's
@@ -51,9 +68,12 @@ Session::Session(int& argc, char**& argv) {
   int provided = 0;
   MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
   initialised_ = true;
-  MPI_Comm_dup(MPI_COMM_WORLD, &g_comm);
-  MPI_Comm_rank(g_comm, &g_rank);
-  MPI_Comm_size(g_comm, &g_size);
+  MPI_Comm_dup(MPI_COMM_WORLD, &g_job);
+  MPI_Comm_rank(g_job, &g_job_rank);
+  MPI_Comm_size(g_job, &g_job_size);
+  g_comm = g_job;
+  g_rank = g_job_rank;
+  g_size = g_job_size;
   if (provided < MPI_THREAD_FUNNELED) {
     // Worker threads never call MPI, but they run while the main thread waits in it.
     abort_job("error: this MPI library does not support threads (MPI_THREAD_FUNNELED)", 1);
@@ -63,7 +83,8 @@ Session::Session(int& argc, char**& argv) {
 Session::~Session() {
   if (!initialised_)
     return;
-  MPI_Comm_free(&g_comm);
+  flush_posts();
+  MPI_Comm_free(&g_job);
   MPI_Finalize();
 }
 
@@ -72,6 +93,105 @@ int rank() {
 }
 int size() {
   return g_size;
+}
+int job_rank() {
+  return g_job_rank;
+}
+int job_size() {
+  return g_job_size;
+}
+
+Teams::Teams(int count) : count_(count), mine_(0) {
+  if (count < 1 || count > g_job_size) {
+    throw Error(fmt::format("cannot split {} rank(s) into {} team(s)", g_job_size, count));
+  }
+  if (g_comm != g_job)
+    throw Error("teams within teams are not supported");
+  mine_ = team_of(g_job_rank, count, g_job_size);
+  if (g_job == MPI_COMM_NULL)
+    return;  // one process, not started by a launcher: the job is the team
+  MPI_Comm team = MPI_COMM_NULL;
+  MPI_Comm_split(g_job, mine_, g_job_rank, &team);
+  g_comm = team;
+  MPI_Comm_rank(g_comm, &g_rank);
+  MPI_Comm_size(g_comm, &g_size);
+  g_team_first = first_rank_of(mine_, count, g_job_size);
+}
+
+Teams::~Teams() {
+  if (g_comm == g_job)
+    return;
+  MPI_Comm_free(&g_comm);
+  g_comm = g_job;
+  g_rank = g_job_rank;
+  g_size = g_job_size;
+  g_team_first = 0;
+}
+
+void post_to_job_root(std::string bytes) {
+  if (g_job_rank == 0 || g_job == MPI_COMM_NULL)
+    throw Error("post_to_job_root called on rank 0 of the job");
+  // Letters already taken free their buffers here, so a long study does not accumulate them.
+  for (auto it = g_posted.begin(); it != g_posted.end();) {
+    int done = 0;
+    MPI_Test(&it->second, &done, MPI_STATUS_IGNORE);
+    it = done ? g_posted.erase(it) : std::next(it);
+  }
+  auto& letter = g_posted.emplace_back(std::move(bytes), MPI_REQUEST_NULL);
+  MPI_Isend(letter.first.data(), checked_count(letter.first.size()), MPI_CHAR, 0, kLetterTag, g_job,
+            &letter.second);
+}
+
+void flush_posts() {
+  for (auto& letter : g_posted)
+    MPI_Wait(&letter.second, MPI_STATUS_IGNORE);
+  g_posted.clear();
+}
+
+namespace {
+
+Letter receive_letter(const MPI_Status& probed) {
+  int length = 0;
+  MPI_Get_count(&probed, MPI_CHAR, &length);
+  Letter letter;
+  letter.from = probed.MPI_SOURCE;
+  letter.bytes.resize(static_cast<std::size_t>(length));
+  MPI_Recv(letter.bytes.data(), length, MPI_CHAR, probed.MPI_SOURCE, kLetterTag, g_job,
+           MPI_STATUS_IGNORE);
+  return letter;
+}
+
+}  // namespace
+
+std::optional<Letter> poll_letter() {
+  if (g_job == MPI_COMM_NULL)
+    return std::nullopt;
+  int waiting = 0;
+  MPI_Status probed;
+  MPI_Iprobe(MPI_ANY_SOURCE, kLetterTag, g_job, &waiting, &probed);
+  if (!waiting)
+    return std::nullopt;
+  return receive_letter(probed);
+}
+
+Letter wait_for_letter() {
+  if (g_job == MPI_COMM_NULL || g_job_size == 1)
+    throw Error("wait_for_letter in a job of one rank: no one can write");
+  MPI_Status probed;
+  MPI_Probe(MPI_ANY_SOURCE, kLetterTag, g_job, &probed);
+  return receive_letter(probed);
+}
+
+void wait_for_abort() {
+  if (g_job != MPI_COMM_NULL && g_job_size > 1) {
+    char never = 0;
+    MPI_Recv(&never, 1, MPI_CHAR, 0, kNeverTag, g_job, MPI_STATUS_IGNORE);
+  }
+  std::abort();  // rank 0 sent what it never sends, or there is no rank 0 to wait for
+}
+
+std::string describe_rank(int team_rank) {
+  return fmt::format("rank {} of {}", g_team_first + team_rank, g_job_size);
 }
 
 void agree(const std::exception_ptr& local, const std::string& what) {
@@ -95,10 +215,10 @@ void agree(const std::exception_ptr& local, const std::string& what) {
   if (failed == 0) {
     if (g_rank == 0)
       std::rethrow_exception(local);
-    throw PeerFailure(fmt::format("rank 0 failed while {}", what), status);
+    throw PeerFailure(fmt::format("{} failed while {}", describe_rank(0), what), status);
   }
   // The lowest failing rank sends its message to rank 0, which prints it.
-  constexpr int kTag = 1;
+  constexpr int kTag = kFailureTag;
   if (g_rank == failed) {
     std::string message;
     try {
@@ -117,12 +237,12 @@ void agree(const std::exception_ptr& local, const std::string& what) {
     std::string message(static_cast<std::size_t>(length), '\0');
     MPI_Recv(message.data(), length, MPI_CHAR, failed, kTag, g_comm, MPI_STATUS_IGNORE);
     const std::string text =
-        fmt::format("rank {} of {} failed while {}: {}", failed, g_size, what, message);
+        fmt::format("{} failed while {}: {}", describe_rank(failed), what, message);
     if (status == 2)
       throw ConfigError(text);
     throw Error(text);
   }
-  throw PeerFailure(fmt::format("rank {} failed while {}", failed, what), status);
+  throw PeerFailure(fmt::format("{} failed while {}", describe_rank(failed), what), status);
 }
 
 void broadcast(std::string& bytes) {
@@ -160,7 +280,7 @@ std::vector<std::string> gather(const std::string& bytes) {
 void abort_job(const std::string& message, int status) {
   std::fprintf(stderr, "%s\n", message.c_str());
   std::fflush(stderr);
-  if (g_comm == MPI_COMM_NULL)
+  if (g_job == MPI_COMM_NULL)
     std::exit(status);
   MPI_Abort(MPI_COMM_WORLD, status);
   std::exit(status);  // MPI_Abort does not return; this keeps [[noreturn]] honest

@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include <fmt/format.h>
+
 #include "distributed/distributed.hpp"
 
 namespace gs::distributed {
@@ -19,6 +21,37 @@ int rank() {
 }
 int size() {
   return 1;
+}
+
+int job_rank() {
+  return 0;
+}
+int job_size() {
+  return 1;
+}
+
+std::string describe_rank(int team_rank) {
+  return fmt::format("rank {} of 1", team_rank);
+}
+
+Teams::Teams(int count) : count_(count), mine_(0) {
+  if (count != 1)
+    throw Error(fmt::format("cannot split 1 rank into {} teams", count));
+}
+Teams::~Teams() = default;
+
+void post_to_job_root(std::string /*bytes*/) {
+  throw Error("post_to_job_root called in a single process (rank 0 of the job)");
+}
+void flush_posts() {}
+std::optional<Letter> poll_letter() {
+  return std::nullopt;
+}
+Letter wait_for_letter() {
+  throw Error("wait_for_letter in a single process: no one can write");
+}
+void wait_for_abort() {
+  std::abort();  // a single process has no rank 0 but itself to wait for
 }
 
 void agree(const std::exception_ptr& local, const std::string& /*what*/) {

@@ -201,7 +201,7 @@ std::vector<double> FitnessEvaluator::evaluate(const std::vector<Candidate>& can
     const auto status = reply.get<std::int32_t>();
     if (status != 0) {
       if (remote_error.empty()) {
-        remote_error = fmt::format("rank {} of {}: {}", r, ranks, reply.rest());
+        remote_error = fmt::format("{}: {}", distributed::describe_rank(r), reply.rest());
         remote_status = status;
       }
       continue;

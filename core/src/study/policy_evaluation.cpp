@@ -1,0 +1,157 @@
+#include "policy_evaluation.hpp"
+
+#include <algorithm>
+#include <memory>
+#include <numeric>
+#include <optional>
+#include <span>
+#include <thread>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "distributed/distributed.hpp"
+#include "gainsched/closed_loop.hpp"
+#include "gainsched/error.hpp"
+#include "gainsched/experiment.hpp"
+#include "gainsched/optimizer.hpp"
+#include "gainsched/random.hpp"
+#include "gainsched/thread_pool.hpp"
+
+namespace gs::detail {
+
+namespace {
+
+// An evaluation with the log lines of its failed rollouts, which rank 0 prints in order.
+struct EvaluatedPair {
+  StudyEvaluation evaluation;
+  std::vector<std::string> notes;
+};
+
+EvaluatedPair evaluate_pair(ClosedLoop& loop, const StudyPlan& plan, const StudyPolicy& policy,
+                            const Scenario& scenario) {
+  EvaluatedPair pair;
+  StudyEvaluation& evaluation = pair.evaluation;
+  evaluation.controller = policy.controller;
+  evaluation.seed_index = policy.seed_index;
+  evaluation.scenario = scenario.name;
+  evaluation.first_rollout = Trajectory(loop.trajectory_columns());
+  loop.controller().set_parameters(policy.parameters);
+  for (std::size_t rep = 0; rep < plan.reps; ++rep) {
+    // The same noise for every policy: rollout `rep` is a paired comparison.
+    const std::uint64_t seed = derive_seed(plan.seed, {rep});
+    try {
+      const EpisodeResult episode =
+          loop.run(scenario, seed, plan.noise, rep == 0 ? &evaluation.first_rollout : nullptr);
+      evaluation.rewards.push_back(-episode.total_cost);
+    } catch (const IntegrationError& e) {
+      ++evaluation.failed_reps;
+      pair.notes.push_back(fmt::format("{} seed {} on {}: rollout {} failed: {}", policy.controller,
+                                       policy.seed_index, scenario.name, rep, e.what()));
+    }
+  }
+  evaluation.mean_reward =
+      evaluation.rewards.empty()
+          ? std::nan("")
+          : std::accumulate(evaluation.rewards.begin(), evaluation.rewards.end(), 0.0) /
+                static_cast<double>(evaluation.rewards.size());
+  return pair;
+}
+
+// Every double as its bits (exact_json), so rank 0 writes what the rank that ran it computed.
+nlohmann::json to_json(const EvaluatedPair& pair) {
+  const StudyEvaluation& e = pair.evaluation;
+  return {{"rewards", exact_json(std::span<const double>(e.rewards))},
+          {"mean_reward", exact_json(e.mean_reward)},
+          {"failed_reps", e.failed_reps},
+          {"columns", e.first_rollout.columns()},
+          {"first_rollout", exact_json(std::span<const double>(e.first_rollout.values()))},
+          {"notes", pair.notes}};
+}
+
+EvaluatedPair pair_from_json(const nlohmann::json& json, const StudyPolicy& policy,
+                             const std::string& scenario) {
+  EvaluatedPair pair;
+  StudyEvaluation& e = pair.evaluation;
+  e.controller = policy.controller;
+  e.seed_index = policy.seed_index;
+  e.scenario = scenario;
+  e.rewards = exact_doubles(json.at("rewards"), "rewards");
+  e.mean_reward = exact_double(json.at("mean_reward"), "mean_reward");
+  e.failed_reps = json.at("failed_reps").get<std::size_t>();
+  e.first_rollout = Trajectory(json.at("columns").get<std::vector<std::string>>(),
+                               exact_doubles(json.at("first_rollout"), "first_rollout"));
+  pair.notes = json.at("notes").get<std::vector<std::string>>();
+  return pair;
+}
+
+// Pairs [first, last) of `count` are rank r's: contiguous slices, as even as can be.
+std::pair<std::size_t, std::size_t> slice(std::size_t count, int rank, int ranks) {
+  const auto r = static_cast<std::size_t>(rank);
+  const auto n = static_cast<std::size_t>(ranks);
+  return {count * r / n, count * (r + 1) / n};
+}
+
+}  // namespace
+
+std::vector<StudyEvaluation> evaluate_policies(const Experiment& experiment, const StudyPlan& plan,
+                                               const std::vector<StudyPolicy>& policies,
+                                               std::size_t threads, const StudyLog& log) {
+  const std::size_t scenarios = plan.test_scenarios.size();
+  const std::size_t count = policies.size() * scenarios;
+  const int ranks = distributed::job_size();
+  const auto [first, last] = slice(count, distributed::job_rank(), ranks);
+
+  std::vector<EvaluatedPair> mine(last - first);
+  distributed::collectively("evaluating the policies", [&] {
+    // The loops are made here, on one thread: a plugin's factory need not be thread-safe.
+    std::vector<std::unique_ptr<ClosedLoop>> loops;
+    for (std::size_t pair = first; pair < last; ++pair) {
+      loops.push_back(std::make_unique<ClosedLoop>(
+          experiment.plant(), experiment.loop(), experiment.integrator(),
+          experiment.create_controller(policies[pair / scenarios].controller)));
+    }
+    const std::size_t wanted =
+        threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : threads;
+    ThreadPool pool(std::clamp<std::size_t>(mine.size(), 1, wanted));
+    pool.run(mine.size(), [&](std::size_t task, std::size_t /*worker*/) {
+      const std::size_t pair = first + task;
+      mine[task] = evaluate_pair(*loops[task], plan, policies[pair / scenarios],
+                                 experiment.scenario(plan.test_scenarios[pair % scenarios]));
+    });
+  });
+
+  std::vector<EvaluatedPair> all;
+  if (ranks == 1) {
+    all = std::move(mine);
+  } else {
+    nlohmann::json part = nlohmann::json::array();
+    for (const auto& pair : mine)
+      part.push_back(to_json(pair));
+    const std::vector<std::string> parts = distributed::gather(part.dump());
+    if (!distributed::is_job_root())
+      return {};
+    for (int r = 0; r < ranks; ++r) {
+      const auto [begin, end] = slice(count, r, ranks);
+      const nlohmann::json received = nlohmann::json::parse(parts[static_cast<std::size_t>(r)]);
+      if (received.size() != end - begin) {
+        throw Error(fmt::format("rank {} returned {} evaluations for pairs [{}, {})", r,
+                                received.size(), begin, end));
+      }
+      for (std::size_t pair = begin; pair < end; ++pair) {
+        all.push_back(pair_from_json(received[pair - begin], policies[pair / scenarios],
+                                     plan.test_scenarios[pair % scenarios]));
+      }
+    }
+  }
+
+  std::vector<StudyEvaluation> evaluations;
+  for (auto& pair : all) {
+    for (const auto& note : pair.notes)
+      log(note);
+    evaluations.push_back(std::move(pair.evaluation));
+  }
+  return evaluations;
+}
+
+}  // namespace gs::detail
