@@ -25,7 +25,8 @@ namespace {
 
 nlohmann::json read_policy(const std::string& file) {
   std::ifstream in(file);
-  if (!in) throw ConfigError(fmt::format("cannot read policy file '{}'", file));
+  if (!in)
+    throw ConfigError(fmt::format("cannot read policy file '{}'", file));
   try {
     return nlohmann::json::parse(in);
   } catch (const nlohmann::json::parse_error& e) {
@@ -42,7 +43,8 @@ int evaluate(const EvaluateOptions& options) {
   const Scenario& scenario = experiment->scenario(scenario_name);
   const bool noise = options.noise != "off" && experiment->loop().noise.active();
   const std::uint64_t seed = options.seed.value_or(defaults.seed);
-  if (options.reps == 0) throw ConfigError("--reps must be at least 1");
+  if (options.reps == 0)
+    throw ConfigError("--reps must be at least 1");
 
   auto controller = experiment->create_controller(options.controller);
   if (!options.policy.empty()) {
@@ -68,31 +70,33 @@ int evaluate(const EvaluateOptions& options) {
   std::vector<double> rewards;
   for (std::size_t rep = 0; rep < options.reps; ++rep) {
     const std::uint64_t rep_seed = derive_seed(seed, {rep});
-    const EpisodeResult result = loop.run(scenario, rep_seed, noise, rep == 0 ? &trajectory : nullptr);
+    const EpisodeResult result =
+        loop.run(scenario, rep_seed, noise, rep == 0 ? &trajectory : nullptr);
     rewards.push_back(-result.total_cost);
   }
   const double mean = std::accumulate(rewards.begin(), rewards.end(), 0.0) / rewards.size();
   double variance = 0.0;
-  for (double r : rewards) variance += (r - mean) * (r - mean);
+  for (double r : rewards)
+    variance += (r - mean) * (r - mean);
   const double stddev = rewards.size() > 1 ? std::sqrt(variance / (rewards.size() - 1)) : 0.0;
   const auto [low, high] = std::minmax_element(rewards.begin(), rewards.end());
 
   trajectory.write_csv(out / "trajectory.csv");
-  const nlohmann::json summary{{"gainsched_version", kVersion},
-                               {"experiment", experiment->name()},
-                               {"controller", options.controller},
-                               {"policy", options.policy},
-                               {"scenario", scenario_name},
-                               {"noise", noise},
-                               {"seed", seed},
-                               {"reps", options.reps},
-                               {"rewards", rewards},
-                               {"reward_mean", mean},
-                               {"reward_std", stddev},
-                               {"reward_min", *low},
-                               {"reward_max", *high},
-                               {"scenarios",
-                                {{scenario_name, {{"total_cost", -mean}, {"reward", mean}}}}}};
+  const nlohmann::json summary{
+      {"gainsched_version", kVersion},
+      {"experiment", experiment->name()},
+      {"controller", options.controller},
+      {"policy", options.policy},
+      {"scenario", scenario_name},
+      {"noise", noise},
+      {"seed", seed},
+      {"reps", options.reps},
+      {"rewards", rewards},
+      {"reward_mean", mean},
+      {"reward_std", stddev},
+      {"reward_min", *low},
+      {"reward_max", *high},
+      {"scenarios", {{scenario_name, {{"total_cost", -mean}, {"reward", mean}}}}}};
   write_file_atomically(out / "summary.json", summary.dump(2) + "\n");
   std::printf("%s\n", fmt::format("{} on {} ({} rep(s), noise {}): reward {:.6g} +- {:.2g} (min "
                                   "{:.6g}, max {:.6g})",

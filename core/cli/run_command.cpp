@@ -1,7 +1,5 @@
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include <fmt/format.h>
 
@@ -12,6 +10,7 @@
 #include "gainsched/experiment.hpp"
 #include "gainsched/study.hpp"
 #include "output.hpp"
+#include "stop_notice.hpp"
 
 namespace gs::cli {
 
@@ -20,11 +19,9 @@ namespace fs = std::filesystem;
 namespace {
 
 nlohmann::json read_json(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
+  const std::string text = read_file(file);
   try {
-    return nlohmann::json::parse(text.str());
+    return nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw ConfigError(fmt::format("'{}' is not a study plan: {}", file.string(), e.what()));
   }
@@ -122,6 +119,17 @@ int run(const RunOptions& options) {
                   plan.test_scenarios.size(), plan.reps,
                   plan.budget.empty() ? std::string() : fmt::format(", budget '{}'", plan.budget),
                   resuming ? fmt::format(", resuming {}", out.string()) : std::string()));
+  if (root) {
+    print_when_stopped(fmt::format(
+        "the study is unfinished; the trainings it finished, and the last checkpoints of those "
+        "it was running (training sections with checkpoint_every), are kept in {}: continue it "
+        "with\n  {}gainsched run {} --resume {}{}",
+        (out / "progress").string(), distributed::job_size() > 1 ? "mpirun -n N " : "",
+        options.experiment, out.string(),
+        distributed::job_size() > 1 ? "\n(on any number of ranks; when a rank dies, mpirun stops "
+                                      "the others with SIGTERM and says above which one it was)"
+                                    : ""));
+  }
   StudyRunOptions run;
   run.threads = options.threads;
   run.log = log;
@@ -135,6 +143,7 @@ int run(const RunOptions& options) {
       fs::remove_all(out / "progress");
     }
   });
+  stop_printing_when_stopped();
   if (!root)
     return 0;
 

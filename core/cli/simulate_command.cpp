@@ -62,22 +62,22 @@ int simulate(const SimulateOptions& options) {
        {{scenario_name, {{"total_cost", result.total_cost}, {"reward", -result.total_cost}}}}}};
   write_file_atomically(out / "summary.json", summary.dump(2) + "\n");
 
-  std::printf("%s\n", fmt::format("{} on {} ({} steps, noise {}): total cost {:.10g}, reward {:.10g}",
-                                  controller_name, scenario_name, scenario.total_steps(),
-                                  noise ? fmt::format("on, seed {}", seed) : "off",
-                                  result.total_cost, -result.total_cost)
-                          .c_str());
+  std::printf("%s\n",
+              fmt::format("{} on {} ({} steps, noise {}): total cost {:.10g}, reward {:.10g}",
+                          controller_name, scenario_name, scenario.total_steps(),
+                          noise ? fmt::format("on, seed {}", seed) : "off", result.total_cost,
+                          -result.total_cost)
+                  .c_str());
   std::printf("results in %s\n", out.string().c_str());
   return 0;
 }
 
 int validate(const std::string& file) {
   const auto experiment = Experiment::load(file);
-  std::printf("%s\n",
-              fmt::format("{}: valid ({} scenario(s), {} controller(s), plant '{}')", file,
-                          experiment->scenarios().size(), experiment->controllers().size(),
-                          experiment->plant_plugin())
-                  .c_str());
+  std::printf("%s\n", fmt::format("{}: valid ({} scenario(s), {} controller(s), plant '{}')", file,
+                                  experiment->scenarios().size(), experiment->controllers().size(),
+                                  experiment->plant_plugin())
+                          .c_str());
   return 0;
 }
 
@@ -90,7 +90,8 @@ int list_plugins() {
                 p.version.c_str(), p.file.string().c_str());
   }
   std::printf("\nsearched:");
-  for (const auto& d : loader.search_directories()) std::printf(" %s", d.string().c_str());
+  for (const auto& d : loader.search_directories())
+    std::printf(" %s", d.string().c_str());
   std::printf("\n");
   return 0;
 }

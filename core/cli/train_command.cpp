@@ -17,6 +17,7 @@
 #include "gainsched/training.hpp"
 #include "gainsched/version.hpp"
 #include "output.hpp"
+#include "stop_notice.hpp"
 
 namespace gs::cli {
 
@@ -173,6 +174,17 @@ int train(const TrainOptions& options) {
                              p.batch_best, p.batch_median, format_duration(p.seconds), remaining)
                      .c_str());
   };
+  if (root) {
+    print_when_stopped(
+        spec.checkpoint_every > 0
+            ? fmt::format("the training is unfinished; its last checkpoint (one every {} "
+                          "batches) is {}: continue it with\n  {}gainsched train {} --resume {}",
+                          spec.checkpoint_every, checkpoint_file.string(),
+                          distributed::size() > 1 ? "mpirun -n N " : "", options.experiment,
+                          out.string())
+            : std::string("the training is unfinished and kept nothing (a training section "
+                          "with checkpoint_every: N keeps a checkpoint every N batches)"));
+  }
   TrainingRunOptions run;
   run.threads = options.threads;
   run.progress = progress;
@@ -229,6 +241,7 @@ int train(const TrainOptions& options) {
       }
     }
   });
+  stop_printing_when_stopped();
   if (!root)
     return 0;
 

@@ -1,10 +1,11 @@
 #include "gainsched/atomic_file.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+#include <array>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <fcntl.h>
-#include <unistd.h>
 
 #include <fmt/format.h>
 
@@ -13,7 +14,8 @@
 namespace gs {
 
 void write_file_atomically(const std::filesystem::path& file, std::string_view contents) {
-  if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
+  if (file.has_parent_path())
+    std::filesystem::create_directories(file.parent_path());
   const std::filesystem::path temporary =
       file.parent_path() / fmt::format(".{}.tmp.{}", file.filename().string(), ::getpid());
   const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
@@ -24,7 +26,8 @@ void write_file_atomically(const std::filesystem::path& file, std::string_view c
   while (written < contents.size()) {
     const ssize_t n = ::write(fd, contents.data() + written, contents.size() - written);
     if (n < 0) {
-      if (errno == EINTR) continue;
+      if (errno == EINTR)
+        continue;
       const int error = errno;
       ::close(fd);
       ::unlink(temporary.c_str());
@@ -44,6 +47,31 @@ void write_file_atomically(const std::filesystem::path& file, std::string_view c
     throw Error(fmt::format("cannot rename '{}' to '{}': {}", temporary.string(), file.string(),
                             std::strerror(error)));
   }
+}
+
+std::string read_file(const std::filesystem::path& file) {
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
+    throw ConfigError(fmt::format("cannot read '{}': {}", file.string(), std::strerror(errno)));
+  }
+  std::string contents;
+  std::array<char, 65536> buffer;
+  for (;;) {
+    const ssize_t n = ::read(fd, buffer.data(), buffer.size());
+    if (n == 0)
+      break;
+    if (n < 0) {
+      if (errno == EINTR)
+        continue;
+      // A directory opens, and fails only here (EISDIR).
+      const int error = errno;
+      ::close(fd);
+      throw ConfigError(fmt::format("cannot read '{}': {}", file.string(), std::strerror(error)));
+    }
+    contents.append(buffer.data(), static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  return contents;
 }
 
 }  // namespace gs

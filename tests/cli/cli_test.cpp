@@ -3,44 +3,30 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
 #include <sys/wait.h>
-#include <unistd.h>
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <csignal>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
-#include <thread>
-#include <vector>
+#include <string>
 
 #include <nlohmann/json.hpp>
+
+#include "cli_runner.hpp"
+#include "reference_pid.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+using gs::testing::ChildProcess;
+using gs::testing::CommandResult;
+using gs::testing::kReferencePidLoops;
+using gs::testing::read_text;
 using ::testing::HasSubstr;
 
-struct CommandResult {
-  int status = -1;
-  std::string output;  // stdout and stderr
-};
-
 CommandResult run(const std::string& arguments) {
-  const std::string command = std::string(GAINSCHED_CLI) + " " + arguments + " 2>&1";
-  CommandResult result;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (!pipe)
-    return result;
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe))
-    result.output += buffer.data();
-  const int status = ::pclose(pipe);
-  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
+  return gs::testing::run_shell(std::string(GAINSCHED_CLI) + " " + arguments);
 }
 
 const std::string kExample =
@@ -153,11 +139,7 @@ controllers:
   pid:
     plugin: pid
     settings:
-      loops:
-        - {measured: Cb, input: Tc, kp: 3.09, tau_i: 0.034, tau_d: 0.83,
-           bounds: {kp: [-5, 25], tau_i: [0, 20], tau_d: [0.01, 10]}}
-        - {measured: V, input: Fin, kp: 0.84, tau_i: 1.85, tau_d: 0.08,
-           bounds: {kp: [0, 1], tau_i: [0, 2], tau_d: [0.01, 1]}}
+      )" + kReferencePidLoops + R"(
     training:
       optimizer: random_search
       settings: {batch_size: 4}
@@ -203,11 +185,7 @@ controllers:
   tuned:
     plugin: pid
     settings:
-      loops:
-        - {measured: Cb, input: Tc, kp: 3.09, tau_i: 0.034, tau_d: 0.83,
-           bounds: {kp: [-5, 25], tau_i: [0, 20], tau_d: [0.01, 10]}}
-        - {measured: V, input: Fin, kp: 0.84, tau_i: 1.85, tau_d: 0.08,
-           bounds: {kp: [0, 1], tau_i: [0, 2], tau_d: [0.01, 1]}}
+      )" + kReferencePidLoops + R"(
     training:
       optimizer: random_search
       settings: {batch_size: 4}
@@ -218,11 +196,7 @@ controllers:
   reference:
     plugin: pid
     settings:
-      loops:
-        - {measured: Cb, input: Tc, kp: 3.09, tau_i: 0.034, tau_d: 0.83,
-           bounds: {kp: [-5, 25], tau_i: [0, 20], tau_d: [0.01, 10]}}
-        - {measured: V, input: Fin, kp: 0.84, tau_i: 1.85, tau_d: 0.08,
-           bounds: {kp: [0, 1], tau_i: [0, 2], tau_d: [0.01, 1]}}
+      )" + kReferencePidLoops + R"(
 run:
   test_scenarios: [test, test_high_op]
   seeds: 3
@@ -263,34 +237,6 @@ run:
   EXPECT_FALSE(fs::exists(out_ / "x"));
 }
 
-std::string read_text(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-// Starts the CLI with `arguments` as a child process, its output going to `log`.
-pid_t start(const std::vector<std::string>& arguments, const fs::path& log) {
-  // Everything is allocated before fork(): the child only calls async-signal-safe functions.
-  std::vector<char*> argv{const_cast<char*>(GAINSCHED_CLI)};
-  for (const auto& a : arguments)
-    argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  const std::string log_file = log.string();
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fd = ::open(log_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      ::dup2(fd, STDOUT_FILENO);
-      ::dup2(fd, STDERR_FILENO);
-    }
-    ::execv(GAINSCHED_CLI, argv.data());
-    ::_exit(127);
-  }
-  return pid;
-}
-
 // kill -9 in the middle of a training, then --resume: the policy and learning curve are byte for
 // byte those of an uninterrupted run with the same seed.
 TEST_F(CliTest, ATrainingKilledWithSigkillResumesToTheSameResults) {
@@ -310,31 +256,20 @@ controllers:
   const fs::path saved = out_ / "saved-checkpoint.json";
   // One thread and four episodes per evaluation make a batch take long enough (tens of
   // milliseconds) for the kill to land between two checkpoints.
-  const pid_t pid =
-      start({"train", file, "--threads", "1", "--out", killed.string()}, out_ / "killed.log");
-  ASSERT_GT(pid, 0);
+  ChildProcess child({GAINSCHED_CLI, "train", file, "--threads", "1", "--out", killed.string()},
+                     out_ / "killed.log");
   // Wait for a checkpoint, keep a copy (in case the run wins the race and finishes, deleting
   // its own), and kill the run without warning.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(5);
-  bool copied = false;
-  int status = 0;
-  bool exited = false;
-  while (!copied && std::chrono::steady_clock::now() < deadline) {
-    if (::waitpid(pid, &status, WNOHANG) == pid) {
-      exited = true;
-      break;
-    }
-    std::error_code error;
-    // The checkpoint is replaced by a rename, so a copy is always of one whole checkpoint.
-    copied = fs::copy_file(killed / "checkpoint.json", saved, fs::copy_options::overwrite_existing,
-                           error);
-    if (!copied)
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  if (!exited) {
-    ::kill(pid, SIGKILL);
-    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
-  }
+  const bool copied = child.wait_until(
+      [&] {
+        std::error_code error;
+        // The checkpoint is replaced by a rename, so a copy is always of one whole checkpoint.
+        return fs::copy_file(killed / "checkpoint.json", saved,
+                             fs::copy_options::overwrite_existing, error);
+      },
+      std::chrono::minutes(5));
+  child.kill_hard();
+  const int status = child.wait();
   ASSERT_TRUE(copied) << "no checkpoint appeared; the run said:\n"
                       << read_text(out_ / "killed.log");
   const bool interrupted = WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
@@ -402,11 +337,7 @@ controllers:
   reference:
     plugin: pid
     settings:
-      loops:
-        - {measured: Cb, input: Tc, kp: 3.09, tau_i: 0.034, tau_d: 0.83,
-           bounds: {kp: [-5, 25], tau_i: [0, 20], tau_d: [0.01, 10]}}
-        - {measured: V, input: Fin, kp: 0.84, tau_i: 1.85, tau_d: 0.08,
-           bounds: {kp: [0, 1], tau_i: [0, 2], tau_d: [0.01, 1]}}
+      )" + kReferencePidLoops + R"(
 run:
   test_scenarios: [test]
   seeds: 2
@@ -415,37 +346,26 @@ run:
   const fs::path killed = out_ / "killed";
   const fs::path progress = killed / "progress";
   const fs::path saved = out_ / "saved-progress";
-  const pid_t pid =
-      start({"run", file, "--threads", "1", "--out", killed.string()}, out_ / "killed.log");
-  ASSERT_GT(pid, 0);
+  ChildProcess child({GAINSCHED_CLI, "run", file, "--threads", "1", "--out", killed.string()},
+                     out_ / "killed.log");
   // Wait until the first training is recorded and the second has checkpointed, keep a copy of
   // the progress (in case the run wins the race and finishes), and kill the run.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(5);
-  bool copied = false;
-  int status = 0;
-  bool exited = false;
-  while (!copied && std::chrono::steady_clock::now() < deadline) {
-    if (::waitpid(pid, &status, WNOHANG) == pid) {
-      exited = true;
-      break;
-    }
-    if (fs::exists(progress / "cirl-seed0.json") &&
-        fs::exists(progress / "cirl-seed1.checkpoint.json")) {
-      std::error_code error;
-      fs::remove_all(saved, error);
-      fs::copy(progress, saved, fs::copy_options::recursive, error);
-      // Both files are replaced by renames, so a copy holds whole files; a copy taken while the
-      // second training was finishing may miss its checkpoint: then try again.
-      copied = !error && fs::exists(saved / "cirl-seed0.json") &&
+  const bool copied = child.wait_until(
+      [&] {
+        if (!fs::exists(progress / "cirl-seed0.json") ||
+            !fs::exists(progress / "cirl-seed1.checkpoint.json"))
+          return false;
+        std::error_code error;
+        fs::remove_all(saved, error);
+        fs::copy(progress, saved, fs::copy_options::recursive, error);
+        // Both files are replaced by renames, so a copy holds whole files; a copy taken while
+        // the second training was finishing may miss its checkpoint: then try again.
+        return !error && fs::exists(saved / "cirl-seed0.json") &&
                fs::exists(saved / "cirl-seed1.checkpoint.json");
-    }
-    if (!copied)
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  if (!exited) {
-    ::kill(pid, SIGKILL);
-    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
-  }
+      },
+      std::chrono::minutes(5));
+  child.kill_hard();
+  const int status = child.wait();
   ASSERT_TRUE(copied) << "the study never reached its second training; it said:\n"
                       << read_text(out_ / "killed.log");
   const bool interrupted = WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;

@@ -13,9 +13,11 @@ endif()
 target_compile_definitions(distributed_test PRIVATE
   GAINSCHED_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GAINSCHED_CLI="$<TARGET_FILE:gainsched_cli>"
-  GAINSCHED_MPIEXEC="${mpiexec}")
+  GAINSCHED_MPIEXEC="${mpiexec}"
+  GAINSCHED_TEST_PLUGIN_DIR="${GAINSCHED_TEST_PLUGIN_DIR}")
+target_include_directories(distributed_test PRIVATE "${PROJECT_SOURCE_DIR}/tests/support")
 get_property(plugins GLOBAL PROPERTY GAINSCHED_PLUGIN_TARGETS)
-add_dependencies(distributed_test gainsched_cli ${plugins})
+add_dependencies(distributed_test gainsched_cli ${plugins} test_plugin_faulty_node_plant)
 # One ctest entry for the whole executable: gtest_discover_tests cannot pass a list-valued
 # ENVIRONMENT through to the tests it discovers.
 add_test(NAME distributed_test COMMAND distributed_test)

@@ -8,25 +8,22 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <array>
 #include <bit>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <ostream>
-#include <sstream>
 #include <string>
 #include <vector>
 
-#include <sys/wait.h>
-
+#include "cli_runner.hpp"
 #include "gainsched/config.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/plugin_loader.hpp"
 #include "gainsched/training.hpp"
+#include "reference_pid.hpp"
 
 namespace gs {
 namespace {
@@ -193,24 +190,10 @@ INSTANTIATE_TEST_SUITE_P(Algorithms, PagmoStateTest,
 
 // ---- gainsched train --resume ---------------------------------------------------------------
 
-std::string read_text(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using testing::read_text;
 
-int run_cli(const std::string& arguments, std::string& output) {
-  const std::string command = std::string(GAINSCHED_CLI) + " " + arguments + " 2>&1";
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr)
-    return -1;
-  std::array<char, 4096> buffer{};
-  output.clear();
-  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr)
-    output += buffer.data();
-  const int status = ::pclose(pipe);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+testing::CommandResult run_cli(const std::string& arguments) {
+  return testing::run_shell(std::string(GAINSCHED_CLI) + " " + arguments);
 }
 
 class PagmoResumeTest : public ::testing::TestWithParam<const char*> {
@@ -237,20 +220,17 @@ controllers:
   static_pid:
     plugin: pid
     settings:
-      loops:
-        - {measured: Cb, input: Tc, kp: 3.09, tau_i: 0.034, tau_d: 0.83,
-           bounds: {kp: [-5, 25], tau_i: [0, 20], tau_d: [0.01, 10]}}
-        - {measured: V, input: Fin, kp: 0.84, tau_i: 1.85, tau_d: 0.08,
-           bounds: {kp: [0, 1], tau_i: [0, 2], tau_d: [0.01, 1]}}
+      )" << testing::kReferencePidLoops
+                      << R"(
     training: {optimizer: pagmo, settings: )"
                       << GetParam() << R"(, scenarios: training,
                evaluations: 40, checkpoint_every: 1, seed: 11}
 )";
-  std::string output;
   const fs::path whole = folder_ / "whole";
-  ASSERT_EQ(run_cli("train " + file.string() + " --threads 2 --out " + whole.string(), output), 0)
-      << output;
-  EXPECT_THAT(output, ::testing::Not(HasSubstr("cannot save its state")));
+  const testing::CommandResult trained =
+      run_cli("train " + file.string() + " --threads 2 --out " + whole.string());
+  ASSERT_EQ(trained.status, 0) << trained.output;
+  EXPECT_THAT(trained.output, ::testing::Not(HasSubstr("cannot save its state")));
   EXPECT_FALSE(fs::exists(whole / "checkpoint.json"));
   const std::string curve = read_text(whole / "learning_curve.csv");
   const auto batches = static_cast<std::size_t>(std::count(curve.begin(), curve.end(), '\n') - 1);
@@ -274,10 +254,10 @@ controllers:
     fs::create_directories(resumed);
     fs::copy_file(folder_ / ("after" + std::to_string(k - 1) + ".json"),
                   resumed / "checkpoint.json");
-    ASSERT_EQ(
-        run_cli("train " + file.string() + " --threads 1 --resume " + resumed.string(), output), 0)
-        << output;
-    EXPECT_THAT(output, HasSubstr("at batch " + std::to_string(k)));
+    const testing::CommandResult r =
+        run_cli("train " + file.string() + " --threads 1 --resume " + resumed.string());
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("at batch " + std::to_string(k)));
     EXPECT_EQ(read_text(resumed / "policy.json"), read_text(whole / "policy.json"));
     EXPECT_EQ(read_text(resumed / "learning_curve.csv"), curve);
   }

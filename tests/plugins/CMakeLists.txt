@@ -1,10 +1,13 @@
 # Plugins that misbehave on purpose. They are built into a folder of their own, never into the
 # build tree's plugin folder, and are not installed.
 set(GAINSCHED_TEST_PLUGIN_DIR "${CMAKE_CURRENT_BINARY_DIR}/test_plugins")
+# tests/distributed runs them too.
+set(GAINSCHED_TEST_PLUGIN_DIR "${GAINSCHED_TEST_PLUGIN_DIR}" PARENT_SCOPE)
 set(test_plugins "")
 foreach(plugin bad_abi:plant-bad_abi throwing_plant:plant-throwing
                throwing_controller:controller-throwing_controller not_a_plugin:not_a_plugin
-               fragile_plant:plant-fragile forgetful_optimizer:optimizer-forgetful)
+               fragile_plant:plant-fragile forgetful_optimizer:optimizer-forgetful
+               faulty_node_plant:plant-faulty_node)
   string(REPLACE ":" ";" parts "${plugin}")
   list(GET parts 0 source)
   list(GET parts 1 file)

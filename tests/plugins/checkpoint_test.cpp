@@ -22,6 +22,7 @@
 #include "gainsched/plugin_loader.hpp"
 #include "gainsched/random.hpp"
 #include "gainsched/training.hpp"
+#include "reference_pid.hpp"
 
 namespace gs {
 namespace {
@@ -199,11 +200,8 @@ controllers:
   static_pid:
     plugin: pid
     settings:
-      loops:
-        - {measured: Cb, input: Tc, kp: 3.09, tau_i: 0.034, tau_d: 0.83,
-           bounds: {kp: [-5, 25], tau_i: [0, 20], tau_d: [0.01, 10]}}
-        - {measured: V, input: Fin, kp: 0.84, tau_i: 1.85, tau_d: 0.08,
-           bounds: {kp: [0, 1], tau_i: [0, 2], tau_d: [0.01, 1]}}
+      )" +
+         testing::kReferencePidLoops + R"(
     training: )" +
          training + "\n";
 }

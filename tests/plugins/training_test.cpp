@@ -7,6 +7,7 @@
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/training.hpp"
+#include "reference_pid.hpp"
 
 namespace gs {
 namespace {
@@ -20,11 +21,8 @@ controllers:
   static_pid:
     plugin: pid
     settings:
-      loops:
-        - {measured: Cb, input: Tc, kp: 3.09, tau_i: 0.034, tau_d: 0.83,
-           bounds: {kp: [-5, 25], tau_i: [0, 20], tau_d: [0.01, 10]}}
-        - {measured: V, input: Fin, kp: 0.84, tau_i: 1.85, tau_d: 0.08,
-           bounds: {kp: [0, 1], tau_i: [0, 2], tau_d: [0.01, 1]}}
+      )" + testing::kReferencePidLoops +
+                               R"(
     training:
       optimizer: random_search
       settings: {batch_size: 8}
@@ -53,8 +51,8 @@ TEST(Training, SameSeedSameResultOnOneAndTwoThreads) {
   EXPECT_EQ(one.evaluations, 24u);
   // The best cost never gets worse, and is the best of the batches.
   EXPECT_LE(one.curve[2].best, one.curve[1].best);
-  EXPECT_EQ(one.best_cost, std::min({one.curve[0].batch_best, one.curve[1].batch_best,
-                                     one.curve[2].batch_best}));
+  EXPECT_EQ(one.best_cost,
+            std::min({one.curve[0].batch_best, one.curve[1].batch_best, one.curve[2].batch_best}));
 }
 
 TEST(Training, TheBestCostIsTheMeanOfItsNoisyReturns) {
@@ -108,7 +106,8 @@ controllers:
     settings:
       loops: [{measured: V, input: Fin, kp: 0.5, tau_i: 1, tau_d: 0.1,
                bounds: {kp: [0, 1], tau_i: [0, 2], tau_d: [0.01, 1]}}]
-    training: )") + training + "\n",
+    training: )") + training +
+                            "\n",
                         "t.yaml");
     } catch (const ConfigError& e) {
       return std::string(e.what());
@@ -147,8 +146,7 @@ controllers:
                noise: false}
 )";
   const auto experiment = Experiment::parse(yaml, "fragile.yaml");
-  const TrainingOutcome outcome =
-      train(*experiment, "p", experiment->training("p", ""), 2);
+  const TrainingOutcome outcome = train(*experiment, "p", experiment->training("p", ""), 2);
   EXPECT_GT(outcome.failures, 0u);
   EXPECT_LT(outcome.failures, 40u);
   EXPECT_LT(outcome.best_cost, 1000.0);

@@ -1,8 +1,5 @@
 #include "training_record.hpp"
 
-#include <fstream>
-#include <sstream>
-
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -33,14 +30,10 @@ void write_training_record(const std::filesystem::path& file, const std::string&
 TrainingOutcome read_training_record(const std::filesystem::path& file,
                                      const std::string& experiment, const std::string& controller,
                                      const TrainingSpec& spec) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in)
-    throw ConfigError(fmt::format("cannot read the training record '{}'", file.string()));
-  std::stringstream text;
-  text << in.rdbuf();
+  const std::string text = read_file(file);
   nlohmann::json record;
   try {
-    record = nlohmann::json::parse(text.str());
+    record = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw ConfigError(fmt::format("'{}' is not a training record: {}", file.string(), e.what()));
   }

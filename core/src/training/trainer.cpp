@@ -1,8 +1,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -122,14 +120,10 @@ TrainingCheckpoint checkpoint_from_json(const nlohmann::json& json, const std::s
 }
 
 TrainingCheckpoint read_checkpoint(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in)
-    throw ConfigError(fmt::format("cannot read checkpoint '{}'", file.string()));
-  std::stringstream text;
-  text << in.rdbuf();
+  const std::string text = read_file(file);
   nlohmann::json json;
   try {
-    json = nlohmann::json::parse(text.str());
+    json = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw ConfigError(fmt::format("{}: not valid JSON: {}", file.string(), e.what()));
   }
