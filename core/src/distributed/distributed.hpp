@@ -84,15 +84,14 @@ class Teams {
 
 /// Letters to rank 0 of the job, outside every collective and whatever team either is in: how
 /// the teams of a study report what they finished while rank 0 trains too. Letters from one rank
-/// arrive in the order they were posted.
+/// arrive in the order they were sent.
 struct Letter {
   int from = 0;  ///< the sender's rank in the job
   std::string bytes;
 };
-/// On a rank other than 0 of the job: sends `bytes` without waiting for rank 0 to take them.
-void post_to_job_root(std::string bytes);
-/// Waits until rank 0 has taken every letter this rank posted (before this rank leaves the job).
-void flush_posts();
+/// On a rank other than 0 of the job: sends `bytes`, returning once rank 0 has taken them (it
+/// takes letters between its own batches, so the wait is at most one of its batches).
+void send_to_job_root(const std::string& bytes);
 /// On rank 0 of the job: a letter that has arrived, if any.
 std::optional<Letter> poll_letter();
 /// On rank 0 of the job: the next letter, waiting for it.

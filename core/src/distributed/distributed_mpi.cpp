@@ -7,8 +7,6 @@
 #include <climits>
 #include <cstdio>
 #include <cstdlib>
-#include <list>
-#include <utility>
 
 #include <fmt/format.h>
 
@@ -33,9 +31,6 @@ int g_team_first = 0;
 constexpr int kFailureTag = 1;
 constexpr int kLetterTag = 2;
 constexpr int kNeverTag = 3;
-
-// Letters posted and not yet known to be received, with their buffers, which MPI reads until then.
-std::list<std::pair<std::string, MPI_Request>> g_posted;
 
 // Set by mpirun/mpiexec of Open MPI, MPICH and Intel MPI, and by srun --mpi=pmi2/pmix. A process
 // started otherwise is a single process, and MPI_Init would cost it a second (Open MPI's
@@ -83,7 +78,6 @@ Session::Session(int& argc, char**& argv) {
 Session::~Session() {
   if (!initialised_)
     return;
-  flush_posts();
   MPI_Comm_free(&g_job);
   MPI_Finalize();
 }
@@ -128,24 +122,12 @@ Teams::~Teams() {
   g_team_first = 0;
 }
 
-void post_to_job_root(std::string bytes) {
+void send_to_job_root(const std::string& bytes) {
   if (g_job_rank == 0 || g_job == MPI_COMM_NULL)
-    throw Error("post_to_job_root called on rank 0 of the job");
-  // Letters already taken free their buffers here, so a long study does not accumulate them.
-  for (auto it = g_posted.begin(); it != g_posted.end();) {
-    int done = 0;
-    MPI_Test(&it->second, &done, MPI_STATUS_IGNORE);
-    it = done ? g_posted.erase(it) : std::next(it);
-  }
-  auto& letter = g_posted.emplace_back(std::move(bytes), MPI_REQUEST_NULL);
-  MPI_Isend(letter.first.data(), checked_count(letter.first.size()), MPI_CHAR, 0, kLetterTag, g_job,
-            &letter.second);
-}
-
-void flush_posts() {
-  for (auto& letter : g_posted)
-    MPI_Wait(&letter.second, MPI_STATUS_IGNORE);
-  g_posted.clear();
+    throw Error("send_to_job_root called on rank 0 of the job");
+  // A blocking send: a non-blocking one whose rendezvous only this rank's next MPI call would
+  // progress kept rank 0 waiting in its receive for this rank's whole next training.
+  MPI_Send(bytes.data(), checked_count(bytes.size()), MPI_CHAR, 0, kLetterTag, g_job);
 }
 
 namespace {

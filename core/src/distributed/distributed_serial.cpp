@@ -40,10 +40,9 @@ Teams::Teams(int count) : count_(count), mine_(0) {
 }
 Teams::~Teams() = default;
 
-void post_to_job_root(std::string /*bytes*/) {
-  throw Error("post_to_job_root called in a single process (rank 0 of the job)");
+void send_to_job_root(const std::string& /*bytes*/) {
+  throw Error("send_to_job_root called in a single process (rank 0 of the job)");
 }
-void flush_posts() {}
 std::optional<Letter> poll_letter() {
   return std::nullopt;
 }

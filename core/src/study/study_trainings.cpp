@@ -117,7 +117,6 @@ class StudyTrainer {
         throw;  // the job is one team: its collectives have told every rank already
       end_job(std::current_exception(), current);
     }
-    distributed::flush_posts();
   }
 
   void train_one(std::size_t index, const nlohmann::json& entry) {
@@ -146,7 +145,7 @@ class StudyTrainer {
     if (distributed::is_job_root()) {
       accept(index, std::move(outcome), team_ranks());
     } else {
-      distributed::post_to_job_root(nlohmann::json{
+      distributed::send_to_job_root(nlohmann::json{
           {"kind", kOutcomeLetter},
           {"training", index},
           {"ranks", team_ranks()},
@@ -159,7 +158,7 @@ class StudyTrainer {
     if (distributed::is_job_root())
       options_.log(text);
     else if (distributed::is_root())
-      distributed::post_to_job_root(nlohmann::json{{"kind", kLogLetter}, {"text", text}}.dump());
+      distributed::send_to_job_root(nlohmann::json{{"kind", kLogLetter}, {"text", text}}.dump());
   }
 
   // On rank 0 of the job: a letter of another team's leader.
@@ -237,7 +236,7 @@ class StudyTrainer {
           status);
     }
     if (!told_by_peer) {
-      distributed::post_to_job_root(
+      distributed::send_to_job_root(
           nlohmann::json{{"kind", kFailureLetter}, {"status", status}, {"text", message}}.dump());
     }
     distributed::wait_for_abort();
