@@ -87,6 +87,14 @@ int run(const RunOptions& options) {
                     (options.budget.empty() ? std::string("run")
                                             : fmt::format("run-{}", options.budget))
               : fs::path(options.out);
+  });
+
+  // The output folder is rank 0's alone (the other ranks may not see it, and must not race with
+  // it writing the plan): it checks the folder, takes a resumed study's seeds and budget, and
+  // hands them to the others.
+  distributed::collectively("preparing the output folder", [&] {
+    if (!root)
+      return;
     const fs::path plan_file = out / "progress" / "plan.json";
     if (resuming) {
       continue_plan(plan, plan_file, options);
@@ -96,6 +104,13 @@ int run(const RunOptions& options) {
                       "--force to start again",
                       out.string(), out.string()));
     }
+  });
+  std::string started = nlohmann::json{{"seeds", plan.seeds}, {"budget", plan.budget}}.dump();
+  distributed::broadcast(started);
+  plan.seeds = nlohmann::json::parse(started).at("seeds").get<std::size_t>();
+  plan.budget = nlohmann::json::parse(started).at("budget").get<std::string>();
+
+  distributed::collectively("starting the study", [&] {
     for (const auto& name : plan.controllers) {
       // A misspelt budget is refused before anything is created or trained.
       if (experiment->controller_spec(name).training)
@@ -106,7 +121,7 @@ int run(const RunOptions& options) {
       // A stale progress folder must not outlive the study that replaces it.
       fs::remove_all(out / "progress");
       fs::create_directories(out / "progress");
-      write_file_atomically(plan_file, to_json(plan).dump(1) + "\n");
+      write_file_atomically(out / "progress" / "plan.json", to_json(plan).dump(1) + "\n");
     }
   });
 

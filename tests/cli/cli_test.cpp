@@ -322,6 +322,44 @@ controllers:
 // kill -9 in the middle of a study, then `run --resume`: the finished trainings are taken from
 // their records, the interrupted one continues from its checkpoint, and the policies, learning
 // curves and test rewards are those of an uninterrupted study.
+// SIGTERM (a batch system's time limit, mpirun ending a job whose rank died) in the middle of a
+// study: before it ends as the signal says, gainsched says what it kept and how to go on.
+TEST_F(CliTest, AStudyStoppedBySigtermSaysWhatItKeptAndHowToContinue) {
+  const std::string file = write("study.yaml", R"(preset: paper
+controllers:
+  cirl:
+    plugin: cirl
+    training:
+      optimizer: pso
+      settings: {random_candidates: 6, particles: 6, iterations: 40}
+      scenarios: training
+      episodes: 3
+run:
+  test_scenarios: [test]
+  seeds: 2
+  reps: 1
+)");
+  const fs::path study = out_ / "stopped";
+  ChildProcess child({GAINSCHED_CLI, "run", file, "--threads", "1", "--out", study.string()},
+                     out_ / "stopped.log");
+  ASSERT_TRUE(child.wait_for_file(study / "progress" / "cirl-seed0.json", std::chrono::minutes(5)))
+      << read_text(out_ / "stopped.log");
+  ::kill(child.pid(), SIGTERM);
+  const int status = child.wait();
+  const std::string log = read_text(out_ / "stopped.log");
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM)
+      << "the study was to be stopped in its second training; it said:\n"
+      << log;
+  EXPECT_THAT(
+      log, HasSubstr("\ngainsched: stopped by SIGTERM: the study is unfinished; the "
+                     "trainings it finished, and the last checkpoints of those it was "
+                     "running (training sections with checkpoint_every), are kept in " +
+                     (study / "progress").string() + ": continue it with\n  gainsched run " + file +
+                     " --resume " + study.string() + "\n"));
+  EXPECT_TRUE(fs::exists(study / "progress" / "cirl-seed0.json"));
+  EXPECT_FALSE(fs::exists(study / "summary.json"));
+}
+
 TEST_F(CliTest, AStudyKilledWithSigkillResumesToTheSameResults) {
   const std::string file = write("study.yaml", R"(preset: paper
 controllers:
