@@ -3,16 +3,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-
-#include <array>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
 
+#include "cli_runner.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/steady_state.hpp"
@@ -259,23 +256,8 @@ analysis:
   EXPECT_TRUE(a.rga.gains.horizon.has_value());
 }
 
-struct CommandResult {
-  int status = -1;
-  std::string output;
-};
-
-CommandResult run_cli(const std::string& arguments) {
-  const std::string command = std::string(GAINSCHED_CLI) + " " + arguments + " 2>&1";
-  CommandResult result;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (!pipe)
-    return result;
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe))
-    result.output += buffer.data();
-  const int status = ::pclose(pipe);
-  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
+gs::testing::CommandResult run_cli(const std::string& arguments) {
+  return gs::testing::run_shell(std::string(GAINSCHED_CLI) + " " + arguments);
 }
 
 TEST(AnalyzeCommand, RgaAndSteadyStatesOfTheStaticPidExample) {
@@ -285,7 +267,8 @@ TEST(AnalyzeCommand, RgaAndSteadyStatesOfTheStaticPidExample) {
   const std::string example =
       std::string(GAINSCHED_SOURCE_DIR) + "/examples/cstr_paper/static_pid.yaml";
 
-  CommandResult r = run_cli("analyze rga " + example + " --out " + (out / "rga").string());
+  gs::testing::CommandResult r =
+      run_cli("analyze rga " + example + " --out " + (out / "rga").string());
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("Cb <- Tc"));
   EXPECT_THAT(r.output, HasSubstr("V <- Fin"));

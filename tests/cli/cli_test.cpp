@@ -319,26 +319,36 @@ controllers:
   EXPECT_EQ(std::count(curve.begin(), curve.end(), '\n'), 8);  // header and 7 batches
 }
 
-// kill -9 in the middle of a study, then `run --resume`: the finished trainings are taken from
-// their records, the interrupted one continues from its checkpoint, and the policies, learning
-// curves and test rewards are those of an uninterrupted study.
-// SIGTERM (a batch system's time limit, mpirun ending a job whose rank died) in the middle of a
-// study: before it ends as the signal says, gainsched says what it kept and how to go on.
-TEST_F(CliTest, AStudyStoppedBySigtermSaysWhatItKeptAndHowToContinue) {
-  const std::string file = write("study.yaml", R"(preset: paper
+// A study of two CIRL trainings (about half a second each) with a checkpoint after every batch,
+// and a fixed PID: long enough to be stopped in its second training.
+std::string interruptible_study() {
+  return std::string(R"(preset: paper
 controllers:
   cirl:
     plugin: cirl
     training:
       optimizer: pso
-      settings: {random_candidates: 6, particles: 6, iterations: 40}
+      settings: {random_candidates: 6, particles: 6, iterations: 20}
       scenarios: training
       episodes: 3
+      checkpoint_every: 1
+      seed: 3
+  reference:
+    plugin: pid
+    settings:
+      )") +
+         kReferencePidLoops + R"(
 run:
   test_scenarios: [test]
   seeds: 2
-  reps: 1
-)");
+  reps: 2
+)";
+}
+
+// SIGTERM (a batch system's time limit, mpirun ending a job whose rank died) in the middle of a
+// study: before it ends as the signal says, gainsched says what it kept and how to go on.
+TEST_F(CliTest, AStudyStoppedBySigtermSaysWhatItKeptAndHowToContinue) {
+  const std::string file = write("study.yaml", interruptible_study());
   const fs::path study = out_ / "stopped";
   ChildProcess child({GAINSCHED_CLI, "run", file, "--threads", "1", "--out", study.string()},
                      out_ / "stopped.log");
@@ -360,27 +370,11 @@ run:
   EXPECT_FALSE(fs::exists(study / "summary.json"));
 }
 
+// kill -9 in the middle of a study, then `run --resume`: the finished trainings are taken from
+// their records, the interrupted one continues from its checkpoint, and the policies, learning
+// curves and test rewards are those of an uninterrupted study.
 TEST_F(CliTest, AStudyKilledWithSigkillResumesToTheSameResults) {
-  const std::string file = write("study.yaml", R"(preset: paper
-controllers:
-  cirl:
-    plugin: cirl
-    training:
-      optimizer: pso
-      settings: {random_candidates: 6, particles: 6, iterations: 20}
-      scenarios: training
-      episodes: 3
-      checkpoint_every: 1
-      seed: 3
-  reference:
-    plugin: pid
-    settings:
-      )" + kReferencePidLoops + R"(
-run:
-  test_scenarios: [test]
-  seeds: 2
-  reps: 2
-)");
+  const std::string file = write("study.yaml", interruptible_study());
   const fs::path killed = out_ / "killed";
   const fs::path progress = killed / "progress";
   const fs::path saved = out_ / "saved-progress";

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.hpp"
+#include "first_order_experiment.hpp"
 
 namespace {
 
@@ -139,6 +140,21 @@ class DistributedTest : public ::testing::Test {
     if (!out_.empty())
       fs::remove_all(out_);
   }
+  // Runs the study of the experiment file in one process and on `ranks` ranks, into the same
+  // folder moved aside in turn (the plot scripts name their output path), to out_/one and
+  // out_/distributed; returns the distributed run's output.
+  std::string run_study_both_ways(int ranks) {
+    const std::string run =
+        " run " + experiment_ + " --threads 1 --out " + (out_ / "study").string();
+    const CommandResult single = shell(kCli + run);
+    EXPECT_EQ(single.status, 0) << single.output;
+    fs::rename(out_ / "study", out_ / "one");
+    const CommandResult distributed = shell(mpirun(ranks) + kCli + run);
+    EXPECT_EQ(distributed.status, 0) << distributed.output;
+    fs::rename(out_ / "study", out_ / "distributed");
+    return distributed.output;
+  }
+
   fs::path out_;
   std::string experiment_;
 };
@@ -174,19 +190,12 @@ TEST_F(DistributedTest, ThreeRanksTrainTheSamePolicyAndCurveAsOneProcess) {
 // rank 0 and by ranks 1-2 together (each batch of 2 split over them), and every file is that of
 // the single-process run, but for the wall-clock times.
 TEST_F(DistributedTest, ThreeRanksRunTheSameStudyAsOneProcess) {
-  // Both into the same folder, moved aside in turn: the plot scripts name their output path.
-  const std::string run = " run " + experiment_ + " --threads 1 --out " + (out_ / "study").string();
-  const CommandResult single = shell(kCli + run);
-  ASSERT_EQ(single.status, 0) << single.output;
-  fs::rename(out_ / "study", out_ / "one");
-  const CommandResult distributed = shell(mpirun(3) + kCli + run);
-  ASSERT_EQ(distributed.status, 0) << distributed.output;
-  fs::rename(out_ / "study", out_ / "three");
-  EXPECT_THAT(distributed.output, HasSubstr("tuned: seed 0 (1/2) trained with random_search on "
-                                            "rank 0: best cost"));
-  EXPECT_THAT(distributed.output, HasSubstr("tuned: seed 1 (2/2) trained with random_search on "
-                                            "ranks 1-2: best cost"));
-  EXPECT_GE(expect_same_study(out_ / "one", out_ / "three"), 6u);
+  const std::string output = run_study_both_ways(3);
+  EXPECT_THAT(output, HasSubstr("tuned: seed 0 (1/2) trained with random_search on rank 0: "
+                                "best cost"));
+  EXPECT_THAT(output, HasSubstr("tuned: seed 1 (2/2) trained with random_search on ranks 1-2: "
+                                "best cost"));
+  EXPECT_GE(expect_same_study(out_ / "one", out_ / "distributed"), 6u);
 }
 
 // More trainings than ranks: four over three teams of one rank (rank 0 takes the fourth), each
@@ -196,21 +205,13 @@ TEST_F(DistributedTest, MoreTrainingsThanRanksGiveEveryRankWholeTrainings) {
   const std::string controllers = "controllers: [tuned, reference]";
   text.replace(text.find(controllers), controllers.size(), "controllers: [cirl, tuned, reference]");
   std::ofstream(experiment_) << text;
-  const std::string run = " run " + experiment_ + " --threads 1 --out " + (out_ / "study").string();
-  const CommandResult single = shell(kCli + run);
-  ASSERT_EQ(single.status, 0) << single.output;
-  fs::rename(out_ / "study", out_ / "one");
-  const CommandResult distributed = shell(mpirun(3) + kCli + run);
-  ASSERT_EQ(distributed.status, 0) << distributed.output;
-  fs::rename(out_ / "study", out_ / "three");
-  EXPECT_THAT(distributed.output, HasSubstr("cirl: seed 11 (1/2) trained with pso on rank 0:"));
-  EXPECT_THAT(distributed.output, HasSubstr("cirl: seed 12 (2/2) trained with pso on rank 1:"));
-  EXPECT_THAT(distributed.output,
-              HasSubstr("tuned: seed 0 (1/2) trained with random_search on rank 2:"));
-  EXPECT_THAT(distributed.output,
-              HasSubstr("tuned: seed 1 (2/2) trained with random_search on rank 0:"));
-  EXPECT_EQ(count(distributed.output, " trained with "), 4u) << distributed.output;
-  EXPECT_GE(expect_same_study(out_ / "one", out_ / "three"), 10u);
+  const std::string output = run_study_both_ways(3);
+  EXPECT_THAT(output, HasSubstr("cirl: seed 11 (1/2) trained with pso on rank 0:"));
+  EXPECT_THAT(output, HasSubstr("cirl: seed 12 (2/2) trained with pso on rank 1:"));
+  EXPECT_THAT(output, HasSubstr("tuned: seed 0 (1/2) trained with random_search on rank 2:"));
+  EXPECT_THAT(output, HasSubstr("tuned: seed 1 (2/2) trained with random_search on rank 0:"));
+  EXPECT_EQ(count(output, " trained with "), 4u) << output;
+  EXPECT_GE(expect_same_study(out_ / "one", out_ / "distributed"), 10u);
 }
 
 // A controller plugin that does not load on rank 2 (a broken file first on its plugin path):
@@ -252,22 +253,11 @@ TEST_F(DistributedTest, APluginThatFailsToLoadOnRankZeroEndsEveryRank) {
 // A first-order plant whose model throws where GAINSCHED_TEST_FAULTY_NODE is set (a test
 // plugin), trained by random search in batches of 6: on three ranks, rank 2 evaluates members 4-5.
 std::string faulty_node_experiment() {
-  return std::string("plugin_paths: [\"") + GAINSCHED_TEST_PLUGIN_DIR + R"("]
-plant: {plugin: faulty_node}
-integrator: {method: dopri5}
-loop: {dt: 0.5, controlled: [x]}
-scenarios:
-  step: {steps: 20, setpoints: {x: {steps: [0, 5], values: [0, 4]}}}
-controllers:
-  p:
-    plugin: pid
-    settings:
-      loops: [{measured: x, input: u, kp: 1, tau_i: 1, tau_d: 0,
-               bounds: {kp: [0, 20], tau_i: [0.1, 5], tau_d: [0, 0.1]}}]
-    training: {optimizer: random_search, settings: {batch_size: 6}, scenarios: step,
-               evaluations: 24, noise: false}
-run: {controllers: [p], test_scenarios: [step], seeds: 2, reps: 1}
-)";
+  return gs::testing::first_order_pid_experiment(
+      GAINSCHED_TEST_PLUGIN_DIR, "faulty_node",
+      "{optimizer: random_search, settings: {batch_size: 6}, scenarios: step, evaluations: 24, "
+      "noise: false}",
+      "run: {controllers: [p], test_scenarios: [step], seeds: 2, reps: 1}\n");
 }
 
 // A plugin that throws while rank 2 evaluates its slice of a batch: the training ends on every

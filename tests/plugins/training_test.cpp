@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "first_order_experiment.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/training.hpp"
@@ -130,21 +131,10 @@ controllers:
 }
 
 TEST(Training, FailedIntegrationsArePenalisedAndCounted) {
-  const std::string yaml = std::string("plugin_paths: [\"") + GAINSCHED_TEST_PLUGIN_DIR + R"("]
-plant: {plugin: fragile}
-integrator: {method: dopri5}
-loop: {dt: 0.5, controlled: [x]}
-scenarios:
-  step: {steps: 20, setpoints: {x: {steps: [0, 5], values: [0, 4]}}}
-controllers:
-  p:
-    plugin: pid
-    settings:
-      loops: [{measured: x, input: u, kp: 1, tau_i: 1, tau_d: 0,
-               bounds: {kp: [0, 20], tau_i: [0.1, 5], tau_d: [0, 0.1]}}]
-    training: {optimizer: random_search, scenarios: step, evaluations: 40, failure_cost: 1000,
-               noise: false}
-)";
+  const std::string yaml = gs::testing::first_order_pid_experiment(
+      GAINSCHED_TEST_PLUGIN_DIR, "fragile",
+      "{optimizer: random_search, scenarios: step, evaluations: 40, failure_cost: 1000, "
+      "noise: false}");
   const auto experiment = Experiment::parse(yaml, "fragile.yaml");
   const TrainingOutcome outcome = train(*experiment, "p", experiment->training("p", ""), 2);
   EXPECT_GT(outcome.failures, 0u);

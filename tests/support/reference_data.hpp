@@ -19,12 +19,15 @@ class ReferenceTable {
   explicit ReferenceTable(const std::string& relative_path) {
     const std::string file = std::string(GAINSCHED_REFERENCE_DIR) + "/" + relative_path;
     std::ifstream in(file);
-    if (!in) throw std::runtime_error("cannot open reference file " + file);
+    if (!in)
+      throw std::runtime_error("cannot open reference file " + file);
     std::string line;
     bool header = true;
     while (std::getline(in, line)) {
-      if (!line.empty() && line.back() == '\r') line.pop_back();  // Windows line endings
-      if (line.empty()) continue;
+      if (!line.empty() && line.back() == '\r')
+        line.pop_back();  // Windows line endings
+      if (line.empty())
+        continue;
       std::stringstream fields(line);
       std::string field;
       std::vector<double> row;
@@ -36,7 +39,8 @@ class ReferenceTable {
         }
       }
       if (!header) {
-        if (row.size() != columns_.size()) throw std::runtime_error("ragged row in " + file);
+        if (row.size() != columns_.size())
+          throw std::runtime_error("ragged row in " + file);
         rows_.push_back(std::move(row));
       }
       header = false;
@@ -46,7 +50,8 @@ class ReferenceTable {
   std::size_t rows() const { return rows_.size(); }
   std::size_t column(const std::string& name) const {
     auto it = std::find(columns_.begin(), columns_.end(), name);
-    if (it == columns_.end()) throw std::runtime_error("reference has no column " + name);
+    if (it == columns_.end())
+      throw std::runtime_error("reference has no column " + name);
     return static_cast<std::size_t>(it - columns_.begin());
   }
   double at(std::size_t row, const std::string& name) const { return rows_[row][column(name)]; }
@@ -64,9 +69,9 @@ inline ::testing::AssertionResult close_to_reference(double actual, double expec
   if (error <= std::max(relative * std::abs(expected), absolute)) {
     return ::testing::AssertionSuccess();
   }
-  return ::testing::AssertionFailure() << actual << " differs from the reference " << expected
-                                       << " by " << error << " (relative "
-                                       << error / std::max(std::abs(expected), 1e-300) << ")";
+  return ::testing::AssertionFailure()
+         << actual << " differs from the reference " << expected << " by " << error << " (relative "
+         << error / std::max(std::abs(expected), 1e-300) << ")";
 }
 
 }  // namespace gs::testing

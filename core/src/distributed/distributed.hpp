@@ -21,6 +21,7 @@
 #include <optional>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "gainsched/error.hpp"
@@ -49,6 +50,14 @@ int rank();
 int size();
 inline bool is_root() {
   return rank() == 0;
+}
+
+/// Items [first, last) of `count` that part `part` of `parts` takes: contiguous slices, as even
+/// as can be (7 over 3: 2, 2, 3). How batches and evaluations are split over ranks.
+inline std::pair<std::size_t, std::size_t> slice(std::size_t count, int part, int parts) {
+  const auto p = static_cast<std::size_t>(part);
+  const auto n = static_cast<std::size_t>(parts);
+  return {count * p / n, count * (p + 1) / n};
 }
 
 /// This process's rank in the job and the number of ranks of the job, whatever team is in scope.

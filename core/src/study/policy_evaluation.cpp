@@ -85,13 +85,6 @@ EvaluatedPair pair_from_json(const nlohmann::json& json, const StudyPolicy& poli
   return pair;
 }
 
-// Pairs [first, last) of `count` are rank r's: contiguous slices, as even as can be.
-std::pair<std::size_t, std::size_t> slice(std::size_t count, int rank, int ranks) {
-  const auto r = static_cast<std::size_t>(rank);
-  const auto n = static_cast<std::size_t>(ranks);
-  return {count * r / n, count * (r + 1) / n};
-}
-
 }  // namespace
 
 std::vector<StudyEvaluation> evaluate_policies(const Experiment& experiment, const StudyPlan& plan,
@@ -100,7 +93,7 @@ std::vector<StudyEvaluation> evaluate_policies(const Experiment& experiment, con
   const std::size_t scenarios = plan.test_scenarios.size();
   const std::size_t count = policies.size() * scenarios;
   const int ranks = distributed::job_size();
-  const auto [first, last] = slice(count, distributed::job_rank(), ranks);
+  const auto [first, last] = distributed::slice(count, distributed::job_rank(), ranks);
 
   std::vector<EvaluatedPair> mine(last - first);
   distributed::collectively("evaluating the policies", [&] {
@@ -132,7 +125,7 @@ std::vector<StudyEvaluation> evaluate_policies(const Experiment& experiment, con
     if (!distributed::is_job_root())
       return {};
     for (int r = 0; r < ranks; ++r) {
-      const auto [begin, end] = slice(count, r, ranks);
+      const auto [begin, end] = distributed::slice(count, r, ranks);
       const nlohmann::json received = nlohmann::json::parse(parts[static_cast<std::size_t>(r)]);
       if (received.size() != end - begin) {
         throw Error(fmt::format("rank {} returned {} evaluations for pairs [{}, {})", r,

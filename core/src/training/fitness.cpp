@@ -71,13 +71,6 @@ class Reader {
   std::size_t offset_ = 0;
 };
 
-// Members [first, last) of a batch of `count` are rank r's: contiguous slices, as even as can be.
-std::pair<std::size_t, std::size_t> slice(std::size_t count, int rank, int ranks) {
-  const auto r = static_cast<std::size_t>(rank);
-  const auto n = static_cast<std::size_t>(ranks);
-  return {count * r / n, count * (r + 1) / n};
-}
-
 std::string message_of(const std::exception_ptr& error) {
   try {
     std::rethrow_exception(error);
@@ -187,7 +180,7 @@ std::vector<double> FitnessEvaluator::evaluate(const std::vector<Candidate>& can
 
   // Rank 0's own slice; its error, if any, waits until the others have answered.
   std::exception_ptr local_error;
-  const auto [first, last] = slice(candidates.size(), 0, ranks);
+  const auto [first, last] = distributed::slice(candidates.size(), 0, ranks);
   try {
     evaluate_slice(candidates, batch, first, last, costs);
   } catch (...) {
@@ -207,7 +200,7 @@ std::vector<double> FitnessEvaluator::evaluate(const std::vector<Candidate>& can
       continue;
     }
     remote_failures_ += static_cast<std::size_t>(reply.get<std::uint64_t>());
-    const auto [begin, end] = slice(candidates.size(), r, ranks);
+    const auto [begin, end] = distributed::slice(candidates.size(), r, ranks);
     reply.get_doubles(costs.data() + begin, end - begin);
   }
   if (local_error)
@@ -243,7 +236,7 @@ std::string FitnessEvaluator::serve() {
       request.get_doubles(c.data(), dimension);
     }
     costs.assign(count, 0.0);
-    const auto [first, last] = slice(count, distributed::rank(), distributed::size());
+    const auto [first, last] = distributed::slice(count, distributed::rank(), distributed::size());
     Writer reply;
     try {
       const std::size_t failed = evaluate_slice(candidates, batch, first, last, costs);
