@@ -318,7 +318,7 @@ pid_t find_rank(int rank, const std::string& marker) {
 // 0 says what is kept and how to go on, and the study resumed on two ranks ends with the files of
 // an uninterrupted single-process study.
 TEST_F(DistributedTest, AStudyWhoseRankIsKilledResumesOnTwoRanksToTheSameResults) {
-  // Five trainings of about a second each, a checkpoint after every batch.
+  // Six trainings (CIRL and a PID, three seeds each), a checkpoint after every batch.
   std::string text = kTraining;
   const std::string controllers = "controllers: [tuned, reference]";
   text.replace(text.find(controllers), controllers.size(), "controllers: [cirl, tuned, reference]");
