@@ -42,6 +42,17 @@ int report(const std::exception_ptr& error) {
   return status;
 }
 
+// --threads, --out and --force of the commands that train, and --resume, which continues a run
+// in its own folder and so takes neither --out nor --force.
+void add_training_options(CLI::App& command, std::size_t& threads, std::string& out, bool& force,
+                          std::string& resume, const std::string& resume_help) {
+  command.add_option("--threads", threads, "Worker threads (0: every core)")
+      ->check(CLI::NonNegativeNumber);
+  auto* out_option = command.add_option("--out", out, "Output folder");
+  auto* force_option = command.add_flag("--force", force, "Overwrite existing results");
+  command.add_option("--resume", resume, resume_help)->excludes(out_option)->excludes(force_option);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -70,15 +81,8 @@ int main(int argc, char** argv) {
   train_cmd->add_option("--controller", train.controller, "Controller to train");
   train_cmd->add_option("--budget", train.budget, "Named budget of its training section");
   train_cmd->add_option("--seed", train.seed, "Seed of the run")->check(CLI::NonNegativeNumber);
-  train_cmd->add_option("--threads", train.threads, "Worker threads (0: every core)")
-      ->check(CLI::NonNegativeNumber);
-  auto* train_out = train_cmd->add_option("--out", train.out, "Output folder");
-  auto* train_force = train_cmd->add_flag("--force", train.force, "Overwrite existing results");
-  train_cmd
-      ->add_option("--resume", train.resume,
-                   "Continue the interrupted run in this folder from its checkpoint.json")
-      ->excludes(train_out)
-      ->excludes(train_force);
+  add_training_options(*train_cmd, train.threads, train.out, train.force, train.resume,
+                       "Continue the interrupted run in this folder from its checkpoint.json");
 
   gs::cli::EvaluateOptions evaluate;
   auto* evaluate_cmd = app.add_subcommand(
@@ -105,15 +109,8 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--budget", run.budget, "Named budget of the training sections");
   run_cmd->add_option("--seeds", run.seeds, "Training seeds per controller")
       ->check(CLI::PositiveNumber);
-  run_cmd->add_option("--threads", run.threads, "Worker threads (0: every core)")
-      ->check(CLI::NonNegativeNumber);
-  auto* run_out = run_cmd->add_option("--out", run.out, "Output folder");
-  auto* run_force = run_cmd->add_flag("--force", run.force, "Overwrite existing results");
-  run_cmd
-      ->add_option("--resume", run.resume,
-                   "Continue the interrupted study in this folder from its progress/")
-      ->excludes(run_out)
-      ->excludes(run_force);
+  add_training_options(*run_cmd, run.threads, run.out, run.force, run.resume,
+                       "Continue the interrupted study in this folder from its progress/");
 
   gs::cli::AnalyzeOptions analyze;
   auto* analyze_cmd = app.add_subcommand(
