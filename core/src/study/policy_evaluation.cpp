@@ -6,6 +6,7 @@
 #include <optional>
 #include <span>
 #include <thread>
+#include <utility>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -93,7 +94,11 @@ std::vector<StudyEvaluation> evaluate_policies(const Experiment& experiment, con
   const std::size_t scenarios = plan.test_scenarios.size();
   const std::size_t count = policies.size() * scenarios;
   const int ranks = distributed::job_size();
-  const auto [first, last] = distributed::slice(count, distributed::job_rank(), ranks);
+  // Not a structured binding: the lambdas below capture these (clang 14 cannot capture bindings).
+  const std::pair<std::size_t, std::size_t> share =
+      distributed::slice(count, distributed::job_rank(), ranks);
+  const std::size_t first = share.first;
+  const std::size_t last = share.second;
 
   std::vector<EvaluatedPair> mine(last - first);
   distributed::collectively("evaluating the policies", [&] {
