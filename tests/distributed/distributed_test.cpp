@@ -18,6 +18,7 @@
 
 #include "cli_runner.hpp"
 #include "first_order_experiment.hpp"
+#include "reference_pid.hpp"
 
 namespace {
 
@@ -84,7 +85,7 @@ std::size_t expect_same_study(const fs::path& one, const fs::path& other) {
 
 // The paper's CIRL controller trained by PSO, with noise and two episodes per evaluation: seven
 // particles over three ranks are slices of 2, 2 and 3.
-constexpr const char* kTraining = R"(preset: paper
+const std::string kTraining = std::string(R"(preset: paper
 controllers:
   cirl:
     plugin: cirl
@@ -97,11 +98,8 @@ controllers:
   tuned:
     plugin: pid
     settings:
-      loops:
-        - {measured: Cb, input: Tc, kp: 3.09, tau_i: 0.034, tau_d: 0.83,
-           bounds: {kp: [-5, 25], tau_i: [0, 20], tau_d: [0.01, 10]}}
-        - {measured: V, input: Fin, kp: 0.84, tau_i: 1.85, tau_d: 0.08,
-           bounds: {kp: [0, 1], tau_i: [0, 2], tau_d: [0.01, 1]}}
+      )") + gs::testing::kReferencePidLoops +
+                              R"(
     training:
       optimizer: random_search
       settings: {batch_size: 2}
@@ -110,11 +108,8 @@ controllers:
   reference:
     plugin: pid
     settings:
-      loops:
-        - {measured: Cb, input: Tc, kp: 3.09, tau_i: 0.034, tau_d: 0.83,
-           bounds: {kp: [-5, 25], tau_i: [0, 20], tau_d: [0.01, 10]}}
-        - {measured: V, input: Fin, kp: 0.84, tau_i: 1.85, tau_d: 0.08,
-           bounds: {kp: [0, 1], tau_i: [0, 2], tau_d: [0.01, 1]}}
+      )" + gs::testing::kReferencePidLoops +
+                              R"(
 run:
   controllers: [tuned, reference]
   test_scenarios: [test]
