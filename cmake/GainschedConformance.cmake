@@ -5,8 +5,9 @@
 #     [NAME <name>]               the name to load a single PLUGIN by (default: from PLUGIN)
 #     [SETTINGS <yaml>]           the plant's settings (default "{}")
 #     [DIRECTORIES <dirs...>]     searched first by the loader
-#     [OPTIONS <c++ designated initialisers>]  more gs::conformance::Options fields, e.g.
-#                                 ".dt = 0.1, .steps = 50"
+#     [OPTIONS <c++ designated initialisers>]  more gs::conformance::Options fields, in their
+#                                 declaration order (C++20 refuses any other), e.g.
+#                                 ".steps = 50, .dt = 0.1"
 #     [NO_SETTINGS_CHECK])        the plant may accept unknown settings keys
 #
 # Builds the executable <test> that runs the typed suite over each plugin (one compile for all,

@@ -3,6 +3,12 @@
 # Builds a gainsched plugin: a MODULE library named gainsched-<kind>-<name>.so, which is the file
 # name the plugin loader looks for when it is asked for <name>. Shipped with the installed package,
 # so plugins written outside this tree are built exactly like the ones inside it.
+#
+# A project that sets no build type (no CMAKE_BUILD_TYPE, single-configuration generator) would
+# compile its plugin without optimisation, and training spends its time in the plugin: such a
+# plugin gets the flags of the SDK's own build type instead (GAINSCHED_BUILD_TYPE, set by the
+# installed package; Release otherwise), so `cmake -S . -B build` gives a plugin as fast as the
+# shipped ones. An explicit build type, even Debug, is left alone.
 function(gainsched_add_plugin name)
   cmake_parse_arguments(PARSE_ARGV 1 arg "" "KIND" "SOURCES")
   if(NOT arg_KIND MATCHES "^(plant|controller|optimizer)$")
@@ -16,6 +22,15 @@ function(gainsched_add_plugin name)
   target_link_libraries(${target} PRIVATE gainsched::gainsched)
   if(TARGET gainsched::warnings)
     target_link_libraries(${target} PRIVATE gainsched::warnings)
+  endif()
+  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(sdk_build_type "${GAINSCHED_BUILD_TYPE}")
+    if(NOT sdk_build_type)
+      set(sdk_build_type Release)
+    endif()
+    string(TOUPPER "${sdk_build_type}" sdk_build_type)
+    separate_arguments(sdk_flags UNIX_COMMAND "${CMAKE_CXX_FLAGS_${sdk_build_type}}")
+    target_compile_options(${target} PRIVATE ${sdk_flags})
   endif()
   set_target_properties(${target} PROPERTIES
     PREFIX ""

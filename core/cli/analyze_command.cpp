@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -25,11 +27,41 @@ std::string quoted(const std::string& s) {
   return "\"" + s + "\"";
 }
 
+/// The curves of the steady-state figure as gnuplot datablocks $curve0, $curve1, ...: one per
+/// value of the second swept input (one in all for a 1-D sweep), each holding the first swept
+/// input and every plotted output, in grid order, NaN where the point did not settle (a gap in
+/// the line). A curve's points must be consecutive rows: picking them out of the whole CSV, with
+/// NaN on the other curves' rows, broke every line after each point and drew nothing.
+std::string steady_state_curves(const Plant& plant, const SteadyStateAnalysis& analysis,
+                                const std::vector<SweepPoint>& points) {
+  const std::size_t x_input = analysis.sweep.front().input;
+  const std::size_t curve_count = analysis.sweep.size() == 1 ? 1 : analysis.sweep[1].values.size();
+  std::vector<std::string> curves(curve_count);
+  for (std::size_t c = 0; c < curve_count; ++c) {
+    curves[c] = fmt::format("$curve{} << EOD\n{}", c, plant.inputs()[x_input].name);
+    for (const std::size_t output : analysis.outputs)
+      curves[c] += "," + plant.states()[output].name;
+    curves[c] += "\n";
+  }
+  // The first axis varies slowest: point i is on curve i % (values of the second axis).
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    std::string& curve = curves[i % curve_count];
+    curve += fmt::format("{:.17g}", points[i].inputs[x_input]);
+    for (const std::size_t output : analysis.outputs) {
+      curve += points[i].result.converged ? fmt::format(",{:.17g}", points[i].result.state[output])
+                                          : std::string(",NaN");
+    }
+    curve += "\n";
+  }
+  std::string s;
+  for (const auto& curve : curves)
+    s += curve + "EOD\n";
+  return s;
+}
+
 /// The gnuplot commands of the steady-state figure: one panel per output against the first
-/// swept input; with a second swept input, one curve per value of it. Points that did not settle
-/// are left out (the `converged` column).
-std::string steady_state_panels(const Plant& plant, const SteadyStateAnalysis& analysis,
-                                const fs::path& csv) {
+/// swept input; with a second swept input, one curve per value of it (steady_state_curves()).
+std::string steady_state_panels(const Plant& plant, const SteadyStateAnalysis& analysis) {
   const SweepAxis& x_axis = analysis.sweep.front();
   const InputInfo& x_info = plant.inputs()[x_axis.input];
   std::string held;
@@ -46,45 +78,39 @@ std::string steady_state_panels(const Plant& plant, const SteadyStateAnalysis& a
                               quoted(fmt::format("Steady states against {}{}", x_info.name,
                                                  held.empty() ? "" : " (" + held + ")")));
   s += fmt::format("set xlabel {}\n", quoted(fmt::format("{} [{}]", x_info.name, x_info.unit)));
-  for (const std::size_t output : analysis.outputs) {
-    const StateInfo& y = plant.states()[output];
+  for (std::size_t k = 0; k < analysis.outputs.size(); ++k) {
+    const StateInfo& y = plant.states()[analysis.outputs[k]];
     s += fmt::format("set ylabel {}\n", quoted(fmt::format("{} [{}]", y.name, y.unit)));
-    const std::string y_expr =
-        fmt::format("(column(\"converged\") > 0 ? column({}) : NaN)", quoted(y.name));
     if (analysis.sweep.size() == 1) {
       s += fmt::format(
-          "plot {} using {}:{} with linespoints pt 7 ps 0.4 lw 2 lc rgb \"#1f77b4\" "
+          "plot $curve0 using 1:{} with linespoints pt 7 ps 0.4 lw 2 lc rgb \"#1f77b4\" "
           "title {}\n",
-          quoted(csv.string()), quoted(x_info.name), y_expr, quoted(y.name));
+          k + 2, quoted(y.name));
       continue;
     }
     const SweepAxis& curves = analysis.sweep[1];
     const std::string& curve_name = plant.inputs()[curves.input].name;
     std::string plots;
-    for (const double value : curves.values) {
-      // Exact comparison is safe: the CSV holds the very values of the grid (17 digits).
-      plots += fmt::format(
-          "{}{} using {}:(column({}) == {:.17g} ? {} : NaN) with lines lw 2 "
-          "title {}",
-          plots.empty() ? "" : ", ", quoted(csv.string()), quoted(x_info.name), quoted(curve_name),
-          value, y_expr, quoted(fmt::format("{} = {:g}", curve_name, value)));
+    for (std::size_t c = 0; c < curves.values.size(); ++c) {
+      plots +=
+          fmt::format("{}$curve{} using 1:{} with lines lw 2 title {}", plots.empty() ? "" : ", ",
+                      c, k + 2, quoted(fmt::format("{} = {:g}", curve_name, curves.values[c])));
     }
     s += "plot " + plots + "\n";
   }
   return s + "unset multiplot\n";
 }
 
-/// Draws PNG and SVG from one script kept next to them; returns a problem or "".
+/// Writes steady_states.gp (the figure's data and commands, kept next to the CSV) and, when
+/// gnuplot is installed, draws PNG and SVG from it; returns a problem or "".
 std::string draw_steady_states(const Plant& plant, const SteadyStateAnalysis& analysis,
-                               const fs::path& out) {
-  if (std::system("gnuplot --version > /dev/null 2>&1") != 0) {
-    return "gnuplot is not installed (Debian package gnuplot-nox); no plot was drawn";
-  }
-  const fs::path csv = out / "steady_states.csv";
-  const std::string panels = steady_state_panels(plant, analysis, csv);
+                               const std::vector<SweepPoint>& points, const fs::path& out) {
+  const std::string panels = steady_state_panels(plant, analysis);
   const int height = 300 * static_cast<int>(analysis.outputs.size()) + 60;
   std::string script =
-      "set datafile separator \",\"\nset datafile columnheaders\nset grid\nset key top left\n";
+      "set datafile separator \",\"\nset datafile columnheaders\nset grid\n"
+      "set key top left\n";
+  script += steady_state_curves(plant, analysis, points);
   script += fmt::format("set terminal pngcairo size 900,{} font \",10\"\nset output {}\n", height,
                         quoted((out / "steady_states.png").string()));
   script += panels;
@@ -93,6 +119,9 @@ std::string draw_steady_states(const Plant& plant, const SteadyStateAnalysis& an
   script += panels + "set output\n";
   const fs::path script_file = out / "steady_states.gp";
   write_file_atomically(script_file, script);
+  if (std::system("gnuplot --version > /dev/null 2>&1") != 0) {
+    return "gnuplot is not installed (Debian package gnuplot-nox); no plot was drawn";
+  }
   const fs::path log = out / "steady_states.gp.log";
   const std::string command =
       fmt::format("gnuplot {} > {} 2>&1", quoted(script_file.string()), quoted(log.string()));
@@ -117,7 +146,9 @@ std::string point_name(const Plant& plant, const SteadyStateAnalysis& analysis,
 int analyze_steady_state(const Experiment& experiment, const SteadyStateAnalysis& analysis,
                          const fs::path& out, bool force) {
   const Plant& plant = experiment.plant();
-  prepare_output(out, {"steady_states.csv", "steady_states.png", "steady_states.svg"}, force);
+  prepare_output(
+      out, {"steady_states.csv", "steady_states.gp", "steady_states.png", "steady_states.svg"},
+      force);
   const std::vector<SweepPoint> points =
       sweep_steady_states(plant, analysis.initial_state, analysis.conditions, analysis.sweep,
                           analysis.options, analysis.continuation);
@@ -147,7 +178,7 @@ int analyze_steady_state(const Experiment& experiment, const SteadyStateAnalysis
     }
   }
   write_file_atomically(out / "steady_states.csv", csv);
-  const std::string problem = draw_steady_states(plant, analysis, out);
+  const std::string problem = draw_steady_states(plant, analysis, points, out);
   if (!problem.empty())
     std::fprintf(stderr, "warning: %s\n", problem.c_str());
   std::printf(

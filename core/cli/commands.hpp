@@ -34,7 +34,8 @@ struct EvaluateOptions {
   std::string controller;
   std::string policy;    // empty: the controller as configured
   std::string scenario;  // empty: the experiment's simulate.scenario
-  std::size_t reps = 10;
+  // Unset: those of `run`'s evaluation rollouts (run.reps, run.noise, run.seed; 10, on, 0).
+  std::optional<std::size_t> reps;
   std::string noise;  // "", "on" or "off"
   std::optional<std::uint64_t> seed;
   std::string out;

@@ -14,6 +14,7 @@
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/random.hpp"
+#include "gainsched/study.hpp"
 #include "gainsched/version.hpp"
 #include "output.hpp"
 
@@ -38,12 +39,19 @@ nlohmann::json read_policy(const std::string& file) {
 
 int evaluate(const EvaluateOptions& options) {
   const auto experiment = Experiment::load(options.experiment);
-  const auto& defaults = experiment->simulate_defaults();
-  const std::string scenario_name = options.scenario.empty() ? defaults.scenario : options.scenario;
+  const std::string scenario_name =
+      options.scenario.empty() ? experiment->simulate_defaults().scenario : options.scenario;
   const Scenario& scenario = experiment->scenario(scenario_name);
-  const bool noise = options.noise != "off" && experiment->loop().noise.active();
-  const std::uint64_t seed = options.seed.value_or(defaults.seed);
-  if (options.reps == 0)
+  // The rollouts of `gainsched run` (seed, reps, noise of `run:`, or their defaults): the same
+  // policy gets the same numbers from both commands.
+  StudyPlan rollouts;
+  if (auto run = experiment->document().find("run"))
+    rollouts = parse_study_plan(*run, *experiment);
+  const bool noise = (options.noise.empty() ? rollouts.noise : options.noise == "on") &&
+                     experiment->loop().noise.active();
+  const std::uint64_t seed = options.seed.value_or(rollouts.seed);
+  const std::size_t reps = options.reps.value_or(rollouts.reps);
+  if (reps == 0)
     throw ConfigError("--reps must be at least 1");
 
   auto controller = experiment->create_controller(options.controller);
@@ -68,7 +76,7 @@ int evaluate(const EvaluateOptions& options) {
 
   Trajectory trajectory(loop.trajectory_columns());
   std::vector<double> rewards;
-  for (std::size_t rep = 0; rep < options.reps; ++rep) {
+  for (std::size_t rep = 0; rep < reps; ++rep) {
     const std::uint64_t rep_seed = derive_seed(seed, {rep});
     const EpisodeResult result =
         loop.run(scenario, rep_seed, noise, rep == 0 ? &trajectory : nullptr);
@@ -90,7 +98,7 @@ int evaluate(const EvaluateOptions& options) {
       {"scenario", scenario_name},
       {"noise", noise},
       {"seed", seed},
-      {"reps", options.reps},
+      {"reps", reps},
       {"rewards", rewards},
       {"reward_mean", mean},
       {"reward_std", stddev},
@@ -100,8 +108,8 @@ int evaluate(const EvaluateOptions& options) {
   write_file_atomically(out / "summary.json", summary.dump(2) + "\n");
   std::printf("%s\n", fmt::format("{} on {} ({} rep(s), noise {}): reward {:.6g} +- {:.2g} (min "
                                   "{:.6g}, max {:.6g})",
-                                  options.controller, scenario_name, options.reps,
-                                  noise ? "on" : "off", mean, stddev, *low, *high)
+                                  options.controller, scenario_name, reps, noise ? "on" : "off",
+                                  mean, stddev, *low, *high)
                           .c_str());
   std::printf("results in %s\n", out.string().c_str());
   return 0;

@@ -92,10 +92,12 @@ int main(int argc, char** argv) {
       ->required();
   evaluate_cmd->add_option("--policy", evaluate.policy, "Parameters to load (policy.json)");
   evaluate_cmd->add_option("--scenario", evaluate.scenario, "Scenario to run");
-  evaluate_cmd->add_option("--reps", evaluate.reps, "Rollouts")->check(CLI::PositiveNumber);
+  evaluate_cmd->add_option("--reps", evaluate.reps, "Rollouts (default: run.reps, else 10)")
+      ->check(CLI::PositiveNumber);
   evaluate_cmd->add_option("--noise", evaluate.noise, "Measurement noise")
       ->check(CLI::IsMember({"on", "off"}));
-  evaluate_cmd->add_option("--seed", evaluate.seed, "Seed of the first rollout")
+  evaluate_cmd
+      ->add_option("--seed", evaluate.seed, "Seed of the rollouts (default: run.seed, else 0)")
       ->check(CLI::NonNegativeNumber);
   evaluate_cmd->add_option("--out", evaluate.out, "Output folder");
   evaluate_cmd->add_flag("--force", evaluate.force, "Overwrite existing results");

@@ -1,6 +1,7 @@
 #include "gainsched/config.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -197,7 +198,17 @@ void ConfigNode::allow_only(std::initializer_list<std::string_view> allowed) con
   allow_only(std::vector<std::string>(allowed.begin(), allowed.end()));
 }
 
+namespace {
+std::atomic<ConfigNode::AllowOnlyObserver> allow_only_observer{nullptr};
+}  // namespace
+
+void ConfigNode::observe_allow_only(AllowOnlyObserver observer) {
+  allow_only_observer.store(observer);
+}
+
 void ConfigNode::allow_only(const std::vector<std::string>& allowed) const {
+  if (const AllowOnlyObserver observer = allow_only_observer.load())
+    observer(*this, allowed);
   if (is_null())
     return;
   if (!is_map())

@@ -3,9 +3,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -292,6 +296,73 @@ TEST(AnalyzeCommand, RgaAndSteadyStatesOfTheStaticPidExample) {
   if (std::system("gnuplot --version > /dev/null 2>&1") == 0) {
     EXPECT_GT(fs::file_size(out / "ss" / "steady_states.png"), 1000u);
     EXPECT_GT(fs::file_size(out / "ss" / "steady_states.svg"), 1000u);
+  }
+  fs::remove_all(out);
+}
+
+// A 2-D grid (v1 x v2 of four_tank): the figure's script holds one curve per v2 value, each with
+// the 4 v1 points in order. Picking a curve's rows out of the whole CSV with NaN elsewhere (the
+// old script) broke the line after every point and drew an empty plot.
+TEST(AnalyzeCommand, TwoDimensionalSweepPlotsOneUnbrokenCurvePerSecondInput) {
+  namespace fs = std::filesystem;
+  const fs::path out = fs::temp_directory_path() / "gainsched-analyze-2d-test";
+  fs::remove_all(out);
+  fs::create_directories(out);
+  std::ifstream example(std::string(GAINSCHED_SOURCE_DIR) +
+                        "/examples/four_tank/decentralised_pi.yaml");
+  std::string text((std::istreambuf_iterator<char>(example)), std::istreambuf_iterator<char>());
+  const std::string section = "analysis:\n";
+  ASSERT_NE(text.find(section), std::string::npos);
+  text.replace(text.find(section), section.size(),
+               section +
+                   "  steady_state: {sweep: {v1: [3, 6, 4], v2: [5, 7, 3]}, "
+                   "outputs: [h1, h2]}\n");
+  std::ofstream(out / "grid.yaml") << text;
+
+  const gs::testing::CommandResult r = run_cli(
+      "analyze steady-state " + (out / "grid.yaml").string() + " --out " + (out / "ss").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("12 steady states of plant 'four_tank'"));
+  std::ifstream script_file(out / "ss" / "steady_states.gp");
+  ASSERT_TRUE(script_file) << "no steady_states.gp";
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(script_file, line);)
+    lines.push_back(line);
+  for (int curve = 0; curve < 3; ++curve) {
+    const std::string opening = "$curve" + std::to_string(curve) + " << EOD";
+    const auto at = std::find(lines.begin(), lines.end(), opening);
+    ASSERT_NE(at, lines.end()) << "no datablock " << opening;
+    ASSERT_LT(at + 6, lines.end());
+    EXPECT_EQ(*(at + 1), "v1,h1,h2");
+    double previous_v1 = 0.0;
+    double previous_h1 = 0.0;
+    for (int row = 0; row < 4; ++row) {
+      const std::string& line = *(at + 2 + row);
+      EXPECT_EQ(line.find("NaN"), std::string::npos) << line;
+      const double v1 = std::stod(line.substr(0, line.find(',')));
+      const double h1 = std::stod(line.substr(line.find(',') + 1));
+      EXPECT_DOUBLE_EQ(v1, 3.0 + row) << line;
+      // Tank 1 is fed by gamma1 k1 v1: its level rises with v1 on every curve.
+      if (row > 0)
+        EXPECT_GT(h1, previous_h1) << line;
+      previous_v1 = v1;
+      previous_h1 = h1;
+    }
+    EXPECT_EQ(previous_v1, 6.0);
+    EXPECT_EQ(*(at + 6), "EOD");
+  }
+  EXPECT_EQ(std::find(lines.begin(), lines.end(), "$curve3 << EOD"), lines.end());
+  const auto h2_panel = std::find_if(lines.begin(), lines.end(), [](const std::string& line) {
+    return line.rfind("plot $curve0 using 1:3 with lines", 0) == 0;
+  });
+  ASSERT_NE(h2_panel, lines.end()) << "no h2 panel drawing $curve0";
+  EXPECT_THAT(*h2_panel, HasSubstr("$curve2 using 1:3 with lines lw 2 title \"v2 = 7\""));
+  EXPECT_EQ(h2_panel->find("NaN"), std::string::npos) << *h2_panel;
+  if (std::system("gnuplot --version > /dev/null 2>&1") == 0) {
+    std::ifstream svg_file(out / "ss" / "steady_states.svg");
+    const std::string svg((std::istreambuf_iterator<char>(svg_file)),
+                          std::istreambuf_iterator<char>());
+    EXPECT_THAT(svg, HasSubstr("v2 = 6"));
   }
   fs::remove_all(out);
 }

@@ -3,7 +3,9 @@
 #
 # 1. cmake --install the build into <scratch>/prefix;
 # 2. copies examples/custom_plant to <scratch>/custom_plant and builds it there (in build/, as its
-#    README says) against the installed package, with -DCMAKE_PREFIX_PATH=<scratch>/prefix;
+#    README says) against the installed package, with -DCMAKE_PREFIX_PATH=<scratch>/prefix and
+#    no build type, as docs/plugins.md shows: the plugin must still compile with the SDK's
+#    optimisation flags (gainsched_add_plugin's default);
 # 3. with the installed CLI: `gainsched plugins` lists heated_tank when GAINSCHED_PLUGIN_PATH names
 #    the plugin's folder, and `gainsched simulate experiment.yaml` runs and prints a finite total
 #    cost when the plugin is found (a) through GAINSCHED_PLUGIN_PATH, (b) through the
@@ -50,8 +52,8 @@ mkdir -p "${plant_dir}"
 for file in CMakeLists.txt heated_tank.cpp experiment.yaml README.md; do
   cp "${source_dir}/examples/custom_plant/${file}" "${plant_dir}/"
 done
-configure_args=(-S "${plant_dir}" -B "${plant_build}" -G Ninja -DCMAKE_BUILD_TYPE=Release
-  "-DCMAKE_PREFIX_PATH=${prefix}")
+# No CMAKE_BUILD_TYPE: what a user who follows the docs gets.
+configure_args=(-S "${plant_dir}" -B "${plant_build}" -G Ninja "-DCMAKE_PREFIX_PATH=${prefix}")
 if [[ -n "${GAINSCHED_CXX:-}" ]]; then
   configure_args+=("-DCMAKE_CXX_COMPILER=${GAINSCHED_CXX}")
 fi
@@ -60,6 +62,11 @@ fi
 "${cmake}" --build "${plant_build}" >"${work}/build.log" 2>&1 ||
   { cat "${work}/build.log" >&2; fail "building examples/custom_plant failed"; }
 plugin="${plant_build}/gainsched-plant-heated_tank.so"
+# The compile line of heated_tank.cpp carries an optimisation level (-O2 or -O3, from the SDK's
+# build type) although the project set no build type.
+compile_line=$(cd "${plant_build}" && ninja -t commands | grep -F 'heated_tank.cpp' | head -n 1)
+grep -qE -- ' -O[23]( |$)' <<<"${compile_line}" ||
+  fail "heated_tank.cpp, built with no build type, is not optimised: ${compile_line}"
 [[ -f "${plugin}" ]] || fail "the build did not produce ${plugin}"
 
 # Never pick up plugins from the environment of whoever runs the test.

@@ -1,0 +1,51 @@
+# The docs test (label `docs`): every fenced block of README.md and docs/*.md checked against this
+# build (check_docs.py, one ctest test per page so that `ctest -j` runs pages in parallel), the
+# settings tables of the docs against the keys the code's allow_only() calls accept
+# (check_settings_tables.py with settings_keys), and both checkers' self-tests on the broken
+# pages of fixtures/, which must fail with exactly the errors given.
+find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter)
+
+add_executable(settings_keys settings_keys.cpp)
+target_link_libraries(settings_keys PRIVATE gainsched::gainsched gainsched::warnings fmt::fmt)
+get_property(docs_plugins GLOBAL PROPERTY GAINSCHED_PLUGIN_TARGETS)
+add_dependencies(settings_keys gainsched_cli ${docs_plugins})
+
+set(check_docs "${CMAKE_CURRENT_SOURCE_DIR}/check_docs.py")
+set(check_tables "${CMAKE_CURRENT_SOURCE_DIR}/check_settings_tables.py")
+set(fixtures "${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+set(docs_args --source "${PROJECT_SOURCE_DIR}" --build "${PROJECT_BINARY_DIR}")
+
+file(GLOB docs_pages RELATIVE "${PROJECT_SOURCE_DIR}" CONFIGURE_DEPENDS
+     "${PROJECT_SOURCE_DIR}/README.md" "${PROJECT_SOURCE_DIR}/docs/*.md")
+foreach(page IN LISTS docs_pages)
+  get_filename_component(page_name "${page}" NAME_WE)
+  add_test(NAME docs.${page_name} COMMAND Python3::Interpreter "${check_docs}" ${docs_args} "${page}")
+  set_tests_properties(docs.${page_name} PROPERTIES LABELS docs TIMEOUT 600)
+endforeach()
+
+add_test(NAME docs.settings_tables
+         COMMAND Python3::Interpreter "${check_tables}" --source "${PROJECT_SOURCE_DIR}"
+                 --settings-keys "$<TARGET_FILE:settings_keys>")
+
+# Self-tests: each broken block of the fixture page must give its error, and nothing else.
+add_test(NAME docs.selftest.blocks
+         COMMAND Python3::Interpreter "${check_docs}" ${docs_args} "${fixtures}/broken_blocks.md"
+                 --expect-error "broken_blocks.md:[0-9]+: an unmarked shell block"
+                 --expect-error "broken_blocks.md:[0-9]+: a fenced block without an info string"
+                 --expect-error "broken_blocks.md:[0-9]+: sh run: exited with status 3"
+                 --expect-error "broken_blocks.md:[0-9]+: text output: differs .* expected '1.863992434,', the command printed '1.863992433,' \\(relative difference"
+                 --expect-error "broken_blocks.md:[0-9]+: text output: differs .* 'extra' .* missing"
+                 --expect-error "broken_blocks.md:[0-9]+: a 'text output' block must come right after"
+                 --expect-error "broken_blocks.md:[0-9]+: yaml: `gainsched validate` refuses it .*loop.dtt: unknown key 'dtt'; did you mean 'dt'"
+                 --expect-error "broken_blocks.md:[0-9]+: yaml fragment=examples/first_order/dead_time.yaml: `gainsched validate` refuses it .*noise.scale: unknown key"
+                 --expect-error "broken_blocks.md:[0-9]+: cpp: does not compile .*broken_blocks.md:[0-9]+:.*error: .*designator order"
+                 --expect-error "broken_blocks.md:[0-9]+: 'sh skip:' needs a reason")
+add_test(NAME docs.selftest.settings_tables
+         COMMAND Python3::Interpreter "${check_tables}" --source "${PROJECT_SOURCE_DIR}"
+                 --settings-keys "$<TARGET_FILE:settings_keys>" --tables "${fixtures}/broken_tables.md"
+                 --expect-error "broken_tables.md:[0-9]+ \\(table under '`loop`'\\): lists `dt_max` under `loop`, which the code does not accept"
+                 --expect-error "broken_tables.md:[0-9]+ \\(table under '`loop`'\\): does not list `controlled`, which the code accepts under `loop`"
+                 --expect-error "broken_tables.md:[0-9]+ \\(table under '`simulate`'\\): the row of `noise` does not name|broken_tables.md:[0-9]+ \\(table under 'Wrong'\\): a settings table the check does not know"
+                 --expect-error "no settings table documents|broken_tables.md")
+set_tests_properties(docs.settings_tables docs.selftest.blocks docs.selftest.settings_tables
+                     PROPERTIES LABELS docs TIMEOUT 600)
