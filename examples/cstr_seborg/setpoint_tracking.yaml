@@ -1,5 +1,5 @@
 # Seborg's exothermic CSTR: Ca tracked by the jacket temperature Tc over the cold branch of steady
-# states, where the process gain dCa/dTc grows from -0.007 to -0.025 (mol/L)/K as Tc nears the
+# states, where the process gain dCa/dTc grows from -0.0066 to -0.031 (mol/L)/K as Tc nears the
 # ignition point (303.2 K). A static PID tuned by differential evolution against CIRL trained by
 # particle swarm.
 #

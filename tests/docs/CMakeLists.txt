@@ -33,19 +33,21 @@ add_test(NAME docs.selftest.blocks
                  --expect-error "broken_blocks.md:[0-9]+: an unmarked shell block"
                  --expect-error "broken_blocks.md:[0-9]+: a fenced block without an info string"
                  --expect-error "broken_blocks.md:[0-9]+: sh run: exited with status 3"
-                 --expect-error "broken_blocks.md:[0-9]+: text output: differs .* expected '1.863992434,', the command printed '1.863992433,' \\(relative difference"
+                 --expect-error "broken_blocks.md:[0-9]+: text output: differs .* token [0-9]+: expected '1.864992433,', the command printed '1.863992433,' \\(relative difference 0.000536 > tolerance 1e-06\\)"
                  --expect-error "broken_blocks.md:[0-9]+: text output: differs .* 'extra' .* missing"
                  --expect-error "broken_blocks.md:[0-9]+: a 'text output' block must come right after"
                  --expect-error "broken_blocks.md:[0-9]+: yaml: `gainsched validate` refuses it .*loop.dtt: unknown key 'dtt'; did you mean 'dt'"
-                 --expect-error "broken_blocks.md:[0-9]+: yaml fragment=examples/first_order/dead_time.yaml: `gainsched validate` refuses it .*noise.scale: unknown key"
+                 --expect-error "broken_blocks.md:[0-9]+: yaml fragment=examples/first_order/dead_time.yaml: `gainsched validate` refuses it .*loop.noise.scael: unknown key 'scael'; did you mean 'scale'"
                  --expect-error "broken_blocks.md:[0-9]+: cpp: does not compile .*broken_blocks.md:[0-9]+:.*error: .*designator order"
                  --expect-error "broken_blocks.md:[0-9]+: 'sh skip:' needs a reason")
 add_test(NAME docs.selftest.settings_tables
          COMMAND Python3::Interpreter "${check_tables}" --source "${PROJECT_SOURCE_DIR}"
                  --settings-keys "$<TARGET_FILE:settings_keys>" --tables "${fixtures}/broken_tables.md"
+                 --paths loop simulate
                  --expect-error "broken_tables.md:[0-9]+ \\(table under '`loop`'\\): lists `dt_max` under `loop`, which the code does not accept"
                  --expect-error "broken_tables.md:[0-9]+ \\(table under '`loop`'\\): does not list `controlled`, which the code accepts under `loop`"
-                 --expect-error "broken_tables.md:[0-9]+ \\(table under '`simulate`'\\): the row of `noise` does not name|broken_tables.md:[0-9]+ \\(table under 'Wrong'\\): a settings table the check does not know"
-                 --expect-error "no settings table documents|broken_tables.md")
+                 --expect-error "broken_tables.md:[0-9]+ \\(table under '`simulate`'\\): lists `seeds` under `simulate`, which the code does not accept"
+                 --expect-error "broken_tables.md:[0-9]+ \\(table under '`simulate`'\\): does not list `seed`, which the code accepts under `simulate`"
+                 --expect-error "broken_tables.md:[0-9]+ \\(table under 'Wrong'\\): a settings table the check does not know")
 set_tests_properties(docs.settings_tables docs.selftest.blocks docs.selftest.settings_tables
                      PROPERTIES LABELS docs TIMEOUT 600)

@@ -229,6 +229,9 @@ class PageCheck:
         status, output, seconds = run_command(self.compile_command + ["-fsyntax-only", str(file)],
                                               scratch, dict(os.environ))
         if status != 0:
+            # The compiler's line numbers, as lines of the page.
+            output = re.sub(re.escape(str(file)) + r":(\d+)",
+                            lambda m: f"{self.page_name}:{block.line + int(m[1])}", output)
             self.error(block, "cpp: does not compile against the SDK (the flags of a plugin, "
                               "-fsyntax-only):", output.replace(str(file), block.where))
         else:

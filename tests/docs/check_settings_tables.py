@@ -225,6 +225,8 @@ def main():
     parser.add_argument("--source", required=True, type=Path)
     parser.add_argument("--settings-keys", required=True, type=Path)
     parser.add_argument("--tables", action="append", default=[], metavar="PAGE")
+    parser.add_argument("--paths", nargs="+", metavar="PATH",
+                        help="compare these key paths only (the self-test's fixture)")
     parser.add_argument("--expect-error", action="append", default=[], metavar="REGEX")
     args = parser.parse_args()
     source = args.source.resolve()
@@ -247,6 +249,9 @@ def main():
                     experiments.append(file)
         accepted = recorded_keys(args.settings_keys, experiments, source)
     documented = documented_keys(tables, errors)
+    if args.paths:
+        documented = {p: k for p, k in documented.items() if p in args.paths}
+        accepted = {p: k for p, k in accepted.items() if p in args.paths}
     errors += compare(documented, accepted)
     print(f"{len(tables)} settings tables ({sum(len(k) for k in documented.values())} documented keys), "
           f"{len(accepted)} key paths seen in {len(experiments)} experiments; {len(errors)} error(s)")

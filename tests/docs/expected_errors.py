@@ -4,10 +4,10 @@ import re
 
 
 def report_expected(errors, patterns):
-    """0 when each pattern matches one error and no error is left over, else 1 (both printed)."""
+    """0 when each pattern (a regex; `.` matches newlines too) matches one error and no error is left over, else 1 (both printed)."""
     unmatched, missing = list(errors), []
     for pattern in patterns:
-        hit = next((e for e in unmatched if re.search(pattern, e)), None)
+        hit = next((e for e in unmatched if re.search(pattern, e, re.S)), None)
         if hit is None:
             missing.append(pattern)
         else:
