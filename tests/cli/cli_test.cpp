@@ -9,6 +9,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -226,6 +227,24 @@ run:
   EXPECT_GT(summary["metrics_median"]["reference"]["test"]["Cb.iae"].get<double>(), 0.0);
   EXPECT_GT(summary["metrics_median"]["tuned"]["test_high_op"]["Tc.total_variation"].get<double>(),
             0.0);
+  // Every table of summary.md lists the controllers in the plan's order (tuned, then reference),
+  // not alphabetically.
+  std::ifstream markdown_file(out / "summary.md");
+  const std::string markdown((std::istreambuf_iterator<char>(markdown_file)),
+                             std::istreambuf_iterator<char>());
+  const auto row_of = [&](const std::string& row, std::size_t from) {
+    const std::size_t at = markdown.find(row, from);
+    EXPECT_NE(at, std::string::npos) << row << " after offset " << from << " in\n" << markdown;
+    return at == std::string::npos ? from : at;
+  };
+  const std::size_t rewards_table = row_of("| tuned |", 0);
+  EXPECT_LT(rewards_table, row_of("| reference |", 0));
+  const std::size_t metrics_table = row_of("| tuned | test |", 0);
+  EXPECT_LT(metrics_table, row_of("| tuned | test_high_op |", metrics_table));
+  EXPECT_LT(row_of("| tuned | test_high_op |", metrics_table),
+            row_of("| reference | test |", metrics_table));
+  const std::size_t training_table = row_of("Training:", 0);
+  EXPECT_LT(row_of("| tuned | 0 |", training_table), row_of("| tuned | 1 |", training_table));
 
   const CommandResult again = run("run " + file + " --budget tiny --out " + out.string());
   EXPECT_EQ(again.status, 2);

@@ -199,8 +199,13 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
       metric_rule += "---|";
     }
     markdown += "\n" + metric_rule + "\n";
-    for (const auto& [controller, scenarios] : metrics.items()) {
-      for (const auto& [scenario, values] : scenarios.items()) {
+    // Rows in the reward table's order (the plan's controllers, then its test scenarios), not
+    // the JSON's alphabetical one.
+    for (const auto& controller : plan.controllers) {
+      for (const auto& scenario : plan.test_scenarios) {
+        if (!metrics.contains(controller) || !metrics.at(controller).contains(scenario))
+          continue;
+        const nlohmann::json& values = metrics.at(controller).at(scenario);
         markdown += fmt::format("| {} | {} |", controller, scenario);
         for (const auto& [name, value] : first.items()) {
           markdown += fmt::format(" {} |", values.contains(name) && values[name].is_number()
