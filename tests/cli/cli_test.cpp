@@ -227,6 +227,18 @@ run:
   EXPECT_GT(summary["metrics_median"]["reference"]["test"]["Cb.iae"].get<double>(), 0.0);
   EXPECT_GT(summary["metrics_median"]["tuned"]["test_high_op"]["Tc.total_variation"].get<double>(),
             0.0);
+  // evaluate's defaults are run's rollouts (run.reps, run.noise, run.seed): the fixed controller
+  // gets the very reward run reported for it.
+  const CommandResult evaluated =
+      run("evaluate " + file + " --controller reference --scenario test --out " +
+          (out_ / "evaluated").string());
+  ASSERT_EQ(evaluated.status, 0) << evaluated.output;
+  EXPECT_THAT(evaluated.output, HasSubstr("reference on test (2 rep(s), noise on)"));
+  std::ifstream evaluated_file(out_ / "evaluated" / "summary.json");
+  const auto evaluation = nlohmann::json::parse(evaluated_file);
+  EXPECT_EQ(evaluation["seed"], 0);
+  EXPECT_EQ(evaluation["reward_mean"].get<double>(), fixed);
+
   // Every table of summary.md lists the controllers in the plan's order (tuned, then reference),
   // not alphabetically.
   std::ifstream markdown_file(out / "summary.md");
