@@ -25,6 +25,7 @@ packages=(
   libcli11-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libpagmo-dev gnuplot-nox clang-format time bc libopenmpi-dev openmpi-bin
+  python3 python3-yaml
 )
 # libtsan (scripts/test.sh --tsan) comes with gcc: libgcc-12-dev, a dependency of build-essential.
 if [[ "${fuzz}" == 1 ]]; then

@@ -12,6 +12,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "gainsched/error.hpp"
+#include "gainsched/testing/allow_only_observer.hpp"
 
 namespace gs {
 
@@ -199,15 +200,15 @@ void ConfigNode::allow_only(std::initializer_list<std::string_view> allowed) con
 }
 
 namespace {
-std::atomic<ConfigNode::AllowOnlyObserver> allow_only_observer{nullptr};
+std::atomic<testing::AllowOnlyObserver> allow_only_observer{nullptr};
 }  // namespace
 
-void ConfigNode::observe_allow_only(AllowOnlyObserver observer) {
+void testing::observe_allow_only(AllowOnlyObserver observer) {
   allow_only_observer.store(observer);
 }
 
 void ConfigNode::allow_only(const std::vector<std::string>& allowed) const {
-  if (const AllowOnlyObserver observer = allow_only_observer.load())
+  if (const testing::AllowOnlyObserver observer = allow_only_observer.load())
     observer(*this, allowed);
   if (is_null())
     return;

@@ -3,6 +3,7 @@
 # settings tables of the docs against the keys the code's allow_only() calls accept
 # (check_settings_tables.py with settings_keys), and both checkers' self-tests on the broken
 # pages of fixtures/, which must fail with exactly the errors given.
+# python3 and python3-yaml come with scripts/install-deps.sh.
 find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter)
 
 add_executable(settings_keys settings_keys.cpp)

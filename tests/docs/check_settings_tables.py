@@ -53,6 +53,8 @@ TABLE_PATHS = [
     ("The `training:` section of a controller", None, ["controllers.*.training"]),
 ]
 
+# The chapters (## headings) whose tables are settings tables.
+SETTINGS_SECTIONS = {"Key reference", "The `training:` section of a controller"}
 # allow_only() calls whose allowed keys are the plant's or the loop's variable names, not
 # settings keys: the tables document them as "name -> ...".
 NAME_MAPS = {"loop.cost.setpoint_error", "scenarios.*.setpoints", "scenarios.*.sub_episodes[].setpoints"}
@@ -76,8 +78,9 @@ class Table:
 
 
 def read_tables(page_name, text):
-    """Every table whose header's first cell starts with 'key', with its heading and lead-in line."""
-    tables, heading, lead, current = [], "", "", None
+    """Every table of a settings section (SETTINGS_SECTIONS) whose header's first cell starts with
+    'key', with its heading and lead-in line."""
+    tables, heading, lead, current, chapter = [], "", "", None, ""
     in_fence = False
     for number, line in enumerate(text.splitlines(), start=1):
         if line.lstrip().startswith(("```", "~~~")):
@@ -95,9 +98,11 @@ def read_tables(page_name, text):
         section = SECTION.match(line)
         if section:
             heading, lead = re.sub(r"\s*\(`[^)]*\)$", "", section[2]), ""
+            if len(section[1]) <= 2:
+                chapter = heading
         elif line.startswith("|"):
             first = line.strip("|").split("|")[0].strip()
-            if first.startswith("key"):
+            if first.startswith("key") and chapter in SETTINGS_SECTIONS:
                 current = Table(page_name, number, heading, lead, [])
                 tables.append(current)
         elif line.strip():

@@ -1,7 +1,8 @@
 // settings_keys EXPERIMENT...: the keys the loaders accept, as seen by their allow_only() calls.
 //
 // Loads each experiment as `validate` does (and its `run:` section as `gainsched run` does) with
-// an observer on ConfigNode::allow_only, and prints every (key path, allowed keys) it saw:
+// an observer on ConfigNode::allow_only (gainsched/testing/allow_only_observer.hpp), and prints
+// every (key path, allowed keys) it saw:
 //   keys <path> <key> <key> ...
 //   controller <name> <plugin>
 //   optimizer <controller name> <optimizer>
@@ -21,6 +22,7 @@
 #include "gainsched/config.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/study.hpp"
+#include "gainsched/testing/allow_only_observer.hpp"
 
 namespace {
 
@@ -40,7 +42,7 @@ int main(int argc, char** argv) {
     std::fputs("usage: settings_keys EXPERIMENT...\n", stderr);
     return 2;
   }
-  gs::ConfigNode::observe_allow_only(&record);
+  gs::testing::observe_allow_only(&record);
   for (int i = 1; i < argc; ++i) {
     try {
       const auto experiment = gs::Experiment::load(argv[i]);
@@ -56,7 +58,7 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  gs::ConfigNode::observe_allow_only(nullptr);
+  gs::testing::observe_allow_only(nullptr);
   for (const auto& [path, keys] : seen_keys) {
     fmt::print("keys {}", path.empty() ? "." : path);
     for (const auto& key : keys)

@@ -49,12 +49,6 @@ class ConfigNode {
   /// Refuses any key not in `allowed`, suggesting the nearest allowed one.
   void allow_only(std::initializer_list<std::string_view> allowed) const;
   void allow_only(const std::vector<std::string>& allowed) const;
-  /// Called by every allow_only() with the node and its allowed keys, before checking: the
-  /// docs test lists the keys the loaders accept from it (tests/docs/settings_keys.cpp), so the
-  /// allow_only() calls stay the one list of valid keys. nullptr (the default) stops observing.
-  using AllowOnlyObserver = void (*)(const ConfigNode& node,
-                                     const std::vector<std::string>& allowed);
-  static void observe_allow_only(AllowOnlyObserver observer);
 
   /// Sequence access.
   std::size_t size() const;
