@@ -387,11 +387,15 @@ void Experiment::parse_controllers() {
   for (const auto& name : node.keys()) {
     const ConfigNode section = node[name];
     section.allow_only({"plugin", "description", "settings", "training"});
+    const auto own_settings = section.find("settings");
     ControllerSpec spec{name, section["plugin"].as_string(), section,
-                        section.find("settings").value_or(empty_settings(section)), std::nullopt};
+                        own_settings.value_or(empty_settings(section)), std::nullopt};
     if (defaults) {
       if (auto plugin_defaults = defaults->find(spec.plugin)) {
-        spec.settings = spec.settings.layered_over(*plugin_defaults);
+        // Without settings of its own, the controller's are the defaults, under their own key
+        // path (controller_defaults.<plugin>...) rather than the empty path of a made-up node.
+        spec.settings =
+            own_settings ? own_settings->layered_over(*plugin_defaults) : *plugin_defaults;
       }
     }
     const std::string plugin_ref = plugin_reference(section["plugin"]);

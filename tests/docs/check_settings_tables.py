@@ -58,8 +58,14 @@ SETTINGS_SECTIONS = {"Key reference", "The `training:` section of a controller"}
 # allow_only() calls whose allowed keys are the plant's or the loop's variable names, not
 # settings keys: the tables document them as "name -> ...".
 NAME_MAPS = {"loop.cost.setpoint_error", "scenarios.*.setpoints", "scenarios.*.sub_episodes[].setpoints"}
-# Folders of named entries: the key after them is a name.
-NAMED_ENTRIES = {"scenarios", "controllers", "budgets", "sweep", "controller_defaults"}
+# Mappings of names: the key after them is a name.
+NAMED_ENTRIES = {"scenarios", "controllers", "budgets", "sweep", "controller_defaults", "setpoints",
+                 "disturbances"}
+# Small mappings documented in a chapter's prose and tables rather than in a settings table: every
+# key the code accepts there must be named in that chapter (a schedule: `blocks`, `block_steps`,
+# `steps`, `values`, in "Schedules").
+PROSE = {"schedule": "Schedules"}
+SCHEDULE = re.compile(r"\.(setpoints|disturbances)\.\*$")
 SECTION = re.compile(r"^(#+)\s+(.*?)\s*$")
 IDENTIFIER = re.compile(r"`([A-Za-z_][A-Za-z0-9_]*(?:\.(?:<[a-z_]+>|[A-Za-z_][A-Za-z0-9_]*))*)`")
 
@@ -75,6 +81,19 @@ class Table:
     @property
     def where(self):
         return f"{self.page}:{self.line} (table under '{self.heading}')"
+
+
+def read_chapters(text):
+    """{chapter heading: its text}, for the ## chapters of a page."""
+    chapters, current = {}, None
+    for line in text.splitlines():
+        match = re.match(r"^##\s+(.*?)\s*$", line)
+        if match:
+            current = match[1]
+            chapters[current] = ""
+        elif current is not None:
+            chapters[current] += line + "\n"
+    return chapters
 
 
 def read_tables(page_name, text):
@@ -145,11 +164,14 @@ def normalise(path, controllers, optimizers):
     if path == ".":
         return path
     parts = re.sub(r"\[\d+\]", "[]", path).split(".")
-    if len(parts) >= 3 and parts[0] == "controllers" and parts[2] == "settings":
+    if len(parts) >= 2 and parts[0] == "controller_defaults":
+        parts = [f"controller:{parts[1]}"] + parts[2:]
+    elif len(parts) >= 3 and parts[0] == "controllers" and parts[2] == "settings":
         parts = [f"controller:{controllers.get(parts[1], '?')}"] + parts[3:]
     elif len(parts) >= 4 and parts[0] == "controllers" and parts[2] == "training" and parts[-1] == "settings":
         parts = [f"optimizer:{optimizers.get(parts[1], '?')}"]
-    return ".".join("*" if i > 0 and parts[i - 1] in NAMED_ENTRIES else part for i, part in enumerate(parts))
+    path = ".".join("*" if i > 0 and parts[i - 1] in NAMED_ENTRIES else part for i, part in enumerate(parts))
+    return "schedule" if SCHEDULE.search(path) else path
 
 
 def recorded_keys(settings_keys, experiments, cwd):
@@ -172,7 +194,7 @@ def recorded_keys(settings_keys, experiments, cwd):
     return accepted
 
 
-def compare(documented, accepted):
+def compare(documented, accepted, chapters):
     errors = []
     for path, keys in sorted(documented.items()):
         if path not in accepted:
@@ -189,6 +211,13 @@ def compare(documented, accepted):
                               f"accept (it accepts: {', '.join(sorted(accepted[path])) or 'no keys'})")
     for path, keys in sorted(accepted.items()):
         if path in NAME_MAPS or path.startswith("optimizer:") or path.startswith("plant.settings"):
+            continue
+        if path in PROSE:
+            page, text = chapters.get(PROSE[path], ("?", ""))
+            for key in sorted(keys):
+                if not re.search(rf"`[^`]*\b{re.escape(key)}\b[^`]*`", text):
+                    errors.append(f"{page} (chapter '{PROSE[path]}'): does not name `{key}`, which the "
+                                  f"code accepts in a {path}")
             continue
         if path in documented:
             for key in sorted(keys - set(documented[path])):
@@ -213,8 +242,9 @@ def parent_row(path, documented):
     """The table row of the nearest documented ancestor of `path`, and that ancestor's key."""
     while True:
         cut = max(path.rfind("."), path.rfind("["))
-        if cut < 0:
-            return None
+        if cut < 0:  # a top-level key
+            row = documented.get(".", {}).get(path)
+            return (row, path) if row else None
         parent, key = path[:cut], path[cut + 1:] if path[cut] == "." else path[cut:]
         key = key.removesuffix("[]")
         if not key:  # path ended in "[]": the row is the sequence's
@@ -236,7 +266,7 @@ def main():
     args = parser.parse_args()
     source = args.source.resolve()
     pages = args.tables or DEFAULT_PAGES
-    errors, tables = [], []
+    errors, tables, chapters = [], [], {}
     # The pages' complete experiments are copied to a scratch folder: the check reads keys, so
     # relative paths in them need not resolve (none of them has any).
     with tempfile.TemporaryDirectory(prefix="gainsched-keys-") as scratch:
@@ -247,6 +277,7 @@ def main():
             name = page_file.name if Path(page).is_absolute() else page
             text = page_file.read_text()
             tables += read_tables(name, text)
+            chapters.update({c: (name, t) for c, t in read_chapters(text).items()})
             for block in read_blocks(text, name):
                 if block.kind == "experiment" and not block.errors:
                     file = Path(scratch) / f"{Path(name).stem}-{block.line}.yaml"
@@ -257,7 +288,7 @@ def main():
     if args.paths:
         documented = {p: k for p, k in documented.items() if p in args.paths}
         accepted = {p: k for p, k in accepted.items() if p in args.paths}
-    errors += compare(documented, accepted)
+    errors += compare(documented, accepted, chapters)
     print(f"{len(tables)} settings tables ({sum(len(k) for k in documented.values())} documented keys), "
           f"{len(accepted)} key paths seen in {len(experiments)} experiments; {len(errors)} error(s)")
     for error in errors:
