@@ -343,8 +343,9 @@ TEST(AnalyzeCommand, TwoDimensionalSweepPlotsOneUnbrokenCurvePerSecondInput) {
       const double h1 = std::stod(line.substr(line.find(',') + 1));
       EXPECT_DOUBLE_EQ(v1, 3.0 + row) << line;
       // Tank 1 is fed by gamma1 k1 v1: its level rises with v1 on every curve.
-      if (row > 0)
+      if (row > 0) {
         EXPECT_GT(h1, previous_h1) << line;
+      }
       previous_v1 = v1;
       previous_h1 = h1;
     }
