@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The settings tables of the docs against the keys the code accepts.
 
-  check_settings_tables.py --source DIR --build DIR --settings-keys EXE [--tables PAGE]...
+  check_settings_tables.py --source DIR --settings-keys EXE [--tables PAGE]... [--paths PATH...]
                            [--expect-error REGEX]...
 
 The code's list is what its ConfigNode::allow_only() calls allow, recorded by EXE
