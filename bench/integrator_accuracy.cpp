@@ -38,6 +38,7 @@ class CountingPlant final : public Plant {
     for (const auto& p : inner.parameters())
       declare_parameter(p);
   }
+  std::string_view time_unit() const override { return inner_.time_unit(); }
   void derivatives(double t, std::span<const double> x, const PlantInputs& held,
                    std::span<double> dxdt) const override {
     ++derivative_calls;

@@ -141,7 +141,9 @@ GAINSCHED_PLANT_CONFORMANCE(${prefix}, ${types});
 ")
   add_executable(${test} "${source}")
   target_link_libraries(${test} PRIVATE gainsched::plant_conformance)
-  if(TARGET gainsched::warnings)
+  # The project's own warnings inside the gainsched tree only (gainsched_warnings is not an
+  # imported target): a plugin built against the installed SDK gets the flags it asks for.
+  if(TARGET gainsched_warnings)
     target_link_libraries(${test} PRIVATE gainsched::warnings)
   endif()
   if(targets)

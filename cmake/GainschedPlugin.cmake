@@ -20,7 +20,9 @@ function(gainsched_add_plugin name)
   set(target "gainsched_${arg_KIND}_${name}")
   add_library(${target} MODULE ${arg_SOURCES})
   target_link_libraries(${target} PRIVATE gainsched::gainsched)
-  if(TARGET gainsched::warnings)
+  # The project's own warnings inside the gainsched tree only (gainsched_warnings is not an
+  # imported target): a plugin built against the installed SDK gets the flags it asks for.
+  if(TARGET gainsched_warnings)
     target_link_libraries(${target} PRIVATE gainsched::warnings)
   endif()
   if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

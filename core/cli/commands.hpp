@@ -16,6 +16,7 @@ struct SimulateOptions {
   std::optional<std::uint64_t> seed;
   std::string out;  // empty: results/<experiment>/simulate-<controller>-<scenario>
   bool force = false;
+  bool plot = false;  // also draw plots/ (the figures of `run`)
 };
 
 struct TrainOptions {
@@ -40,6 +41,7 @@ struct EvaluateOptions {
   std::optional<std::uint64_t> seed;
   std::string out;
   bool force = false;
+  bool plot = false;  // also draw plots/ of the first rollout (the figures of `run`)
 };
 
 struct RunOptions {

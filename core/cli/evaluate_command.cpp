@@ -17,6 +17,7 @@
 #include "gainsched/study.hpp"
 #include "gainsched/version.hpp"
 #include "output.hpp"
+#include "rollout_plots.hpp"
 
 namespace gs::cli {
 
@@ -72,7 +73,10 @@ int evaluate(const EvaluateOptions& options) {
                            : fs::path(options.out);
   ClosedLoop loop(experiment->plant(), experiment->loop(), experiment->integrator(),
                   std::move(controller));
-  prepare_output(out, {"trajectory.csv", "summary.json"}, options.force);
+  if (options.plot)
+    prepare_output(out, {"trajectory.csv", "summary.json", "plots"}, options.force);
+  else
+    prepare_output(out, {"trajectory.csv", "summary.json"}, options.force);
 
   Trajectory trajectory(loop.trajectory_columns());
   std::vector<double> rewards;
@@ -98,6 +102,10 @@ int evaluate(const EvaluateOptions& options) {
       {"scenario", scenario_name},
       {"noise", noise},
       {"seed", seed},
+      {"steps", scenario.total_steps()},
+      {"time_unit", std::string(experiment->plant().time_unit())},
+      {"dt", experiment->loop().dt},
+      {"duration", static_cast<double>(scenario.total_steps()) * experiment->loop().dt},
       {"reps", reps},
       {"rewards", rewards},
       {"reward_mean", mean},
@@ -112,7 +120,9 @@ int evaluate(const EvaluateOptions& options) {
                                   mean, stddev, *low, *high)
                           .c_str());
   std::printf("results in %s\n", out.string().c_str());
-  return 0;
+  return options.plot ? draw_rollout_plots("evaluate", *experiment, options.controller,
+                                           scenario_name, trajectory, out)
+                      : 0;
 }
 
 }  // namespace gs::cli

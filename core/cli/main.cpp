@@ -73,6 +73,7 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   simulate_cmd->add_option("--out", simulate.out, "Output folder");
   simulate_cmd->add_flag("--force", simulate.force, "Overwrite existing results");
+  simulate_cmd->add_flag("--plot", simulate.plot, "Also draw plots/ with gnuplot, as run does");
 
   gs::cli::TrainOptions train;
   auto* train_cmd = app.add_subcommand(
@@ -101,6 +102,8 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   evaluate_cmd->add_option("--out", evaluate.out, "Output folder");
   evaluate_cmd->add_flag("--force", evaluate.force, "Overwrite existing results");
+  evaluate_cmd->add_flag("--plot", evaluate.plot,
+                         "Also draw plots/ of the first rollout with gnuplot, as run does");
 
   gs::cli::RunOptions run;
   auto* run_cmd = app.add_subcommand(

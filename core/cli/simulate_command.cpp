@@ -13,6 +13,7 @@
 #include "gainsched/experiment.hpp"
 #include "gainsched/version.hpp"
 #include "output.hpp"
+#include "rollout_plots.hpp"
 
 namespace gs::cli {
 
@@ -35,7 +36,10 @@ int simulate(const SimulateOptions& options) {
                            : fs::path(options.out);
   ClosedLoop loop(experiment->plant(), experiment->loop(), experiment->integrator(),
                   experiment->create_controller(controller_name));
-  prepare_output(out, {"trajectory.csv", "summary.json"}, options.force);
+  if (options.plot)
+    prepare_output(out, {"trajectory.csv", "summary.json", "plots"}, options.force);
+  else
+    prepare_output(out, {"trajectory.csv", "summary.json"}, options.force);
   Trajectory trajectory(loop.trajectory_columns());
   trajectory.reserve_rows(scenario.total_steps());
   const auto started = std::chrono::steady_clock::now();
@@ -54,6 +58,9 @@ int simulate(const SimulateOptions& options) {
       {"seed", seed},
       {"integrator", std::string(method_name(experiment->integrator().method))},
       {"steps", scenario.total_steps()},
+      {"time_unit", std::string(experiment->plant().time_unit())},
+      {"dt", experiment->loop().dt},
+      {"duration", static_cast<double>(scenario.total_steps()) * experiment->loop().dt},
       {"total_cost", result.total_cost},
       {"reward", -result.total_cost},
       {"sub_episode_costs", result.sub_episode_costs},
@@ -69,7 +76,9 @@ int simulate(const SimulateOptions& options) {
                           -result.total_cost)
                   .c_str());
   std::printf("results in %s\n", out.string().c_str());
-  return 0;
+  return options.plot ? draw_rollout_plots("simulate", *experiment, controller_name, scenario_name,
+                                           trajectory, out)
+                      : 0;
 }
 
 int validate(const std::string& file) {

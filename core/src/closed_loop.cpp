@@ -44,7 +44,7 @@ ClosedLoop::ClosedLoop(const Plant& plant, const LoopSettings& loop,
       delayed_inputs_(plant.input_count()) {}
 
 std::vector<std::string> ClosedLoop::trajectory_columns() const {
-  std::vector<std::string> columns{"sub_episode", "step", "time"};
+  std::vector<std::string> columns{"sub_episode", "step", time_column_name(plant_.time_unit())};
   for (const auto& name : loop_.controlled_names)
     columns.push_back(name + "_sp");
   for (const auto& u : plant_.inputs())

@@ -12,27 +12,41 @@ template <class Info>
 std::size_t index_of(const std::vector<Info>& variables, std::string_view name,
                      std::string_view what) {
   for (std::size_t i = 0; i < variables.size(); ++i) {
-    if (variables[i].name == name) return i;
+    if (variables[i].name == name)
+      return i;
   }
   std::vector<std::string> names;
-  for (const auto& v : variables) names.push_back(v.name);
-  throw ConfigError(fmt::format("the plant has no {} named '{}'; its {}s are: {}", what, name,
-                                what, names.empty() ? "(none)" : fmt::format("{}", fmt::join(names, ", "))));
+  for (const auto& v : variables)
+    names.push_back(v.name);
+  throw ConfigError(
+      fmt::format("the plant has no {} named '{}'; its {}s are: {}", what, name, what,
+                  names.empty() ? "(none)" : fmt::format("{}", fmt::join(names, ", "))));
 }
 
 template <class Info>
 void refuse_duplicate(const std::vector<Info>& variables, const std::string& name) {
   for (const auto& v : variables) {
-    if (v.name == name) throw Error(fmt::format("plant declares '{}' twice", name));
+    if (v.name == name)
+      throw Error(fmt::format("plant declares '{}' twice", name));
   }
 }
 
 }  // namespace
 
+bool is_time_unit(std::string_view unit) {
+  for (std::string_view known : kTimeUnits) {
+    if (unit == known)
+      return true;
+  }
+  return false;
+}
+
 Plant::Plant() = default;
 Plant::~Plant() = default;
 
-bool Plant::has_jacobian() const { return false; }
+bool Plant::has_jacobian() const {
+  return false;
+}
 
 void Plant::jacobian(double, std::span<const double>, const PlantInputs&, std::span<double>) const {
   throw Error("this plant has no analytic Jacobian (has_jacobian() is false)");
@@ -53,22 +67,26 @@ std::size_t Plant::parameter_index(std::string_view name) const {
 
 std::vector<double> Plant::default_initial_state() const {
   std::vector<double> values;
-  for (const auto& s : states_) values.push_back(s.initial);
+  for (const auto& s : states_)
+    values.push_back(s.initial);
   return values;
 }
 std::vector<double> Plant::nominal_inputs() const {
   std::vector<double> values;
-  for (const auto& u : inputs_) values.push_back(u.nominal);
+  for (const auto& u : inputs_)
+    values.push_back(u.nominal);
   return values;
 }
 std::vector<double> Plant::nominal_disturbances() const {
   std::vector<double> values;
-  for (const auto& d : disturbances_) values.push_back(d.nominal);
+  for (const auto& d : disturbances_)
+    values.push_back(d.nominal);
   return values;
 }
 std::vector<double> Plant::default_parameters() const {
   std::vector<double> values;
-  for (const auto& p : parameters_) values.push_back(p.default_value);
+  for (const auto& p : parameters_)
+    values.push_back(p.default_value);
   return values;
 }
 

@@ -16,6 +16,19 @@ std::size_t Trajectory::column(const std::string& name) const {
   return static_cast<std::size_t>(it - columns_.begin());
 }
 
+std::string time_column_name(std::string_view unit) {
+  return fmt::format("time [{}]", unit);
+}
+
+std::size_t Trajectory::time_column() const {
+  const auto it = std::find_if(columns_.begin(), columns_.end(), [](const std::string& name) {
+    return name == "time" || (name.starts_with("time [") && name.ends_with(']'));
+  });
+  if (it == columns_.end())
+    throw Error("trajectory has no time column ('time [<unit>]')");
+  return static_cast<std::size_t>(it - columns_.begin());
+}
+
 Trajectory::Trajectory(std::vector<std::string> columns, std::vector<double> values)
     : columns_(std::move(columns)), values_(std::move(values)) {
   if (columns_.empty() ? !values_.empty() : values_.size() % columns_.size() != 0) {

@@ -70,6 +70,8 @@ class HeatedTank final : public gs::Plant {
                                     .default_value = 0.01});
   }
 
+  std::string_view time_unit() const override { return "min"; }
+
   void derivatives(double /*t*/, std::span<const double> x, const gs::PlantInputs& held,
                    std::span<double> dxdt) const override {
     const Terms v = terms(x, held);

@@ -45,29 +45,34 @@ class Cstr final : public Plant {
     expect(declare_state({"V", "m3", "reactor volume", 102.0, 0.0}), V);
 
     expect(declare_input({"Tc", "K", "cooling jacket temperature", 290.0, 450.0, 302.0}), Tc);
-    expect(declare_input({"Fin", "m3/time", "feed flow rate", 99.0, 105.0, 100.0}), Fin);
+    expect(declare_input({"Fin", "m3/min", "feed flow rate", 99.0, 105.0, 100.0}), Fin);
 
     expect(declare_disturbance({"Caf", "mol/m3", "concentration of A in the feed", 1.0}), Caf);
 
     expect(declare_parameter({"Tf", "K", "feed temperature", 350.0}), Tf);
-    expect(declare_parameter({"Fout", "m3/time", "outlet flow rate", 100.0}), Fout);
+    expect(declare_parameter({"Fout", "m3/min", "outlet flow rate", 100.0}), Fout);
     expect(declare_parameter({"rho", "kg/m3", "density of the reacting mixture", 1000.0}), rho);
     expect(declare_parameter({"Cp", "J/(kg K)", "heat capacity of the mixture", 0.239}), Cp);
-    expect(declare_parameter({"UA", "J/(time K)", "jacket heat transfer coefficient x area", 5e4}),
+    expect(declare_parameter({"UA", "J/(min K)", "jacket heat transfer coefficient x area", 5e4}),
            UA);
     expect(declare_parameter({"mdelH_AB", "J/mol", "heat released by A -> B (minus dH)", 5e3}),
            mdelH_AB);
     expect(declare_parameter({"EoverR_AB", "K", "activation energy over R of A -> B", 8750.0}),
            EoverR_AB);
-    expect(declare_parameter({"k0_AB", "1/time", "pre-exponential factor of A -> B", 7.2e10}),
+    expect(declare_parameter({"k0_AB", "1/min", "pre-exponential factor of A -> B", 7.2e10}),
            k0_AB);
     expect(declare_parameter({"mdelH_BC", "J/mol", "heat released by B -> C (minus dH)", 4e3}),
            mdelH_BC);
     expect(declare_parameter({"EoverR_BC", "K", "activation energy over R of B -> C", 10750.0}),
            EoverR_BC);
-    expect(declare_parameter({"k0_BC", "1/time", "pre-exponential factor of B -> C", 8.2e10}),
+    expect(declare_parameter({"k0_BC", "1/min", "pre-exponential factor of B -> C", 8.2e10}),
            k0_BC);
   }
+
+  // Minutes: k0 = 7.2e10 1/min, E/R = 8750 K and UA = 5e4 J/(min K) are Seborg et al.'s
+  // textbook CSTR constants, whose time unit is the minute (shared/reference/cirl-cstr leaves it
+  // unnamed, "time units").
+  std::string_view time_unit() const override { return "min"; }
 
   void derivatives(double, std::span<const double> x, const PlantInputs& held,
                    std::span<double> dxdt) const override {

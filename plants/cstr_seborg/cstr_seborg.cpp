@@ -107,6 +107,8 @@ class CstrSeborg final : public Plant {
            UA);
   }
 
+  std::string_view time_unit() const override { return "min"; }
+
   void derivatives(double, std::span<const double> x, const PlantInputs& held,
                    std::span<double> dxdt) const override {
     const auto& p = held.parameters;

@@ -4,7 +4,7 @@
 //
 // with gain K and time constant tau (parameters) and a load disturbance d added to the input
 // (nominal 0, so by default dx/dt = (K u - x) / tau). Units are generic: x and u are in "units",
-// t in the loop's time unit, tau in the same unit.
+// t and tau in seconds (the plant's time_unit()).
 //
 // A dead time of N control steps is not part of this plant: a plant holds no simulation state and
 // sees only the inputs held over one interval. The loop supplies it (`loop.input_delay: {u: N}`,
@@ -51,11 +51,14 @@ class FirstOrder final : public Plant {
             {.name = "K", .unit = "1", .description = "steady-state gain", .default_value = 1.0}),
         K);
     expect(declare_parameter({.name = "tau",
-                              .unit = "time",
+                              .unit = "s",
                               .description = "time constant (must be > 0)",
                               .default_value = 0.5}),
            tau);
   }
+
+  // The lag is dimensionless: any unit works as long as tau and dt share it; seconds it is.
+  std::string_view time_unit() const override { return "s"; }
 
   void derivatives(double, std::span<const double> state, const PlantInputs& held,
                    std::span<double> dxdt) const override {

@@ -121,6 +121,8 @@ class FourTank final : public Plant {
     }
   }
 
+  std::string_view time_unit() const override { return "s"; }
+
   void derivatives(double, std::span<const double> x, const PlantInputs& held,
                    std::span<double> dxdt) const override {
     const auto& p = held.parameters;

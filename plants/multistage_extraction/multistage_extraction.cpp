@@ -121,6 +121,8 @@ class MultistageExtraction final : public Plant {
            eq_exponent);
   }
 
+  std::string_view time_unit() const override { return "h"; }
+
   void derivatives(double, std::span<const double> x, const PlantInputs& held,
                    std::span<double> dxdt) const override {
     const auto& p = held.parameters;

@@ -64,9 +64,10 @@ TEST_F(CliTest, SimulateStaticPidReproducesTheReferenceTotal) {
   std::ifstream trajectory(out_ / "trajectory.csv");
   std::string header;
   std::getline(trajectory, header);
-  EXPECT_EQ(header,
-            "sub_episode,step,time,Cb_sp,V_sp,Tc,Fin,Ca,Cb,Cc,T,V,Caf,kp_Cb,tau_i_Cb,tau_d_Cb,"
-            "kp_V,tau_i_V,tau_d_V,cost");
+  EXPECT_EQ(
+      header,
+      "sub_episode,step,time [min],Cb_sp,V_sp,Tc,Fin,Ca,Cb,Cc,T,V,Caf,kp_Cb,tau_i_Cb,tau_d_Cb,"
+      "kp_V,tau_i_V,tau_d_V,cost");
   int rows = 0;
   for (std::string line; std::getline(trajectory, line);)
     ++rows;

@@ -28,6 +28,7 @@ std::string message_of(const ::testing::AssertionResult& result) {
 // scales the analytic Jacobian by (1 + jacobian_error).
 class Lag : public gs::Plant {
  public:
+  std::string_view time_unit() const override { return "s"; }
   explicit Lag(double jacobian_error = 0.0) : jacobian_error_(jacobian_error) {
     declare_state({.name = "x", .unit = "m", .initial = 1.0, .lower = 0.0, .upper = 10.0});
     declare_input({.name = "u", .unit = "m", .lower = 0.0, .upper = 2.0, .nominal = 1.0});
@@ -143,6 +144,25 @@ TEST(PlantConformanceKit, EveryVariableNeedsAUnit) {
   EXPECT_THAT(message_of(result), HasSubstr("2 problem(s)"));
   EXPECT_THAT(message_of(result), HasSubstr("input 'u' has no unit"));
   EXPECT_THAT(message_of(result), HasSubstr("parameter 'k' has no unit"));
+}
+
+TEST(PlantConformanceKit, TheTimeUnitIsOneOfTheDocumentedSet) {
+  class Unitless : public Lag {
+   public:
+    explicit Unitless(std::string_view unit) : unit_(unit) {}
+    std::string_view time_unit() const override { return unit_; }
+
+   private:
+    std::string_view unit_;
+  };
+  for (std::string_view unit : {"ms", "s", "min", "h", "d"})
+    EXPECT_TRUE(conformance::check_units(Unitless{unit})) << unit;
+  for (std::string_view unit : {"", "sec", "minutes", "min,s"}) {
+    const auto result = conformance::check_units(Unitless{unit});
+    EXPECT_FALSE(result) << unit;
+    EXPECT_THAT(message_of(result),
+                HasSubstr("time_unit() is '" + std::string(unit) + "', not one of ms s min h d"));
+  }
 }
 
 TEST(PlantConformanceKit, DefaultsMustLieInsideTheBounds) {

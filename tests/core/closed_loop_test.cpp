@@ -13,6 +13,7 @@ namespace {
 
 class IntegratorPlant final : public Plant {
  public:
+  std::string_view time_unit() const override { return "s"; }
   IntegratorPlant() {
     declare_state({"x", "m", "", 0.0});
     declare_input({"u", "m/s", "", -10.0, 10.0, 0.0});
@@ -102,7 +103,8 @@ TEST_F(ClosedLoopTest, InputsAreClampedToThePlantBounds) {
   ConstantController* c = nullptr;
   Trajectory record;
   auto owned = std::make_unique<ConstantController>(25.0);
-  ClosedLoop loop(plant_, loop_, integrator_, PluginPtr<Controller>(nullptr, std::move(owned), "c"));
+  ClosedLoop loop(plant_, loop_, integrator_,
+                  PluginPtr<Controller>(nullptr, std::move(owned), "c"));
   record = Trajectory(loop.trajectory_columns());
   loop.run(scenario_, 0, false, &record);
   EXPECT_EQ(record.at(0, record.column("u")), 10.0);
@@ -154,6 +156,7 @@ TEST_F(ClosedLoopTest, WarmupCanRepeatTheHistoryLikeTheReference) {
 TEST_F(ClosedLoopTest, AStateLeavingItsPhysicalRangeEndsTheEpisode) {
   class BoundedPlant final : public Plant {
    public:
+    std::string_view time_unit() const override { return "s"; }
     BoundedPlant() {
       declare_state({"x", "m", "", 0.0, -1.0, 2.5});
       declare_input({"u", "m/s", "", -10.0, 10.0, 0.0});

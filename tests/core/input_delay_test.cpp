@@ -17,6 +17,7 @@ using ::testing::HasSubstr;
 
 class TwoIntegrators final : public Plant {
  public:
+  std::string_view time_unit() const override { return "s"; }
   TwoIntegrators() {
     declare_state({"x", "m", "", 0.0});
     declare_state({"y", "m", "", 0.0});

@@ -12,7 +12,10 @@
 #    experiment's plugin_paths, and (c) by the absolute path of the .so;
 # 4. configures tests/install/conformance_consumer (find_package(gainsched COMPONENTS conformance)
 #    and one gainsched_add_plant_conformance_test() over that .so) against the prefix, builds it
-#    and runs its ctest: the installed conformance kit passes the custom plant.
+#    and runs its ctest: the installed conformance kit passes the custom plant;
+# 5. neither the plugin nor the conformance test was compiled with the project's warning flags
+#    (-Wall, -Wextra, -Wpedantic...): a consumer gets only the flags it asks for, and the installed
+#    gainsched::warnings still offers them to one that links it.
 set -euo pipefail
 shopt -s inherit_errexit
 
@@ -53,7 +56,8 @@ for file in CMakeLists.txt heated_tank.cpp experiment.yaml README.md; do
   cp "${source_dir}/examples/custom_plant/${file}" "${plant_dir}/"
 done
 # No CMAKE_BUILD_TYPE: what a user who follows the docs gets.
-configure_args=(-S "${plant_dir}" -B "${plant_build}" -G Ninja "-DCMAKE_PREFIX_PATH=${prefix}")
+configure_args=(-S "${plant_dir}" -B "${plant_build}" -G Ninja "-DCMAKE_PREFIX_PATH=${prefix}"
+  -DCMAKE_EXPORT_COMPILE_COMMANDS=ON)
 if [[ -n "${GAINSCHED_CXX:-}" ]]; then
   configure_args+=("-DCMAKE_CXX_COMPILER=${GAINSCHED_CXX}")
 fi
@@ -122,7 +126,8 @@ echo "total cost: ${cost_env} (GAINSCHED_PLUGIN_PATH), ${cost_paths} (plugin_pat
 step "the installed conformance kit over ${plugin}"
 consumer_build="${work}/conformance_consumer"
 consumer_args=(-S "${source_dir}/tests/install/conformance_consumer" -B "${consumer_build}" -G Ninja
-  -DCMAKE_BUILD_TYPE=Release "-DCMAKE_PREFIX_PATH=${prefix}" "-DPLANT_PLUGIN=${plugin}")
+  -DCMAKE_BUILD_TYPE=Release "-DCMAKE_PREFIX_PATH=${prefix}" "-DPLANT_PLUGIN=${plugin}"
+  -DCMAKE_EXPORT_COMPILE_COMMANDS=ON)
 if [[ -n "${GAINSCHED_CXX:-}" ]]; then
   consumer_args+=("-DCMAKE_CXX_COMPILER=${GAINSCHED_CXX}")
 fi
@@ -149,5 +154,27 @@ echo "${kit_output}" | tail -n 3
 grep -qE '^100% tests passed, 0 tests failed out of 10$' <<<"${kit_output}" ||
   fail "expected the 10 conformance checks to pass"
 ! grep -q 'Skipped' <<<"${kit_output}" || fail "a conformance check was skipped"
+
+# no_project_warnings <compile_commands.json> <text>: the compile lines naming <text> carry none
+# of the flags of cmake/GainschedWarnings.cmake (the consumer asked for none).
+no_project_warnings() {
+  local commands=$1 source=$2 line
+  line=$(grep '"command"' "${commands}" | grep -F -- "${source}" || true)
+  [[ -n "${line}" ]] || fail "${commands} has no compile line for ${source}"
+  for flag in -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Werror; do
+    if grep -qE -- "${flag}( |\"|$)" <<<"${line}"; then
+      fail "${source} was compiled with ${flag}, which the consumer did not ask for: ${line}"
+    fi
+  done
+  echo "${source}: no project warning flag on its compile line"
+}
+step "a consumer gets only the compile flags it asks for"
+no_project_warnings "${plant_build}/compile_commands.json" heated_tank.cpp
+no_project_warnings "${consumer_build}/compile_commands.json" .cpp
+targets_file=$(find "${prefix}" -name gainschedTargets.cmake -print -quit)
+grep -q 'add_library(gainsched::warnings INTERFACE IMPORTED)' "${targets_file}" ||
+  fail "the install no longer offers gainsched::warnings to a consumer that asks for it"
+grep -A3 'set_target_properties(gainsched::warnings' "${targets_file}" | grep -q -- '-Wall' ||
+  fail "the installed gainsched::warnings carries no -Wall"
 
 echo "PASS"

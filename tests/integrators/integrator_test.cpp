@@ -49,6 +49,7 @@ using gs::IntegrationMethod;
 // dx_i/dt = -k_i x_i + u_i: x_i(t) = u_i/k_i + (x_i(0) - u_i/k_i) exp(-k_i t).
 class LinearDecay final : public gs::Plant {
  public:
+  std::string_view time_unit() const override { return "s"; }
   LinearDecay() {
     declare_state({"fast", "", "", 1.0});
     declare_state({"slow", "", "", -2.0});
@@ -78,6 +79,7 @@ class LinearDecay final : public gs::Plant {
 // q' = p, p' = -w^2 q; no Jacobian, so CVODE BDF uses difference quotients.
 class Oscillator final : public gs::Plant {
  public:
+  std::string_view time_unit() const override { return "s"; }
   Oscillator() {
     declare_state({"q", "m", "", 1.0});
     declare_state({"p", "m/s", "", 0.0});
@@ -94,6 +96,7 @@ class Oscillator final : public gs::Plant {
 // dx/dt = 1 until x passes 1.5, then NaN: a model evaluated outside its domain.
 class GoesNaN final : public gs::Plant {
  public:
+  std::string_view time_unit() const override { return "s"; }
   GoesNaN() { declare_state({"level", "m", "", 1.0}); }
   void derivatives(double, std::span<const double> x, const gs::PlantInputs&,
                    std::span<double> dxdt) const override {
@@ -108,6 +111,7 @@ struct PlantBoom : std::runtime_error {
 // Throws once t passes 0.3, from inside the solver's callback.
 class Throws final : public gs::Plant {
  public:
+  std::string_view time_unit() const override { return "s"; }
   Throws() { declare_state({"x", "", "", 0.0}); }
   void derivatives(double t, std::span<const double>, const gs::PlantInputs&,
                    std::span<double> dxdt) const override {

@@ -7,7 +7,8 @@ set(test_plugins "")
 foreach(plugin bad_abi:plant-bad_abi throwing_plant:plant-throwing
                throwing_controller:controller-throwing_controller not_a_plugin:not_a_plugin
                fragile_plant:plant-fragile forgetful_optimizer:optimizer-forgetful
-               faulty_node_plant:plant-faulty_node)
+               faulty_node_plant:plant-faulty_node previous_abi:plant-previous_abi
+               timeless_plant:plant-timeless)
   string(REPLACE ":" ";" parts "${plugin}")
   list(GET parts 0 source)
   list(GET parts 1 file)
@@ -30,6 +31,8 @@ gainsched_add_test(plugin_fault_test SOURCES plugin_fault_test.cpp)
 add_dependencies(plugin_fault_test ${test_plugins})
 target_compile_definitions(plugin_fault_test PRIVATE
   GAINSCHED_TEST_PLUGIN_DIR="${GAINSCHED_TEST_PLUGIN_DIR}")
+
+gainsched_add_test(policy_evaluation_test SOURCES policy_evaluation_test.cpp)
 
 gainsched_add_test(training_test SOURCES training_test.cpp)
 add_dependencies(training_test ${test_plugins})

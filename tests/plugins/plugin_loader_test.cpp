@@ -67,12 +67,12 @@ TEST_F(PluginLoaderTest, ObjectsKeepTheirLibraryLoaded) {
 }
 
 TEST_F(PluginLoaderTest, MissingPluginSaysWhereItLooked) {
-  const std::string message = message_of<PluginNotFoundError>(
-      [&] { loader_.create_plant("cstrr", PlantArgs{empty_}); });
-  EXPECT_THAT(message, AllOf(HasSubstr("no plant plugin named 'cstrr'"),
-                             HasSubstr("did you mean 'cstr'"),
-                             HasSubstr("gainsched-plant-cstrr.so"), HasSubstr(kPluginDir),
-                             HasSubstr("GAINSCHED_PLUGIN_PATH")));
+  const std::string message =
+      message_of<PluginNotFoundError>([&] { loader_.create_plant("cstrr", PlantArgs{empty_}); });
+  EXPECT_THAT(message,
+              AllOf(HasSubstr("no plant plugin named 'cstrr'"), HasSubstr("did you mean 'cstr'"),
+                    HasSubstr("gainsched-plant-cstrr.so"), HasSubstr(kPluginDir),
+                    HasSubstr("GAINSCHED_PLUGIN_PATH")));
 }
 
 TEST_F(PluginLoaderTest, MissingFileByPath) {
@@ -84,8 +84,9 @@ TEST_F(PluginLoaderTest, MissingFileByPath) {
 TEST_F(PluginLoaderTest, WrongKindByName) {
   const Plant& plant = *loader_.create_plant("cstr", PlantArgs{empty_});
   const ControlLoop loop;
-  const std::string message = message_of<PluginKindError>(
-      [&] { loader_.create_controller("cstr", ControllerArgs{empty_, plant, loop}); });
+  const std::string message = message_of<PluginKindError>([&] {
+    loader_.create_controller("cstr", ControllerArgs{empty_, plant, loop});
+  });
   EXPECT_THAT(message, HasSubstr("'cstr' is a plant plugin"));
   EXPECT_THAT(message, HasSubstr("not a controller plugin"));
 }
@@ -94,8 +95,8 @@ TEST_F(PluginLoaderTest, WrongKindByPath) {
   const std::string message = message_of<PluginKindError>([&] {
     loader_.create_optimizer(kPluginDir + "/gainsched-controller-pid.so", OptimizerArgs{empty_});
   });
-  EXPECT_THAT(message, AllOf(HasSubstr("controller plugin 'pid'"),
-                             HasSubstr("is not a optimizer plugin")));
+  EXPECT_THAT(message,
+              AllOf(HasSubstr("controller plugin 'pid'"), HasSubstr("is not a optimizer plugin")));
 }
 
 TEST_F(PluginLoaderTest, AbiMismatchIsRefusedBeforeAnythingRuns) {
@@ -105,6 +106,35 @@ TEST_F(PluginLoaderTest, AbiMismatchIsRefusedBeforeAnythingRuns) {
   EXPECT_THAT(message, AllOf(HasSubstr("ABI version 999"),
                              HasSubstr("ABI version " + std::to_string(kAbiVersion)),
                              HasSubstr("rebuild the plugin")));
+}
+
+TEST_F(PluginLoaderTest, APlantBuiltBeforeTimeUnitsIsRefusedByItsAbiVersion) {
+  const std::string message = message_of<PluginAbiError>([&] {
+    loader_.create_plant(kTestPluginDir + "/gainsched-plant-previous_abi.so", PlantArgs{empty_});
+  });
+  EXPECT_THAT(message, AllOf(HasSubstr("ABI version 2"), HasSubstr("ABI version 3"),
+                             HasSubstr("rebuild the plugin")));
+}
+
+TEST_F(PluginLoaderTest, APlantWithAnUnknownTimeUnitIsRefusedNamingTheUnitsItMayDeclare) {
+  const std::string message = message_of<PluginFailure>([&] {
+    loader_.create_plant(kTestPluginDir + "/gainsched-plant-timeless.so", PlantArgs{empty_});
+  });
+  EXPECT_THAT(message,
+              AllOf(HasSubstr("plant plugin 'timeless'"),
+                    HasSubstr("time_unit() is 'minutes', expected one of ms, s, min, h, d")));
+}
+
+TEST_F(PluginLoaderTest, EveryShippedPlantDeclaresItsTimeUnit) {
+  // From each model's constants: the paper's CSTR (k0 = 7.2e10 1/min) and Seborg's in minutes,
+  // the four tanks in seconds, the extraction cascade in hours, the generic lag in seconds.
+  const std::pair<const char*, const char*> expected[] = {{"cstr", "min"},
+                                                          {"cstr_seborg", "min"},
+                                                          {"first_order", "s"},
+                                                          {"four_tank", "s"},
+                                                          {"multistage_extraction", "h"}};
+  for (const auto& [plant, unit] : expected)
+    EXPECT_EQ(loader_.create_plant(plant, PlantArgs{empty_})->time_unit(), unit) << plant;
 }
 
 TEST_F(PluginLoaderTest, ALibraryWithoutDescriptorIsNotAPlugin) {
@@ -127,7 +157,8 @@ TEST_F(PluginLoaderTest, ConfigErrorFromAFactoryStaysAConfigError) {
   const std::string message = message_of<ConfigError>([&] {
     loader_.create_plant(kTestPluginDir + "/gainsched-plant-throwing.so", PlantArgs{settings});
   });
-  EXPECT_THAT(message, AllOf(HasSubstr("plant.yaml:2:1: colour: unknown key"), HasSubstr("unknown key 'colour'"),
+  EXPECT_THAT(message, AllOf(HasSubstr("plant.yaml:2:1: colour: unknown key"),
+                             HasSubstr("unknown key 'colour'"),
                              HasSubstr("reported by plant plugin 'throwing'")));
 }
 
@@ -150,14 +181,16 @@ TEST_F(PluginLoaderTest, DiscoverListsTheShippedPlugins) {
   const auto plugins = loader_.discover();
   const auto has = [&](PluginKind kind, const std::string& name) {
     for (const auto& p : plugins) {
-      if (p.kind == kind && p.name == name) return !p.version.empty() && !p.file.empty();
+      if (p.kind == kind && p.name == name)
+        return !p.version.empty() && !p.file.empty();
     }
     return false;
   };
   EXPECT_TRUE(has(PluginKind::plant, "cstr"));
   EXPECT_TRUE(has(PluginKind::controller, "pid"));
   EXPECT_TRUE(has(PluginKind::optimizer, "random_search"));
-  for (const auto& p : plugins) EXPECT_NE(p.name, "bad_abi") << "test plugins must stay out";
+  for (const auto& p : plugins)
+    EXPECT_NE(p.name, "bad_abi") << "test plugins must stay out";
 }
 
 }  // namespace

@@ -101,9 +101,10 @@ struct MetricsOptions {
 };
 
 /// Metrics of `trajectory` (columns as ClosedLoop::trajectory_columns(); the columns used are
-/// sub_episode, step, time, <c>_sp and <c> per loop.controlled_names, and one per input name).
-/// `initial_controlled[i][j]` is controlled variable j's value at the start of sub-episode i.
-/// Uses loop.dt and loop.initial_inputs. Throws gs::Error on a missing column or sub-episode.
+/// sub_episode, step, the time column (Trajectory::time_column()), <c>_sp and <c> per
+/// loop.controlled_names, and one per input name). `initial_controlled[i][j]` is controlled
+/// variable j's value at the start of sub-episode i. Uses loop.dt and loop.initial_inputs. Throws
+/// gs::Error on a missing column or sub-episode.
 TrajectoryMetrics compute_metrics(const Trajectory& trajectory, const LoopSettings& loop,
                                   const std::vector<std::string>& input_names,
                                   const std::vector<std::vector<double>>& initial_controlled,

@@ -20,7 +20,7 @@ struct StateInfo {
   std::string name;
   std::string unit;
   std::string description;
-  double initial = 0.0;  ///< default initial value
+  double initial = 0.0;                                     ///< default initial value
   double lower = -std::numeric_limits<double>::infinity();  ///< physical range
   double upper = std::numeric_limits<double>::infinity();
 };
@@ -32,7 +32,8 @@ struct InputInfo {
   std::string description;
   double lower = 0.0;
   double upper = 0.0;
-  double nominal = 0.0;  ///< the input applied before the first step unless a scenario says otherwise
+  double nominal =
+      0.0;  ///< the input applied before the first step unless a scenario says otherwise
 };
 
 /// An exogenous input that no controller manipulates (a feed concentration, an inlet temperature).
@@ -58,6 +59,12 @@ struct PlantInputs {
   std::span<const double> parameters;    ///< p, one per ParameterInfo
 };
 
+/// The time units a plant may declare (Plant::time_unit()), shortest first.
+inline constexpr std::string_view kTimeUnits[] = {"ms", "s", "min", "h", "d"};
+
+/// True if `unit` is one of kTimeUnits.
+bool is_time_unit(std::string_view unit);
+
 class Plant {
  public:
   virtual ~Plant();
@@ -68,6 +75,11 @@ class Plant {
   /// it runs inside the integrators' right-hand side.
   virtual void derivatives(double t, std::span<const double> x, const PlantInputs& held,
                            std::span<double> dxdt) const = 0;
+
+  /// The unit of t, of the control interval dt and of every rate of the model: one of
+  /// kTimeUnits ("ms", "s", "min", "h", "d"). Trajectory headers ("time [min]"), plots and
+  /// summaries print it; the conformance kit and the plugin loader refuse any other value.
+  virtual std::string_view time_unit() const = 0;
 
   /// True if jacobian() is implemented.
   virtual bool has_jacobian() const;

@@ -4,9 +4,13 @@
 #include <cstddef>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace gs {
+
+/// The header of a trajectory's time column for a plant whose time unit is `unit`: "time [min]".
+std::string time_column_name(std::string_view unit);
 
 class Trajectory {
  public:
@@ -17,6 +21,9 @@ class Trajectory {
 
   const std::vector<std::string>& columns() const { return columns_; }
   std::size_t column(const std::string& name) const;  ///< throws gs::Error when absent
+  /// The time column: "time [<unit>]" (time_column_name), or "time" as written before plants
+  /// declared a time unit; throws gs::Error when there is neither.
+  std::size_t time_column() const;
   std::size_t rows() const { return columns_.empty() ? 0 : values_.size() / columns_.size(); }
   /// Every value, row after row.
   const std::vector<double>& values() const { return values_; }

@@ -128,7 +128,7 @@ TrajectoryMetrics compute_metrics(const Trajectory& trajectory, const LoopSettin
                                   const MetricsOptions& options) {
   TrajectoryMetrics metrics;
   const std::vector<RowRange> ranges = sub_episode_ranges(trajectory);
-  const std::size_t time_column = trajectory.column("time");
+  const std::size_t time_column = trajectory.time_column();
   const std::size_t controlled = loop.controlled_names.size();
   std::vector<std::size_t> sp_columns, y_columns, u_columns;
   for (const auto& name : loop.controlled_names) {

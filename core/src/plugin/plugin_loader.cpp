@@ -5,10 +5,10 @@
 #include <cstdlib>
 #include <sstream>
 
-#include <boost/dll/runtime_symbol_info.hpp>
-#include <boost/dll/shared_library.hpp>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <boost/dll/runtime_symbol_info.hpp>
+#include <boost/dll/shared_library.hpp>
 
 #include "gainsched/config.hpp"
 #include "gainsched/error.hpp"
@@ -68,7 +68,8 @@ std::vector<fs::path> PluginLoader::search_directories() const {
     std::stringstream list(env);
     std::string entry;
     while (std::getline(list, entry, ':')) {
-      if (!entry.empty()) directories.emplace_back(entry);
+      if (!entry.empty())
+        directories.emplace_back(entry);
     }
   }
   // The folder beside libgainsched: the build tree's, or the install prefix's wherever it moved.
@@ -78,7 +79,8 @@ std::vector<fs::path> PluginLoader::search_directories() const {
   std::vector<fs::path> unique;
   for (const auto& d : directories) {
     const fs::path normal = fs::weakly_canonical(d);
-    if (std::find(unique.begin(), unique.end(), normal) == unique.end()) unique.push_back(normal);
+    if (std::find(unique.begin(), unique.end(), normal) == unique.end())
+      unique.push_back(normal);
   }
   return unique;
 }
@@ -86,10 +88,12 @@ std::vector<fs::path> PluginLoader::search_directories() const {
 std::shared_ptr<PluginLoader::Library> PluginLoader::open_file(const fs::path& file) {
   std::error_code ec;
   const fs::path canonical = fs::canonical(file, ec);
-  if (ec) throw PluginNotFoundError(fmt::format("plugin file '{}' does not exist", file.string()));
+  if (ec)
+    throw PluginNotFoundError(fmt::format("plugin file '{}' does not exist", file.string()));
   for (auto it = opened_.begin(); it != opened_.end();) {
     if (auto library = it->second.lock()) {
-      if (it->first == canonical) return library;
+      if (it->first == canonical)
+        return library;
       ++it;
     } else {
       it = opened_.erase(it);
@@ -100,12 +104,14 @@ std::shared_ptr<PluginLoader::Library> PluginLoader::open_file(const fs::path& f
     library->library.load(boost::dll::fs::path(canonical.string()),
                           boost::dll::load_mode::rtld_now | boost::dll::load_mode::rtld_local);
   } catch (const std::exception& e) {
-    throw PluginError(fmt::format("cannot load '{}' as a plugin: {}", canonical.string(), e.what()));
+    throw PluginError(
+        fmt::format("cannot load '{}' as a plugin: {}", canonical.string(), e.what()));
   }
   if (!library->library.has(kDescriptorSymbol)) {
-    throw PluginError(fmt::format("'{}' is not a gainsched plugin: it exports no '{}' (end the "
-                                  "plugin's source with a GAINSCHED_EXPORT_... macro)",
-                                  canonical.string(), kDescriptorSymbol));
+    throw PluginError(
+        fmt::format("'{}' is not a gainsched plugin: it exports no '{}' (end the "
+                    "plugin's source with a GAINSCHED_EXPORT_... macro)",
+                    canonical.string(), kDescriptorSymbol));
   }
   const PluginDescriptor* descriptor =
       library->library.get<const PluginDescriptor*()>(kDescriptorSymbol)();
@@ -135,7 +141,7 @@ std::shared_ptr<PluginLoader::Library> PluginLoader::open_file(const fs::path& f
 }
 
 std::shared_ptr<PluginLoader::Library> PluginLoader::open(PluginKind kind,
-                                                         std::string_view name_or_path) {
+                                                          std::string_view name_or_path) {
   std::shared_ptr<Library> library;
   if (looks_like_path(name_or_path)) {
     library = open_file(fs::path(name_or_path));
@@ -162,10 +168,12 @@ std::shared_ptr<PluginLoader::Library> PluginLoader::open(PluginKind kind,
       }
       std::vector<std::string> available;
       for (const auto& info : discover()) {
-        if (info.kind == kind) available.push_back(info.name);
+        if (info.kind == kind)
+          available.push_back(info.name);
       }
       std::vector<std::string> searched;
-      for (const auto& d : directories) searched.push_back(d.string());
+      for (const auto& d : directories)
+        searched.push_back(d.string());
       const std::string nearest = nearest_name(name_or_path, available);
       throw PluginNotFoundError(fmt::format(
           "no {} plugin named '{}'{} (looked for {} in: {}; {} plugins found: {}; set "
@@ -176,9 +184,10 @@ std::shared_ptr<PluginLoader::Library> PluginLoader::open(PluginKind kind,
           available.empty() ? "none" : fmt::format("{}", fmt::join(available, ", "))));
     }
     if (library->info.name != name_or_path) {
-      throw PluginError(fmt::format("'{}' calls itself '{}', not '{}': rename the file or fix the "
-                                    "name in its export macro",
-                                    library->info.file.string(), library->info.name, name_or_path));
+      throw PluginError(
+          fmt::format("'{}' calls itself '{}', not '{}': rename the file or fix the "
+                      "name in its export macro",
+                      library->info.file.string(), library->info.name, name_or_path));
     }
   }
   if (library->info.kind != kind) {
@@ -196,7 +205,8 @@ std::vector<PluginInfo> PluginLoader::discover() {
   std::vector<PluginInfo> found;
   for (const auto& directory : search_directories()) {
     std::error_code ec;
-    if (!fs::is_directory(directory, ec)) continue;
+    if (!fs::is_directory(directory, ec))
+      continue;
     std::vector<fs::path> files;
     for (const auto& entry : fs::directory_iterator(directory, ec)) {
       const std::string name = entry.path().filename().string();
@@ -226,8 +236,8 @@ PluginPtr<Base> create_from(const std::shared_ptr<Library>& library, const Args&
   using Factory = std::unique_ptr<Base>(const Args&);
   const PluginInfo& info = library->info;
   if (!library->library.has(kFactorySymbol)) {
-    throw PluginError(fmt::format("{} exports no factory '{}'", describe_plugin(info),
-                                  kFactorySymbol));
+    throw PluginError(
+        fmt::format("{} exports no factory '{}'", describe_plugin(info), kFactorySymbol));
   }
   auto& factory = library->library.template get<Factory>(kFactorySymbol);
   std::unique_ptr<Base> object;
@@ -239,17 +249,26 @@ PluginPtr<Base> create_from(const std::shared_ptr<Library>& library, const Args&
   } catch (const std::exception& e) {
     throw PluginFailure(fmt::format("{}: its factory threw: {}", describe_plugin(info), e.what()));
   } catch (...) {
-    throw PluginFailure(fmt::format("{}: its factory threw a non-standard exception",
-                                    describe_plugin(info)));
+    throw PluginFailure(
+        fmt::format("{}: its factory threw a non-standard exception", describe_plugin(info)));
   }
-  if (!object) throw PluginFailure(fmt::format("{}: its factory returned nothing", describe_plugin(info)));
+  if (!object)
+    throw PluginFailure(fmt::format("{}: its factory returned nothing", describe_plugin(info)));
   return PluginPtr<Base>(std::shared_ptr<const void>(library), std::move(object), info.name);
 }
 
 }  // namespace
 
 PluginPtr<Plant> PluginLoader::create_plant(std::string_view name_or_path, const PlantArgs& args) {
-  return create_from<Plant>(open(PluginKind::plant, name_or_path), args);
+  const auto library = open(PluginKind::plant, name_or_path);
+  auto plant = create_from<Plant>(library, args);
+  // Checked once here so that every header, plot and summary can print the unit as it is.
+  if (!is_time_unit(plant->time_unit())) {
+    throw PluginFailure(fmt::format("{}: time_unit() is '{}', expected one of {}",
+                                    describe_plugin(library->info), plant->time_unit(),
+                                    fmt::join(kTimeUnits, ", ")));
+  }
+  return plant;
 }
 
 PluginPtr<Controller> PluginLoader::create_controller(std::string_view name_or_path,
@@ -265,7 +284,8 @@ PluginPtr<Optimizer> PluginLoader::create_optimizer(std::string_view name_or_pat
 PluginPtr<Controller> clone_controller(const PluginPtr<Controller>& controller) {
   try {
     auto copy = controller->clone();
-    if (!copy) throw Error("clone() returned nothing");
+    if (!copy)
+      throw Error("clone() returned nothing");
     return controller.adopt(std::move(copy));
   } catch (const std::exception& e) {
     throw PluginFailure(fmt::format("controller plugin '{}': clone failed: {}",

@@ -7,6 +7,7 @@
 
 #include "gainsched/atomic_file.hpp"
 #include "gainsched/experiment.hpp"
+#include "gainsched/trajectory.hpp"
 #include "statistics.hpp"
 
 namespace gs::detail {
@@ -24,6 +25,11 @@ const char* colour(std::size_t i) {
 
 std::string quoted(const std::string& s) {
   return "\"" + s + "\"";
+}
+
+/// What a band shows: a spread over the seeds of a study, or the one rollout it has.
+std::string spread_title(std::size_t rollouts) {
+  return rollouts > 1 ? "median and range over seeds" : "one rollout";
 }
 
 /// The rollouts (one per seed) of `controller` on `scenario`.
@@ -144,6 +150,7 @@ std::vector<fs::path> write_plots(const Experiment& experiment, const StudyResul
   const Plant& plant = experiment.plant();
   const LoopSettings& loop = experiment.loop();
   const StudyPlan& plan = result.plan;
+  const std::string time_label = quoted(time_column_name(plant.time_unit()));
 
   for (const auto& scenario : plan.test_scenarios) {
     std::vector<std::pair<std::string, fs::path>> bands;
@@ -181,11 +188,10 @@ std::vector<fs::path> write_plots(const Experiment& experiment, const StudyResul
         write_band(gain_file, runs, gains, loop.dt);
         const fs::path stem = plots / fmt::format("gains_{}_{}", controller, scenario);
         std::string script = header(stem, 1200, 250 * static_cast<int>(gains.size()));
-        script +=
-            fmt::format("set multiplot layout {},1 title {}\nset xlabel \"time\"\n", gains.size(),
-                        quoted(fmt::format("PID gains of {} on {} (median and range over "
-                                           "seeds)",
-                                           controller, scenario)));
+        script += fmt::format("set multiplot layout {},1 title {}\nset xlabel {}\n", gains.size(),
+                              quoted(fmt::format("PID gains of {} on {} ({})", controller, scenario,
+                                                 spread_title(runs.size()))),
+                              time_label);
         for (const auto& g : gains) {
           script += panel({{controller, gain_file}}, g, "t_start", g, "");
         }
@@ -201,8 +207,9 @@ std::vector<fs::path> write_plots(const Experiment& experiment, const StudyResul
     const std::size_t panels = loop.controlled_names.size() + plant.input_count();
     const fs::path stem = plots / fmt::format("tracking_{}", scenario);
     std::string script = header(stem, 1200, 260 * static_cast<int>(panels));
-    script += fmt::format("set multiplot layout {},1 title {}\nset xlabel \"time\"\n", panels,
-                          quoted(fmt::format("{}: median and range over seeds", scenario)));
+    script +=
+        fmt::format("set multiplot layout {},1 title {}\nset xlabel {}\n", panels,
+                    quoted(fmt::format("{}: {}", scenario, spread_title(plan.seeds))), time_label);
     for (std::size_t j = 0; j < loop.controlled_names.size(); ++j) {
       const auto& name = loop.controlled_names[j];
       const auto& info = plant.states()[loop.controlled_states[j]];
@@ -252,6 +259,23 @@ std::vector<fs::path> write_plots(const Experiment& experiment, const StudyResul
     draw(data / "learning_curves.gp", script, stem, written, problem);
   }
   return written;
+}
+
+std::vector<fs::path> write_rollout_plots(const Experiment& experiment,
+                                          const std::string& controller,
+                                          const std::string& scenario, const Trajectory& rollout,
+                                          const fs::path& out, std::string& problem) {
+  // A study of one policy on one scenario: the same figures as `run`, every band of zero width.
+  StudyResult result;
+  result.plan.controllers = {controller};
+  result.plan.test_scenarios = {scenario};
+  result.plan.seeds = 1;
+  StudyEvaluation evaluation;
+  evaluation.controller = controller;
+  evaluation.scenario = scenario;
+  evaluation.first_rollout = rollout;
+  result.evaluations.push_back(std::move(evaluation));
+  return write_plots(experiment, result, out, problem);
 }
 
 }  // namespace gs::detail

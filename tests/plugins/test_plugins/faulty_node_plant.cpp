@@ -11,6 +11,7 @@ namespace {
 
 class FaultyNodePlant final : public gs::Plant {
  public:
+  std::string_view time_unit() const override { return "s"; }
   explicit FaultyNodePlant(const gs::PlantArgs& args)
       : faulty_(std::getenv("GAINSCHED_TEST_FAULTY_NODE") != nullptr) {
     args.settings.allow_only({});

@@ -9,6 +9,7 @@ namespace {
 
 class FragilePlant final : public gs::Plant {
  public:
+  std::string_view time_unit() const override { return "s"; }
   explicit FragilePlant(const gs::PlantArgs& args) {
     args.settings.allow_only({});
     declare_state({"x", "1", "output", 0.0});

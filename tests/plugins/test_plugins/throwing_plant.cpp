@@ -8,6 +8,7 @@ namespace {
 
 class ThrowingPlant final : public gs::Plant {
  public:
+  std::string_view time_unit() const override { return "s"; }
   explicit ThrowingPlant(const gs::PlantArgs& args) {
     args.settings.allow_only({"mode"});
     if (args.settings.get_string("mode", "throw") == "throw") {

@@ -262,9 +262,15 @@ inline ::testing::AssertionResult check_names(const Plant& plant) {
   return report.result();
 }
 
-/// Every state, input, disturbance and parameter has a unit ("1" or "-" for dimensionless).
+/// Every state, input, disturbance and parameter has a unit ("1" or "-" for dimensionless), and
+/// time_unit() is one of kTimeUnits.
 inline ::testing::AssertionResult check_units(const Plant& plant) {
   detail::Report report;
+  if (!is_time_unit(plant.time_unit())) {
+    auto& message = report.fail() << "time_unit() is '" << plant.time_unit() << "', not one of";
+    for (std::string_view unit : kTimeUnits)
+      message << " " << unit;
+  }
   const auto check = [&](const auto& variables, const char* kind) {
     for (const auto& v : variables) {
       if (v.unit.empty())
