@@ -4,7 +4,10 @@
 #   scripts/test.sh              Release build in build/ (BUILD_DIR overrides), warnings are errors
 #   scripts/test.sh --sanitize   RelWithDebInfo with ASan + UBSan in build-sanitize/
 #   scripts/test.sh --tsan       RelWithDebInfo with ThreadSanitizer in build-tsan/, running the
-#                                parallel tests (ctest -R 'Training|ThreadPool'; TSAN_TESTS overrides)
+#                                tests that run threads: training, checkpoints, the thread pool,
+#                                the threaded policy evaluation of a study and the conformance
+#                                kit's concurrent-episodes check (TSAN_TESTS, a ctest -R regex,
+#                                overrides)
 #
 # Environment: BUILD_DIR (build folder), BUILD_TYPE (default Release), GAINSCHED_REFERENCE_DIR
 # (the reference data; default tests/reference).
@@ -19,7 +22,7 @@ for arg in "$@"; do
     --sanitize) sanitize=1 ;;
     --tsan) tsan=1 ;;
     -h | --help)
-      sed -n '2,11p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+      sed -n '2,14p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
       exit 0
       ;;
     *)
@@ -64,7 +67,7 @@ elif ((tsan)); then
     "-DCMAKE_MODULE_LINKER_FLAGS=-fsanitize=thread"
   )
   export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1}
-  tsan_tests=${TSAN_TESTS:-Training|ThreadPool}
+  tsan_tests=${TSAN_TESTS:-Training|ThreadPool|PolicyEvaluation|ConcurrentEpisodes}
 else
   build_dir=${BUILD_DIR:-${root}/build}
   cmake_args+=("-DCMAKE_BUILD_TYPE=${BUILD_TYPE:-Release}")
@@ -81,6 +84,12 @@ if ((tsan)); then
   # The executables holding those tests (their plugins and the CLI come with them).
   mapfile -t tsan_targets < <(grep -lE "TEST(_F|_P)?\((${tsan_tests})[A-Za-z]*," -r "${root}/tests" \
                                 --include='*.cpp' | xargs -n1 basename | sed 's/\.cpp$//')
+  # The conformance kit's typed suite lives in its header; tests/conformance instantiates it for
+  # every shipped plant (ConcurrentEpisodesMatchSequentialOnes is its thread-safety check), and
+  # the kit's own test shows that check failing on a plant with hidden state.
+  if grep -qE "${tsan_tests}" <<<"PlantConformance/0.ConcurrentEpisodesMatchSequentialOnes"; then
+    tsan_targets+=(shipped_plants_conformance plant_conformance_kit_test)
+  fi
   if ((${#tsan_targets[@]} == 0)); then
     echo "test.sh: no test matches '${tsan_tests}'" >&2
     exit 2
