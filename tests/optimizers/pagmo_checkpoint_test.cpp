@@ -22,6 +22,7 @@
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/plugin_loader.hpp"
+#include "gainsched/study.hpp"
 #include "gainsched/training.hpp"
 #include "reference_pid.hpp"
 
@@ -265,13 +266,84 @@ controllers:
 
 INSTANTIATE_TEST_SUITE_P(Algorithms, PagmoResumeTest,
                          ::testing::Values("{algorithm: cmaes, population: 5}",
+                                           "{algorithm: xnes, population: 5}",
                                            "{algorithm: sade, population: 7}",
+                                           "{algorithm: de1220, population: 7}",
                                            "{algorithm: pso_gen, population: 4}"),
                          [](const auto& test) {
                            const std::string text = test.param;
                            const auto start = text.find(": ") + 2;
                            return text.substr(start, text.find(',') - start);
                          });
+
+// ---- a study of pagmo trainings, stopped and resumed -----------------------------------------
+
+// A study stopped after its first pagmo training (the log line that records it throws, as a
+// kill would end the process there) and resumed from its progress folder takes that training from
+// its record, trains the second, and ends with the policies, curves and test rewards of the
+// uninterrupted study. The checkpoint inside a training is the one `train --resume` continues from
+// (PagmoResumeTest).
+TEST(PagmoStudy, AStudyStoppedBetweenTrainingsResumesToTheSameResults) {
+  if (!pagmo_built())
+    GTEST_SKIP() << "the pagmo plugin was not built (pagmo2 missing?)";
+  const auto experiment = Experiment::parse(std::string(R"(preset: paper
+controllers:
+  static_pid:
+    plugin: pid
+    settings:
+      )") + testing::kReferencePidLoops + R"(
+    training: {optimizer: pagmo, settings: {algorithm: sade, population: 7}, scenarios: training,
+               evaluations: 20, checkpoint_every: 1, seed: 4}
+)",
+                                            "study.yaml");
+  StudyPlan plan;
+  plan.controllers = {"static_pid"};
+  plan.test_scenarios = {"test"};
+  plan.seeds = 2;
+  plan.reps = 2;
+  plan.seed = 9;
+  const fs::path progress =
+      fs::temp_directory_path() / ("gainsched-pagmo-study-" + std::to_string(::getpid()));
+  fs::remove_all(progress);
+
+  struct Stop {};
+  StudyRunOptions stopped;
+  stopped.threads = 2;
+  stopped.progress_dir = progress;
+  stopped.log = [](const std::string& line) {
+    if (line.find("(1/2) trained with pagmo") != std::string::npos)
+      throw Stop{};
+  };
+  EXPECT_THROW(run_study(*experiment, plan, stopped), Stop);
+  ASSERT_TRUE(fs::exists(progress / "static_pid-seed0.json"));
+  EXPECT_FALSE(fs::exists(progress / "static_pid-seed1.json"));
+
+  std::vector<std::string> log;
+  StudyRunOptions resumed = stopped;
+  resumed.resume = true;
+  resumed.log = [&log](const std::string& line) { log.push_back(line); };
+  const StudyResult continued = run_study(*experiment, plan, resumed);
+  fs::remove_all(progress);
+  const StudyResult whole = run_study(*experiment, plan, 2, [](const std::string&) {});
+
+  ASSERT_GE(log.size(), 2u);
+  EXPECT_THAT(log[0], HasSubstr("static_pid: seed"));
+  EXPECT_THAT(log[0], HasSubstr("(1/2) taken from"));
+  EXPECT_THAT(log[1], HasSubstr("(2/2) trained with pagmo"));
+  ASSERT_EQ(continued.policies.size(), 2u);
+  ASSERT_EQ(whole.policies.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    SCOPED_TRACE("seed " + std::to_string(i));
+    EXPECT_TRUE(same_bits(continued.policies[i].parameters, whole.policies[i].parameters));
+    EXPECT_TRUE(
+        same_bits(continued.policies[i].training.best_cost, whole.policies[i].training.best_cost));
+    EXPECT_EQ(continued.policies[i].training.evaluations, whole.policies[i].training.evaluations);
+    ASSERT_EQ(continued.policies[i].training.curve.size(), whole.policies[i].training.curve.size());
+  }
+  ASSERT_EQ(continued.evaluations.size(), whole.evaluations.size());
+  for (std::size_t i = 0; i < whole.evaluations.size(); ++i)
+    EXPECT_EQ(continued.evaluations[i].rewards, whole.evaluations[i].rewards);
+}
 
 }  // namespace
 }  // namespace gs
