@@ -112,6 +112,19 @@ TEST_F(ClosedLoopTest, InputsAreClampedToThePlantBounds) {
   (void)c;
 }
 
+TEST_F(ClosedLoopTest, TheTimeColumnCarriesThePlantsTimeUnit) {
+  ClosedLoop loop(plant_, loop_, integrator_,
+                  PluginPtr<Controller>(nullptr, std::make_unique<ConstantController>(1.0), "c"));
+  Trajectory record(loop.trajectory_columns());
+  EXPECT_EQ(record.columns()[2], "time [s]");
+  EXPECT_EQ(record.time_column(), 2u);
+  loop.run(scenario_, 0, false, &record);
+  EXPECT_DOUBLE_EQ(record.at(2, record.time_column()), 2.0 * loop_.dt);
+  // Trajectories written before plants declared a unit headed the column plain "time".
+  EXPECT_EQ(Trajectory({"sub_episode", "step", "time", "cost"}).time_column(), 2u);
+  EXPECT_THROW(Trajectory({"step", "timer", "time [", "cost"}).time_column(), Error);
+}
+
 TEST_F(ClosedLoopTest, WarmupOverridesTheController) {
   loop_.warmup_steps = 2;
   loop_.warmup_inputs = {-1.0};
