@@ -246,6 +246,9 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
                          {"evaluation_seed", plan.seed},
                          {"controllers", plan.controllers},
                          {"test_scenarios", plan.test_scenarios},
+                         // The unit of dt and of the metrics' times and time integrals.
+                         {"time_unit", std::string(experiment.plant().time_unit())},
+                         {"dt", experiment.loop().dt},
                          {"test_reward", rewards},
                          {"metrics_median", metrics},
                          {"training", trainings},
