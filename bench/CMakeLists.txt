@@ -19,3 +19,4 @@ endfunction()
 
 gainsched_add_benchmark(gainsched_bench SOURCES micro_benchmarks.cpp LIBRARIES benchmark::benchmark)
 gainsched_add_benchmark(gainsched_integrator_accuracy SOURCES integrator_accuracy.cpp)
+gainsched_add_benchmark(gainsched_loading SOURCES loading.cpp)

@@ -17,6 +17,8 @@ add_custom_command(OUTPUT "${preset_source}"
 add_library(gainsched SHARED
   src/error.cpp
   src/config.cpp
+  src/csv.cpp
+  src/identifier.cpp
   src/plant.cpp
   src/controller.cpp
   src/optimizer.cpp

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "gainsched/atomic_file.hpp"
+#include "gainsched/csv.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/steady_state.hpp"
@@ -153,12 +154,14 @@ int analyze_steady_state(const Experiment& experiment, const SteadyStateAnalysis
       sweep_steady_states(plant, analysis.initial_state, analysis.conditions, analysis.sweep,
                           analysis.options, analysis.continuation);
 
-  std::string csv;
+  std::vector<std::string> header;
   for (const auto& u : plant.inputs())
-    csv += u.name + ",";
+    header.push_back(u.name);
   for (const auto& x : plant.states())
-    csv += x.name + ",";
-  csv += "converged,residual,time\n";
+    header.push_back(x.name);
+  for (const char* column : {"converged", "residual", "time"})
+    header.emplace_back(column);
+  std::string csv = csv_row(header);
   std::size_t unsettled = 0;
   for (const auto& point : points) {
     for (const double u : point.inputs)

@@ -13,6 +13,7 @@
 #include "gainsched/closed_loop.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
+#include "gainsched/limits.hpp"
 #include "gainsched/random.hpp"
 #include "gainsched/study.hpp"
 #include "gainsched/version.hpp"
@@ -54,6 +55,10 @@ int evaluate(const EvaluateOptions& options) {
   const std::size_t reps = options.reps.value_or(rollouts.reps);
   if (reps == 0)
     throw ConfigError("--reps must be at least 1");
+  if (options.reps > limits::reps) {
+    throw ConfigError(fmt::format("--reps {} is more than the limit of {} (limits::reps)",
+                                  options.reps, limits::reps));
+  }
 
   auto controller = experiment->create_controller(options.controller);
   if (!options.policy.empty()) {

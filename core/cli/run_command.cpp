@@ -78,8 +78,10 @@ int run(const RunOptions& options) {
                       options.experiment));
     }
     plan = parse_study_plan(*section, *experiment);
-    if (options.seeds)
+    if (options.seeds) {
       plan.seeds = *options.seeds;
+      check_study_limits(plan, fmt::format("--seeds {}", plan.seeds));
+    }
     plan.budget = options.budget;
     out = resuming ? fs::path(options.resume)
           : options.out.empty()

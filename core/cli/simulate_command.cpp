@@ -83,6 +83,8 @@ int simulate(const SimulateOptions& options) {
 
 int validate(const std::string& file) {
   const auto experiment = Experiment::load(file);
+  for (const auto& warning : experiment->warnings())
+    std::fprintf(stderr, "warning: %s\n", warning.c_str());
   std::printf("%s\n", fmt::format("{}: valid ({} scenario(s), {} controller(s), plant '{}')", file,
                                   experiment->scenarios().size(), experiment->controllers().size(),
                                   experiment->plant_plugin())

@@ -44,19 +44,7 @@ ClosedLoop::ClosedLoop(const Plant& plant, const LoopSettings& loop,
       delayed_inputs_(plant.input_count()) {}
 
 std::vector<std::string> ClosedLoop::trajectory_columns() const {
-  std::vector<std::string> columns{"sub_episode", "step", time_column_name(plant_.time_unit())};
-  for (const auto& name : loop_.controlled_names)
-    columns.push_back(name + "_sp");
-  for (const auto& u : plant_.inputs())
-    columns.push_back(u.name);
-  for (const auto& x : plant_.states())
-    columns.push_back(x.name);
-  for (const auto& d : plant_.disturbances())
-    columns.push_back(d.name);
-  for (const auto& s : controller_->signal_names())
-    columns.push_back(s);
-  columns.push_back("cost");
-  return columns;
+  return closed_loop_columns(plant_, loop_.controlled_names, controller_->signal_names());
 }
 
 EpisodeResult ClosedLoop::run(const Scenario& scenario, std::uint64_t seed, bool with_noise,

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <unordered_map>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -13,6 +14,8 @@
 
 #include "gainsched/error.hpp"
 #include "gainsched/testing/allow_only_observer.hpp"
+#include "gainsched/identifier.hpp"
+#include "gainsched/limits.hpp"
 
 namespace gs {
 
@@ -49,6 +52,19 @@ std::string describe(const YAML::Node& node) {
   }
 }
 
+/// `text` with bytes that would garble a terminal or a log shown as \xNN.
+std::string printable(std::string_view text) {
+  std::string shown;
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte < 0x20 || byte >= 0x7F)
+      shown += fmt::format("\\x{:02x}", byte);
+    else
+      shown += c;
+  }
+  return shown;
+}
+
 // A mapping key as text. YAML lets any node be a key ("[a, b]: 1", "? {a: 1}"); yaml-cpp's
 // as<std::string>() throws its own exception for those, so refuse them here as bad input.
 std::string key_text(const YAML::Node& key, const std::filesystem::path& file,
@@ -77,35 +93,130 @@ ConfigNode::ConfigNode(ConfigNode&&) noexcept = default;
 ConfigNode& ConfigNode::operator=(ConfigNode&&) noexcept = default;
 ConfigNode::~ConfigNode() = default;
 
-ConfigNode ConfigNode::load_file(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) {
-    throw ConfigError(fmt::format(
-        "cannot read experiment file '{}': {}", file.string(),
-        std::filesystem::exists(file) ? "permission denied or not a file" : "no such file"));
+namespace {
+
+std::atomic<std::uint64_t> entries_visited{0};
+
+void count_visit() {
+  entries_visited.fetch_add(1, std::memory_order_relaxed);
+}
+
+/// The text's one YAML document. yaml-cpp's Load keeps the first document and drops the rest
+/// silently, which hides half of a file pasted twice.
+YAML::Node parse_document(std::string_view text, const std::string& source) {
+  if (text.size() > limits::experiment_file_bytes) {
+    throw ConfigError(
+        fmt::format("{}: the experiment text is {} bytes, more than the limit of {} bytes "
+                    "(limits::experiment_file_bytes)",
+                    source, text.size(), limits::experiment_file_bytes));
   }
+  std::vector<YAML::Node> documents;
+  try {
+    documents = YAML::LoadAll(std::string(text));
+  } catch (const YAML::Exception& e) {
+    throw parse_error(source, e);
+  }
+  if (documents.empty())
+    return YAML::Node();
+  if (documents.size() > 1) {
+    const YAML::Mark mark = documents[1].Mark();
+    throw ConfigError(fmt::format(
+        "{}:{}:{}: (top level): a second YAML document starts here; an experiment file holds "
+        "one document (remove the '---' or split the file; `include:` layers files)",
+        source, mark.line + 1, mark.column + 1));
+  }
+  return documents.front();
+}
+
+std::string read_text(const std::filesystem::path& file, const std::string& what) {
+  std::error_code error;
+  const auto status = std::filesystem::status(file, error);
+  if (!std::filesystem::exists(status))
+    throw ConfigError(fmt::format("cannot read {} '{}': no such file", what, file.string()));
+  if (!std::filesystem::is_regular_file(status))
+    throw ConfigError(fmt::format("cannot read {} '{}': not a regular file", what, file.string()));
+  // Refused before reading: parsing holds about 100 bytes per byte of YAML.
+  const auto size = std::filesystem::file_size(file, error);
+  if (!error && size > limits::experiment_file_bytes) {
+    throw ConfigError(
+        fmt::format("{} '{}' is {} bytes, more than the limit of {} bytes "
+                    "(limits::experiment_file_bytes)",
+                    what, file.string(), size, limits::experiment_file_bytes));
+  }
+  std::ifstream in(file, std::ios::binary);
+  if (!in)
+    throw ConfigError(fmt::format("cannot read {} '{}': permission denied", what, file.string()));
   std::stringstream text;
   text << in.rdbuf();
-  YAML::Node root;
-  try {
-    root = YAML::Load(text.str());
-  } catch (const YAML::Exception& e) {
-    throw parse_error(file.string(), e);
-  }
+  return text.str();
+}
+
+std::string chain_text(const std::vector<std::filesystem::path>& chain) {
+  std::vector<std::string> names;
+  for (const auto& file : chain)
+    names.push_back(file.string());
+  return fmt::format("{}", fmt::join(names, " -> "));
+}
+
+}  // namespace
+
+ConfigNode ConfigNode::load_file(const std::filesystem::path& file) {
+  std::vector<std::filesystem::path> chain;
+  return load_included(file, chain);
+}
+
+ConfigNode ConfigNode::load_included(const std::filesystem::path& file,
+                                     std::vector<std::filesystem::path>& chain) {
+  const std::string text = read_text(file, chain.empty() ? "experiment file" : "included file");
   auto impl = std::make_shared<Impl>();
-  impl->layers.push_back({root, std::make_shared<const std::filesystem::path>(file)});
-  return ConfigNode(std::move(impl));
+  impl->layers.push_back(
+      {parse_document(text, file.string()), std::make_shared<const std::filesystem::path>(file)});
+  ConfigNode node(std::move(impl));
+  std::error_code error;
+  chain.push_back(std::filesystem::weakly_canonical(file, error));
+  if (auto include = node.is_map() ? node.find("include") : std::nullopt) {
+    std::vector<ConfigNode> entries;
+    if (include->is_sequence()) {
+      for (std::size_t i = 0; i < include->size(); ++i)
+        entries.push_back(include->at(i));
+    } else {
+      entries.push_back(*include);
+    }
+    std::optional<ConfigNode> below;
+    for (const auto& entry : entries) {
+      const std::filesystem::path included = entry.resolve_path(entry.as_string());
+      const auto canonical = std::filesystem::weakly_canonical(included, error);
+      if (std::find(chain.begin(), chain.end(), canonical) != chain.end()) {
+        auto cycle = chain;
+        cycle.push_back(canonical);
+        entry.fail(
+            fmt::format("including '{}' makes a cycle: {}", entry.as_string(), chain_text(cycle)));
+      }
+      if (!std::filesystem::is_regular_file(included, error)) {
+        auto missing = chain;
+        missing.push_back(included);
+        entry.fail(fmt::format(
+            "included file '{}' {} (include chain: {})", included.string(),
+            std::filesystem::exists(included, error) ? "is not a regular file" : "does not exist",
+            chain_text(missing)));
+      }
+      ConfigNode layer = load_included(included, chain);
+      if (!layer.is_map())
+        entry.fail(fmt::format("included file '{}' is not a mapping of experiment sections",
+                               included.string()));
+      below = below ? layer.layered_over(*below) : layer;
+    }
+    if (below)
+      node = node.layered_over(*below);
+  }
+  chain.pop_back();
+  return node;
 }
 
 ConfigNode ConfigNode::parse(std::string_view yaml_text, const std::string& source_name) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(std::string(yaml_text));
-  } catch (const YAML::Exception& e) {
-    throw parse_error(source_name, e);
-  }
   auto impl = std::make_shared<Impl>();
-  impl->layers.push_back({root, std::make_shared<const std::filesystem::path>(source_name)});
+  impl->layers.push_back({parse_document(yaml_text, source_name),
+                          std::make_shared<const std::filesystem::path>(source_name)});
   return ConfigNode(std::move(impl));
 }
 
@@ -134,22 +245,35 @@ bool ConfigNode::is_null() const {
   return impl_->layers.front().node.IsNull();
 }
 
+namespace {
+
+/// The value of `key` in the mapping `map` (the first, if the key appears twice).
+std::optional<YAML::Node> child_of(const YAML::Node& map, std::string_view key) {
+  for (const auto& entry : map) {
+    count_visit();
+    const YAML::Node& name = entry.first;
+    if (name.IsScalar() ? name.Scalar() == key : name.IsNull() && key == "null")
+      return entry.second;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
 std::optional<ConfigNode> ConfigNode::find(std::string_view key) const {
   auto impl = std::make_shared<Impl>();
   impl->path = child_path(impl_->path, key);
-  const std::string k(key);
   for (const auto& layer : impl_->layers) {
     if (!layer.node.IsMap())
       break;
-    const YAML::Node& parent = layer.node;
-    const YAML::Node child = parent[k];
+    const auto child = child_of(layer.node, key);
     if (!child)
       continue;
     // A map merges with the maps of lower layers; anything else hides them.
-    if (!impl->layers.empty() && !child.IsMap())
+    if (!impl->layers.empty() && !child->IsMap())
       break;
-    impl->layers.push_back({child, layer.file});
-    if (!child.IsMap())
+    impl->layers.push_back({*child, layer.file});
+    if (!child->IsMap())
       break;
   }
   if (impl->layers.empty())
@@ -170,28 +294,60 @@ ConfigNode ConfigNode::at(std::string_view key) const {
   return *child;
 }
 
-std::vector<std::string> ConfigNode::keys() const {
-  std::vector<std::string> result;
+std::vector<std::pair<std::string, ConfigNode>> ConfigNode::entries() const {
+  struct Entry {
+    std::string name;
+    std::shared_ptr<Impl> impl;
+    bool closed = false;  // a layer gave a value that hides the lower ones
+  };
+  std::vector<Entry> found;
+  std::unordered_map<std::string, std::size_t> position;
   for (const auto& layer : impl_->layers) {
     if (!layer.node.IsMap())
       break;
-    std::vector<std::pair<std::string, YAML::Mark>> in_layer;
+    std::unordered_map<std::string, YAML::Mark> in_layer;
     for (const auto& entry : layer.node) {
+      count_visit();
       auto name = key_text(entry.first, *layer.file, impl_->path);
       // YAML parsers keep one of two equal keys silently; a hand-edited file deserves better.
-      for (const auto& [seen, mark] : in_layer) {
-        if (seen == name) {
-          const YAML::Mark again = entry.first.Mark();
-          throw ConfigError(fmt::format("{}:{}:{}: {}: key '{}' appears twice (first at line {})",
-                                        layer.file->string(), again.line + 1, again.column + 1,
-                                        child_path(impl_->path, name), name, mark.line + 1));
-        }
+      const auto [seen, first] = in_layer.emplace(name, entry.first.Mark());
+      if (!first) {
+        const YAML::Mark again = entry.first.Mark();
+        throw ConfigError(fmt::format("{}:{}:{}: {}: key '{}' appears twice (first at line {})",
+                                      layer.file->string(), again.line + 1, again.column + 1,
+                                      child_path(impl_->path, name), name, seen->second.line + 1));
       }
-      in_layer.emplace_back(name, entry.first.Mark());
-      if (std::find(result.begin(), result.end(), name) == result.end())
-        result.push_back(name);
+      const YAML::Node& value = entry.second;
+      const auto [at, inserted] = position.emplace(name, found.size());
+      if (inserted) {
+        auto impl = std::make_shared<Impl>();
+        impl->path = child_path(impl_->path, name);
+        impl->layers.push_back({value, layer.file});
+        found.push_back({std::move(name), std::move(impl), !value.IsMap()});
+        continue;
+      }
+      // The same merge as find(): maps merge with lower maps, anything else hides them.
+      Entry& merged = found[at->second];
+      if (merged.closed)
+        continue;
+      if (!value.IsMap()) {
+        merged.closed = true;
+        continue;
+      }
+      merged.impl->layers.push_back({value, layer.file});
     }
   }
+  std::vector<std::pair<std::string, ConfigNode>> result;
+  result.reserve(found.size());
+  for (auto& entry : found)
+    result.emplace_back(std::move(entry.name), ConfigNode(std::move(entry.impl)));
+  return result;
+}
+
+std::vector<std::string> ConfigNode::keys() const {
+  std::vector<std::string> result;
+  for (auto& entry : entries())
+    result.push_back(std::move(entry.first));
   return result;
 }
 
@@ -227,6 +383,7 @@ void ConfigNode::allow_only(const std::vector<std::string>& allowed) const {
       if (!layer.node.IsMap())
         break;
       for (const auto& entry : layer.node) {
+        count_visit();
         if (key_text(entry.first, *layer.file, impl_->path) != key)
           continue;
         const YAML::Mark mark = entry.first.Mark();
@@ -286,6 +443,15 @@ std::size_t ConfigNode::as_size() const {
   return static_cast<std::size_t>(value);
 }
 
+std::size_t ConfigNode::as_count(std::size_t limit, std::string_view limit_name) const {
+  const std::size_t value = as_size();
+  if (value == 0)
+    fail_expected("a positive count");
+  if (value > limit)
+    fail(fmt::format("{} is more than the limit of {} ({})", value, limit, limit_name));
+  return value;
+}
+
 std::uint64_t ConfigNode::as_uint64() const {
   if (!is_scalar())
     fail_expected("a non-negative integer");
@@ -312,6 +478,35 @@ std::string ConfigNode::as_string() const {
   if (!is_scalar())
     fail_expected("a string");
   return impl_->layers.front().node.Scalar();
+}
+
+std::string ConfigNode::as_identifier(std::string_view what) const {
+  std::string name = as_string();
+  check_identifier(name, what);
+  return name;
+}
+
+void ConfigNode::check_identifier(const std::string& name, std::string_view what) const {
+  if (const std::string problem = identifier_problem(name); !problem.empty()) {
+    fail(
+        fmt::format("{} '{}' {}: a name that becomes a file or folder name is 1 to {} bytes of "
+                    "UTF-8 without '/', '\\', quotes, '..' or control characters, not "
+                    "starting with '.' or '-'",
+                    what, printable(name), problem, limits::identifier_bytes));
+  }
+}
+
+std::vector<std::string> ConfigNode::as_distinct_strings() const {
+  std::vector<std::string> values = as_strings();
+  std::unordered_map<std::string_view, std::size_t> first;
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    const auto [seen, inserted] = first.emplace(values[i], i);
+    if (!inserted) {
+      at(i).fail(
+          fmt::format("'{}' is listed twice (first as element {})", values[i], seen->second));
+    }
+  }
+  return values;
 }
 
 std::vector<double> ConfigNode::as_doubles() const {
@@ -400,6 +595,10 @@ void ConfigNode::fail(const std::string& message) const {
 
 void ConfigNode::fail_expected(const std::string& what) const {
   fail(fmt::format("expected {}, found {}", what, describe(impl_->layers.front().node)));
+}
+
+std::uint64_t config_entries_visited() {
+  return entries_visited.load(std::memory_order_relaxed);
 }
 
 std::string nearest_name(std::string_view name, const std::vector<std::string>& candidates) {

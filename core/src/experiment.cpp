@@ -1,15 +1,19 @@
 #include "gainsched/experiment.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
 #include "gainsched/error.hpp"
+#include "gainsched/identifier.hpp"
+#include "gainsched/limits.hpp"
 #include "gainsched/presets.hpp"
 #include "gainsched/steady_state.hpp"
 #include "gainsched/study.hpp"
+#include "gainsched/trajectory.hpp"
 
 namespace gs {
 
@@ -43,10 +47,8 @@ void read_named_values(const ConfigNode& node, const std::vector<std::string>& n
     return;
   if (!node.is_map())
     node.fail_expected(fmt::format("a mapping from {} names to numbers", what));
-  for (const auto& key : node.keys()) {
-    const ConfigNode entry = node[key];
+  for (const auto& [key, entry] : node.entries())
     values[index_in(names, key, entry, what)] = entry.as_double();
-  }
 }
 
 void require_non_negative(const ConfigNode& node, double value) {
@@ -111,7 +113,7 @@ void Experiment::build() {
   const std::vector<std::string> sections{
       "name",       "description", "preset",    "plugin_paths", "plant",
       "integrator", "loop",        "scenarios", "controllers",  "controller_defaults",
-      "simulate",   "run",         "analysis"};
+      "simulate",   "run",         "analysis",  "include"};
   document_.allow_only(sections);
   if (auto preset = document_.find("preset")) {
     preset_ = preset->as_string();
@@ -121,7 +123,12 @@ void Experiment::build() {
       defaults["preset"].fail("a preset cannot name another preset");
     document_ = document_.layered_over(defaults);
   }
-  name_ = document_.get_string("name", document_.file().stem().string());
+  if (auto name = document_.find("name")) {
+    name_ = name->as_identifier("the experiment name");
+  } else {
+    name_ = document_.file().stem().string();
+    document_.check_identifier(name_, "the experiment name (from the file name; set `name:`)");
+  }
   if (auto paths = document_.find("plugin_paths")) {
     for (std::size_t i = 0; i < paths->size(); ++i) {
       const ConfigNode entry = paths->at(i);
@@ -136,6 +143,7 @@ void Experiment::build() {
   integrator_ = document_.has("integrator") ? parse_integrator_settings(document_["integrator"])
                                             : IntegratorSettings{};
   parse_loop();
+  check_initial_steady_state();
   parse_scenarios();
   parse_controllers();
   for (const auto& spec : controllers_)
@@ -157,6 +165,7 @@ void Experiment::parse_plant() {
   plant_ =
       create_plugin(plugin, [&] { return loader_->create_plant(plugin_ref, PlantArgs{settings}); });
 
+  check_plant_names(plugin);
   loop_.parameters = plant_->default_parameters();
   if (auto parameters = node.find("parameters")) {
     read_named_values(*parameters, names_of(plant_->parameters()), "parameter", loop_.parameters);
@@ -173,6 +182,114 @@ void Experiment::parse_plant() {
     } else {
       read_named_values(*initial, names_of(plant_->states()), "state", initial_state_);
     }
+    check_state_ranges(*initial, initial_state_);
+  }
+}
+
+void Experiment::check_plant_names(const ConfigNode& plugin) const {
+  const auto refuse = [&](const std::string& what, const std::string& name,
+                          const std::string& problem) {
+    plugin.fail(fmt::format("plant plugin '{}' declares {} '{}', which {}", plant_.plugin_name(),
+                            what, name, problem));
+  };
+  // The columns that gainsched's CSV files (trajectories, steady states, bands) add themselves.
+  static const std::array<std::string_view, 9> built_in{
+      "sub_episode", "step", "time", "cost", "seed", "converged", "residual", "t_start", "t_end"};
+  const auto check = [&](const std::string& what, const std::vector<std::string>& names) {
+    for (const auto& name : names) {
+      if (const std::string problem = identifier_problem(name); !problem.empty())
+        refuse(what, name, problem);
+      if (std::find(built_in.begin(), built_in.end(), name) != built_in.end()) {
+        refuse(what, name,
+               fmt::format("is the name of a column gainsched writes itself ({})",
+                           fmt::join(built_in, ", ")));
+      }
+    }
+  };
+  check("a state", names_of(plant_->states()));
+  check("an input", names_of(plant_->inputs()));
+  check("a disturbance", names_of(plant_->disturbances()));
+  check("a parameter", names_of(plant_->parameters()));
+}
+
+void Experiment::check_trajectory_columns(const ConfigNode& section,
+                                          const Controller& controller) const {
+  const auto signals = controller.signal_names();
+  for (const auto& signal : signals) {
+    if (const std::string problem = identifier_problem(signal); !problem.empty()) {
+      section["plugin"].fail(fmt::format("controller plugin '{}' names a signal '{}', which {}",
+                                         section["plugin"].as_string(), signal, problem));
+    }
+  }
+  // trajectory.csv names a column by its header: two columns of one name make it ambiguous.
+  const auto columns = closed_loop_columns(*plant_, loop_.controlled_names, signals);
+  std::unordered_map<std::string_view, std::size_t> first;
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    const auto [seen, inserted] = first.emplace(columns[i], i);
+    if (!inserted) {
+      section["plugin"].fail(fmt::format(
+          "the trajectory columns of plant '{}' with controller plugin '{}' name column {} and "
+          "column {} '{}' (columns: {}); a plant's variable cannot be called like a built-in "
+          "column or another variable",
+          plant_.plugin_name(), section["plugin"].as_string(), seen->second + 1, i + 1, columns[i],
+          fmt::join(columns, ", ")));
+    }
+  }
+}
+
+void Experiment::check_state_ranges(const ConfigNode& where,
+                                    const std::vector<double>& state) const {
+  for (std::size_t i = 0; i < state.size(); ++i) {
+    const StateInfo& info = plant_->states()[i];
+    if (!std::isfinite(state[i]) || state[i] < info.lower || state[i] > info.upper) {
+      where.fail(
+          fmt::format("the initial value of state '{}' is {}, outside its range [{}, {}] "
+                      "declared by plant '{}'",
+                      info.name, state[i], info.lower, info.upper, plant_.plugin_name()));
+    }
+  }
+}
+
+void Experiment::check_initial_steady_state() {
+  const Plant& plant = *plant_;
+  const auto disturbances = plant.nominal_disturbances();
+  std::vector<double> rates(plant.state_count(), 0.0);
+  const PlantInputs held{loop_.initial_inputs, disturbances, loop_.parameters};
+  try {
+    plant.derivatives(0.0, initial_state_, held, rates);
+  } catch (const std::exception& e) {
+    throw PluginFailure(
+        fmt::format("plant plugin '{}' failed computing dx/dt at the initial "
+                    "state: {}",
+                    plant_.plugin_name(), e.what()));
+  }
+  const ConfigNode where = document_["plant"].find("initial_state").value_or(document_["plant"]);
+  std::size_t worst = 0;
+  double worst_relative = 0.0;
+  for (std::size_t i = 0; i < rates.size(); ++i) {
+    if (!std::isfinite(rates[i])) {
+      where.fail(
+          fmt::format("dx/dt of state '{}' is {} at the initial state under the initial "
+                      "inputs: check plant.parameters and plant.initial_state",
+                      plant.states()[i].name, rates[i]));
+    }
+    // Relative to the state's own size, so that units do not matter; a state at 0 counts in
+    // its own unit.
+    const double scale = initial_state_[i] != 0.0 ? std::abs(initial_state_[i]) : 1.0;
+    const double relative = std::abs(rates[i]) / scale;
+    if (relative > worst_relative) {
+      worst_relative = relative;
+      worst = i;
+    }
+  }
+  // Drifting by more than a millionth of the state per control step is not a steady state.
+  constexpr double steady_tolerance = 1e-6;
+  if (worst_relative * loop_.dt > steady_tolerance) {
+    warnings_.push_back(fmt::format(
+        "{}: the initial state is not a steady state under the initial inputs: state '{}' moves "
+        "at |dx/dt| = {:.3g} ({:.3g} of its value per unit of time, {:.3g} per step of dt = {})",
+        where.location(), plant.states()[worst].name, std::abs(rates[worst]), worst_relative,
+        worst_relative * loop_.dt, loop_.dt));
   }
 }
 
@@ -189,6 +306,10 @@ void Experiment::parse_loop() {
   loop_.dt = dt.as_double();
   if (loop_.dt <= 0.0)
     dt.fail(fmt::format("expected a positive time step, found {}", loop_.dt));
+  if (loop_.dt < limits::min_time_step) {
+    dt.fail(fmt::format("a time step of {} is below the limit of {} (limits::min_time_step)",
+                        loop_.dt, limits::min_time_step));
+  }
 
   const ConfigNode controlled = node["controlled"];
   if (controlled.size() == 0)
@@ -246,6 +367,11 @@ void Experiment::parse_loop() {
   if (auto warmup = node.find("warmup")) {
     warmup->allow_only({"steps", "inputs", "repeat_history"});
     loop_.warmup_steps = warmup->get_size("steps", 0);
+    if (loop_.warmup_steps > limits::history_steps) {
+      (*warmup)["steps"].fail(
+          fmt::format("a warm-up of {} steps is more than the limit of {} (limits::history_steps)",
+                      loop_.warmup_steps, limits::history_steps));
+    }
     loop_.warmup_repeats_history = warmup->get_bool("repeat_history", false);
     if (loop_.warmup_steps > 0) {
       const ConfigNode inputs = (*warmup)["inputs"];
@@ -278,14 +404,26 @@ void Experiment::parse_loop() {
   check_bounds(loop_.initial_inputs, node.find("initial_inputs").value_or(node),
                "the initial value");
   if (auto lag = node.find("setpoint_lag")) {
+    const auto read_lag = [](const ConfigNode& entry) {
+      const std::size_t steps = entry.as_size();
+      if (steps > limits::history_steps) {
+        entry.fail(
+            fmt::format("a lag of {} steps is more than the limit of {} "
+                        "(limits::history_steps)",
+                        steps, limits::history_steps));
+      }
+      return steps;
+    };
     if (lag->is_sequence()) {
+      if (lag->size() > limits::history_steps)
+        lag->fail(fmt::format("more than {} lags (limits::history_steps)", limits::history_steps));
       for (std::size_t i = 0; i < lag->size(); ++i)
-        loop_.setpoint_lags.push_back(lag->at(i).as_size());
+        loop_.setpoint_lags.push_back(read_lag(lag->at(i)));
       if (loop_.setpoint_lags.empty())
         lag->fail("expected at least one lag");
     } else {
       // Older ages continue one step further each (LoopSettings::shown_setpoint_lag).
-      loop_.setpoint_lags.push_back(lag->as_size());
+      loop_.setpoint_lags.push_back(read_lag(*lag));
     }
   }
 
@@ -295,8 +433,7 @@ void Experiment::parse_loop() {
     // A dead time is a ring buffer of that many steps per loop: refuse sizes that are typos.
     constexpr std::size_t max_steps = 100000;
     loop_.input_delay.assign(plant.input_count(), 0);
-    for (const auto& key : delay->keys()) {
-      const ConfigNode entry = (*delay)[key];
+    for (const auto& [key, entry] : delay->entries()) {
       const std::size_t steps = entry.as_size();
       if (steps > max_steps) {
         entry.fail(fmt::format("expected a delay of at most {} steps, found {}", max_steps, steps));
@@ -317,10 +454,17 @@ SubEpisode Experiment::parse_sub_episode(const ConfigNode& node) const {
   sub.steps = steps.as_size();
   if (sub.steps == 0)
     steps.fail("expected a positive number of steps, found 0");
+  if (sub.steps > limits::episode_steps) {
+    steps.fail(
+        fmt::format("{} steps is more than the limit of {} per scenario "
+                    "(limits::episode_steps)",
+                    sub.steps, limits::episode_steps));
+  }
 
   sub.initial_state = initial_state_;
   if (auto initial = node.find("initial_state")) {
     read_named_values(*initial, names_of(plant.states()), "state", sub.initial_state);
+    check_state_ranges(*initial, sub.initial_state);
   }
 
   const ConfigNode setpoints = node["setpoints"];
@@ -341,8 +485,7 @@ SubEpisode Experiment::parse_sub_episode(const ConfigNode& node) const {
     if (!disturbances->is_map()) {
       disturbances->fail_expected("a mapping from disturbance names to schedules");
     }
-    for (const auto& key : disturbances->keys()) {
-      const ConfigNode entry = (*disturbances)[key];
+    for (const auto& [key, entry] : disturbances->entries()) {
       sub.disturbances[index_in(disturbance_names, key, entry, "disturbance")] =
           parse_schedule(entry, sub.steps);
     }
@@ -358,10 +501,18 @@ Scenario Experiment::parse_scenario(const std::string& name, const ConfigNode& n
   if (auto subs = node.find("sub_episodes")) {
     if (subs->size() == 0)
       subs->fail("expected at least one sub-episode");
+    std::size_t total_steps = 0;
     for (std::size_t i = 0; i < subs->size(); ++i) {
       const ConfigNode entry = subs->at(i);
       entry.allow_only({"steps", "initial_state", "setpoints", "disturbances"});
       scenario.sub_episodes.push_back(parse_sub_episode(entry.layered_over(node)));
+      total_steps += scenario.sub_episodes.back().steps;
+      if (total_steps > limits::episode_steps) {
+        entry.fail(
+            fmt::format("the sub-episodes of scenario '{}' add up to more than the limit "
+                        "of {} steps (limits::episode_steps)",
+                        name, limits::episode_steps));
+      }
     }
   } else {
     scenario.sub_episodes.push_back(parse_sub_episode(node));
@@ -371,21 +522,35 @@ Scenario Experiment::parse_scenario(const std::string& name, const ConfigNode& n
 
 void Experiment::parse_scenarios() {
   const ConfigNode node = document_["scenarios"];
-  if (!node.is_map() || node.keys().empty())
+  if (!node.is_map())
     node.fail_expected("a mapping of named scenarios");
-  for (const auto& name : node.keys())
-    scenarios_.push_back(parse_scenario(name, node[name]));
+  const auto entries = node.entries();
+  if (entries.empty())
+    node.fail_expected("a mapping of named scenarios");
+  if (entries.size() > limits::scenarios) {
+    node.fail(fmt::format("{} scenarios is more than the limit of {} (limits::scenarios)",
+                          entries.size(), limits::scenarios));
+  }
+  scenarios_.reserve(entries.size());
+  for (const auto& [name, scenario] : entries) {
+    scenario.check_identifier(name, "the scenario name");
+    scenario_index_.emplace(name, scenarios_.size());
+    scenarios_.push_back(parse_scenario(name, scenario));
+  }
 }
 
 void Experiment::parse_controllers() {
   const ConfigNode node = document_["controllers"];
-  if (!node.is_map() || node.keys().empty())
+  if (!node.is_map())
+    node.fail_expected("a mapping of named controllers");
+  const auto entries = node.entries();
+  if (entries.empty())
     node.fail_expected("a mapping of named controllers");
   const auto defaults = document_.find("controller_defaults");
   if (defaults && !defaults->is_map())
     defaults->fail_expected("a mapping from plugin names to settings");
-  for (const auto& name : node.keys()) {
-    const ConfigNode section = node[name];
+  for (const auto& [name, section] : entries) {
+    section.check_identifier(name, "the controller name");
     section.allow_only({"plugin", "description", "settings", "training"});
     const auto own_settings = section.find("settings");
     ControllerSpec spec{name, section["plugin"].as_string(), section,
@@ -403,6 +568,7 @@ void Experiment::parse_controllers() {
       return loader_->create_controller(plugin_ref,
                                         ControllerArgs{spec.settings, *plant_, control_loop_});
     }));
+    check_trajectory_columns(section, *prototypes_.back());
     spec.training = section.find("training");
     controllers_.push_back(std::move(spec));
   }
@@ -413,8 +579,10 @@ void Experiment::check_training(const ControllerSpec& spec) const {
     return;
   std::vector<std::string> budgets{""};
   if (auto named = spec.training->find("budgets")) {
-    for (const auto& name : named->keys())
+    for (const auto& [name, budget] : named->entries()) {
+      budget.check_identifier(name, "the budget name");
       budgets.push_back(name);
+    }
   }
   for (const auto& budget : budgets) {
     const TrainingSpec training = parse_training(*spec.training, budget, *this);
@@ -466,12 +634,11 @@ void Experiment::parse_simulate() {
 }
 
 const Scenario& Experiment::scenario(const std::string& name) const {
+  if (auto found = scenario_index_.find(name); found != scenario_index_.end())
+    return scenarios_[found->second];
   std::vector<std::string> names;
-  for (const auto& s : scenarios_) {
-    if (s.name == name)
-      return s;
+  for (const auto& s : scenarios_)
     names.push_back(s.name);
-  }
   const std::string nearest = nearest_name(name, names);
   throw ConfigError(fmt::format("no scenario named '{}'{} (scenarios: {})", name,
                                 nearest.empty() ? "" : fmt::format("; did you mean '{}'?", nearest),

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "gainsched/config.hpp"
+#include "gainsched/limits.hpp"
 #include "gainsched/plant.hpp"
 
 namespace gs {
@@ -37,6 +38,12 @@ ObservationFeatures::ObservationFeatures(const ConfigNode& node, const Plant& pl
   history_ = history.as_size();
   if (history_ == 0)
     history.fail("expected a history of at least 1 step, found 0");
+  if (history_ > limits::history_steps) {
+    history.fail(
+        fmt::format("a history of {} steps is more than the limit of {} "
+                    "(limits::history_steps)",
+                    history_, limits::history_steps));
+  }
   if (auto measurements = node.find("measurements")) {
     for (auto& e : read_features(*measurements, [&](const std::string&name, const ConfigNode&at) {
            try {

@@ -5,9 +5,28 @@
 #include <fmt/format.h>
 
 #include "gainsched/atomic_file.hpp"
+#include "gainsched/csv.hpp"
 #include "gainsched/error.hpp"
+#include "gainsched/plant.hpp"
 
 namespace gs {
+
+std::vector<std::string> closed_loop_columns(const Plant& plant,
+                                             const std::vector<std::string>& controlled_names,
+                                             const std::vector<std::string>& signal_names) {
+  std::vector<std::string> columns{"sub_episode", "step", time_column_name(plant.time_unit())};
+  for (const auto& name : controlled_names)
+    columns.push_back(name + "_sp");
+  for (const auto& u : plant.inputs())
+    columns.push_back(u.name);
+  for (const auto& x : plant.states())
+    columns.push_back(x.name);
+  for (const auto& d : plant.disturbances())
+    columns.push_back(d.name);
+  columns.insert(columns.end(), signal_names.begin(), signal_names.end());
+  columns.push_back("cost");
+  return columns;
+}
 
 std::size_t Trajectory::column(const std::string& name) const {
   auto it = std::find(columns_.begin(), columns_.end(), name);
@@ -46,13 +65,7 @@ void Trajectory::append(const std::vector<double>& row) {
 }
 
 void Trajectory::write_csv(const std::filesystem::path& file) const {
-  std::string text;
-  for (std::size_t c = 0; c < columns_.size(); ++c) {
-    if (c > 0)
-      text += ',';
-    text += columns_[c];
-  }
-  text += '\n';
+  std::string text = csv_row(columns_);
   for (std::size_t r = 0; r < rows(); ++r) {
     for (std::size_t c = 0; c < columns_.size(); ++c) {
       if (c > 0)

@@ -38,6 +38,7 @@
 
 #include "gainsched/config.hpp"
 #include "gainsched/error.hpp"
+#include "gainsched/limits.hpp"
 #include "gainsched/optimizer.hpp"
 #include "gainsched/plugin.hpp"
 #include "gainsched/random.hpp"
@@ -63,14 +64,10 @@ class DifferentialEvolution final : public Optimizer {
     const ConfigNode& s = args.settings;
     s.allow_only({"popsize", "mutation", "recombination", "maxiter", "init", "tol"});
     if (auto node = s.find("popsize")) {
-      popsize_ = node->as_size();
-      if (popsize_ == 0)
-        node->fail_expected("a positive count");
+      popsize_ = node->as_count(limits::optimizer_population, "limits::optimizer_population");
     }
     if (auto node = s.find("maxiter")) {
-      maxiter_ = node->as_size();
-      if (maxiter_ == 0)
-        node->fail_expected("a positive count");
+      maxiter_ = node->as_count(limits::optimizer_iterations, "limits::optimizer_iterations");
     }
     if (auto node = s.find("mutation")) {
       const char* what = "a number in [0, 2) or a pair [lo, hi] with 0 <= lo < hi < 2";
@@ -115,6 +112,13 @@ class DifferentialEvolution final : public Optimizer {
     generation_ = 0;
     converged_ = false;
     asked_ = 0;
+    // popsize counts members per dimension, so the population is known only here.
+    if (popsize_ > limits::optimizer_population / std::max<std::size_t>(1, box.dimension())) {
+      throw ConfigError(
+          fmt::format("de: popsize {} x {} parameters is more than the limit of {} members "
+                      "(limits::optimizer_population)",
+                      popsize_, box.dimension(), limits::optimizer_population));
+    }
     members_ = std::max<std::size_t>(5, popsize_ * box.dimension());
     population_ = initial_population();
     energies_.assign(members_, kInf);

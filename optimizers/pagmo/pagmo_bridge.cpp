@@ -88,6 +88,7 @@
 
 #include "gainsched/config.hpp"
 #include "gainsched/error.hpp"
+#include "gainsched/limits.hpp"
 #include "gainsched/optimizer.hpp"
 #include "gainsched/plugin.hpp"
 #include "gainsched/random.hpp"
@@ -196,7 +197,7 @@ class AlgorithmSettings {
     s.allow_only(allowed);
 
     if (auto node = s.find("population")) {
-      population_ = node->as_size();
+      population_ = node->as_count(limits::optimizer_population, "limits::optimizer_population");
       if (population_ < minimum_population) {
         node->fail_expected(
             fmt::format("at least {} individuals for {}", minimum_population, name_));
@@ -205,9 +206,7 @@ class AlgorithmSettings {
       population_ = minimum_population;
     }
     if (auto node = s.find("gen")) {
-      gen_ = node->as_size();
-      if (*gen_ == 0)
-        node->fail_expected("a positive number of generations");
+      gen_ = node->as_count(limits::optimizer_iterations, "limits::optimizer_iterations");
     }
 
     ftol_ = non_negative(s, "ftol", ftol_);

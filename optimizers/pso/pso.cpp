@@ -40,6 +40,7 @@
 
 #include "gainsched/config.hpp"
 #include "gainsched/error.hpp"
+#include "gainsched/limits.hpp"
 #include "gainsched/optimizer.hpp"
 #include "gainsched/plugin.hpp"
 #include "gainsched/random.hpp"
@@ -54,14 +55,10 @@ double rank_value(double cost) {
   return std::isnan(cost) ? kInf : cost;
 }
 
-std::size_t positive_count(const ConfigNode& settings, std::string_view key, std::size_t fallback) {
+std::size_t positive_count(const ConfigNode& settings, std::string_view key, std::size_t fallback,
+                           std::size_t limit, std::string_view limit_name) {
   auto node = settings.find(key);
-  if (!node)
-    return fallback;
-  const std::size_t value = node->as_size();
-  if (value == 0)
-    node->fail_expected("a positive count");
-  return value;
+  return node ? node->as_count(limit, limit_name) : fallback;
 }
 
 double number_in(const ConfigNode& settings, std::string_view key, double fallback, double low,
@@ -81,9 +78,13 @@ class ParticleSwarm final : public Optimizer {
     const ConfigNode& s = args.settings;
     s.allow_only({"random_candidates", "particles", "iterations", "inertia", "cognitive", "social",
                   "initial_range", "initial_velocity", "max_velocity"});
-    random_candidates_ = positive_count(s, "random_candidates", random_candidates_);
-    particles_ = positive_count(s, "particles", particles_);
-    iterations_ = positive_count(s, "iterations", iterations_);
+    random_candidates_ =
+        positive_count(s, "random_candidates", random_candidates_, limits::optimizer_population,
+                       "limits::optimizer_population");
+    particles_ = positive_count(s, "particles", particles_, limits::optimizer_population,
+                                "limits::optimizer_population");
+    iterations_ = positive_count(s, "iterations", iterations_, limits::optimizer_iterations,
+                                 "limits::optimizer_iterations");
     inertia_ = number_in(s, "inertia", inertia_, 0.0, 1.5, "a number in [0, 1.5]");
     cognitive_ = number_in(s, "cognitive", cognitive_, 0.0, kInf, "a non-negative number");
     social_ = number_in(s, "social", social_, 0.0, kInf, "a non-negative number");

@@ -11,6 +11,7 @@
 
 #include "gainsched/config.hpp"
 #include "gainsched/error.hpp"
+#include "gainsched/limits.hpp"
 #include "gainsched/optimizer.hpp"
 #include "gainsched/plugin.hpp"
 #include "gainsched/random.hpp"
@@ -23,9 +24,7 @@ class RandomSearch final : public Optimizer {
   explicit RandomSearch(const OptimizerArgs& args) : random_(0) {
     args.settings.allow_only({"batch_size"});
     if (auto batch = args.settings.find("batch_size")) {
-      batch_size_ = batch->as_size();
-      if (batch_size_ == 0)
-        batch->fail_expected("a positive batch size");
+      batch_size_ = batch->as_count(limits::optimizer_population, "limits::optimizer_population");
     }
   }
 

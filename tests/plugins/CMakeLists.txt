@@ -8,7 +8,7 @@ foreach(plugin bad_abi:plant-bad_abi throwing_plant:plant-throwing
                throwing_controller:controller-throwing_controller not_a_plugin:not_a_plugin
                fragile_plant:plant-fragile forgetful_optimizer:optimizer-forgetful
                faulty_node_plant:plant-faulty_node previous_abi:plant-previous_abi
-               timeless_plant:plant-timeless)
+               timeless_plant:plant-timeless named_by_settings_plant:plant-named_by_settings)
   string(REPLACE ":" ";" parts "${plugin}")
   list(GET parts 0 source)
   list(GET parts 1 file)

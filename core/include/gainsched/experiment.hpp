@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "gainsched/config.hpp"
@@ -70,6 +71,9 @@ class Experiment {
   TrainingSpec training(const std::string& name, const std::string& budget) const;
 
   const SimulateDefaults& simulate_defaults() const { return simulate_; }
+  /// What loading found questionable but not wrong (an initial state that is not a steady
+  /// state), each "file:line:col: message".
+  const std::vector<std::string>& warnings() const { return warnings_; }
   PluginLoader& loader() const { return *loader_; }
 
  private:
@@ -81,6 +85,10 @@ class Experiment {
   void parse_controllers();
   void parse_simulate();
   void check_training(const ControllerSpec& spec) const;
+  void check_plant_names(const ConfigNode& plugin) const;
+  void check_state_ranges(const ConfigNode& where, const std::vector<double>& state) const;
+  void check_initial_steady_state();
+  void check_trajectory_columns(const ConfigNode& section, const Controller& controller) const;
   Scenario parse_scenario(const std::string& name, const ConfigNode& node) const;
   SubEpisode parse_sub_episode(const ConfigNode& node) const;
 
@@ -94,9 +102,11 @@ class Experiment {
   LoopSettings loop_;
   ControlLoop control_loop_;
   std::vector<Scenario> scenarios_;
+  std::unordered_map<std::string, std::size_t> scenario_index_;
   std::vector<ControllerSpec> controllers_;
   std::vector<PluginPtr<Controller>> prototypes_;
   SimulateDefaults simulate_;
+  std::vector<std::string> warnings_;
 };
 
 }  // namespace gs

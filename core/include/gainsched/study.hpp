@@ -42,6 +42,9 @@ struct StudyPlan {
 
 /// Reads `run:`; ConfigError for unknown controllers or scenarios.
 StudyPlan parse_study_plan(const ConfigNode& node, const Experiment& experiment);
+/// Refuses a plan above limits::seeds, limits::reps or limits::study_rollouts; `origin` (a
+/// file location, or "--seeds 100") starts the message.
+void check_study_limits(const StudyPlan& plan, const std::string& origin);
 
 /// One trained (or fixed) policy of a controller.
 struct StudyPolicy {

@@ -12,6 +12,14 @@ namespace gs {
 /// The header of a trajectory's time column for a plant whose time unit is `unit`: "time [min]".
 std::string time_column_name(std::string_view unit);
 
+class Plant;
+
+/// The columns of a recorded closed loop: sub_episode, step, time, a setpoint per controlled
+/// state (`<name>_sp`), the inputs, states and disturbances, the controller's signals, cost.
+std::vector<std::string> closed_loop_columns(const Plant& plant,
+                                             const std::vector<std::string>& controlled_names,
+                                             const std::vector<std::string>& signal_names);
+
 class Trajectory {
  public:
   Trajectory() = default;
@@ -35,7 +43,8 @@ class Trajectory {
   void append(const std::vector<double>& row);
   void reserve_rows(std::size_t rows) { values_.reserve(rows * columns_.size()); }
 
-  /// Writes CSV with a header line, every number with 17 significant digits, atomically.
+  /// Writes CSV (RFC 4180, csv.hpp) with a header line, every number with 17 significant digits,
+  /// atomically.
   void write_csv(const std::filesystem::path& file) const;
 
  private:

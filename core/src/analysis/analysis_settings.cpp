@@ -16,6 +16,7 @@
 
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
+#include "gainsched/limits.hpp"
 #include "gainsched/steady_state.hpp"
 
 namespace gs {
@@ -159,7 +160,7 @@ SweepAxis read_axis(const ConfigNode& node, std::size_t input, const Plant& plan
       node.fail_expected("[start, stop, points] or {values: [...]}");
     const double start = node.at(0).as_double();
     const double stop = node.at(1).as_double();
-    const std::size_t points = node.at(2).as_size();
+    const std::size_t points = node.at(2).as_count(limits::sweep_points, "limits::sweep_points");
     if (points < 2)
       node.at(2).fail("expected at least 2 points");
     for (std::size_t k = 0; k < points; ++k) {
@@ -204,9 +205,17 @@ SteadyStateAnalysis parse_steady_state(const std::optional<ConfigNode>& node,
     if (!sweep->is_map() || own_keys(*sweep).empty() || own_keys(*sweep).size() > 2) {
       sweep->fail_expected("a mapping from one or two input names to [start, stop, points]");
     }
+    std::size_t grid_points = 1;
     for (const auto& key : own_keys(*sweep)) {
       const ConfigNode entry = (*sweep)[key];
       analysis.sweep.push_back(read_axis(entry, index_in(input_names, key, entry, "input"), plant));
+      grid_points *= analysis.sweep.back().values.size();  // each axis is within the limit
+      if (grid_points > limits::sweep_points) {
+        entry.fail(
+            fmt::format("the sweep's grid has {} points, more than the limit of {} "
+                        "(limits::sweep_points)",
+                        grid_points, limits::sweep_points));
+      }
     }
   } else if (plant.input_count() > 0) {
     const InputInfo& first = plant.inputs().front();

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "gainsched/atomic_file.hpp"
+#include "gainsched/csv.hpp"
 #include "gainsched/error.hpp"
 
 namespace gs {
@@ -112,7 +113,7 @@ std::string number(double value) {
 std::string label_prefix(const CsvLabels& labels, bool header) {
   std::string s;
   for (const auto& [name, value] : labels)
-    s += (header ? name : value) + ",";
+    s += csv_field(header ? name : value) + ",";
   return s;
 }
 
@@ -243,11 +244,11 @@ std::string step_metrics_csv(const TrajectoryMetrics& metrics, const CsvLabels& 
   }
   const std::string prefix = label_prefix(labels, false);
   for (const auto& m : metrics.steps) {
-    text += fmt::format("{}{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", prefix, m.controlled,
-                        m.sub_episode, m.start_step, m.end_step, number(m.start_time),
-                        number(m.from), number(m.to), number(m.iae), number(m.ise), number(m.itae),
-                        number(m.overshoot_percent), number(m.rise_time), number(m.settling_time),
-                        number(m.final_error));
+    text += fmt::format("{}{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", prefix,
+                        csv_field(m.controlled), m.sub_episode, m.start_step, m.end_step,
+                        number(m.start_time), number(m.from), number(m.to), number(m.iae),
+                        number(m.ise), number(m.itae), number(m.overshoot_percent),
+                        number(m.rise_time), number(m.settling_time), number(m.final_error));
   }
   return text;
 }
@@ -259,8 +260,8 @@ std::string input_variation_csv(const TrajectoryMetrics& metrics, const CsvLabel
     text = label_prefix(labels, true) + "input,sub_episode,start_step,end_step,total_variation\n";
   const std::string prefix = label_prefix(labels, false);
   for (const auto& v : metrics.input_segments) {
-    text += fmt::format("{}{},{},{},{},{}\n", prefix, v.input, v.sub_episode, v.start_step,
-                        v.end_step, number(v.total_variation));
+    text += fmt::format("{}{},{},{},{},{}\n", prefix, csv_field(v.input), v.sub_episode,
+                        v.start_step, v.end_step, number(v.total_variation));
   }
   return text;
 }

@@ -83,8 +83,12 @@ IntegratorSettings parse_integrator_settings(const ConfigNode& node) {
         settings.method = candidate;
     }
   }
-  if (const auto rtol = node.find("rtol"))
+  if (const auto rtol = node.find("rtol")) {
     settings.rtol = positive_double(*rtol);
+    // A relative error of 100 % or more asks for no accuracy at all: a typo (1e8 for 1e-8).
+    if (settings.rtol >= 1.0)
+      rtol->fail(fmt::format("expected a relative tolerance below 1, found {}", settings.rtol));
+  }
   if (const auto atol = node.find("atol"))
     settings.atol = positive_double(*atol);
   if (const auto max_steps = node.find("max_steps")) {

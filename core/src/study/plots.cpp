@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "gainsched/atomic_file.hpp"
+#include "gainsched/csv.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/trajectory.hpp"
 #include "statistics.hpp"
@@ -47,10 +48,12 @@ std::vector<const Trajectory*> rollouts(const StudyResult& result, const std::st
 /// A CSV of t_start, t_end and, per column, its median, min and max over the rollouts.
 void write_band(const fs::path& file, const std::vector<const Trajectory*>& runs,
                 const std::vector<std::string>& columns, double dt) {
-  std::string text = "t_start,t_end";
-  for (const auto& c : columns)
-    text += fmt::format(",{0}_med,{0}_min,{0}_max", c);
-  text += "\n";
+  std::vector<std::string> header{"t_start", "t_end"};
+  for (const auto& c : columns) {
+    for (const char* statistic : {"_med", "_min", "_max"})
+      header.push_back(c + statistic);
+  }
+  std::string text = csv_row(header);
   std::size_t rows = runs.front()->rows();
   for (const auto* r : runs)
     rows = std::min(rows, r->rows());

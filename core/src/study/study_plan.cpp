@@ -5,6 +5,7 @@
 #include "gainsched/config.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
+#include "gainsched/limits.hpp"
 #include "gainsched/study.hpp"
 
 namespace gs {
@@ -14,7 +15,7 @@ StudyPlan parse_study_plan(const ConfigNode& node, const Experiment& experiment)
       {"description", "controllers", "test_scenarios", "seeds", "reps", "noise", "seed"});
   StudyPlan plan;
   if (auto controllers = node.find("controllers")) {
-    plan.controllers = controllers->as_strings();
+    plan.controllers = controllers->as_distinct_strings();
     if (plan.controllers.empty())
       controllers->fail("expected at least one controller");
     for (std::size_t i = 0; i < plan.controllers.size(); ++i) {
@@ -29,7 +30,7 @@ StudyPlan parse_study_plan(const ConfigNode& node, const Experiment& experiment)
       plan.controllers.push_back(spec.name);
   }
   const ConfigNode scenarios = node["test_scenarios"];
-  plan.test_scenarios = scenarios.as_strings();
+  plan.test_scenarios = scenarios.as_distinct_strings();
   if (plan.test_scenarios.empty())
     scenarios.fail("expected at least one test scenario");
   for (std::size_t i = 0; i < plan.test_scenarios.size(); ++i) {
@@ -43,16 +44,46 @@ StudyPlan parse_study_plan(const ConfigNode& node, const Experiment& experiment)
     plan.seeds = seeds->as_size();
     if (plan.seeds == 0)
       seeds->fail("expected at least 1 seed, found 0");
+    if (plan.seeds > limits::seeds) {
+      seeds->fail(fmt::format("{} seeds is more than the limit of {} (limits::seeds)", plan.seeds,
+                              limits::seeds));
+    }
   }
   if (auto reps = node.find("reps")) {
     plan.reps = reps->as_size();
     if (plan.reps == 0)
       reps->fail("expected at least 1 rep, found 0");
+    if (plan.reps > limits::reps) {
+      reps->fail(fmt::format("{} reps is more than the limit of {} (limits::reps)", plan.reps,
+                             limits::reps));
+    }
   }
   plan.noise = node.get_bool("noise", true);
   if (auto seed = node.find("seed"))
     plan.seed = seed->as_uint64();
+  check_study_limits(plan, fmt::format("{}: {}", node.location(), node.path()));
   return plan;
+}
+
+void check_study_limits(const StudyPlan& plan, const std::string& origin) {
+  if (plan.seeds > limits::seeds) {
+    throw ConfigError(fmt::format("{}: {} seeds is more than the limit of {} (limits::seeds)",
+                                  origin, plan.seeds, limits::seeds));
+  }
+  if (plan.reps > limits::reps) {
+    throw ConfigError(fmt::format("{}: {} reps is more than the limit of {} (limits::reps)", origin,
+                                  plan.reps, limits::reps));
+  }
+  // Each factor is at most 10^4 here, so the product fits in 64 bits.
+  const std::uint64_t rollouts =
+      std::uint64_t{plan.controllers.size()} * plan.seeds * plan.test_scenarios.size() * plan.reps;
+  if (rollouts > limits::study_rollouts) {
+    throw ConfigError(fmt::format(
+        "{}: {} controller(s) x {} seed(s) x {} test scenario(s) x {} rep(s) = {} test rollouts, "
+        "more than the limit of {} (limits::study_rollouts)",
+        origin, plan.controllers.size(), plan.seeds, plan.test_scenarios.size(), plan.reps,
+        rollouts, limits::study_rollouts));
+  }
 }
 
 nlohmann::json to_json(const StudyPlan& plan) {

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "gainsched/atomic_file.hpp"
+#include "gainsched/csv.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/metrics.hpp"
 #include "gainsched/study.hpp"
@@ -46,10 +47,9 @@ void write_trajectories(const StudyResult& result, const fs::path& folder) {
     std::string& text = files[name];
     const Trajectory& t = e.first_rollout;
     if (text.empty()) {
-      text = "seed";
-      for (const auto& c : t.columns())
-        text += "," + c;
-      text += "\n";
+      std::vector<std::string> header{"seed"};
+      header.insert(header.end(), t.columns().begin(), t.columns().end());
+      text = csv_row(header);
     }
     for (std::size_t r = 0; r < t.rows(); ++r) {
       text += std::to_string(e.seed_index);
@@ -125,9 +125,9 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
                           {"best_cost", policy.training.best_cost}};
     write_file_atomically(folder / "policy.json", saved.dump(1) + "\n");
     for (const auto& p : policy.training.curve) {
-      curves +=
-          fmt::format("{},{},{},{},{:.17g},{:.17g},{:.17g}\n", policy.controller, policy.seed_index,
-                      p.batch, p.evaluations, p.best, p.batch_best, p.batch_median);
+      curves += fmt::format("{},{},{},{},{:.17g},{:.17g},{:.17g}\n", csv_field(policy.controller),
+                            policy.seed_index, p.batch, p.evaluations, p.best, p.batch_best,
+                            p.batch_median);
     }
     if (policy.trained) {
       trainings.push_back({{"controller", policy.controller},

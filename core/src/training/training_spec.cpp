@@ -3,6 +3,7 @@
 
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
+#include "gainsched/limits.hpp"
 #include "gainsched/training.hpp"
 
 namespace gs {
@@ -32,13 +33,15 @@ TrainingSpec parse_training(const ConfigNode& training, const std::string& budge
   }
 
   spec.optimizer = node["optimizer"].as_string();
-  spec.optimizer_settings = node.find("settings").value_or(ConfigNode::parse("{}", node.location()));
+  spec.optimizer_settings =
+      node.find("settings").value_or(ConfigNode::parse("{}", node.location()));
   const ConfigNode scenarios = node["scenarios"];
   if (scenarios.is_scalar()) {
     spec.scenarios.push_back(scenarios.as_string());
   } else {
-    spec.scenarios = scenarios.as_strings();
-    if (spec.scenarios.empty()) scenarios.fail("expected at least one training scenario");
+    spec.scenarios = scenarios.as_distinct_strings();
+    if (spec.scenarios.empty())
+      scenarios.fail("expected at least one training scenario");
   }
   for (std::size_t i = 0; i < spec.scenarios.size(); ++i) {
     try {
@@ -49,12 +52,36 @@ TrainingSpec parse_training(const ConfigNode& training, const std::string& budge
   }
   if (auto episodes = node.find("episodes")) {
     spec.episodes = episodes->as_size();
-    if (spec.episodes == 0) episodes->fail("expected at least 1 episode per evaluation, found 0");
+    if (spec.episodes == 0)
+      episodes->fail("expected at least 1 episode per evaluation, found 0");
+    if (spec.episodes > limits::episodes_per_evaluation) {
+      episodes->fail(
+          fmt::format("{} episodes per evaluation is more than the limit of {} "
+                      "(limits::episodes_per_evaluation)",
+                      spec.episodes, limits::episodes_per_evaluation));
+    }
   }
   spec.evaluations = node.get_size("evaluations", 0);
+  if (spec.evaluations > limits::training_evaluations) {
+    node["evaluations"].fail(
+        fmt::format("{} evaluations is more than the limit of {} "
+                    "(limits::training_evaluations)",
+                    spec.evaluations, limits::training_evaluations));
+  }
   spec.noise = node.get_bool("noise", true);
-  if (auto cost = node.find("failure_cost")) spec.failure_cost = cost->as_double();
-  if (auto seed = node.find("seed")) spec.seed = seed->as_uint64();
+  if (auto cost = node.find("failure_cost")) {
+    spec.failure_cost = cost->as_double();
+    // Every episode's cost is a sum of non-negative terms: a failure that costs less than 0
+    // would beat every policy that works.
+    if (spec.failure_cost < 0.0) {
+      cost->fail(
+          fmt::format("expected a non-negative cost (a failed evaluation must not beat one "
+                      "that succeeds), found {}",
+                      spec.failure_cost));
+    }
+  }
+  if (auto seed = node.find("seed"))
+    spec.seed = seed->as_uint64();
   spec.checkpoint_every = node.get_size("checkpoint_every", spec.checkpoint_every);
   return spec;
 }
