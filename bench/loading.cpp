@@ -2,7 +2,7 @@
 // scenarios took 108 s, 40,000 never finished). Prints, per size, the wall time and the mapping
 // entries ConfigNode visited: work per scenario must stay flat.
 //
-//   build/bin/gainsched_loading [max_scenarios]   (default 10000, the limit)
+//   build/bin/gainsched_loading [max_scenarios]   (default limits::scenarios)
 
 #include <chrono>
 #include <cstdio>

@@ -153,7 +153,7 @@ TEST(LoadingWork, AboveTheScenarioLimitIsRefused) {
     Experiment::parse(with_scenarios(limits::scenarios), "many.yaml");
     ADD_FAILURE() << "accepted more scenarios than the limit";
   } catch (const ConfigError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("scenarios: 10002 scenarios is more than the limit of 10000 "
+    EXPECT_THAT(e.what(), HasSubstr("scenarios: 20002 scenarios is more than the limit of 20000 "
                                     "(limits::scenarios)"));
   }
 }

@@ -12,7 +12,7 @@ namespace gs::limits {
 /// text, so 4 MiB of YAML is about 400 MB resident while loading.
 inline constexpr std::uintmax_t experiment_file_bytes = 4 * 1024 * 1024;
 /// Scenarios in one experiment.
-inline constexpr std::size_t scenarios = 10'000;
+inline constexpr std::size_t scenarios = 20'000;
 /// Control steps of one scenario, over all its sub-episodes (a recorded step is about 200 bytes).
 inline constexpr std::size_t episode_steps = 1'000'000;
 /// Steps of an observation's measurement history, of a setpoint lag and of the warm-up.

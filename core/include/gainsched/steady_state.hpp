@@ -159,7 +159,8 @@ struct AnalysisSettings {
 /// Every key is validated and every name checked against the experiment's plant. Defaults: sweep
 /// the first input over its bounds in 101 points; outputs the controlled variables; rga over every
 /// input at its nominal value; the experiment's initial state, nominal disturbances, parameters and
-/// integrator; interval = loop dt; max_time = 10000 intervals; tolerance 1e-9; relative_step 1e-3.
+/// integrator; interval = loop dt; max_time = 10000 intervals; tolerance 1e-9 (steady_state) and
+/// 1e-13 (rga, whose gains divide a state's error by the input step); relative_step 1e-3.
 AnalysisSettings parse_analysis(const ConfigNode& node, const Experiment& experiment);
 /// parse_analysis of the experiment's `analysis:` section, or of nothing when it has none.
 AnalysisSettings analysis_settings(const Experiment& experiment);

@@ -116,7 +116,7 @@ std::vector<std::size_t> read_outputs(const ConfigNode& node, const Plant& plant
 /// The keys both sections share; `node` may be absent.
 void read_common(const std::optional<ConfigNode>& node, const Experiment& experiment,
                  std::vector<double>& initial_state, OperatingConditions& conditions,
-                 SteadyStateOptions& options) {
+                 SteadyStateOptions& options, double default_tolerance) {
   const Plant& plant = experiment.plant();
   initial_state = experiment_initial_state(experiment);
   conditions.inputs = plant.nominal_inputs();
@@ -124,7 +124,7 @@ void read_common(const std::optional<ConfigNode>& node, const Experiment& experi
   conditions.parameters = experiment.loop().parameters;
   options.integrator = experiment.integrator();
   options.interval = experiment.loop().dt;
-  options.tolerance = 1e-9;
+  options.tolerance = default_tolerance;
   if (node) {
     if (auto initial = node->find("initial_state")) {
       read_named_values(*initial, names_of(plant.states()), "state", initial_state);
@@ -196,7 +196,8 @@ SteadyStateAnalysis parse_steady_state(const std::optional<ConfigNode>& node,
     node->allow_only({"sweep", "inputs", "disturbances", "outputs", "initial_state", "continuation",
                       "integrator", "interval", "tolerance", "max_time"});
   }
-  read_common(node, experiment, analysis.initial_state, analysis.conditions, analysis.options);
+  read_common(node, experiment, analysis.initial_state, analysis.conditions, analysis.options,
+              1e-9);
   for (const std::size_t state : experiment.loop().controlled_states) {
     analysis.outputs.push_back(state);
   }
@@ -266,7 +267,11 @@ RgaAnalysis parse_rga(const std::optional<ConfigNode>& node, const Experiment& e
                       "disturbances", "initial_state", "integrator", "interval", "tolerance",
                       "max_time"});
   }
-  read_common(node, experiment, analysis.initial_state, analysis.conditions, analysis.options);
+  // A gain is a difference of two steady states over a step of relative_step (1e-3): a state
+  // error of e gives a gain error of about e / 1e-3, so the states must settle far more finely
+  // than the gains are wanted. 1e-13 gives four_tank's RGA to about 1e-7 (docs/plants.md).
+  read_common(node, experiment, analysis.initial_state, analysis.conditions, analysis.options,
+              1e-13);
   for (const std::size_t state : experiment.loop().controlled_states) {
     analysis.gains.outputs.push_back(state);
   }
