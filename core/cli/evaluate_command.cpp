@@ -55,9 +55,9 @@ int evaluate(const EvaluateOptions& options) {
   const std::size_t reps = options.reps.value_or(rollouts.reps);
   if (reps == 0)
     throw ConfigError("--reps must be at least 1");
-  if (options.reps > limits::reps) {
-    throw ConfigError(fmt::format("--reps {} is more than the limit of {} (limits::reps)",
-                                  options.reps, limits::reps));
+  if (reps > limits::reps) {
+    throw ConfigError(
+        fmt::format("--reps {} is more than the limit of {} (limits::reps)", reps, limits::reps));
   }
 
   auto controller = experiment->create_controller(options.controller);

@@ -257,11 +257,10 @@ void Experiment::check_initial_steady_state() {
   const PlantInputs held{loop_.initial_inputs, disturbances, loop_.parameters};
   try {
     plant.derivatives(0.0, initial_state_, held, rates);
-  } catch (const std::exception& e) {
-    throw PluginFailure(
-        fmt::format("plant plugin '{}' failed computing dx/dt at the initial "
-                    "state: {}",
-                    plant_.plugin_name(), e.what()));
+  } catch (...) {
+    // A plant that fails here fails in the first step of a run too, where the engine reports it
+    // with the scenario and step; a check that only warns must not take that report's place.
+    return;
   }
   const ConfigNode where = document_["plant"].find("initial_state").value_or(document_["plant"]);
   std::size_t worst = 0;

@@ -206,6 +206,8 @@ class AlgorithmSettings {
       population_ = minimum_population;
     }
     if (auto node = s.find("gen")) {
+      if (node->as_size() == 0)
+        node->fail_expected("a positive number of generations");
       gen_ = node->as_count(limits::optimizer_iterations, "limits::optimizer_iterations");
     }
 
