@@ -15,6 +15,7 @@ class NamedBySettingsPlant final : public gs::Plant {
     declare_state({args.settings.get_string("state", "x"), "1", "output", 0.0});
     declare_input({"u", "1", "input", -10.0, 10.0, 0.0});
   }
+  std::string_view time_unit() const override { return "s"; }
   void derivatives(double, std::span<const double> x, const gs::PlantInputs& held,
                    std::span<double> dxdt) const override {
     dxdt[0] = -x[0] + held.inputs[0];
