@@ -32,6 +32,7 @@ add_library(gainsched SHARED
   src/experiment.cpp
   src/presets.cpp
   src/atomic_file.cpp
+  src/output_path.cpp
   src/plugin/plugin_loader.cpp
   src/network.cpp
   src/distributed/distributed.cpp
@@ -41,11 +42,13 @@ add_library(gainsched SHARED
   src/training/training_spec.cpp
   src/training/trainer.cpp
   src/training/training_outcome.cpp
+  src/training/fingerprint.cpp
   src/study/study_plan.cpp
   src/study/study_runner.cpp
   src/study/study_trainings.cpp
   src/study/policy_evaluation.cpp
   src/study/training_record.cpp
+  src/study/policy_file.cpp
   src/study/study_report.cpp
   src/study/plots.cpp
   src/integrators/integrator.cpp

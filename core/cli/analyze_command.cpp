@@ -13,9 +13,11 @@
 #include "gainsched/atomic_file.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
+#include "gainsched/output_path.hpp"
 #include "gainsched/steady_state.hpp"
 #include "gainsched/version.hpp"
 #include "output.hpp"
+#include "study/plots.hpp"
 
 namespace gs::cli {
 
@@ -105,6 +107,8 @@ std::string steady_state_panels(const Plant& plant, const SteadyStateAnalysis& a
 /// gnuplot is installed, draws PNG and SVG from it; returns a problem or "".
 std::string draw_steady_states(const Plant& plant, const SteadyStateAnalysis& analysis,
                                const std::vector<SweepPoint>& points, const fs::path& out) {
+  const fs::path png = path_inside(out, "steady_states.png");
+  const fs::path svg = path_inside(out, "steady_states.svg");
   const std::string panels = steady_state_panels(plant, analysis);
   const int height = 300 * static_cast<int>(analysis.outputs.size()) + 60;
   std::string script =
@@ -112,24 +116,19 @@ std::string draw_steady_states(const Plant& plant, const SteadyStateAnalysis& an
       "set key top left\n";
   script += steady_state_curves(plant, analysis, points);
   script += fmt::format("set terminal pngcairo size 900,{} font \",10\"\nset output {}\n", height,
-                        quoted((out / "steady_states.png").string()));
+                        quoted(png.string()));
   script += panels;
   script += fmt::format("set terminal svg size 900,{} dynamic\nset output {}\n", height,
-                        quoted((out / "steady_states.svg").string()));
+                        quoted(svg.string()));
   script += panels + "set output\n";
-  const fs::path script_file = out / "steady_states.gp";
-  write_file_atomically(script_file, script);
+  const fs::path script_file = path_inside(out, "steady_states.gp");
   if (std::system("gnuplot --version > /dev/null 2>&1") != 0) {
+    write_file_atomically(script_file, script);
     return "gnuplot is not installed (Debian package gnuplot-nox); no plot was drawn";
   }
-  const fs::path log = out / "steady_states.gp.log";
-  const std::string command =
-      fmt::format("gnuplot {} > {} 2>&1", quoted(script_file.string()), quoted(log.string()));
-  if (std::system(command.c_str()) != 0) {
-    return fmt::format("gnuplot failed on {} (see {})", script_file.string(), log.string());
-  }
-  fs::remove(log);
-  return "";
+  std::string problem;
+  detail::run_gnuplot(script_file, script, {png, svg}, false, problem);
+  return problem;
 }
 
 /// "Tc = 300, Fin = 100": the swept inputs at one point.
@@ -146,7 +145,7 @@ std::string point_name(const Plant& plant, const SteadyStateAnalysis& analysis,
 int analyze_steady_state(const Experiment& experiment, const SteadyStateAnalysis& analysis,
                          const fs::path& out, bool force) {
   const Plant& plant = experiment.plant();
-  prepare_output(
+  const OutputClaim claim = prepare_output(
       out, {"steady_states.csv", "steady_states.gp", "steady_states.png", "steady_states.svg"},
       force);
   const std::vector<SweepPoint> points =
@@ -177,7 +176,7 @@ int analyze_steady_state(const Experiment& experiment, const SteadyStateAnalysis
       ++unsettled;
     }
   }
-  write_file_atomically(out / "steady_states.csv", csv);
+  write_file_atomically(path_inside(out, "steady_states.csv"), csv);
   const std::string problem = draw_steady_states(plant, analysis, points, out);
   if (!problem.empty())
     std::fprintf(stderr, "warning: %s\n", problem.c_str());
@@ -229,7 +228,7 @@ int analyze_rga(const Experiment& experiment, const RgaAnalysis& analysis, const
         "and analysis.rga.inputs",
         analysis.gains.outputs.size(), analysis.gains.inputs.size()));
   }
-  prepare_output(out, {"rga.json"}, force);
+  const OutputClaim claim = prepare_output(out, {"rga.json"}, force);
   const GainMatrix gains = gain_matrix(plant, analysis.initial_state, analysis.conditions,
                                        analysis.gains, analysis.options);
   const Eigen::MatrixXd rga = relative_gain_array(gains.gain);
@@ -271,7 +270,7 @@ int analyze_rga(const Experiment& experiment, const RgaAnalysis& analysis, const
       {"gain", matrix_json(gains.gain)},
       {"rga", matrix_json(rga)},
       {"pairing", pairs}};
-  write_file_atomically(out / "rga.json", result.dump(2) + "\n");
+  write_file_atomically(path_inside(out, "rga.json"), result.dump(2) + "\n");
 
   std::printf("%s", fmt::format("{} of plant '{}' at {}\n",
                                 horizon ? fmt::format("gains after a horizon of {}", *horizon)
@@ -296,7 +295,7 @@ int analyze(const AnalyzeOptions& options) {
   const auto experiment = Experiment::load(options.experiment);
   const AnalysisSettings settings = analysis_settings(*experiment);
   const fs::path out = options.out.empty()
-                           ? fs::path("results") / experiment->name() / ("analyze-" + options.what)
+                           ? default_output_folder(experiment->name(), "analyze-" + options.what)
                            : fs::path(options.out);
   if (options.what == "rga")
     return analyze_rga(*experiment, settings.rga, out, options.force);

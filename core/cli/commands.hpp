@@ -33,8 +33,9 @@ struct TrainOptions {
 struct EvaluateOptions {
   std::string experiment;
   std::string controller;
-  std::string policy;    // empty: the controller as configured
-  std::string scenario;  // empty: the experiment's simulate.scenario
+  std::string policy;                 // empty: the controller as configured
+  bool allow_foreign_policy = false;  // a policy trained for something else: warn, not refuse
+  std::string scenario;               // empty: the experiment's simulate.scenario
   // Unset: those of `run`'s evaluation rollouts (run.reps, run.noise, run.seed; 10, on, 0).
   std::optional<std::size_t> reps;
   std::string noise;  // "", "on" or "off"

@@ -2,7 +2,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <numeric>
 
 #include <fmt/format.h>
@@ -13,6 +12,8 @@
 #include "gainsched/closed_loop.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
+#include "gainsched/output_path.hpp"
+#include "gainsched/policy_file.hpp"
 #include "gainsched/random.hpp"
 #include "gainsched/study.hpp"
 #include "gainsched/version.hpp"
@@ -22,21 +23,6 @@
 namespace gs::cli {
 
 namespace fs = std::filesystem;
-
-namespace {
-
-nlohmann::json read_policy(const std::string& file) {
-  std::ifstream in(file);
-  if (!in)
-    throw ConfigError(fmt::format("cannot read policy file '{}'", file));
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw ConfigError(fmt::format("{}: not valid JSON: {}", file, e.what()));
-  }
-}
-
-}  // namespace
 
 int evaluate(const EvaluateOptions& options) {
   const auto experiment = Experiment::load(options.experiment);
@@ -57,26 +43,23 @@ int evaluate(const EvaluateOptions& options) {
 
   auto controller = experiment->create_controller(options.controller);
   if (!options.policy.empty()) {
-    const nlohmann::json policy = read_policy(options.policy);
-    try {
-      controller->load(policy);
-    } catch (const ConfigError& e) {
-      throw ConfigError(fmt::format("{}: {}", options.policy, e.what()));
-    } catch (const std::exception& e) {
-      throw PluginFailure(fmt::format("controller plugin '{}' could not load '{}': {}",
-                                      controller.plugin_name(), options.policy, e.what()));
-    }
+    PolicyLoadOptions load;
+    load.allow_foreign = options.allow_foreign_policy;
+    load.warn = [](const std::string& text) { std::fprintf(stderr, "note: %s\n", text.c_str()); };
+    load_policy(*experiment, options.controller, controller, read_policy_file(options.policy),
+                options.policy, load);
   }
-  const fs::path out = options.out.empty()
-                           ? fs::path("results") / experiment->name() /
-                                 fmt::format("evaluate-{}-{}", options.controller, scenario_name)
-                           : fs::path(options.out);
+  const fs::path out =
+      options.out.empty()
+          ? default_output_folder(experiment->name(),
+                                  fmt::format("evaluate-{}-{}", options.controller, scenario_name))
+          : fs::path(options.out);
   ClosedLoop loop(experiment->plant(), experiment->loop(), experiment->integrator(),
                   std::move(controller));
-  if (options.plot)
-    prepare_output(out, {"trajectory.csv", "summary.json", "plots"}, options.force);
-  else
-    prepare_output(out, {"trajectory.csv", "summary.json"}, options.force);
+  const OutputClaim claim =
+      options.plot
+          ? prepare_output(out, {"trajectory.csv", "summary.json", "plots"}, options.force)
+          : prepare_output(out, {"trajectory.csv", "summary.json"}, options.force);
 
   Trajectory trajectory(loop.trajectory_columns());
   std::vector<double> rewards;
@@ -93,7 +76,7 @@ int evaluate(const EvaluateOptions& options) {
   const double stddev = rewards.size() > 1 ? std::sqrt(variance / (rewards.size() - 1)) : 0.0;
   const auto [low, high] = std::minmax_element(rewards.begin(), rewards.end());
 
-  trajectory.write_csv(out / "trajectory.csv");
+  trajectory.write_csv(path_inside(out, "trajectory.csv"));
   const nlohmann::json summary{
       {"gainsched_version", kVersion},
       {"experiment", experiment->name()},
@@ -113,7 +96,7 @@ int evaluate(const EvaluateOptions& options) {
       {"reward_min", *low},
       {"reward_max", *high},
       {"scenarios", {{scenario_name, {{"total_cost", -mean}, {"reward", mean}}}}}};
-  write_file_atomically(out / "summary.json", summary.dump(2) + "\n");
+  write_file_atomically(path_inside(out, "summary.json"), summary.dump(2) + "\n");
   std::printf("%s\n", fmt::format("{} on {} ({} rep(s), noise {}): reward {:.6g} +- {:.2g} (min "
                                   "{:.6g}, max {:.6g})",
                                   options.controller, scenario_name, reps, noise ? "on" : "off",

@@ -1,13 +1,21 @@
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
+#include <limits>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <CLI/CLI.hpp>
 
 #include "analyze_command.hpp"
 #include "commands.hpp"
 #include "distributed/distributed.hpp"
+#include "gainsched/config.hpp"
 #include "gainsched/error.hpp"
+#include "gainsched/thread_pool.hpp"
 #include "gainsched/version.hpp"
 
 namespace {
@@ -42,15 +50,70 @@ int report(const std::exception_ptr& error) {
   return status;
 }
 
+// A whole number in [low, high], written in digits: CLI11's own range checks print their bound
+// as a 309-digit double and its conversion saturates at 2^64 - 1 instead of refusing.
+CLI::Validator whole_number(std::uint64_t low, std::uint64_t high, const std::string& meaning) {
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        const bool digits =
+            !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
+        errno = 0;
+        const unsigned long long value = digits ? std::strtoull(text.c_str(), nullptr, 10) : 0;
+        if (!digits || errno == ERANGE || value < low || value > high) {
+          return fmt::format("{} is not {}: expected a whole number from {} to {}", text, meaning,
+                             low, high);
+        }
+        return std::string();
+      },
+      fmt::format("{}..{}", low, high));
+}
+
+// A folder option given as "", which would otherwise silently mean the default one.
+const CLI::Validator kFolder(
+    [](std::string& text) -> std::string {
+      return text.empty() ? std::string(
+                                "an empty folder name: give a folder, or leave the "
+                                "option out for the default")
+                          : std::string();
+    },
+    "FOLDER");
+
+constexpr std::uint64_t kAnySeed = std::numeric_limits<std::uint64_t>::max();
+constexpr std::uint64_t kMostCount = std::numeric_limits<std::uint32_t>::max();
+
+// "unknown command 'frobnicate'" (CLI11 says only that a subcommand is required), with the
+// nearest command when one is close; empty when argv's first word is no such mistake.
+std::string unknown_command(int argc, char** argv, const CLI::App& app) {
+  if (argc < 2 || argv[1][0] == '-')
+    return "";
+  std::vector<std::string> names;
+  for (const auto* command : app.get_subcommands({}))
+    names.push_back(command->get_name());
+  for (const auto& name : names) {
+    if (name == argv[1])
+      return "";
+  }
+  const std::string nearest = gs::nearest_name(argv[1], names);
+  return fmt::format("unknown command '{}'{}; the commands are {} (gainsched --help says more)",
+                     argv[1], nearest.empty() ? "" : fmt::format(" (did you mean '{}'?)", nearest),
+                     fmt::join(names, ", "));
+}
+
 // --threads, --out and --force of the commands that train, and --resume, which continues a run
 // in its own folder and so takes neither --out nor --force.
 void add_training_options(CLI::App& command, std::size_t& threads, std::string& out, bool& force,
                           std::string& resume, const std::string& resume_help) {
-  command.add_option("--threads", threads, "Worker threads (0: every core)")
-      ->check(CLI::NonNegativeNumber);
-  auto* out_option = command.add_option("--out", out, "Output folder");
+  command
+      .add_option(
+          "--threads", threads,
+          fmt::format("Worker threads (0: every core; at most {})", gs::ThreadPool::kMaxThreads))
+      ->check(whole_number(0, gs::ThreadPool::kMaxThreads, "a thread count"));
+  auto* out_option = command.add_option("--out", out, "Output folder")->check(kFolder);
   auto* force_option = command.add_flag("--force", force, "Overwrite existing results");
-  command.add_option("--resume", resume, resume_help)->excludes(out_option)->excludes(force_option);
+  command.add_option("--resume", resume, resume_help)
+      ->check(kFolder)
+      ->excludes(out_option)
+      ->excludes(force_option);
 }
 
 }  // namespace
@@ -70,8 +133,8 @@ int main(int argc, char** argv) {
   simulate_cmd->add_option("--noise", simulate.noise, "Measurement noise")
       ->check(CLI::IsMember({"on", "off"}));
   simulate_cmd->add_option("--seed", simulate.seed, "Seed of the noise")
-      ->check(CLI::NonNegativeNumber);
-  simulate_cmd->add_option("--out", simulate.out, "Output folder");
+      ->check(whole_number(0, kAnySeed, "a seed"));
+  simulate_cmd->add_option("--out", simulate.out, "Output folder")->check(kFolder);
   simulate_cmd->add_flag("--force", simulate.force, "Overwrite existing results");
   simulate_cmd->add_flag("--plot", simulate.plot, "Also draw plots/ with gnuplot, as run does");
 
@@ -81,7 +144,8 @@ int main(int argc, char** argv) {
   train_cmd->add_option("experiment", train.experiment, "Experiment file (YAML)")->required();
   train_cmd->add_option("--controller", train.controller, "Controller to train");
   train_cmd->add_option("--budget", train.budget, "Named budget of its training section");
-  train_cmd->add_option("--seed", train.seed, "Seed of the run")->check(CLI::NonNegativeNumber);
+  train_cmd->add_option("--seed", train.seed, "Seed of the run")
+      ->check(whole_number(0, kAnySeed, "a seed"));
   add_training_options(*train_cmd, train.threads, train.out, train.force, train.resume,
                        "Continue the interrupted run in this folder from its checkpoint.json");
 
@@ -91,16 +155,24 @@ int main(int argc, char** argv) {
   evaluate_cmd->add_option("experiment", evaluate.experiment, "Experiment file (YAML)")->required();
   evaluate_cmd->add_option("--controller", evaluate.controller, "Controller to evaluate")
       ->required();
-  evaluate_cmd->add_option("--policy", evaluate.policy, "Parameters to load (policy.json)");
+  evaluate_cmd->add_option("--policy", evaluate.policy, "Parameters to load (policy.json)")
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            return text.empty() ? std::string("an empty file name: give a policy.json") : "";
+          },
+          "FILE"));
+  evaluate_cmd->add_flag("--allow-foreign-policy", evaluate.allow_foreign_policy,
+                         "Use a policy trained for another controller or experiment (with a "
+                         "warning) instead of refusing it");
   evaluate_cmd->add_option("--scenario", evaluate.scenario, "Scenario to run");
   evaluate_cmd->add_option("--reps", evaluate.reps, "Rollouts (default: run.reps, else 10)")
-      ->check(CLI::PositiveNumber);
+      ->check(whole_number(1, kMostCount, "a number of rollouts"));
   evaluate_cmd->add_option("--noise", evaluate.noise, "Measurement noise")
       ->check(CLI::IsMember({"on", "off"}));
   evaluate_cmd
       ->add_option("--seed", evaluate.seed, "Seed of the rollouts (default: run.seed, else 0)")
-      ->check(CLI::NonNegativeNumber);
-  evaluate_cmd->add_option("--out", evaluate.out, "Output folder");
+      ->check(whole_number(0, kAnySeed, "a seed"));
+  evaluate_cmd->add_option("--out", evaluate.out, "Output folder")->check(kFolder);
   evaluate_cmd->add_flag("--force", evaluate.force, "Overwrite existing results");
   evaluate_cmd->add_flag("--plot", evaluate.plot,
                          "Also draw plots/ of the first rollout with gnuplot, as run does");
@@ -113,7 +185,7 @@ int main(int argc, char** argv) {
   run_cmd->add_option("experiment", run.experiment, "Experiment file (YAML)")->required();
   run_cmd->add_option("--budget", run.budget, "Named budget of the training sections");
   run_cmd->add_option("--seeds", run.seeds, "Training seeds per controller")
-      ->check(CLI::PositiveNumber);
+      ->check(whole_number(1, kMostCount, "a number of seeds"));
   add_training_options(*run_cmd, run.threads, run.out, run.force, run.resume,
                        "Continue the interrupted study in this folder from its progress/");
 
@@ -124,7 +196,7 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::IsMember({"steady-state", "rga"}));
   analyze_cmd->add_option("experiment", analyze.experiment, "Experiment file (YAML)")->required();
-  analyze_cmd->add_option("--out", analyze.out, "Output folder");
+  analyze_cmd->add_option("--out", analyze.out, "Output folder")->check(kFolder);
   analyze_cmd->add_flag("--force", analyze.force, "Overwrite existing results");
 
   std::string validate_file;
@@ -134,6 +206,11 @@ int main(int argc, char** argv) {
 
   auto* plugins_cmd = app.add_subcommand("plugins", "List every plugin found, and where");
 
+  if (const std::string mistake = unknown_command(argc, argv, app); !mistake.empty()) {
+    if (gs::distributed::is_root())
+      std::fprintf(stderr, "error: %s\n", mistake.c_str());
+    return 2;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,20 +1,217 @@
 #include "output.hpp"
 
+#include <fcntl.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+
 #include <fmt/format.h>
 
+#include "gainsched/atomic_file.hpp"
 #include "gainsched/error.hpp"
+#include "gainsched/output_path.hpp"
+#include "stop_notice.hpp"
 
 namespace gs::cli {
 
-void prepare_output(const std::filesystem::path& out, std::initializer_list<const char*> files,
-                    bool force) {
-  for (const char* file : files) {
-    if (std::filesystem::exists(out / file) && !force) {
-      throw ConfigError(fmt::format("'{}' already exists: choose another --out or pass --force",
-                                    (out / file).string()));
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string host_name() {
+  char name[256] = {};
+  if (::gethostname(name, sizeof name - 1) != 0)
+    return "unknown-host";
+  return name;
+}
+
+// The command line, as `ps` shows it.
+std::string command_line() {
+  std::ifstream in("/proc/self/cmdline", std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  while (!text.empty() && text.back() == '\0')
+    text.pop_back();
+  for (char& c : text) {
+    if (c == '\0' || c == '\n')
+      c = ' ';
+  }
+  return text.empty() ? std::string("gainsched") : text;
+}
+
+std::string utc_now() {
+  const std::time_t now = std::time(nullptr);
+  std::tm parts{};
+  ::gmtime_r(&now, &parts);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &parts);
+  return text;
+}
+
+// What a lock file says: "key value" lines.
+struct Holder {
+  long pid = 0;
+  std::string host;
+  std::string command;
+  std::string started;
+};
+
+Holder read_holder(const fs::path& lock) {
+  Holder holder;
+  std::ifstream in(lock);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto space = line.find(' ');
+    const std::string key = line.substr(0, space);
+    const std::string value = space == std::string::npos ? "" : line.substr(space + 1);
+    if (key == "pid")
+      holder.pid = std::strtol(value.c_str(), nullptr, 10);
+    else if (key == "host")
+      holder.host = value;
+    else if (key == "command")
+      holder.command = value;
+    else if (key == "started")
+      holder.started = value;
+  }
+  return holder;
+}
+
+// Creates the lock, exclusively; false when it exists already.
+bool create_lock(const fs::path& lock) {
+  const int fd = ::open(lock.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    if (errno == EEXIST)
+      return false;
+    throw ConfigError(fmt::format("cannot claim the output folder '{}': cannot create '{}': {}",
+                                  lock.parent_path().string(), lock.string(),
+                                  std::strerror(errno)));
+  }
+  const std::string text = fmt::format("pid {}\nhost {}\ncommand {}\nstarted {}\n", ::getpid(),
+                                       host_name(), command_line(), utc_now());
+  const bool written = ::write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size());
+  ::close(fd);
+  if (!written) {
+    ::unlink(lock.c_str());
+    throw ConfigError(fmt::format("cannot claim the output folder '{}': cannot write '{}'",
+                                  lock.parent_path().string(), lock.string()));
+  }
+  return true;
+}
+
+bool runs_here(const Holder& holder) {
+  if (holder.host != host_name())
+    return true;  // another host's process cannot be checked: assume it runs
+  if (holder.pid <= 0 || holder.pid == ::getpid())
+    return false;  // a pid reused by this very process: the holder is gone
+  if (::kill(static_cast<pid_t>(holder.pid), 0) != 0 && errno != EPERM)
+    return false;
+  // A process killed but not yet reaped (a zombie) still answers kill(pid, 0).
+  std::ifstream stat(fmt::format("/proc/{}/stat", holder.pid));
+  std::string pid, name, state;
+  if (stat >> pid >> name >> state)
+    return state != "Z" && state != "X";
+  return true;
+}
+
+}  // namespace
+
+OutputClaim::OutputClaim(const fs::path& out) {
+  created_folder_ = fs::create_directories(out);
+  const fs::path lock = out / kLockName;
+  // Twice at most: once more after taking over a stale lock.
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    if (create_lock(lock)) {
+      lock_ = lock;
+      remove_when_stopped(lock_);
+      return;
+    }
+    const Holder holder = read_holder(lock);
+    if (holder.host.empty() && holder.pid == 0 && attempt == 0) {
+      // Being written this very moment by another process: give it the time to finish.
+      ::usleep(100000);
+      continue;
+    }
+    if (runs_here(holder)) {
+      throw ConfigError(fmt::format(
+          "the output folder '{}' is in use by pid {} on {} (started {}: {}); wait for it to "
+          "finish or choose another --out (if that process is gone, remove {})",
+          out.string(), holder.pid, holder.host.empty() ? "an unknown host" : holder.host,
+          holder.started.empty() ? "at an unknown time" : holder.started, holder.command,
+          lock.string()));
+    }
+    std::fprintf(stderr, "%s\n",
+                 fmt::format("note: taking over {}: its holder, pid {} on this host ({}), no "
+                             "longer runs",
+                             lock.string(), holder.pid, holder.command)
+                     .c_str());
+    std::error_code ignored;
+    fs::remove(lock, ignored);
+  }
+  throw ConfigError(
+      fmt::format("cannot claim the output folder '{}': another process keeps "
+                  "creating {}",
+                  out.string(), lock.string()));
+}
+
+OutputClaim::~OutputClaim() {
+  release();
+}
+
+OutputClaim::OutputClaim(OutputClaim&& other) noexcept
+    : lock_(std::move(other.lock_)), created_folder_(other.created_folder_) {
+  other.lock_.clear();
+}
+
+OutputClaim& OutputClaim::operator=(OutputClaim&& other) noexcept {
+  if (this != &other) {
+    release();
+    lock_ = std::move(other.lock_);
+    created_folder_ = other.created_folder_;
+    other.lock_.clear();
+  }
+  return *this;
+}
+
+void OutputClaim::release() noexcept {
+  if (lock_.empty())
+    return;
+  forget_removing_when_stopped();
+  ::unlink(lock_.c_str());
+  if (created_folder_) {
+    std::error_code not_empty;  // a folder with anything in it stays
+    fs::remove(lock_.parent_path(), not_empty);
+  }
+  lock_.clear();
+}
+
+OutputClaim prepare_output(const fs::path& out, std::initializer_list<const char*> outputs,
+                           bool force) {
+  OutputClaim claim(out);
+  refuse_existing_outputs(out, outputs, force);
+  return claim;
+}
+
+void refuse_existing_outputs(const fs::path& out, std::initializer_list<const char*> outputs,
+                             bool force) {
+  remove_stale_temporaries(out);
+  if (!force) {
+    for (const char* output : outputs) {
+      if (fs::exists(out / output)) {
+        throw ConfigError(fmt::format(
+            "'{}' already exists: choose another --out or pass --force to overwrite it (it is "
+            "a result of an earlier command)",
+            (out / output).string()));
+      }
     }
   }
-  std::filesystem::create_directories(out);
+}
+
+fs::path default_output_folder(const std::string& experiment, const std::string& leaf) {
+  return path_inside("results", fs::path(experiment) / leaf);
 }
 
 }  // namespace gs::cli

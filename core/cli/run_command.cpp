@@ -8,6 +8,8 @@
 #include "gainsched/atomic_file.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
+#include "gainsched/fingerprint.hpp"
+#include "gainsched/output_path.hpp"
 #include "gainsched/study.hpp"
 #include "output.hpp"
 #include "stop_notice.hpp"
@@ -29,12 +31,15 @@ nlohmann::json read_json(const fs::path& file) {
 
 // What the command line leaves out is taken from the study as it was started, and what it gives
 // must agree with it: a resume never mixes two studies.
-void continue_plan(StudyPlan& plan, const fs::path& plan_file, const RunOptions& options) {
-  if (!fs::exists(plan_file)) {
-    throw ConfigError(fmt::format("'{}' holds no unfinished study (no {}): nothing to resume",
-                                  options.resume, plan_file.string()));
-  }
+void continue_plan(StudyPlan& plan, const fs::path& plan_file, const RunOptions& options,
+                   const Experiment& experiment) {
   const nlohmann::json started = read_json(plan_file);
+  require_same_fingerprint(
+      experiment_fingerprint(experiment),
+      started.is_object() ? started.value("fingerprint", nlohmann::json()) : nlohmann::json(),
+      fmt::format("the study in '{}'", options.resume),
+      "resume it with the experiment file as it was, or start the study "
+      "again (--out, --force)");
   try {
     if (!options.seeds)
       plan.seeds = started.at("seeds").get<std::size_t>();
@@ -55,6 +60,14 @@ void continue_plan(StudyPlan& plan, const fs::path& plan_file, const RunOptions&
   if (!differences.empty()) {
     throw ConfigError(fmt::format("the study in '{}' was started with another plan: {}",
                                   options.resume, differences));
+  }
+}
+
+// ConfigError when a trained controller has no budget called plan.budget.
+void check_budget(const Experiment& experiment, const StudyPlan& plan) {
+  for (const auto& name : plan.controllers) {
+    if (experiment.controller_spec(name).training)
+      experiment.training(name, plan.budget);
   }
 }
 
@@ -81,28 +94,46 @@ int run(const RunOptions& options) {
     if (options.seeds)
       plan.seeds = *options.seeds;
     plan.budget = options.budget;
-    out = resuming ? fs::path(options.resume)
-          : options.out.empty()
-              ? fs::path("results") / experiment->name() /
-                    (options.budget.empty() ? std::string("run")
-                                            : fmt::format("run-{}", options.budget))
-              : fs::path(options.out);
+    // A misspelt budget is refused before the output folder is claimed (or created).
+    check_budget(*experiment, plan);
+    out = resuming              ? fs::path(options.resume)
+          : options.out.empty() ? default_output_folder(experiment->name(),
+                                                        options.budget.empty()
+                                                            ? std::string("run")
+                                                            : fmt::format("run-{}", options.budget))
+                                : fs::path(options.out);
   });
 
   // The output folder is rank 0's alone (the other ranks may not see it, and must not race with
   // it writing the plan): it checks the folder, takes a resumed study's seeds and budget, and
   // hands them to the others.
+  OutputClaim claim;
   distributed::collectively("preparing the output folder", [&] {
     if (!root)
       return;
-    const fs::path plan_file = out / "progress" / "plan.json";
-    if (resuming) {
-      continue_plan(plan, plan_file, options);
-    } else if (fs::exists(plan_file) && !options.force) {
+    const fs::path plan_file = path_inside(out, "progress/plan.json");
+    if (resuming && !fs::exists(plan_file)) {
       throw ConfigError(
-          fmt::format("'{}' holds an unfinished run: continue it with --resume {}, or pass "
-                      "--force to start again",
-                      out.string(), out.string()));
+          fmt::format("'{}' holds no unfinished study (no {}): nothing to resume{}", options.resume,
+                      plan_file.string(),
+                      fs::exists(out / "summary.json") ? " (the study there has finished)" : ""));
+    }
+    // Claimed before anything in it is looked at: two commands never both find it free.
+    claim = OutputClaim(out);
+    if (resuming) {
+      refuse_existing_outputs(out, {}, false);
+      continue_plan(plan, plan_file, options, *experiment);
+    } else {
+      if (fs::exists(plan_file) && !options.force) {
+        throw ConfigError(
+            fmt::format("'{}' holds an unfinished run: continue it with --resume {}, or pass "
+                        "--force to start again",
+                        out.string(), out.string()));
+      }
+      refuse_existing_outputs(out,
+                              {"summary.json", "summary.md", "learning_curves.csv", "policies",
+                               "trajectories", "metrics", "plots", "experiment.yaml"},
+                              options.force);
     }
   });
   std::string started = nlohmann::json{{"seeds", plan.seeds}, {"budget", plan.budget}}.dump();
@@ -111,17 +142,13 @@ int run(const RunOptions& options) {
   plan.budget = nlohmann::json::parse(started).at("budget").get<std::string>();
 
   distributed::collectively("starting the study", [&] {
-    for (const auto& name : plan.controllers) {
-      // A misspelt budget is refused before anything is created or trained.
-      if (experiment->controller_spec(name).training)
-        experiment->training(name, plan.budget);
-    }
+    check_budget(*experiment, plan);  // a resumed study's, from its plan
     if (root && !resuming) {
-      prepare_output(out, {"summary.json", "summary.md"}, options.force);
       // A stale progress folder must not outlive the study that replaces it.
-      fs::remove_all(out / "progress");
-      fs::create_directories(out / "progress");
-      write_file_atomically(out / "progress" / "plan.json", to_json(plan).dump(1) + "\n");
+      fs::remove_all(path_inside(out, "progress"));
+      nlohmann::json plan_record = to_json(plan);
+      plan_record["fingerprint"] = experiment_fingerprint(*experiment);
+      write_file_atomically(path_inside(out, "progress/plan.json"), plan_record.dump(1) + "\n");
     }
   });
 
@@ -148,7 +175,7 @@ int run(const RunOptions& options) {
   StudyRunOptions run;
   run.threads = options.threads;
   run.log = log;
-  run.progress_dir = out / "progress";
+  run.progress_dir = path_inside(out, "progress");
   run.resume = resuming;
   const StudyResult result = run_study(*experiment, plan, run);
   distributed::collectively("writing the results", [&] {

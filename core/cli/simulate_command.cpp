@@ -11,6 +11,7 @@
 #include "gainsched/closed_loop.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
+#include "gainsched/output_path.hpp"
 #include "gainsched/version.hpp"
 #include "output.hpp"
 #include "rollout_plots.hpp"
@@ -30,16 +31,17 @@ int simulate(const SimulateOptions& options) {
                      experiment->loop().noise.active();
   const std::uint64_t seed = options.seed.value_or(defaults.seed);
   const Scenario& scenario = experiment->scenario(scenario_name);
-  const fs::path out = options.out.empty()
-                           ? fs::path("results") / experiment->name() /
-                                 fmt::format("simulate-{}-{}", controller_name, scenario_name)
-                           : fs::path(options.out);
+  const fs::path out =
+      options.out.empty()
+          ? default_output_folder(experiment->name(),
+                                  fmt::format("simulate-{}-{}", controller_name, scenario_name))
+          : fs::path(options.out);
   ClosedLoop loop(experiment->plant(), experiment->loop(), experiment->integrator(),
                   experiment->create_controller(controller_name));
-  if (options.plot)
-    prepare_output(out, {"trajectory.csv", "summary.json", "plots"}, options.force);
-  else
-    prepare_output(out, {"trajectory.csv", "summary.json"}, options.force);
+  const OutputClaim claim =
+      options.plot
+          ? prepare_output(out, {"trajectory.csv", "summary.json", "plots"}, options.force)
+          : prepare_output(out, {"trajectory.csv", "summary.json"}, options.force);
   Trajectory trajectory(loop.trajectory_columns());
   trajectory.reserve_rows(scenario.total_steps());
   const auto started = std::chrono::steady_clock::now();
@@ -47,7 +49,7 @@ int simulate(const SimulateOptions& options) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
-  trajectory.write_csv(out / "trajectory.csv");
+  trajectory.write_csv(path_inside(out, "trajectory.csv"));
   nlohmann::json summary{
       {"gainsched_version", kVersion},
       {"experiment", experiment->name()},
@@ -67,7 +69,7 @@ int simulate(const SimulateOptions& options) {
       {"wall_seconds", seconds},
       {"scenarios",
        {{scenario_name, {{"total_cost", result.total_cost}, {"reward", -result.total_cost}}}}}};
-  write_file_atomically(out / "summary.json", summary.dump(2) + "\n");
+  write_file_atomically(path_inside(out, "summary.json"), summary.dump(2) + "\n");
 
   std::printf("%s\n",
               fmt::format("{} on {} ({} steps, noise {}): total cost {:.10g}, reward {:.10g}",

@@ -11,10 +11,15 @@ namespace gs::cli {
 
 namespace {
 
-// The handler may run at any point of the program: it reads only this buffer, filled before it
-// is installed, and calls only async-signal-safe functions (write, signal, raise).
+// The handler may run at any point of the program: it reads only these buffers, filled before
+// it is installed, and calls only async-signal-safe functions (write, access, unlink, signal,
+// raise).
 std::array<char, 4096> g_text{};
 std::size_t g_length = 0;
+std::array<char, 4096> g_unless_exists{};  // the notice is for when this file exists
+std::array<char, 4096> g_otherwise{};      // ... and this one for when it does not
+std::size_t g_otherwise_length = 0;
+std::array<char, 4096> g_claim{};  // the output folder's lock file, removed on the way out
 
 void write_all(const char* bytes, std::size_t length) {
   while (length > 0) {
@@ -26,25 +31,39 @@ void write_all(const char* bytes, std::size_t length) {
   }
 }
 
+// Copies `text` into `buffer`, NUL-terminated, cut to fit; returns its length.
+template <std::size_t N>
+std::size_t keep(std::array<char, N>& buffer, const std::string& text) {
+  const std::size_t length = std::min(text.size(), N - 1);
+  std::memcpy(buffer.data(), text.data(), length);
+  buffer[length] = '\0';
+  return length;
+}
+
 extern "C" void on_stop(int signal_number) {
-  const char* name = signal_number == SIGTERM  ? "SIGTERM"
-                     : signal_number == SIGINT ? "SIGINT"
-                                               : "SIGHUP";
-  write_all("\ngainsched: stopped by ", 23);
-  write_all(name, std::strlen(name));
-  write_all(": ", 2);
-  write_all(g_text.data(), g_length);
-  write_all("\n", 1);
+  if (g_length > 0) {
+    const char* name = signal_number == SIGTERM  ? "SIGTERM"
+                       : signal_number == SIGINT ? "SIGINT"
+                                                 : "SIGHUP";
+    const bool first_text =
+        g_unless_exists[0] == '\0' || ::access(g_unless_exists.data(), F_OK) == 0;
+    write_all("\ngainsched: stopped by ", 23);
+    write_all(name, std::strlen(name));
+    write_all(": ", 2);
+    if (first_text)
+      write_all(g_text.data(), g_length);
+    else
+      write_all(g_otherwise.data(), g_otherwise_length);
+    write_all("\n", 1);
+  }
+  if (g_claim[0] != '\0')
+    ::unlink(g_claim.data());
   // The default action, once this handler returns: the exit status says which signal it was.
   ::signal(signal_number, SIG_DFL);
   ::raise(signal_number);
 }
 
-}  // namespace
-
-void print_when_stopped(const std::string& text) {
-  g_length = std::min(text.size(), g_text.size());
-  std::memcpy(g_text.data(), text.data(), g_length);
+void install() {
   struct sigaction action {};
   action.sa_handler = on_stop;
   sigemptyset(&action.sa_mask);
@@ -52,9 +71,40 @@ void print_when_stopped(const std::string& text) {
     ::sigaction(signal_number, &action, nullptr);
 }
 
+}  // namespace
+
+void print_when_stopped(const std::string& text) {
+  g_unless_exists[0] = '\0';
+  g_length = keep(g_text, text);
+  install();
+}
+
+void print_when_stopped(const std::string& text, const std::filesystem::path& file,
+                        const std::string& text_without_file) {
+  g_length = 0;  // not printed half-set
+  keep(g_unless_exists, file.string());
+  g_otherwise_length = keep(g_otherwise, text_without_file);
+  g_length = keep(g_text, text);
+  install();
+}
+
 void stop_printing_when_stopped() {
+  g_length = 0;
+  if (g_claim[0] != '\0')
+    return;  // still a claim to release
   for (const int signal_number : {SIGTERM, SIGINT, SIGHUP})
     ::signal(signal_number, SIG_DFL);
+}
+
+void remove_when_stopped(const std::filesystem::path& file) {
+  keep(g_claim, file.string());
+  install();
+}
+
+void forget_removing_when_stopped() {
+  g_claim[0] = '\0';
+  if (g_length == 0)
+    stop_printing_when_stopped();
 }
 
 }  // namespace gs::cli

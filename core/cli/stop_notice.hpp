@@ -1,8 +1,10 @@
 #pragma once
 // What a long command says when it is stopped by a signal: where its progress is and how to go
 // on. A launcher of a distributed run (mpirun) stops every rank with SIGTERM when one of them
-// dies, so rank 0's notice is the run's own last word, after the launcher's.
+// dies, so rank 0's notice is the run's own last word, after the launcher's. A stopped command
+// also releases the output folder it claimed (OutputClaim).
 
+#include <filesystem>
 #include <string>
 
 namespace gs::cli {
@@ -11,8 +13,18 @@ namespace gs::cli {
 /// SIG...: " and `text` to stderr, then end the process as the signal would have. The text is
 /// copied now (the handler only writes it), and is cut at 4 KiB.
 void print_when_stopped(const std::string& text);
+/// The same, but `text` only if `file` exists when the signal comes, `text_without_file`
+/// otherwise (a checkpoint not written yet must not be pointed to).
+void print_when_stopped(const std::string& text, const std::filesystem::path& file,
+                        const std::string& text_without_file);
 
 /// The signals' default actions again: the command has nothing left to lose.
 void stop_printing_when_stopped();
+
+/// From now on, the stop signals also remove `file` (an output folder's lock) before the
+/// process ends, whether or not a text is printed.
+void remove_when_stopped(const std::filesystem::path& file);
+/// Undoes remove_when_stopped() (the lock was released normally).
+void forget_removing_when_stopped();
 
 }  // namespace gs::cli

@@ -14,6 +14,9 @@
 #include "gainsched/atomic_file.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
+#include "gainsched/fingerprint.hpp"
+#include "gainsched/output_path.hpp"
+#include "gainsched/policy_file.hpp"
 #include "gainsched/training.hpp"
 #include "gainsched/version.hpp"
 #include "output.hpp"
@@ -59,58 +62,85 @@ struct Prepared {
   TrainingSpec spec;
   fs::path out;
   fs::path checkpoint_file;
+  OutputClaim claim;  // rank 0's
 };
 
+// Why `folder` has nothing to resume, and what to do instead.
+[[noreturn]] void refuse_nothing_to_resume(const fs::path& folder) {
+  if (fs::exists(folder / "summary.json")) {
+    throw ConfigError(
+        fmt::format("the training in '{}' has finished (its results are there; a "
+                    "finished run keeps no checkpoint): nothing to resume",
+                    folder.string()));
+  }
+  throw ConfigError(fmt::format(
+      "'{}' holds no checkpoint.json, so there is nothing to resume: the training there never "
+      "reached its first checkpoint (checkpoint_every batches), or none was started there; start "
+      "it again with --out {} --force",
+      folder.string(), folder.string()));
+}
+
 Prepared prepare(const TrainOptions& options) {
-  auto experiment = Experiment::load(options.experiment);
-  std::optional<TrainingCheckpoint> checkpoint;
+  Prepared prepared;
+  prepared.experiment = Experiment::load(options.experiment);
+  const Experiment& experiment = *prepared.experiment;
+  const bool root = distributed::is_root();
+  std::optional<TrainingCheckpoint>& checkpoint = prepared.checkpoint;
   if (!options.resume.empty()) {
     const fs::path file = fs::path(options.resume) / "checkpoint.json";
-    if (!fs::exists(file)) {
-      throw ConfigError(
-          fmt::format("'{}' does not exist: nothing to resume (a finished run "
-                      "deletes its checkpoint)",
-                      file.string()));
+    if (!fs::exists(file))
+      refuse_nothing_to_resume(options.resume);
+    if (root) {
+      // Claimed before the checkpoint is read: another process may be resuming it too.
+      prepared.claim = OutputClaim(options.resume);
+      refuse_existing_outputs(options.resume, {}, false);
     }
     checkpoint = read_checkpoint(file);
   }
   // Resuming, what the command line leaves out is taken from the checkpoint, so `--resume DIR`
   // alone continues a run started with --controller, --budget or --seed.
-  const std::string controller = !options.controller.empty() ? options.controller
-                                 : checkpoint                ? checkpoint->controller
-                                                             : default_trainable(*experiment);
+  prepared.controller = !options.controller.empty() ? options.controller
+                        : checkpoint                ? checkpoint->controller
+                                                    : default_trainable(experiment);
+  const std::string& controller = prepared.controller;
   const std::string budget_name = !options.budget.empty() || !checkpoint
                                       ? options.budget
                                       : checkpoint->spec.value("budget", std::string());
-  TrainingSpec spec = experiment->training(controller, budget_name);
+  TrainingSpec& spec = prepared.spec;
+  spec = experiment.training(controller, budget_name);
   if (options.seed) {
     spec.seed = *options.seed;
   } else if (checkpoint) {
     spec.seed = checkpoint->spec.value("seed", spec.seed);
   }
-  if (checkpoint)
-    check_checkpoint_matches(*checkpoint, experiment->name(), controller, spec);
-  const fs::path out = checkpoint ? fs::path(options.resume)
-                       : options.out.empty()
-                           ? fs::path("results") / experiment->name() /
-                                 fmt::format("train-{}-seed{}", controller, spec.seed)
-                           : fs::path(options.out);
-  const fs::path checkpoint_file = out / "checkpoint.json";
-  if (!checkpoint && distributed::is_root()) {
-    if (fs::exists(checkpoint_file)) {
+  if (checkpoint) {
+    check_checkpoint_matches(*checkpoint, experiment.name(), controller, spec);
+    require_checkpoint_fingerprint(*checkpoint, experiment_fingerprint(experiment, controller));
+  }
+  prepared.out = checkpoint ? fs::path(options.resume)
+                 : options.out.empty()
+                     ? default_output_folder(experiment.name(),
+                                             fmt::format("train-{}-seed{}", controller, spec.seed))
+                     : fs::path(options.out);
+  const fs::path& out = prepared.out;
+  prepared.checkpoint_file = path_inside(out, "checkpoint.json");
+  if (!checkpoint && root) {
+    // Claimed before anything in it is looked at: two commands never both find it free.
+    prepared.claim = OutputClaim(out);
+    if (fs::exists(prepared.checkpoint_file)) {
       if (!options.force) {
         throw ConfigError(
             fmt::format("'{}' is the checkpoint of an unfinished run: continue it "
                         "with --resume {}, or pass --force to start again",
-                        checkpoint_file.string(), out.string()));
+                        prepared.checkpoint_file.string(), out.string()));
       }
       // A stale checkpoint must not outlive the run that replaces it (--resume would find it).
-      fs::remove(checkpoint_file);
+      fs::remove(prepared.checkpoint_file);
     }
-    prepare_output(out, {"policy.json", "learning_curve.csv", "summary.json"}, options.force);
+    refuse_existing_outputs(out, {"policy.json", "learning_curve.csv", "summary.json"},
+                            options.force);
   }
-  return {std::move(experiment), std::move(checkpoint), controller, std::move(spec), out,
-          checkpoint_file};
+  return prepared;
 }
 
 }  // namespace
@@ -127,6 +157,7 @@ int train(const TrainOptions& options) {
   const fs::path& out = prepared.out;
   const fs::path& checkpoint_file = prepared.checkpoint_file;
   const bool root = distributed::is_root();
+  const OutputClaim claim = std::move(prepared.claim);
   // The files of a resumed run may exist already when it was killed while writing them at the
   // end; they are rewritten with the same contents.
 
@@ -175,15 +206,29 @@ int train(const TrainOptions& options) {
                      .c_str());
   };
   if (root) {
-    print_when_stopped(
+    const std::string kept_nothing =
         spec.checkpoint_every > 0
-            ? fmt::format("the training is unfinished; its last checkpoint (one every {} "
-                          "batches) is {}: continue it with\n  {}gainsched train {} --resume {}",
-                          spec.checkpoint_every, checkpoint_file.string(),
-                          distributed::size() > 1 ? "mpirun -n N " : "", options.experiment,
-                          out.string())
-            : std::string("the training is unfinished and kept nothing (a training section "
-                          "with checkpoint_every: N keeps a checkpoint every N batches)"));
+            ? fmt::format(
+                  "the training is unfinished and kept nothing: it was stopped before "
+                  "its first checkpoint (one every {} batches); start it again with\n  "
+                  "{}gainsched train {} --out {} --force",
+                  spec.checkpoint_every, distributed::size() > 1 ? "mpirun -n N " : "",
+                  options.experiment, out.string())
+            : std::string(
+                  "the training is unfinished and kept nothing (a training section "
+                  "with checkpoint_every: N keeps a checkpoint every N batches)");
+    if (spec.checkpoint_every == 0) {
+      print_when_stopped(kept_nothing);
+    } else {
+      // The checkpoint is pointed to only once it exists.
+      print_when_stopped(
+          fmt::format("the training is unfinished; its last checkpoint (one every {} "
+                      "batches) is {}: continue it with\n  {}gainsched train {} --resume {}",
+                      spec.checkpoint_every, checkpoint_file.string(),
+                      distributed::size() > 1 ? "mpirun -n N " : "", options.experiment,
+                      out.string()),
+          checkpoint_file, kept_nothing);
+    }
   }
   TrainingRunOptions run;
   run.threads = options.threads;
@@ -202,19 +247,19 @@ int train(const TrainOptions& options) {
     auto policy = experiment->create_controller(controller);
     policy->set_parameters(outcome.best);
     nlohmann::json saved = policy->save();
-    const nlohmann::json about{{"controller", controller},
-                               {"plugin", experiment->controller_spec(controller).plugin},
-                               {"experiment", experiment->name()},
-                               {"optimizer", spec.optimizer},
-                               {"budget", spec.budget},
-                               {"seed", spec.seed},
-                               {"best_cost", outcome.best_cost},
-                               {"evaluations", outcome.evaluations},
-                               {"gainsched_version", kVersion}};
+    nlohmann::json about = policy_record(*experiment, controller, *policy);
+    about.update(nlohmann::json{{"optimizer", spec.optimizer},
+                                {"budget", spec.budget},
+                                {"seed", spec.seed},
+                                {"best_cost", outcome.best_cost},
+                                {"evaluations", outcome.evaluations},
+                                {"gainsched_version", kVersion}});
     saved["gainsched"] = about;
-    write_file_atomically(out / "policy.json", saved.dump(1) + "\n");
-    write_learning_curve(out / "learning_curve.csv", outcome.curve);
+    write_file_atomically(path_inside(out, "policy.json"), saved.dump(1) + "\n");
+    write_learning_curve(path_inside(out, "learning_curve.csv"), outcome.curve);
     nlohmann::json summary = about;
+    summary.erase("fingerprint");  // the policy's record; the summary says what happened
+    summary.erase("parameters");
     summary["scenarios"] = spec.scenarios;
     summary["episodes"] = spec.episodes;
     summary["failed_evaluations"] = outcome.failures;
@@ -225,7 +270,7 @@ int train(const TrainOptions& options) {
     if (outcome.resumed_at_batch)
       summary["resumed_at_batch"] = *outcome.resumed_at_batch;
     summary["experiment_file"] = fs::absolute(options.experiment).string();
-    write_file_atomically(out / "summary.json", summary.dump(2) + "\n");
+    write_file_atomically(path_inside(out, "summary.json"), summary.dump(2) + "\n");
     // Deleted only now that the results are in place: a folder with a checkpoint is an unfinished
     // run, one without is a finished one. A kill before this line leaves a checkpoint whose resume
     // rewrites the same results.
@@ -233,13 +278,7 @@ int train(const TrainOptions& options) {
     fs::remove(checkpoint_file, ignored);
     // A kill while a checkpoint was being written leaves write_file_atomically's temporary
     // (.checkpoint.json.tmp.<pid>, never a whole checkpoint) behind; a finished run needs none.
-    for (auto it = fs::directory_iterator(out, ignored); !ignored && it != fs::directory_iterator();
-         it.increment(ignored)) {
-      if (it->path().filename().string().starts_with(".checkpoint.json.tmp.")) {
-        std::error_code unremovable;  // a leftover that cannot go is harmless: it is hidden
-        fs::remove(it->path(), unremovable);
-      }
-    }
+    remove_stale_temporaries(out);
   });
   stop_printing_when_stopped();
   if (!root)

@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <string>
 
 #include <fmt/format.h>
 
@@ -13,11 +14,53 @@
 
 namespace gs {
 
+namespace {
+
+// ".<name>.tmp.<digits>": temporary_sibling()'s pattern, and nothing else.
+bool is_temporary_name(const std::string& name) {
+  const auto marker = name.rfind(".tmp.");
+  if (name.size() < 2 || name[0] != '.' || marker == std::string::npos || marker < 2)
+    return false;
+  const std::string pid = name.substr(marker + 5);
+  return !pid.empty() && pid.find_first_not_of("0123456789") == std::string::npos;
+}
+
+}  // namespace
+
+std::filesystem::path temporary_sibling(const std::filesystem::path& file) {
+  return file.parent_path() / fmt::format(".{}.tmp.{}", file.filename().string(), ::getpid());
+}
+
+void rename_into_place(const std::filesystem::path& temporary, const std::filesystem::path& file) {
+  if (std::rename(temporary.c_str(), file.c_str()) != 0) {
+    const int error = errno;
+    ::unlink(temporary.c_str());
+    throw Error(fmt::format("cannot rename '{}' to '{}': {}", temporary.string(), file.string(),
+                            std::strerror(error)));
+  }
+}
+
+std::size_t remove_stale_temporaries(const std::filesystem::path& folder) {
+  namespace fs = std::filesystem;
+  std::size_t removed = 0;
+  std::error_code error;
+  // Symbolic links are not followed: the folder's own files only.
+  for (auto it = fs::recursive_directory_iterator(folder, error);
+       !error && it != fs::recursive_directory_iterator(); it.increment(error)) {
+    std::error_code kind_error;
+    if (it->is_regular_file(kind_error) && is_temporary_name(it->path().filename().string())) {
+      std::error_code unremovable;  // one that cannot go is harmless: it is hidden
+      if (fs::remove(it->path(), unremovable))
+        ++removed;
+    }
+  }
+  return removed;
+}
+
 void write_file_atomically(const std::filesystem::path& file, std::string_view contents) {
   if (file.has_parent_path())
     std::filesystem::create_directories(file.parent_path());
-  const std::filesystem::path temporary =
-      file.parent_path() / fmt::format(".{}.tmp.{}", file.filename().string(), ::getpid());
+  const std::filesystem::path temporary = temporary_sibling(file);
   const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) {
     throw Error(fmt::format("cannot write '{}': {}", temporary.string(), std::strerror(errno)));
@@ -41,12 +84,7 @@ void write_file_atomically(const std::filesystem::path& file, std::string_view c
     ::unlink(temporary.c_str());
     throw Error(fmt::format("cannot write '{}': {}", temporary.string(), std::strerror(error)));
   }
-  if (std::rename(temporary.c_str(), file.c_str()) != 0) {
-    const int error = errno;
-    ::unlink(temporary.c_str());
-    throw Error(fmt::format("cannot rename '{}' to '{}': {}", temporary.string(), file.string(),
-                            std::strerror(error)));
-  }
+  rename_into_place(temporary, file);
 }
 
 std::string read_file(const std::filesystem::path& file) {

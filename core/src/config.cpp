@@ -37,9 +37,9 @@ std::string child_path(const std::string& parent, std::string_view key) {
 std::string describe(const YAML::Node& node) {
   switch (node.Type()) {
     case YAML::NodeType::Map:
-      return "a mapping";
+      return node.size() == 0 ? "an empty mapping" : "a mapping";
     case YAML::NodeType::Sequence:
-      return "a sequence";
+      return node.size() == 0 ? "an empty sequence" : "a sequence";
     case YAML::NodeType::Null:
       return "nothing (null)";
     case YAML::NodeType::Scalar:
@@ -78,11 +78,20 @@ ConfigNode& ConfigNode::operator=(ConfigNode&&) noexcept = default;
 ConfigNode::~ConfigNode() = default;
 
 ConfigNode ConfigNode::load_file(const std::filesystem::path& file) {
+  std::error_code error;
+  if (std::filesystem::is_directory(file, error)) {
+    throw ConfigError(
+        fmt::format("cannot read experiment file '{}': it is a folder; give the YAML file itself",
+                    file.string()));
+  }
   std::ifstream in(file, std::ios::binary);
   if (!in) {
-    throw ConfigError(fmt::format(
-        "cannot read experiment file '{}': {}", file.string(),
-        std::filesystem::exists(file) ? "permission denied or not a file" : "no such file"));
+    // The error_code forms: a name too long for the file system is a reason, not a crash.
+    const bool exists = std::filesystem::exists(file, error);
+    throw ConfigError(fmt::format("cannot read experiment file '{}': {}", file.string(),
+                                  error    ? error.message()
+                                  : exists ? "permission denied or not a file"
+                                           : "no such file"));
   }
   std::stringstream text;
   text << in.rdbuf();
@@ -165,6 +174,10 @@ ConfigNode ConfigNode::at(std::string_view key) const {
   if (!is_map())
     fail_expected(fmt::format("a mapping with key '{}'", key));
   auto child = find(key);
+  if (!child && key == "null") {
+    // keys() names a key written "~" (or left empty) "null", which no look-up finds.
+    fail("a key written ~ (or left empty) has no name: give it one");
+  }
   if (!child)
     fail(fmt::format("missing required key '{}'", key));
   return *child;

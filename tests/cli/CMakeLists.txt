@@ -1,2 +1,3 @@
 gainsched_add_test(cli_test SOURCES cli_test.cpp)
 gainsched_add_test(plot_option_test SOURCES plot_option_test.cpp)
+gainsched_add_test(output_folder_test SOURCES output_folder_test.cpp)

@@ -16,7 +16,14 @@ namespace gs {
 
 class ThreadPool {
  public:
+  /// The most workers a pool has: more only thrash on any machine this runs on, and each one
+  /// holds a stack (8 MiB of address space by default).
+  static constexpr std::size_t kMaxThreads = 256;
+
   /// `threads` workers; 0 means one per hardware thread. With 1, tasks run on the caller.
+  /// ConfigError when `threads` exceeds kMaxThreads; Error, saying how many could be started
+  /// and why, when the system refuses a worker (a process limit such as `ulimit -u`, or the
+  /// address space): the workers already started are stopped and joined first.
   explicit ThreadPool(std::size_t threads);
   ~ThreadPool();
   ThreadPool(const ThreadPool&) = delete;
@@ -30,6 +37,7 @@ class ThreadPool {
 
  private:
   void work(std::size_t worker);
+  void stop() noexcept;
 
   std::size_t size_;
   std::vector<std::thread> threads_;

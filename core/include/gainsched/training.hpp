@@ -128,7 +128,8 @@ struct LearningCurvePoint {
 
 /// A training run stopped after a batch, everything needed to continue it bit for bit.
 struct TrainingCheckpoint {
-  static constexpr int kFormatVersion = 1;
+  /// 2: with the fingerprint.
+  static constexpr int kFormatVersion = 2;
   std::string experiment;  ///< Experiment::name()
   std::string controller;
   nlohmann::json spec;                    ///< training_fingerprint() of the run's spec
@@ -138,6 +139,8 @@ struct TrainingCheckpoint {
   std::vector<LearningCurvePoint> curve;  ///< batches 0 .. next_batch - 1
   std::size_t failures = 0;               ///< failed evaluations so far
   double seconds = 0.0;                   ///< wall-clock time spent so far
+  /// experiment_fingerprint(experiment, controller) of the run (fingerprint.hpp).
+  nlohmann::json fingerprint;
 };
 
 nlohmann::json to_json(const TrainingCheckpoint& checkpoint);
@@ -149,6 +152,11 @@ TrainingCheckpoint read_checkpoint(const std::filesystem::path& file);
 /// controller, and each field of the training spec), so a resume never mixes two trainings.
 void check_checkpoint_matches(const TrainingCheckpoint& checkpoint, const std::string& experiment,
                               const std::string& controller, const TrainingSpec& spec);
+/// Throws ConfigError naming every part of the experiment that changed since the checkpoint
+/// was written (the plant's settings, a scenario, the integrator, a plugin's version...):
+/// `fingerprint` is experiment_fingerprint(experiment, controller) of this run.
+void require_checkpoint_fingerprint(const TrainingCheckpoint& checkpoint,
+                                    const nlohmann::json& fingerprint);
 
 struct TrainingOutcome {
   Candidate best;

@@ -8,6 +8,7 @@
 #include "gainsched/atomic_file.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/trajectory.hpp"
+#include "gainsched/output_path.hpp"
 #include "statistics.hpp"
 
 namespace gs::detail {
@@ -98,40 +99,27 @@ std::string panel(const std::vector<std::pair<std::string, fs::path>>& bands,
   return s + "\n";
 }
 
-std::string header(const fs::path& output_stem, int width, int height) {
-  return fmt::format(
-      "set datafile separator \",\"\nset datafile columnheaders\nset grid\nset key outside right\n"
-      "set terminal pngcairo noenhanced size {},{} font \",10\"\nset output {}\n",
-      width, height, quoted(output_stem.string() + ".png"));
+std::string header() {
+  return "set datafile separator \",\"\nset datafile columnheaders\nset grid\nset key outside "
+         "right\n";
 }
 
-/// Runs the script twice: once for PNG, once for SVG.
-bool draw(const fs::path& script_file, std::string script, const fs::path& stem,
-          std::vector<fs::path>& written, std::string& problem) {
-  write_file_atomically(script_file, script);
-  const std::string png = fmt::format("gnuplot {} > {}.log 2>&1", quoted(script_file.string()),
-                                      quoted(script_file.string()));
-  if (std::system(png.c_str()) != 0) {
-    problem = fmt::format("gnuplot failed on {} (see {}.log)", script_file.string(),
-                          script_file.string());
+/// Draws `body` as PNG (`width` x `height`) and SVG, from one script.
+bool draw(const fs::path& script_file, const std::string& body, const fs::path& stem, int width,
+          int height, std::vector<fs::path>& written, std::string& problem) {
+  const fs::path png = stem.string() + ".png";
+  const fs::path svg = stem.string() + ".svg";
+  std::string script = header();
+  script += fmt::format("set terminal pngcairo noenhanced size {},{} font \",10\"\nset output {}\n",
+                        width, height, quoted(png.string()));
+  script += body + "set output\n";
+  script += fmt::format("set terminal svg noenhanced size 1200,{} dynamic\nset output {}\n", 900,
+                        quoted(svg.string()));
+  script += body + "set output\n";
+  if (!run_gnuplot(script_file, script, {png, svg}, true, problem))
     return false;
-  }
-  const auto at = script.find("set terminal pngcairo");
-  const auto end = script.find('\n', script.find("set output", at));
-  const std::string svg_header =
-      fmt::format("set terminal svg noenhanced size 1200,{} dynamic\nset output {}", 900,
-                  quoted(stem.string() + ".svg"));
-  script.replace(at, end - at, svg_header);
-  const fs::path svg_script = script_file.string() + ".svg.gp";
-  write_file_atomically(svg_script, script);
-  if (std::system(fmt::format("gnuplot {} >> {}.log 2>&1", quoted(svg_script.string()),
-                              quoted(script_file.string()))
-                      .c_str()) != 0) {
-    problem = fmt::format("gnuplot failed on {}", svg_script.string());
-    return false;
-  }
-  written.push_back(stem.string() + ".png");
-  written.push_back(stem.string() + ".svg");
+  written.push_back(png);
+  written.push_back(svg);
   return true;
 }
 
@@ -144,8 +132,8 @@ std::vector<fs::path> write_plots(const Experiment& experiment, const StudyResul
     problem = "gnuplot is not installed (Debian package gnuplot-nox); no plots were drawn";
     return written;
   }
-  const fs::path plots = out / "plots";
-  const fs::path data = plots / "data";
+  const fs::path plots = path_inside(out, "plots");
+  const fs::path data = path_inside(plots, "data");
   fs::create_directories(data);
   const Plant& plant = experiment.plant();
   const LoopSettings& loop = experiment.loop();
@@ -165,7 +153,7 @@ std::vector<fs::path> write_plots(const Experiment& experiment, const StudyResul
       }
       for (const auto& u : plant.inputs())
         columns.push_back(u.name);
-      const fs::path file = data / fmt::format("{}__{}.csv", controller, scenario);
+      const fs::path file = path_inside(data, fmt::format("{}__{}.csv", controller, scenario));
       write_band(file, runs, columns, loop.dt);
       bands.emplace_back(controller, file);
 
@@ -184,20 +172,21 @@ std::vector<fs::path> write_plots(const Experiment& experiment, const StudyResul
         }
       }
       if (varies) {
-        const fs::path gain_file = data / fmt::format("gains__{}__{}.csv", controller, scenario);
+        const fs::path gain_file =
+            path_inside(data, fmt::format("gains__{}__{}.csv", controller, scenario));
         write_band(gain_file, runs, gains, loop.dt);
-        const fs::path stem = plots / fmt::format("gains_{}_{}", controller, scenario);
-        std::string script = header(stem, 1200, 250 * static_cast<int>(gains.size()));
-        script += fmt::format("set multiplot layout {},1 title {}\nset xlabel {}\n", gains.size(),
-                              quoted(fmt::format("PID gains of {} on {} ({})", controller, scenario,
-                                                 spread_title(runs.size()))),
-                              time_label);
+        const fs::path stem = path_inside(plots, fmt::format("gains_{}_{}", controller, scenario));
+        std::string script =
+            fmt::format("set multiplot layout {},1 title {}\nset xlabel {}\n", gains.size(),
+                        quoted(fmt::format("PID gains of {} on {} ({})", controller, scenario,
+                                           spread_title(runs.size()))),
+                        time_label);
         for (const auto& g : gains) {
           script += panel({{controller, gain_file}}, g, "t_start", g, "");
         }
         script += "unset multiplot\n";
-        if (!draw(data / fmt::format("gains_{}_{}.gp", controller, scenario), script, stem, written,
-                  problem)) {
+        if (!draw(path_inside(data, fmt::format("gains_{}_{}.gp", controller, scenario)), script,
+                  stem, 1200, 250 * static_cast<int>(gains.size()), written, problem)) {
           return written;
         }
       }
@@ -205,9 +194,8 @@ std::vector<fs::path> write_plots(const Experiment& experiment, const StudyResul
     if (bands.empty())
       continue;
     const std::size_t panels = loop.controlled_names.size() + plant.input_count();
-    const fs::path stem = plots / fmt::format("tracking_{}", scenario);
-    std::string script = header(stem, 1200, 260 * static_cast<int>(panels));
-    script +=
+    const fs::path stem = path_inside(plots, fmt::format("tracking_{}", scenario));
+    std::string script =
         fmt::format("set multiplot layout {},1 title {}\nset xlabel {}\n", panels,
                     quoted(fmt::format("{}: {}", scenario, spread_title(plan.seeds))), time_label);
     for (std::size_t j = 0; j < loop.controlled_names.size(); ++j) {
@@ -219,7 +207,8 @@ std::vector<fs::path> write_plots(const Experiment& experiment, const StudyResul
       script += panel(bands, u.name, "t_start", fmt::format("{} [{}]", u.name, u.unit), "");
     }
     script += "unset multiplot\n";
-    if (!draw(data / fmt::format("tracking_{}.gp", scenario), script, stem, written, problem)) {
+    if (!draw(path_inside(data, fmt::format("tracking_{}.gp", scenario)), script, stem, 1200,
+              260 * static_cast<int>(panels), written, problem)) {
       return written;
     }
   }
@@ -247,16 +236,15 @@ std::vector<fs::path> write_plots(const Experiment& experiment, const StudyResul
       text += fmt::format("{},{:.10g},{:.10g},{:.10g}\n", runs.front()->curve[b].evaluations,
                           s.median, s.min, s.max);
     }
-    const fs::path file = data / fmt::format("learning__{}.csv", controller);
+    const fs::path file = path_inside(data, fmt::format("learning__{}.csv", controller));
     write_file_atomically(file, text);
     curves.emplace_back(controller, file);
   }
   if (!curves.empty()) {
-    const fs::path stem = plots / "learning_curves";
-    std::string script = header(stem, 1000, 600);
-    script += "set xlabel \"evaluations\"\nset logscale y\n";
+    const fs::path stem = path_inside(plots, "learning_curves");
+    std::string script = "set xlabel \"evaluations\"\nset logscale y\n";
     script += panel(curves, "best", "evaluations", "best training cost", "");
-    draw(data / "learning_curves.gp", script, stem, written, problem);
+    draw(path_inside(data, "learning_curves.gp"), script, stem, 1000, 600, written, problem);
   }
   return written;
 }
@@ -276,6 +264,45 @@ std::vector<fs::path> write_rollout_plots(const Experiment& experiment,
   evaluation.first_rollout = rollout;
   result.evaluations.push_back(std::move(evaluation));
   return write_plots(experiment, result, out, problem);
+}
+
+bool run_gnuplot(const fs::path& script_file, const std::string& script,
+                 const std::vector<fs::path>& figures, bool keep_log, std::string& problem) {
+  // The script kept is the one a user would run again; gnuplot runs a copy that draws each
+  // figure under its temporary name.
+  write_file_atomically(script_file, script);
+  std::string drawing = script;
+  for (const auto& figure : figures) {
+    const std::string final_name = quoted(figure.string());
+    const std::string temporary_name = quoted(temporary_sibling(figure).string());
+    for (auto at = drawing.find(final_name); at != std::string::npos;
+         at = drawing.find(final_name, at + temporary_name.size())) {
+      drawing.replace(at, final_name.size(), temporary_name);
+    }
+  }
+  const fs::path drawing_file = temporary_sibling(script_file);
+  write_file_atomically(drawing_file, drawing);
+  const fs::path log = script_file.string() + ".log";
+  const fs::path log_temporary = temporary_sibling(log);
+  const int status = std::system(fmt::format("gnuplot {} > {} 2>&1", quoted(drawing_file.string()),
+                                             quoted(log_temporary.string()))
+                                     .c_str());
+  std::error_code ignored;
+  fs::remove(drawing_file, ignored);
+  if (status != 0) {
+    for (const auto& figure : figures)
+      fs::remove(temporary_sibling(figure), ignored);
+    rename_into_place(log_temporary, log);
+    problem = fmt::format("gnuplot failed on {} (see {})", script_file.string(), log.string());
+    return false;
+  }
+  for (const auto& figure : figures)
+    rename_into_place(temporary_sibling(figure), figure);
+  if (keep_log)
+    rename_into_place(log_temporary, log);
+  else
+    fs::remove(log_temporary, ignored);
+  return true;
 }
 
 }  // namespace gs::detail

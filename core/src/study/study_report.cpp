@@ -8,6 +8,8 @@
 #include "gainsched/atomic_file.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/metrics.hpp"
+#include "gainsched/output_path.hpp"
+#include "gainsched/policy_file.hpp"
 #include "gainsched/study.hpp"
 #include "gainsched/version.hpp"
 #include "plots.hpp"
@@ -42,8 +44,7 @@ void write_trajectories(const StudyResult& result, const fs::path& folder) {
   fs::create_directories(folder);
   std::map<std::string, std::string> files;  // file name -> contents
   for (const auto& e : result.evaluations) {
-    const std::string name = fmt::format("{}__{}.csv", e.controller, e.scenario);
-    std::string& text = files[name];
+    std::string& text = files[fmt::format("{}__{}.csv", e.controller, e.scenario)];
     const Trajectory& t = e.first_rollout;
     if (text.empty()) {
       text = "seed";
@@ -59,7 +60,7 @@ void write_trajectories(const StudyResult& result, const fs::path& folder) {
     }
   }
   for (const auto& [name, text] : files)
-    write_file_atomically(folder / name, text);
+    write_file_atomically(path_inside(folder, name), text);
 }
 
 /// step_metrics.csv and input_variation.csv of every first rollout, labelled by controller, seed
@@ -89,8 +90,8 @@ nlohmann::json write_metrics(const Experiment& experiment, const StudyResult& re
     for (const auto& input : m.inputs)
       t[input.input + ".total_variation"].push_back(input.total_variation);
   }
-  write_file_atomically(folder / "step_metrics.csv", steps);
-  write_file_atomically(folder / "input_variation.csv", inputs);
+  write_file_atomically(path_inside(folder, "step_metrics.csv"), steps);
+  write_file_atomically(path_inside(folder, "input_variation.csv"), inputs);
   nlohmann::json medians = nlohmann::json::object();
   for (const auto& [controller, scenarios] : totals) {
     for (const auto& [scenario, values] : scenarios) {
@@ -113,17 +114,17 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
   std::string curves = "controller,seed,batch,evaluations,best,batch_best,batch_median\n";
   nlohmann::json trainings = nlohmann::json::array();
   for (const auto& policy : result.policies) {
-    const fs::path folder =
-        out / "policies" / policy.controller / fmt::format("seed{}", policy.seed_index);
+    const fs::path file =
+        path_inside(out, fs::path("policies") / policy.controller /
+                             fmt::format("seed{}", policy.seed_index) / "policy.json");
     auto controller = experiment.create_controller(policy.controller);
     controller->set_parameters(policy.parameters);
     nlohmann::json saved = controller->save();
-    saved["gainsched"] = {{"controller", policy.controller},
-                          {"experiment", experiment.name()},
-                          {"trained", policy.trained},
-                          {"seed", policy.training_seed},
-                          {"best_cost", policy.training.best_cost}};
-    write_file_atomically(folder / "policy.json", saved.dump(1) + "\n");
+    saved["gainsched"] = policy_record(experiment, policy.controller, *controller);
+    saved["gainsched"].update(nlohmann::json{{"trained", policy.trained},
+                                             {"seed", policy.training_seed},
+                                             {"best_cost", policy.training.best_cost}});
+    write_file_atomically(file, saved.dump(1) + "\n");
     for (const auto& p : policy.training.curve) {
       curves +=
           fmt::format("{},{},{},{},{:.17g},{:.17g},{:.17g}\n", policy.controller, policy.seed_index,
@@ -139,9 +140,9 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
                            {"threads", policy.training.threads}});
     }
   }
-  write_file_atomically(out / "learning_curves.csv", curves);
-  write_trajectories(result, out / "trajectories");
-  const nlohmann::json metrics = write_metrics(experiment, result, out / "metrics");
+  write_file_atomically(path_inside(out, "learning_curves.csv"), curves);
+  write_trajectories(result, path_inside(out, "trajectories"));
+  const nlohmann::json metrics = write_metrics(experiment, result, path_inside(out, "metrics"));
 
   // The table of test rewards, as in the paper: one row per controller, one column per scenario.
   nlohmann::json rewards = nlohmann::json::object();
@@ -234,7 +235,7 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
       }
     }
   }
-  write_file_atomically(out / "summary.md", markdown);
+  write_file_atomically(path_inside(out, "summary.md"), markdown);
 
   nlohmann::json summary{{"gainsched_version", kVersion},
                          {"experiment", experiment.name()},
@@ -253,14 +254,14 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
                          {"metrics_median", metrics},
                          {"training", trainings},
                          {"wall_seconds", result.seconds}};
-  write_file_atomically(out / "summary.json", summary.dump(2) + "\n");
+  write_file_atomically(path_inside(out, "summary.json"), summary.dump(2) + "\n");
 
   // The experiment as it was run: the file itself, next to its results.
   std::ifstream original(experiment.document().file(), std::ios::binary);
   if (original) {
     std::stringstream copy;
     copy << original.rdbuf();
-    write_file_atomically(out / "experiment.yaml", copy.str());
+    write_file_atomically(path_inside(out, "experiment.yaml"), copy.str());
   }
 }
 

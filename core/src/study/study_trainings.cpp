@@ -11,6 +11,8 @@
 #include "distributed/distributed.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
+#include "gainsched/fingerprint.hpp"
+#include "gainsched/output_path.hpp"
 #include "training_record.hpp"
 
 namespace gs::detail {
@@ -59,11 +61,12 @@ class StudyTrainer {
  private:
   bool keeps_progress() const { return !options_.progress_dir.empty(); }
   fs::path record_of(const StudyTraining& t) const {
-    return options_.progress_dir / fmt::format("{}-seed{}.json", t.controller, t.seed_index);
+    return path_inside(options_.progress_dir,
+                       fmt::format("{}-seed{}.json", t.controller, t.seed_index));
   }
   fs::path checkpoint_of(const StudyTraining& t) const {
-    return options_.progress_dir /
-           fmt::format("{}-seed{}.checkpoint.json", t.controller, t.seed_index);
+    return path_inside(options_.progress_dir,
+                       fmt::format("{}-seed{}.checkpoint.json", t.controller, t.seed_index));
   }
 
   // On rank 0 of the job, which alone is sure to see the progress folder (the others may run
@@ -77,7 +80,8 @@ class StudyTrainer {
       const bool resuming = keeps_progress() && options_.resume;
       if (resuming && fs::exists(record_of(t))) {
         policies_[t.policy].training =
-            read_training_record(record_of(t), experiment_.name(), t.controller, t.spec);
+            read_training_record(record_of(t), experiment_.name(), t.controller, t.spec,
+                                 experiment_fingerprint(experiment_, t.controller));
         options_.log(fmt::format("{}: seed {} ({}/{}) taken from {}: best cost {:.6g}",
                                  t.controller, t.spec.seed, t.seed_index + 1, t.seeds,
                                  record_of(t).string(), policies_[t.policy].training.best_cost));
@@ -87,6 +91,8 @@ class StudyTrainer {
       if (resuming && fs::exists(checkpoint_of(t))) {
         const TrainingCheckpoint checkpoint = read_checkpoint(checkpoint_of(t));
         check_checkpoint_matches(checkpoint, experiment_.name(), t.controller, t.spec);
+        require_checkpoint_fingerprint(checkpoint,
+                                       experiment_fingerprint(experiment_, t.controller));
         entry["checkpoint"] = to_json(checkpoint);
       }
       left.push_back(std::move(entry));
@@ -182,7 +188,8 @@ class StudyTrainer {
   void accept(std::size_t index, TrainingOutcome outcome, const std::string& ranks) {
     const StudyTraining& t = trainings_[index];
     if (keeps_progress()) {
-      write_training_record(record_of(t), experiment_.name(), t.controller, t.spec, outcome);
+      write_training_record(record_of(t), experiment_.name(), t.controller, t.spec,
+                            experiment_fingerprint(experiment_, t.controller), outcome);
       // The record now holds the training: its checkpoint is of no further use.
       std::error_code ignored;
       fs::remove(checkpoint_of(t), ignored);

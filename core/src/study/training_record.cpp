@@ -5,31 +5,33 @@
 
 #include "gainsched/atomic_file.hpp"
 #include "gainsched/error.hpp"
+#include "gainsched/fingerprint.hpp"
 
 namespace gs::detail {
 
 namespace {
 
 constexpr const char* kRecordFormat = "gainsched-finished-training";
-constexpr int kRecordVersion = 1;
+constexpr int kRecordVersion = 2;  // 2: with the fingerprint
 
 }  // namespace
 
 void write_training_record(const std::filesystem::path& file, const std::string& experiment,
                            const std::string& controller, const TrainingSpec& spec,
-                           const TrainingOutcome& outcome) {
+                           const nlohmann::json& fingerprint, const TrainingOutcome& outcome) {
   const nlohmann::json record{{"format", kRecordFormat},
                               {"version", kRecordVersion},
                               {"experiment", experiment},
                               {"controller", controller},
                               {"spec", training_fingerprint(spec)},
+                              {"fingerprint", fingerprint},
                               {"outcome", to_json(outcome)}};
   write_file_atomically(file, record.dump(1) + "\n");
 }
 
 TrainingOutcome read_training_record(const std::filesystem::path& file,
                                      const std::string& experiment, const std::string& controller,
-                                     const TrainingSpec& spec) {
+                                     const TrainingSpec& spec, const nlohmann::json& fingerprint) {
   const std::string text = read_file(file);
   nlohmann::json record;
   try {
@@ -61,6 +63,10 @@ TrainingOutcome read_training_record(const std::filesystem::path& file,
     throw ConfigError(fmt::format("'{}' records another training than this run's: {}",
                                   file.string(), differences));
   }
+  require_same_fingerprint(fingerprint, record.value("fingerprint", nlohmann::json()),
+                           fmt::format("the training record '{}'", file.string()),
+                           "resume with the experiment as it was, or start the study again "
+                           "(--force, or another --out)");
   try {
     return training_outcome_from_json(record.at("outcome"));
   } catch (const std::exception& e) {

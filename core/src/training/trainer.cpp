@@ -9,6 +9,7 @@
 #include "gainsched/atomic_file.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
+#include "gainsched/fingerprint.hpp"
 #include "gainsched/training.hpp"
 #include "gainsched/version.hpp"
 
@@ -30,26 +31,6 @@ double median(std::vector<double> values) {
   return 0.5 * (lower + upper);
 }
 
-// A YAML tree as JSON, scalars kept as the text written: two settings sections are the same
-// training exactly when their trees are equal (key order aside, which json's map ignores).
-nlohmann::json config_json(const ConfigNode& node) {
-  if (node.is_map()) {
-    nlohmann::json object = nlohmann::json::object();
-    for (const auto& key : node.keys())
-      object[key] = config_json(node.at(key));
-    return object;
-  }
-  if (node.is_sequence()) {
-    nlohmann::json list = nlohmann::json::array();
-    for (std::size_t i = 0; i < node.size(); ++i)
-      list.push_back(config_json(node.at(i)));
-    return list;
-  }
-  if (node.is_null())
-    return nullptr;
-  return node.as_string();
-}
-
 nlohmann::json parameters_json(const ParameterSpace& space) {
   return {{"names", space.names},
           {"lower", exact_json(std::span<const double>(space.lower))},
@@ -65,7 +46,7 @@ TrainingOutcome lead_training(const Experiment& experiment, const std::string& c
 
 nlohmann::json training_fingerprint(const TrainingSpec& spec) {
   return {{"optimizer", spec.optimizer},
-          {"settings", config_json(spec.optimizer_settings)},
+          {"settings", canonical_json(spec.optimizer_settings)},
           {"scenarios", spec.scenarios},
           {"episodes", spec.episodes},
           {"evaluations", spec.evaluations},
@@ -77,12 +58,19 @@ nlohmann::json training_fingerprint(const TrainingSpec& spec) {
 
 nlohmann::json to_json(const TrainingCheckpoint& checkpoint) {
   nlohmann::json curve = to_json(checkpoint.curve);
-  return {{"format", kCheckpointFormat},         {"version", TrainingCheckpoint::kFormatVersion},
-          {"gainsched_version", kVersion},       {"experiment", checkpoint.experiment},
-          {"controller", checkpoint.controller}, {"spec", checkpoint.spec},
-          {"parameters", checkpoint.parameters}, {"next_batch", checkpoint.next_batch},
-          {"failures", checkpoint.failures},     {"seconds", exact_json(checkpoint.seconds)},
-          {"curve", std::move(curve)},           {"optimizer_state", checkpoint.optimizer_state}};
+  return {{"format", kCheckpointFormat},
+          {"version", TrainingCheckpoint::kFormatVersion},
+          {"gainsched_version", kVersion},
+          {"experiment", checkpoint.experiment},
+          {"controller", checkpoint.controller},
+          {"spec", checkpoint.spec},
+          {"parameters", checkpoint.parameters},
+          {"next_batch", checkpoint.next_batch},
+          {"failures", checkpoint.failures},
+          {"seconds", exact_json(checkpoint.seconds)},
+          {"curve", std::move(curve)},
+          {"optimizer_state", checkpoint.optimizer_state},
+          {"fingerprint", checkpoint.fingerprint}};
 }
 
 TrainingCheckpoint checkpoint_from_json(const nlohmann::json& json, const std::string& source) {
@@ -111,6 +99,7 @@ TrainingCheckpoint checkpoint_from_json(const nlohmann::json& json, const std::s
                       source, checkpoint.curve.size(), checkpoint.next_batch));
     }
     checkpoint.optimizer_state = json.at("optimizer_state");
+    checkpoint.fingerprint = json.at("fingerprint");
     return checkpoint;
   } catch (const ConfigError&) {
     throw;
@@ -155,6 +144,13 @@ void check_checkpoint_matches(const TrainingCheckpoint& checkpoint, const std::s
   }
 }
 
+void require_checkpoint_fingerprint(const TrainingCheckpoint& checkpoint,
+                                    const nlohmann::json& fingerprint) {
+  require_same_fingerprint(fingerprint, checkpoint.fingerprint, "the checkpoint",
+                           "resume with the experiment as it was, or start the training again "
+                           "(--force, or another --out)");
+}
+
 TrainingOutcome train(const Experiment& experiment, const std::string& controller,
                       const TrainingSpec& spec, std::size_t threads,
                       const TrainingProgress& progress) {
@@ -191,8 +187,11 @@ TrainingOutcome lead_training(const Experiment& experiment, const std::string& c
                               FitnessEvaluator& evaluator,
                               std::chrono::steady_clock::time_point started) {
   const TrainingCheckpoint* resume = options.resume_from ? &*options.resume_from : nullptr;
-  if (resume)
+  const nlohmann::json fingerprint = experiment_fingerprint(experiment, controller);
+  if (resume) {
     check_checkpoint_matches(*resume, experiment.name(), controller, spec);
+    require_checkpoint_fingerprint(*resume, fingerprint);
+  }
   const double seconds_before = resume ? resume->seconds : 0.0;
   const auto elapsed = [&] {
     return seconds_before +
@@ -272,6 +271,7 @@ TrainingOutcome lead_training(const Experiment& experiment, const std::string& c
     checkpoint.experiment = experiment.name();
     checkpoint.controller = controller;
     checkpoint.spec = training_fingerprint(spec);
+    checkpoint.fingerprint = fingerprint;
     checkpoint.parameters = parameters;
     checkpoint.next_batch = next_batch;
     checkpoint.optimizer_state = plugin_call("save_state", [&] { return optimizer->save_state(); });
