@@ -13,9 +13,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include "gainsched/error.hpp"
-#include "gainsched/testing/allow_only_observer.hpp"
 #include "gainsched/identifier.hpp"
 #include "gainsched/limits.hpp"
+#include "gainsched/testing/allow_only_observer.hpp"
 
 namespace gs {
 
@@ -40,9 +40,9 @@ std::string child_path(const std::string& parent, std::string_view key) {
 std::string describe(const YAML::Node& node) {
   switch (node.Type()) {
     case YAML::NodeType::Map:
-      return "a mapping";
+      return node.size() == 0 ? "an empty mapping" : "a mapping";
     case YAML::NodeType::Sequence:
-      return "a sequence";
+      return node.size() == 0 ? "an empty sequence" : "a sequence";
     case YAML::NodeType::Null:
       return "nothing (null)";
     case YAML::NodeType::Scalar:
@@ -131,8 +131,15 @@ YAML::Node parse_document(std::string_view text, const std::string& source) {
 std::string read_text(const std::filesystem::path& file, const std::string& what) {
   std::error_code error;
   const auto status = std::filesystem::status(file, error);
+  // The error_code forms: a name too long for the file system is a reason, not a crash.
+  if (error && error != std::errc::no_such_file_or_directory)
+    throw ConfigError(fmt::format("cannot read {} '{}': {}", what, file.string(), error.message()));
   if (!std::filesystem::exists(status))
     throw ConfigError(fmt::format("cannot read {} '{}': no such file", what, file.string()));
+  if (std::filesystem::is_directory(status)) {
+    throw ConfigError(fmt::format("cannot read {} '{}': it is a folder; give the YAML file itself",
+                                  what, file.string()));
+  }
   if (!std::filesystem::is_regular_file(status))
     throw ConfigError(fmt::format("cannot read {} '{}': not a regular file", what, file.string()));
   // Refused before reading: parsing holds about 100 bytes per byte of YAML.
@@ -289,6 +296,10 @@ ConfigNode ConfigNode::at(std::string_view key) const {
   if (!is_map())
     fail_expected(fmt::format("a mapping with key '{}'", key));
   auto child = find(key);
+  if (!child && key == "null") {
+    // keys() names a key written "~" (or left empty) "null", which no look-up finds.
+    fail("a key written ~ (or left empty) has no name: give it one");
+  }
   if (!child)
     fail(fmt::format("missing required key '{}'", key));
   return *child;
