@@ -33,6 +33,9 @@ add_library(gainsched SHARED
   src/presets.cpp
   src/atomic_file.cpp
   src/plugin/plugin_loader.cpp
+  src/plugin/elf_check.cpp
+  src/plugin/plugin_probe.cpp
+  src/crash_report.cpp
   src/network.cpp
   src/distributed/distributed.cpp
   $<IF:$<BOOL:${GAINSCHED_MPI}>,src/distributed/distributed_mpi.cpp,src/distributed/distributed_serial.cpp>
@@ -40,6 +43,7 @@ add_library(gainsched SHARED
   src/training/fitness.cpp
   src/training/training_spec.cpp
   src/training/trainer.cpp
+  src/training/checked_optimizer.cpp
   src/training/training_outcome.cpp
   src/study/study_plan.cpp
   src/study/study_runner.cpp

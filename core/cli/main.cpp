@@ -7,6 +7,7 @@
 #include "analyze_command.hpp"
 #include "commands.hpp"
 #include "distributed/distributed.hpp"
+#include "gainsched/crash_report.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/version.hpp"
 
@@ -26,7 +27,9 @@ int report(const std::exception_ptr& error) {
   } catch (const std::exception& e) {
     message = e.what();
   } catch (...) {
-    message = "unknown error";
+    // Every plugin call turns these into a PluginFailure naming the plugin; one reaching here
+    // was thrown by code that is not a plugin's.
+    message = "a non-standard exception (not derived from std::exception) reached the top level";
   }
   if (distributed::job_size() == 1) {
     std::fprintf(stderr, "error: %s\n", message.c_str());
@@ -56,6 +59,8 @@ void add_training_options(CLI::App& command, std::size_t& threads, std::string& 
 }  // namespace
 
 int main(int argc, char** argv) {
+  // First, so that a plugin crashing at any point (even while MPI starts) is named.
+  gs::install_crash_report();
   const gs::distributed::Session session(argc, argv);
   CLI::App app{"gainsched: gain scheduling and control-informed reinforcement learning"};
   app.set_version_flag("--version", std::string("gainsched ") + gs::kVersion);

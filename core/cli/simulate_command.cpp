@@ -1,8 +1,11 @@
 #include "commands.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -92,11 +95,28 @@ int validate(const std::string& file) {
 
 int list_plugins() {
   PluginLoader loader;
-  const auto plugins = loader.discover();
-  std::printf("%-11s %-16s %-8s %s\n", "KIND", "NAME", "VERSION", "FILE");
-  for (const auto& p : plugins) {
-    std::printf("%-11s %-16s %-8s %s\n", plugin_kind_name(p.kind), p.name.c_str(),
-                p.version.c_str(), p.file.string().c_str());
+  const PluginScan scan = loader.scan();
+  const std::vector<std::string> header{"KIND", "NAME", "VERSION", "FILE"};
+  std::vector<std::vector<std::string>> rows{header};
+  for (const auto& p : scan.plugins)
+    rows.push_back({plugin_kind_name(p.kind), p.name, p.version, p.file.string()});
+  std::vector<std::size_t> widths(header.size(), 0);
+  for (const auto& row : rows) {
+    for (std::size_t c = 0; c < row.size(); ++c)
+      widths[c] = std::max(widths[c], row[c].size());
+  }
+  for (const auto& row : rows) {
+    // Columns as wide as their longest entry, two spaces apart; the last one unpadded.
+    std::string line;
+    for (std::size_t c = 0; c + 1 < row.size(); ++c)
+      line += fmt::format("{:<{}}  ", row[c], widths[c]);
+    line += row.back();
+    std::printf("%s\n", line.c_str());
+  }
+  if (!scan.unusable.empty()) {
+    std::printf("\nunusable (skipped):\n");
+    for (const auto& file : scan.unusable)
+      std::printf("  %s: %s\n", file.file.string().c_str(), file.problem.c_str());
   }
   std::printf("\nsearched:");
   for (const auto& d : loader.search_directories())

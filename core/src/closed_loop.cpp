@@ -20,6 +20,18 @@ std::size_t max_delay(const LoopSettings& loop, const Plant& plant) {
   return *std::max_element(loop.input_delay.begin(), loop.input_delay.end());
 }
 
+// The History buffers are sized from what the controller asks for: a plugin asking for 1e12
+// steps is refused here rather than by an allocation failure.
+std::size_t checked_history_depth(const PluginPtr<Controller>& controller) {
+  const std::size_t depth = controller->history_depth();
+  if (depth > ClosedLoop::kMaxHistoryDepth) {
+    throw PluginFailure(fmt::format(
+        "{}: history_depth() is {}, more than the {} steps the closed loop keeps at most",
+        controller.site().label(), depth, ClosedLoop::kMaxHistoryDepth));
+  }
+  return std::max<std::size_t>(1, depth);
+}
+
 }  // namespace
 
 ClosedLoop::ClosedLoop(const Plant& plant, const LoopSettings& loop,
@@ -28,6 +40,7 @@ ClosedLoop::ClosedLoop(const Plant& plant, const LoopSettings& loop,
       loop_(loop),
       integrator_(make_integrator(plant, integrator)),
       controller_(std::move(controller)),
+      plant_site_(plugin_site_of(plant)),
       random_(0),
       state_(plant.state_count()),
       measurement_(plant.state_count()),
@@ -36,9 +49,8 @@ ClosedLoop::ClosedLoop(const Plant& plant, const LoopSettings& loop,
       inputs_(plant.input_count()),
       previous_inputs_(plant.input_count()),
       disturbances_(plant.disturbance_count()),
-      measurements_(std::max<std::size_t>(1, controller_->history_depth()), plant.state_count()),
-      shown_setpoints_(std::max<std::size_t>(1, controller_->history_depth()),
-                       loop.controlled_states.size()),
+      measurements_(checked_history_depth(controller_), plant.state_count()),
+      shown_setpoints_(measurements_.depth(), loop.controlled_states.size()),
       max_input_delay_(max_delay(loop, plant)),
       past_inputs_(std::max<std::size_t>(1, max_input_delay_), plant.input_count()),
       delayed_inputs_(plant.input_count()) {}
@@ -57,6 +69,11 @@ std::vector<std::string> ClosedLoop::trajectory_columns() const {
     columns.push_back(s);
   columns.push_back("cost");
   return columns;
+}
+
+std::string ClosedLoop::describe(const EpisodePosition& position) {
+  return fmt::format("scenario '{}', sub-episode {}, step {}", position.scenario,
+                     position.sub_episode, position.step);
 }
 
 EpisodeResult ClosedLoop::run(const Scenario& scenario, std::uint64_t seed, bool with_noise,
@@ -121,12 +138,16 @@ double ClosedLoop::run_sub_episode(const Scenario& scenario, std::size_t index, 
   const PlantInputs held{
       delayed ? std::span<const double>(delayed_inputs_) : std::span<const double>(inputs_),
       disturbances_, loop_.parameters};
-  const std::size_t signal_count = controller_->signal_names().size();
+  const std::size_t signal_count = record ? controller_->signal_names().size() : 0;
   if (record)
     row_.assign(record->columns().size(), 0.0);
+  position_ = EpisodePosition{scenario.name, index, 0};
 
   Controller& controller = *controller_;
-  controller.reset();
+  {
+    const PluginCallScope scope(controller_.site(), "reset()", &position_);
+    controller.reset();
+  }
   // The integrator may carry a step size from interval to interval; starting each sub-episode
   // afresh keeps its result independent of what this worker ran before (training's 1 = N
   // threads guarantee).
@@ -136,6 +157,7 @@ double ClosedLoop::run_sub_episode(const Scenario& scenario, std::size_t index, 
   std::size_t step = 0;
   try {
     for (step = 0; step < sub.steps; ++step) {
+      position_.step = step;
       for (std::size_t j = 0; j < controlled; ++j)
         setpoint_[j] = sub.setpoints[j].at(step);
       for (std::size_t j = 0; j < disturbances_.size(); ++j) {
@@ -166,12 +188,16 @@ double ClosedLoop::run_sub_episode(const Scenario& scenario, std::size_t index, 
                                     step, time, loop_.dt);
       std::copy(previous_inputs_.begin(), previous_inputs_.end(), inputs_.begin());
       try {
+        const PluginCallScope scope(controller_.site(), "compute()", &position_);
         controller.compute(observation, inputs_);
       } catch (const std::exception& e) {
+        throw PluginFailure(fmt::format("{} failed in {}: {}", controller_.site().label(),
+                                        describe(position_), e.what()));
+      } catch (...) {
         throw PluginFailure(
-            fmt::format("controller plugin '{}' failed in scenario '{}', "
-                        "sub-episode {}, step {}: {}",
-                        controller_.plugin_name(), scenario.name, index, step, e.what()));
+            fmt::format("{} threw a non-standard exception (not derived from "
+                        "std::exception) in {}",
+                        controller_.site().label(), describe(position_)));
       }
       if (step < loop_.warmup_steps) {
         std::copy(loop_.warmup_inputs.begin(), loop_.warmup_inputs.end(), inputs_.begin());
@@ -195,7 +221,21 @@ double ClosedLoop::run_sub_episode(const Scenario& scenario, std::size_t index, 
         }
         past_inputs_.push(inputs_);
       }
-      integrator_->advance(held, time, loop_.dt, state_);
+      try {
+        const PluginCallScope scope(*plant_site_, "derivatives() or jacobian()", &position_);
+        integrator_->advance(held, time, loop_.dt, state_);
+      } catch (const IntegrationError&) {
+        throw;
+      } catch (const std::exception& e) {
+        // Integrators rethrow what the plant threw, after their C frames.
+        throw PluginFailure(fmt::format("{} failed in {}: {}", plant_site_->label(),
+                                        describe(position_), e.what()));
+      } catch (...) {
+        throw PluginFailure(
+            fmt::format("{} threw a non-standard exception (not derived from "
+                        "std::exception) in {}",
+                        plant_site_->label(), describe(position_)));
+      }
       if (loop_.check_state_ranges)
         check_state_ranges(time);
       if (noise_enters_state)
@@ -215,6 +255,11 @@ double ClosedLoop::run_sub_episode(const Scenario& scenario, std::size_t index, 
         for (double v : disturbances_)
           row_[c++] = v;
         const auto signals = controller.signals();
+        if (signals.size() != signal_count) {
+          throw PluginFailure(fmt::format(
+              "{}: signals() returned {} values in {}, but signal_names() names {}",
+              controller_.site().label(), signals.size(), describe(position_), signal_count));
+        }
         for (std::size_t s = 0; s < signal_count; ++s)
           row_[c++] = signals[s];
         row_[c++] = cost;
@@ -227,13 +272,6 @@ double ClosedLoop::run_sub_episode(const Scenario& scenario, std::size_t index, 
   } catch (const IntegrationError& e) {
     throw IntegrationError(fmt::format("scenario '{}', sub-episode {}, step {}: {}", scenario.name,
                                        index, step, e.what()));
-  } catch (const PluginError&) {
-    throw;
-  } catch (const std::exception& e) {
-    // Only the plant's derivatives can throw from here: integrators rethrow what they caught.
-    throw PluginFailure(
-        fmt::format("the plant failed in scenario '{}', sub-episode {}, step {}: {}", scenario.name,
-                    index, step, e.what()));
   }
   return total;
 }

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "gainsched/crash_report.hpp"
 #include "gainsched/history.hpp"
 #include "gainsched/integrator.hpp"
 #include "gainsched/loop_settings.hpp"
@@ -32,6 +33,9 @@ struct EpisodeResult {
 
 class ClosedLoop {
  public:
+  /// The most steps of history a controller may ask for (Controller::history_depth()).
+  static constexpr std::size_t kMaxHistoryDepth = 1'000'000;
+
   /// `plant` and `loop` must outlive the ClosedLoop.
   ClosedLoop(const Plant& plant, const LoopSettings& loop, const IntegratorSettings& integrator,
              PluginPtr<Controller> controller);
@@ -57,11 +61,16 @@ class ClosedLoop {
                          bool with_noise, Trajectory* record);
   void add_noise(std::span<double> values);
   void check_state_ranges(double time) const;
+  /// "scenario '<name>', sub-episode <i>, step <k>", for messages.
+  static std::string describe(const EpisodePosition& position);
 
   const Plant& plant_;
   const LoopSettings& loop_;
   std::unique_ptr<Integrator> integrator_;
   PluginPtr<Controller> controller_;
+  std::shared_ptr<const PluginSite> plant_site_;
+  // Where the episode is, for messages and the crash report (crash_report.hpp).
+  EpisodePosition position_;
   Random random_;
   // Work buffers, sized once.
   std::vector<double> state_;

@@ -32,13 +32,18 @@ namespace gs {
 
 class Experiment;
 
+/// The evaluation budget of a training whose `evaluations` is 0 (the optimizer's settings decide
+/// when it ends): the optimizer is started with it, and the trainer refuses a batch beyond it.
+inline constexpr std::size_t kMaxTrainingEvaluations = 10'000'000;
+
 /// A controller's `training:` section, with a named budget applied.
 struct TrainingSpec {
   std::string optimizer;  ///< plugin name or path
   ConfigNode optimizer_settings = ConfigNode::parse("{}", "(no settings)");  ///< `settings:`
   std::vector<std::string> scenarios;
   std::size_t episodes = 1;
-  /// Cost evaluations allowed; 0 lets the optimizer's own settings decide when it ends.
+  /// Cost evaluations allowed; 0 lets the optimizer's own settings decide when it ends, within
+  /// kMaxTrainingEvaluations.
   std::size_t evaluations = 0;
   bool noise = true;
   /// The cost of an evaluation whose integration failed (it is counted and reported).

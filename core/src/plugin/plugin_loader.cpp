@@ -1,8 +1,13 @@
 // The only file that talks to Boost.DLL: a Boost upgrade touches this file alone.
 #include "gainsched/plugin_loader.hpp"
 
+#include <dlfcn.h>
+
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
+#include <exception>
+#include <mutex>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -10,8 +15,10 @@
 #include <boost/dll/runtime_symbol_info.hpp>
 #include <boost/dll/shared_library.hpp>
 
+#include "elf_check.hpp"
 #include "gainsched/config.hpp"
 #include "gainsched/error.hpp"
+#include "plugin_probe.hpp"
 
 namespace gs {
 
@@ -32,6 +39,8 @@ const char* plugin_kind_name(PluginKind kind) {
 struct PluginLoader::Library {
   boost::dll::shared_library library;
   PluginInfo info;
+  std::unique_ptr<PluginSite> site;  // once the descriptor is read
+  const void* base = nullptr;        // where the library is mapped, for plugin_site_of
 };
 
 namespace {
@@ -51,6 +60,49 @@ bool looks_like_path(std::string_view name_or_path) {
 std::string describe_plugin(const PluginInfo& info) {
   return fmt::format("{} plugin '{}' ({})", plugin_kind_name(info.kind), info.name,
                      info.file.string());
+}
+
+// Every library opened by any loader and still loaded, so that an object can be traced back to
+// its plugin (plugin_site_of).
+struct OpenedLibrary {
+  std::weak_ptr<const void> handle;
+  const void* base = nullptr;
+  const PluginSite* site = nullptr;
+};
+std::mutex g_libraries_mutex;
+std::vector<OpenedLibrary> g_libraries;
+
+// Throws unless `info`, read from the descriptor of `file`, is of this ABI and a known kind.
+void check_descriptor(const PluginInfo& info, const fs::path& file) {
+  // The ABI version is the descriptor's first field, so it can be read whatever the version.
+  if (info.abi_version != kAbiVersion) {
+    throw PluginAbiError(fmt::format(
+        "'{}' was built against gainsched ABI version {}, but this gainsched ({}) has ABI "
+        "version {}: rebuild the plugin against this version",
+        file.string(), info.abi_version, kVersion, kAbiVersion));
+  }
+  if (std::find(std::begin(kAllKinds), std::end(kAllKinds), info.kind) == std::end(kAllKinds)) {
+    throw PluginError(fmt::format("'{}' declares an unknown plugin kind {}", file.string(),
+                                  static_cast<std::uint32_t>(info.kind)));
+  }
+}
+
+void check_elf(const fs::path& file) {
+  const std::string problem = detail::elf_problem(file);
+  if (!problem.empty())
+    throw PluginError(fmt::format("'{}' is not a usable plugin file: {}", file.string(), problem));
+}
+
+// A static initialiser that throws ends the process inside dlopen(); this names the file first
+// (the crash report then adds where the engine was). Set only around the in-process dlopen().
+std::string g_loading_file;
+[[noreturn]] void report_throwing_static_initialiser() {
+  const std::string message = fmt::format(
+      "error: plugin file '{}': a static initialiser threw {} while it was being loaded; a plugin "
+      "must not throw before its factory is called\n",
+      g_loading_file, detail::escaping_exception());
+  std::fputs(message.c_str(), stderr);
+  std::abort();
 }
 
 }  // namespace
@@ -99,13 +151,22 @@ std::shared_ptr<PluginLoader::Library> PluginLoader::open_file(const fs::path& f
       it = opened_.erase(it);
     }
   }
+  check_elf(canonical);
   auto library = std::make_shared<Library>();
-  try {
-    library->library.load(boost::dll::fs::path(canonical.string()),
-                          boost::dll::load_mode::rtld_now | boost::dll::load_mode::rtld_local);
-  } catch (const std::exception& e) {
-    throw PluginError(
-        fmt::format("cannot load '{}' as a plugin: {}", canonical.string(), e.what()));
+  {
+    const PluginSite loading("plugin file", canonical.string());
+    const PluginCallScope scope(loading, "its static initialisers (being loaded)");
+    g_loading_file = canonical.string();
+    const std::terminate_handler previous = std::set_terminate(report_throwing_static_initialiser);
+    try {
+      library->library.load(boost::dll::fs::path(canonical.string()),
+                            boost::dll::load_mode::rtld_now | boost::dll::load_mode::rtld_local);
+    } catch (const std::exception& e) {
+      std::set_terminate(previous);
+      throw PluginError(
+          fmt::format("cannot load '{}' as a plugin: {}", canonical.string(), e.what()));
+    }
+    std::set_terminate(previous);
   }
   if (!library->library.has(kDescriptorSymbol)) {
     throw PluginError(
@@ -113,28 +174,31 @@ std::shared_ptr<PluginLoader::Library> PluginLoader::open_file(const fs::path& f
                     "plugin's source with a GAINSCHED_EXPORT_... macro)",
                     canonical.string(), kDescriptorSymbol));
   }
-  const PluginDescriptor* descriptor =
-      library->library.get<const PluginDescriptor*()>(kDescriptorSymbol)();
+  auto& describe = library->library.get<const PluginDescriptor*()>(kDescriptorSymbol);
+  const PluginDescriptor* descriptor = describe();
   if (descriptor == nullptr) {
     throw PluginError(fmt::format("'{}' returned no plugin descriptor", canonical.string()));
   }
-  // The ABI version is the descriptor's first field, so it can be read whatever the version.
-  if (descriptor->abi_version != kAbiVersion) {
-    throw PluginAbiError(fmt::format(
-        "'{}' was built against gainsched ABI version {}, but this gainsched ({}) has ABI "
-        "version {}: rebuild the plugin against this version",
-        canonical.string(), descriptor->abi_version, kVersion, kAbiVersion));
-  }
   library->info.abi_version = descriptor->abi_version;
-  library->info.kind = descriptor->kind;
-  library->info.name = descriptor->name ? descriptor->name : "";
-  library->info.version = descriptor->version ? descriptor->version : "";
-  library->info.summary = descriptor->summary ? descriptor->summary : "";
   library->info.file = canonical;
-  if (std::find(std::begin(kAllKinds), std::end(kAllKinds), library->info.kind) ==
-      std::end(kAllKinds)) {
-    throw PluginError(fmt::format("'{}' declares an unknown plugin kind {}", canonical.string(),
-                                  static_cast<std::uint32_t>(library->info.kind)));
+  if (descriptor->abi_version == kAbiVersion) {
+    library->info.kind = descriptor->kind;
+    library->info.name = descriptor->name ? descriptor->name : "";
+    library->info.version = descriptor->version ? descriptor->version : "";
+    library->info.summary = descriptor->summary ? descriptor->summary : "";
+  }
+  check_descriptor(library->info, canonical);
+  library->site = std::make_unique<PluginSite>(
+      fmt::format("{} plugin '{}'", plugin_kind_name(library->info.kind), library->info.name),
+      canonical.string());
+  Dl_info where{};
+  if (::dladdr(reinterpret_cast<const void*>(&describe), &where) != 0)
+    library->base = where.dli_fbase;
+  {
+    const std::lock_guard lock(g_libraries_mutex);
+    std::erase_if(g_libraries, [](const OpenedLibrary& l) { return l.handle.expired(); });
+    g_libraries.push_back(
+        {std::shared_ptr<const void>(library), library->base, library->site.get()});
   }
   opened_.emplace_back(canonical, library);
   return library;
@@ -201,8 +265,8 @@ PluginInfo PluginLoader::find(PluginKind kind, std::string_view name_or_path) {
   return open(kind, name_or_path)->info;
 }
 
-std::vector<PluginInfo> PluginLoader::discover() {
-  std::vector<PluginInfo> found;
+PluginScan PluginLoader::scan() {
+  PluginScan result;
   for (const auto& directory : search_directories()) {
     std::error_code ec;
     if (!fs::is_directory(directory, ec))
@@ -216,17 +280,51 @@ std::vector<PluginInfo> PluginLoader::discover() {
     }
     std::sort(files.begin(), files.end());
     for (const auto& file : files) {
-      try {
-        found.push_back(open_file(file)->info);
-      } catch (const PluginError&) {
-        // Not a loadable plugin (or a stale build): listing goes on without it.
+      // Probed in a child: a candidate whose loading crashes or throws ends the child only.
+      std::string problem = detail::elf_problem(file);
+      if (problem.empty()) {
+        auto probed = detail::probe_plugin(file);
+        problem = probed.problem;
+        if (problem.empty()) {
+          try {
+            check_descriptor(probed.info, file);
+            probed.info.file = fs::weakly_canonical(file);
+            result.plugins.push_back(std::move(probed.info));
+          } catch (const PluginError& e) {
+            problem = e.what();
+          }
+        }
       }
+      if (!problem.empty())
+        result.unusable.push_back({file, problem});
     }
   }
-  std::stable_sort(found.begin(), found.end(), [](const PluginInfo& a, const PluginInfo& b) {
-    return std::tie(a.kind, a.name) < std::tie(b.kind, b.name);
-  });
-  return found;
+  std::stable_sort(result.plugins.begin(), result.plugins.end(),
+                   [](const PluginInfo& a, const PluginInfo& b) {
+                     return std::tie(a.kind, a.name) < std::tie(b.kind, b.name);
+                   });
+  return result;
+}
+
+std::vector<PluginInfo> PluginLoader::discover() {
+  return scan().plugins;
+}
+
+std::shared_ptr<const PluginSite> plugin_site_of(const Plant& plant) {
+  // A polymorphic object starts with its vtable pointer, and the vtable lies in the library that
+  // defines the class.
+  const void* vtable = *reinterpret_cast<const void* const*>(&plant);
+  Dl_info where{};
+  if (::dladdr(vtable, &where) != 0) {
+    const std::lock_guard lock(g_libraries_mutex);
+    for (const auto& library : g_libraries) {
+      if (library.base != where.dli_fbase)
+        continue;
+      if (auto handle = library.handle.lock())
+        return std::shared_ptr<const PluginSite>(std::move(handle), library.site);
+    }
+  }
+  return std::make_shared<const PluginSite>("the plant", "");
 }
 
 namespace {
@@ -242,6 +340,7 @@ PluginPtr<Base> create_from(const std::shared_ptr<Library>& library, const Args&
   auto& factory = library->library.template get<Factory>(kFactorySymbol);
   std::unique_ptr<Base> object;
   try {
+    const PluginCallScope scope(*library->site, "its factory");
     object = factory(args);
   } catch (const ConfigError& e) {
     throw ConfigError(fmt::format("{} (reported by {} plugin '{}')", e.what(),
@@ -250,25 +349,20 @@ PluginPtr<Base> create_from(const std::shared_ptr<Library>& library, const Args&
     throw PluginFailure(fmt::format("{}: its factory threw: {}", describe_plugin(info), e.what()));
   } catch (...) {
     throw PluginFailure(
-        fmt::format("{}: its factory threw a non-standard exception", describe_plugin(info)));
+        fmt::format("{}: its factory threw a non-standard exception (not derived "
+                    "from std::exception)",
+                    describe_plugin(info)));
   }
   if (!object)
     throw PluginFailure(fmt::format("{}: its factory returned nothing", describe_plugin(info)));
-  return PluginPtr<Base>(std::shared_ptr<const void>(library), std::move(object), info.name);
+  return PluginPtr<Base>(std::shared_ptr<const void>(library), std::move(object), info.name,
+                         std::shared_ptr<const PluginSite>(library, library->site.get()));
 }
 
 }  // namespace
 
 PluginPtr<Plant> PluginLoader::create_plant(std::string_view name_or_path, const PlantArgs& args) {
-  const auto library = open(PluginKind::plant, name_or_path);
-  auto plant = create_from<Plant>(library, args);
-  // Checked once here so that every header, plot and summary can print the unit as it is.
-  if (!is_time_unit(plant->time_unit())) {
-    throw PluginFailure(fmt::format("{}: time_unit() is '{}', expected one of {}",
-                                    describe_plugin(library->info), plant->time_unit(),
-                                    fmt::join(kTimeUnits, ", ")));
-  }
-  return plant;
+  return create_from<Plant>(open(PluginKind::plant, name_or_path), args);
 }
 
 PluginPtr<Controller> PluginLoader::create_controller(std::string_view name_or_path,
@@ -282,15 +376,22 @@ PluginPtr<Optimizer> PluginLoader::create_optimizer(std::string_view name_or_pat
 }
 
 PluginPtr<Controller> clone_controller(const PluginPtr<Controller>& controller) {
+  std::unique_ptr<Controller> copy;
   try {
-    auto copy = controller->clone();
-    if (!copy)
-      throw Error("clone() returned nothing");
-    return controller.adopt(std::move(copy));
+    const PluginCallScope scope(controller.site(), "clone()");
+    copy = controller->clone();
   } catch (const std::exception& e) {
-    throw PluginFailure(fmt::format("controller plugin '{}': clone failed: {}",
-                                    controller.plugin_name(), e.what()));
+    throw PluginFailure(fmt::format("{}: clone failed: {}", controller.site().label(), e.what()));
+  } catch (...) {
+    throw PluginFailure(
+        fmt::format("{}: clone failed: it threw a non-standard exception (not "
+                    "derived from std::exception)",
+                    controller.site().label()));
   }
+  if (!copy)
+    throw PluginFailure(
+        fmt::format("{}: clone failed: clone() returned nothing", controller.site().label()));
+  return controller.adopt(std::move(copy));
 }
 
 }  // namespace gs

@@ -77,7 +77,8 @@ std::string message_of(const std::exception_ptr& error) {
   } catch (const std::exception& e) {
     return e.what();
   } catch (...) {
-    return "unknown error";
+    // Plugin calls turn these into PluginFailures; one reaching here escaped the engine itself.
+    return "a non-standard exception (not derived from std::exception)";
   }
 }
 
@@ -113,7 +114,29 @@ bool FitnessEvaluator::leads() const {
 }
 
 ParameterSpace FitnessEvaluator::parameter_space() const {
-  return workers_.front()->controller().parameter_space();
+  const PluginPtr<Controller>& controller = workers_.front()->controller_plugin();
+  const std::string_view label = controller.site().label();
+  ParameterSpace space;
+  try {
+    const PluginCallScope scope(controller.site(), "parameter_space()");
+    space = controller->parameter_space();
+  } catch (const std::exception& e) {
+    throw PluginFailure(fmt::format("{} failed in parameter_space(): {}", label, e.what()));
+  }
+  if (space.lower.size() != space.names.size() || space.upper.size() != space.names.size()) {
+    throw PluginFailure(fmt::format(
+        "{}: parameter_space() has {} names, {} lower and {} upper bounds; expected as many of "
+        "each",
+        label, space.names.size(), space.lower.size(), space.upper.size()));
+  }
+  if (space.size() > 0) {
+    try {
+      check_search_box(SearchBox{space.lower, space.upper}, "parameter_space()");
+    } catch (const Error& e) {
+      throw PluginFailure(fmt::format("{}: {}", label, e.what()));
+    }
+  }
+  return space;
 }
 
 std::size_t FitnessEvaluator::failures() const {
@@ -122,7 +145,17 @@ std::size_t FitnessEvaluator::failures() const {
 
 double FitnessEvaluator::fitness(ClosedLoop& loop, const Candidate& candidate, std::size_t batch,
                                  std::size_t member) {
-  loop.controller().set_parameters(candidate);
+  const PluginSite& site = loop.controller_plugin().site();
+  try {
+    const PluginCallScope scope(site, "set_parameters()");
+    loop.controller().set_parameters(candidate);
+  } catch (const std::exception& e) {
+    throw PluginFailure(fmt::format("{} failed in set_parameters(): {}", site.label(), e.what()));
+  } catch (...) {
+    throw PluginFailure(fmt::format(
+        "{} threw a non-standard exception (not derived from std::exception) in set_parameters()",
+        site.label()));
+  }
   double sum = 0.0;
   for (std::size_t episode = 0; episode < spec_.episodes; ++episode) {
     for (std::size_t s = 0; s < scenarios_.size(); ++s) {

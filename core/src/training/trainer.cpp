@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "checked_optimizer.hpp"
 #include "distributed/distributed.hpp"
 #include "gainsched/atomic_file.hpp"
 #include "gainsched/error.hpp"
@@ -60,6 +61,19 @@ TrainingOutcome lead_training(const Experiment& experiment, const std::string& c
                               const TrainingSpec& spec, const TrainingRunOptions& options,
                               FitnessEvaluator& evaluator,
                               std::chrono::steady_clock::time_point started);
+
+// The experiment's loading created this optimizer once already; a look-up failing now (the file
+// went away) is still about what the experiment names: bad input.
+PluginPtr<Optimizer> create_optimizer(const Experiment& experiment, const TrainingSpec& spec) {
+  try {
+    return experiment.loader().create_optimizer(spec.optimizer,
+                                                OptimizerArgs{spec.optimizer_settings});
+  } catch (const PluginFailure&) {
+    throw;
+  } catch (const PluginError& e) {
+    throw ConfigError(fmt::format("training.optimizer: {}", e.what()));
+  }
+}
 
 }  // namespace
 
@@ -211,40 +225,18 @@ TrainingOutcome lead_training(const Experiment& experiment, const std::string& c
                     "has other parameters or bounds than when it was saved",
                     controller));
   }
-  auto optimizer =
-      experiment.loader().create_optimizer(spec.optimizer, OptimizerArgs{spec.optimizer_settings});
-  const std::size_t budget =
-      spec.evaluations == 0 ? std::numeric_limits<std::size_t>::max() : spec.evaluations;
-  const std::string& name = optimizer.plugin_name();
-  const auto plugin_call = [&](const char* what, auto&& call) {
-    try {
-      return call();
-    } catch (const Error&) {
-      throw;
-    } catch (const std::exception& e) {
-      throw PluginFailure(
-          fmt::format("optimizer plugin '{}' failed in {}: {}", name, what, e.what()));
-    }
-  };
-  plugin_call("start", [&] {
-    optimizer->start(SearchBox{space.lower, space.upper}, spec.seed, budget);
-    return 0;
-  });
+  const bool capped = spec.evaluations == 0;
+  CheckedOptimizer optimizer(create_optimizer(experiment, spec), space,
+                             capped ? kMaxTrainingEvaluations : spec.evaluations, capped);
+  const std::string& name = optimizer.name();
+  optimizer.start(spec.seed);
 
   TrainingOutcome outcome;
   outcome.threads = evaluator.threads();
   std::size_t first_batch = 0;
   std::size_t failures_before = 0;
   if (resume) {
-    try {
-      optimizer->load_state(resume->optimizer_state);
-    } catch (const std::exception& e) {
-      // The checkpoint is the input here: one the optimizer refuses is bad input, not a failure.
-      throw ConfigError(
-          fmt::format("optimizer plugin '{}' cannot continue from the checkpoint's "
-                      "state: {}",
-                      name, e.what()));
-    }
+    optimizer.load_state(resume->optimizer_state);
     outcome.curve = resume->curve;
     first_batch = resume->next_batch;
     failures_before = resume->failures;
@@ -256,7 +248,7 @@ TrainingOutcome lead_training(const Experiment& experiment, const std::string& c
     // Asked once up front, so an optimizer that cannot save its state (the pagmo bridge) costs a
     // warning at the start rather than a failed run at the first checkpoint.
     try {
-      (void)optimizer->save_state();
+      (void)optimizer.save_state();
     } catch (const std::exception& e) {
       checkpoints = false;
       if (options.warning) {
@@ -274,7 +266,12 @@ TrainingOutcome lead_training(const Experiment& experiment, const std::string& c
     checkpoint.spec = training_fingerprint(spec);
     checkpoint.parameters = parameters;
     checkpoint.next_batch = next_batch;
-    checkpoint.optimizer_state = plugin_call("save_state", [&] { return optimizer->save_state(); });
+    try {
+      checkpoint.optimizer_state = optimizer.save_state();
+    } catch (const std::exception& e) {
+      throw PluginFailure(
+          fmt::format("optimizer plugin '{}' failed in save_state(): {}", name, e.what()));
+    }
     checkpoint.curve = outcome.curve;
     checkpoint.failures = failures_before + evaluator.failures();
     checkpoint.seconds = elapsed();
@@ -282,30 +279,16 @@ TrainingOutcome lead_training(const Experiment& experiment, const std::string& c
     ++outcome.checkpoints_written;
   };
 
-  for (std::size_t batch = first_batch;
-       !plugin_call("finished", [&] { return optimizer->finished(); }); ++batch) {
-    std::vector<Candidate> candidates = plugin_call("ask", [&] { return optimizer->ask(); });
-    if (candidates.empty())
-      break;
-    for (const auto& c : candidates) {
-      if (c.size() != space.size()) {
-        throw PluginFailure(
-            fmt::format("optimizer plugin '{}' proposed a candidate of {} values "
-                        "for {} parameters",
-                        name, c.size(), space.size()));
-      }
-    }
+  for (std::size_t batch = first_batch; !optimizer.finished(); ++batch) {
+    const std::vector<Candidate> candidates = optimizer.ask();
     const std::vector<double> costs = evaluator.evaluate(candidates, batch);
-    plugin_call("tell", [&] {
-      optimizer->tell(candidates, costs);
-      return 0;
-    });
+    optimizer.tell(candidates, costs);
     LearningCurvePoint point;
     point.batch = batch;
-    point.evaluations = optimizer->evaluations();
+    point.evaluations = optimizer.evaluations();
     point.batch_best = *std::min_element(costs.begin(), costs.end());
     point.batch_median = median(costs);
-    point.best = optimizer->best_cost();
+    point.best = optimizer.best_cost();
     point.seconds = elapsed();
     outcome.curve.push_back(point);
     if (checkpoints && (batch + 1) % spec.checkpoint_every == 0)
@@ -313,9 +296,9 @@ TrainingOutcome lead_training(const Experiment& experiment, const std::string& c
     if (options.progress)
       options.progress(point, spec.evaluations);
   }
-  outcome.best = optimizer->best_candidate();
-  outcome.best_cost = optimizer->best_cost();
-  outcome.evaluations = optimizer->evaluations();
+  outcome.best = optimizer.best_candidate();
+  outcome.best_cost = optimizer.best_cost();
+  outcome.evaluations = optimizer.evaluations();
   outcome.failures = failures_before + evaluator.failures();
   outcome.seconds = elapsed();
   return outcome;

@@ -1,0 +1,48 @@
+// dx/dt = (u - x) / 0.5 until t > 0.25, where its derivatives break the rule `fault` names:
+//   none           keeps every rule
+//   throw          throws std::runtime_error("boom from derivatives")
+//   throw_int      throws an int
+//   abort          calls abort()
+//   null_write     writes through a null pointer (SIGSEGV)
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+
+#include "gainsched/config.hpp"
+#include "gainsched/plugin.hpp"
+
+namespace {
+
+class MisbehavingPlant final : public gs::Plant {
+ public:
+  explicit MisbehavingPlant(const gs::PlantArgs& args)
+      : fault_(args.settings.get_string("fault", "none")) {
+    args.settings.allow_only({"fault"});
+    declare_state({.name = "x", .unit = "1", .description = "x", .initial = 0.0});
+    declare_input(
+        {.name = "u", .unit = "1", .description = "u", .lower = -10, .upper = 10, .nominal = 0});
+  }
+  void derivatives(double t, std::span<const double> x, const gs::PlantInputs& held,
+                   std::span<double> dxdt) const override {
+    if (t > 0.25) {
+      if (fault_ == "throw")
+        throw std::runtime_error("boom from derivatives");
+      if (fault_ == "throw_int")
+        throw 7;
+      if (fault_ == "abort")
+        std::abort();
+      if (fault_ == "null_write")
+        *null_ = 1;
+    }
+    dxdt[0] = (held.inputs[0] - x[0]) / 0.5;
+  }
+
+ private:
+  std::string fault_;
+  int* volatile null_ = nullptr;
+};
+
+}  // namespace
+
+GAINSCHED_EXPORT_PLANT(MisbehavingPlant, "misbehaving", "0.0.1",
+                       "a first-order plant whose derivatives break the rule its settings name")
