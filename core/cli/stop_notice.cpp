@@ -7,6 +7,8 @@
 #include <array>
 #include <cstring>
 
+#include "gainsched/crash_report.hpp"
+
 namespace gs::cli {
 
 namespace {
@@ -17,13 +19,7 @@ std::array<char, 4096> g_text{};
 std::size_t g_length = 0;
 
 void write_all(const char* bytes, std::size_t length) {
-  while (length > 0) {
-    const ssize_t written = ::write(STDERR_FILENO, bytes, length);
-    if (written <= 0)
-      return;
-    bytes += written;
-    length -= static_cast<std::size_t>(written);
-  }
+  write_signal_safe(STDERR_FILENO, {bytes, length});
 }
 
 extern "C" void on_stop(int signal_number) {

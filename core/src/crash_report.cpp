@@ -58,17 +58,7 @@ class ReportBuffer {
     while (n > 0 && length_ < text_.size())
       text_[length_++] = digits[--n];
   }
-  void write_to_stderr() const {
-    const char* bytes = text_.data();
-    std::size_t left = length_;
-    while (left > 0) {
-      const ssize_t written = ::write(STDERR_FILENO, bytes, left);
-      if (written <= 0)
-        return;
-      bytes += written;
-      left -= static_cast<std::size_t>(written);
-    }
-  }
+  void write_to_stderr() const { write_signal_safe(STDERR_FILENO, {text_.data(), length_}); }
 
  private:
   std::array<char, 2048> text_{};
@@ -114,6 +104,15 @@ extern "C" void on_crash(int signal_number) {
 std::array<char, 64 * 1024> g_alternate_stack{};
 
 }  // namespace
+
+void write_signal_safe(int fd, std::string_view bytes) {
+  while (!bytes.empty()) {
+    const ssize_t written = ::write(fd, bytes.data(), bytes.size());
+    if (written <= 0)
+      return;
+    bytes.remove_prefix(static_cast<std::size_t>(written));
+  }
+}
 
 PluginSite::PluginSite(std::string_view label, std::string_view file) {
   append(label);

@@ -33,36 +33,21 @@ set_target_properties(test_plugin_static_throw_plant PROPERTIES
   CXX_VISIBILITY_PRESET hidden)
 list(APPEND test_plugins test_plugin_static_throw_plant)
 
-gainsched_add_test(plugin_loader_test SOURCES plugin_loader_test.cpp)
-add_dependencies(plugin_loader_test ${test_plugins})
-target_compile_definitions(plugin_loader_test PRIVATE
-  GAINSCHED_TEST_PLUGIN_DIR="${GAINSCHED_TEST_PLUGIN_DIR}")
+# A test that loads the test plugins (and may look for the one in its own folder).
+function(test_plugin_test name)
+  gainsched_add_test(${name} SOURCES ${name}.cpp)
+  add_dependencies(${name} ${test_plugins})
+  target_compile_definitions(${name} PRIVATE
+    GAINSCHED_TEST_PLUGIN_DIR="${GAINSCHED_TEST_PLUGIN_DIR}"
+    GAINSCHED_STATIC_THROW_PLUGIN_DIR="${GAINSCHED_STATIC_THROW_PLUGIN_DIR}")
+endfunction()
 
 gainsched_add_test(pid_controller_test SOURCES pid_controller_test.cpp)
-gainsched_add_test(plugin_fault_test SOURCES plugin_fault_test.cpp)
-add_dependencies(plugin_fault_test ${test_plugins})
-target_compile_definitions(plugin_fault_test PRIVATE
-  GAINSCHED_TEST_PLUGIN_DIR="${GAINSCHED_TEST_PLUGIN_DIR}")
-
 gainsched_add_test(policy_evaluation_test SOURCES policy_evaluation_test.cpp)
-
-gainsched_add_test(training_test SOURCES training_test.cpp)
-add_dependencies(training_test ${test_plugins})
-target_compile_definitions(training_test PRIVATE
-  GAINSCHED_TEST_PLUGIN_DIR="${GAINSCHED_TEST_PLUGIN_DIR}")
-
-gainsched_add_test(checkpoint_test SOURCES checkpoint_test.cpp)
-add_dependencies(checkpoint_test ${test_plugins})
-target_compile_definitions(checkpoint_test PRIVATE
-  GAINSCHED_TEST_PLUGIN_DIR="${GAINSCHED_TEST_PLUGIN_DIR}")
-
-# The checks on what plugins hand the engine, bad plugin files, and the crash report.
-gainsched_add_test(plugin_contract_test SOURCES plugin_contract_test.cpp)
-add_dependencies(plugin_contract_test ${test_plugins})
-target_compile_definitions(plugin_contract_test PRIVATE
-  GAINSCHED_TEST_PLUGIN_DIR="${GAINSCHED_TEST_PLUGIN_DIR}")
-gainsched_add_test(plugin_file_test SOURCES plugin_file_test.cpp)
-add_dependencies(plugin_file_test ${test_plugins})
-target_compile_definitions(plugin_file_test PRIVATE
-  GAINSCHED_TEST_PLUGIN_DIR="${GAINSCHED_TEST_PLUGIN_DIR}"
-  GAINSCHED_STATIC_THROW_PLUGIN_DIR="${GAINSCHED_STATIC_THROW_PLUGIN_DIR}")
+test_plugin_test(plugin_loader_test)
+test_plugin_test(plugin_fault_test)
+test_plugin_test(training_test)
+test_plugin_test(checkpoint_test)
+# The checks on what plugins hand the engine; bad plugin files, look-ups and the crash report.
+test_plugin_test(plugin_contract_test)
+test_plugin_test(plugin_file_test)

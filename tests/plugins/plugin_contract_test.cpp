@@ -24,14 +24,16 @@ std::unique_ptr<Experiment> experiment(const std::string& plant_fault,
                                        const std::string& optimizer_fault,
                                        const std::string& evaluations = "evaluations: 20") {
   return Experiment::parse(std::string("plugin_paths: [\"") + GAINSCHED_TEST_PLUGIN_DIR + R"("]
-plant: {plugin: misbehaving, settings: {fault: )" + plant_fault + R"(}}
+plant: {plugin: misbehaving, settings: {fault: )" +
+                               plant_fault + R"(}}
 integrator: {method: dopri5}
 loop: {dt: 0.1, controlled: [x]}
 scenarios: {s1: {steps: 10, setpoints: {x: 1.0}}}
 controllers:
   p:
     plugin: misbehaving_controller
-    settings: {fault: )" + controller_fault + R"(}
+    settings: {fault: )" + controller_fault +
+                               R"(}
     training: {optimizer: misbehaving, settings: {fault: )" +
                                optimizer_fault + "}, scenarios: [s1], " + evaluations + R"(}
 )",

@@ -72,9 +72,9 @@ simulate: {controller: p, scenario: s1}
 
   // Runs the CLI; the status is 128 + the signal when a signal ended it.
   testing::CommandResult cli(const std::string& arguments, const std::string& environment = "") {
-    auto result = testing::run_shell("cd '" + folder_.string() + "' && " + kSanitizerOptions +
-                                     environment + " '" + GAINSCHED_CLI + "' " + arguments +
-                                     " 2>&1; echo \"status=$?\"");
+    auto result =
+        testing::run_shell("cd '" + folder_.string() + "' && " + kSanitizerOptions + environment +
+                           " '" + GAINSCHED_CLI + "' " + arguments + " 2>&1; echo \"status=$?\"");
     const auto at = result.output.rfind("status=");
     result.status = std::stoi(result.output.substr(at + 7));
     result.output.erase(at);
@@ -94,8 +94,9 @@ TEST_F(PluginFileTest, TheElfCheckNamesWhatIsWrongWithAFile) {
                            [](const PluginInfo& p) { return p.name == "truncated"; }));
   ASSERT_EQ(scan.unusable.size(), 2U);
   EXPECT_EQ(scan.unusable[0].file.filename(), "gainsched-plant-junk.so");
-  EXPECT_EQ(scan.unusable[0].problem, "it is 14 bytes long, shorter than an ELF header (64 bytes): "
-                                      "not a shared library, or a truncated copy");
+  EXPECT_EQ(scan.unusable[0].problem,
+            "it is 14 bytes long, shorter than an ELF header (64 bytes): "
+            "not a shared library, or a truncated copy");
   EXPECT_EQ(scan.unusable[1].file.filename(), "gainsched-plant-truncated.so");
   EXPECT_THAT(scan.unusable[1].problem, HasSubstr("it is 3000 bytes long, but its "));
   EXPECT_THAT(scan.unusable[1].problem, HasSubstr("(a truncated or partially copied file?)"));
@@ -111,7 +112,8 @@ TEST_F(PluginFileTest, TheElfCheckNamesWhatIsWrongWithAFile) {
 
 TEST_F(PluginFileTest, ATruncatedPluginIsListedAsUnusableAndTheListingGoesOn) {
   const fs::path truncated = truncated_plugin(3000);
-  const auto listing = cli("plugins", "GAINSCHED_PLUGIN_PATH='" + (folder_ / "junk").string() + "'");
+  const auto listing =
+      cli("plugins", "GAINSCHED_PLUGIN_PATH='" + (folder_ / "junk").string() + "'");
   EXPECT_EQ(listing.status, 0) << listing.output;
   EXPECT_THAT(listing.output, HasSubstr("\nunusable (skipped):\n  " + truncated.string() +
                                         ": it is 3000 bytes long, but its "));
@@ -144,19 +146,18 @@ TEST_F(PluginFileTest, AThrowingStaticInitialiserIsListedAsUnusable) {
 }
 
 TEST_F(PluginFileTest, LoadingAThrowingStaticInitialiserNamesTheFile) {
-  const auto result = cli("validate '" + experiment(kStaticThrowPlugins +
-                                                    "/gainsched-plant-static_throw.so")
-                                             .string() +
-                          "'");
+  const auto result =
+      cli("validate '" +
+          experiment(kStaticThrowPlugins + "/gainsched-plant-static_throw.so").string() + "'");
   EXPECT_EQ(result.status, 128 + SIGABRT) << result.output;
   EXPECT_THAT(result.output,
               HasSubstr("error: plugin file '" + kStaticThrowPlugins +
                         "/gainsched-plant-static_throw.so': a static initialiser threw "
                         "std::runtime_error (static init) while it was being loaded"));
-  EXPECT_THAT(result.output, HasSubstr("gainsched: SIGABRT (abort) inside plugin file (" +
-                                       kStaticThrowPlugins +
-                                       "/gainsched-plant-static_throw.so), in its static "
-                                       "initialisers (being loaded)"));
+  EXPECT_THAT(result.output,
+              HasSubstr("gainsched: SIGABRT (abort) inside plugin file (" + kStaticThrowPlugins +
+                        "/gainsched-plant-static_throw.so), in its static "
+                        "initialisers (being loaded)"));
 }
 
 TEST_F(PluginFileTest, LongNamesKeepTheListingAligned) {
@@ -183,16 +184,15 @@ TEST_F(PluginFileTest, APlantThatAbortsIsNamedByTheCrashReport) {
   const auto result = cli("simulate '" + experiment("misbehaving", "{fault: abort}").string() +
                           "' --noise off --out out");
   EXPECT_EQ(result.status, 128 + SIGABRT) << result.output;
-  EXPECT_THAT(result.output,
-              HasSubstr("gainsched: SIGABRT (abort) inside plant plugin 'misbehaving' (" +
-                        kTestPlugins +
-                        "/gainsched-plant-misbehaving.so), in derivatives() or jacobian(), "
-                        "scenario 's1', sub-episode 0, step 2\n"));
+  EXPECT_THAT(
+      result.output,
+      HasSubstr("gainsched: SIGABRT (abort) inside plant plugin 'misbehaving' (" + kTestPlugins +
+                "/gainsched-plant-misbehaving.so), in derivatives() or jacobian(), "
+                "scenario 's1', sub-episode 0, step 2\n"));
 }
 
 TEST_F(PluginFileTest, APlantThatDereferencesNullIsNamedByTheCrashReport) {
-  const auto result = cli("simulate '" +
-                          experiment("misbehaving", "{fault: null_write}").string() +
+  const auto result = cli("simulate '" + experiment("misbehaving", "{fault: null_write}").string() +
                           "' --noise off --out out");
   EXPECT_EQ(result.status, 128 + SIGSEGV) << result.output;
   EXPECT_THAT(result.output, HasSubstr("gainsched: SIGSEGV (invalid memory access) inside plant "
@@ -201,11 +201,11 @@ TEST_F(PluginFileTest, APlantThatDereferencesNullIsNamedByTheCrashReport) {
 }
 
 TEST_F(PluginFileTest, AControllerThatAbortsIsNamedByTheCrashReport) {
-  const auto result =
-      cli("simulate '" +
-          experiment("misbehaving", "{}", "plugin: misbehaving_controller, settings: {fault: abort}")
-              .string() +
-          "' --noise off --out out");
+  const auto result = cli(
+      "simulate '" +
+      experiment("misbehaving", "{}", "plugin: misbehaving_controller, settings: {fault: abort}")
+          .string() +
+      "' --noise off --out out");
   EXPECT_EQ(result.status, 128 + SIGABRT) << result.output;
   EXPECT_THAT(result.output, HasSubstr("gainsched: SIGABRT (abort) inside controller plugin "
                                        "'misbehaving_controller' ("));

@@ -62,6 +62,10 @@ class PluginCallScope {
 /// tests and messages.
 std::string_view current_plugin_call();
 
+/// Writes all of `bytes` to `fd` with write(2), retrying short writes; gives up on an error.
+/// Async-signal-safe, for signal handlers and forked children.
+void write_signal_safe(int fd, std::string_view bytes);
+
 /// Installs the handlers (once; later calls do nothing). A handler writes the report with
 /// write(2) only, then restores the default action and re-raises, so the exit status is the
 /// signal's. The main thread gets an alternate signal stack, so a plugin's stack overflow is

@@ -21,6 +21,7 @@
 
 #include <fmt/format.h>
 
+#include "gainsched/crash_report.hpp"
 #include "gainsched/plugin.hpp"
 
 namespace gs::detail {
@@ -30,22 +31,13 @@ namespace {
 // The child's answer: fields separated by '\0', the first "ok" or "error".
 int g_answer_fd = -1;
 
-void write_all(int fd, std::string_view bytes) {
-  while (!bytes.empty()) {
-    const ssize_t written = ::write(fd, bytes.data(), bytes.size());
-    if (written <= 0)
-      return;
-    bytes.remove_prefix(static_cast<std::size_t>(written));
-  }
-}
-
 void answer(std::initializer_list<std::string_view> fields) {
   std::string message;
   for (const auto field : fields) {
     message += field;
     message += '\0';
   }
-  write_all(g_answer_fd, message);
+  write_signal_safe(g_answer_fd, message);
 }
 
 std::string demangled(const char* name) {
