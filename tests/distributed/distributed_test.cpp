@@ -221,8 +221,9 @@ TEST_F(DistributedTest, APluginThatFailsToLoadOnOneRankEndsTheRunWithItsMessage)
       mpirun(2) + train + " : -n 1 env GAINSCHED_PLUGIN_PATH=" + broken.string() + " " + train);
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_THAT(r.output, HasSubstr("error: rank 2 of 3 failed while loading the experiment: " +
-                                  experiment_ + ":4:13: controllers.cirl.plugin: cannot load '" +
-                                  (broken / "gainsched-controller-cirl.so").string()));
+                                  experiment_ + ":4:13: controllers.cirl.plugin: '" +
+                                  (broken / "gainsched-controller-cirl.so").string() +
+                                  "' is not a usable plugin file: it is 20 bytes long"));
   EXPECT_THAT(r.output, Not(HasSubstr("MPI_ABORT")));
   EXPECT_FALSE(fs::exists(out_ / "t" / "policy.json"));
 }
@@ -238,9 +239,10 @@ TEST_F(DistributedTest, APluginThatFailsToLoadOnRankZeroEndsEveryRank) {
   const CommandResult r = shell(mpirun(1) + "env GAINSCHED_PLUGIN_PATH=" + broken.string() + " " +
                                 train + " : -n 2 " + train);
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_THAT(r.output, HasSubstr("error: " + experiment_ +
-                                  ":6:18: controllers.cirl.training.optimizer: cannot load '" +
-                                  (broken / "gainsched-optimizer-pso.so").string()));
+  EXPECT_THAT(r.output,
+              HasSubstr("error: " + experiment_ + ":6:18: controllers.cirl.training.optimizer: '" +
+                        (broken / "gainsched-optimizer-pso.so").string() +
+                        "' is not a usable plugin file: it is 20 bytes long"));
   EXPECT_THAT(r.output, Not(HasSubstr("rank 1")));
   EXPECT_THAT(r.output, Not(HasSubstr("MPI_ABORT")));
 }
@@ -264,9 +266,9 @@ TEST_F(DistributedTest, APluginThatThrowsDuringEvaluationOnOneRankEndsTheTrainin
   const CommandResult r =
       shell(mpirun(2) + train + " : -n 1 env GAINSCHED_TEST_FAULTY_NODE=1 " + train);
   EXPECT_EQ(r.status, 1) << r.output;
-  EXPECT_THAT(r.output, HasSubstr("error: rank 2 of 3: the plant failed in scenario 'step', "
-                                  "sub-episode 0, step 0: the model library of this node is "
-                                  "missing"));
+  EXPECT_THAT(r.output, HasSubstr("error: rank 2 of 3: plant plugin 'faulty_node' failed in "
+                                  "scenario 'step', sub-episode 0, step 0: the model library of "
+                                  "this node is missing"));
   EXPECT_EQ(count(r.output, "error:"), 1u) << r.output;
   EXPECT_FALSE(fs::exists(out_ / "t" / "policy.json"));
 }
@@ -281,11 +283,13 @@ TEST_F(DistributedTest, APluginThatThrowsDuringEvaluationOnOneRankEndsTheStudy) 
   const CommandResult r =
       shell(mpirun(2) + run + " : -n 1 env GAINSCHED_TEST_FAULTY_NODE=1 " + run);
   EXPECT_EQ(r.status, 1) << r.output;
-  EXPECT_THAT(r.output,
-              HasSubstr("error: training 'p' seed 1 on ranks 1-2 failed: rank 2 of 3: the plant "
-                        "failed in scenario 'step', sub-episode 0, step 0: the model library "
-                        "of this node is missing\nthe trainings finished so far are kept in " +
-                        (out_ / "study" / "progress").string()));
+  EXPECT_THAT(
+      r.output,
+      HasSubstr(
+          "error: training 'p' seed 1 on ranks 1-2 failed: rank 2 of 3: plant "
+          "plugin 'faulty_node' failed in scenario 'step', sub-episode 0, step 0: "
+          "the model library of this node is missing\nthe trainings finished so far are kept in " +
+          (out_ / "study" / "progress").string()));
   EXPECT_FALSE(fs::exists(out_ / "study" / "summary.json"));
 }
 
