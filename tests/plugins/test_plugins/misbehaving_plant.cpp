@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include "gainsched/config.hpp"
 #include "gainsched/plugin.hpp"
@@ -22,6 +23,7 @@ class MisbehavingPlant final : public gs::Plant {
     declare_input(
         {.name = "u", .unit = "1", .description = "u", .lower = -10, .upper = 10, .nominal = 0});
   }
+  std::string_view time_unit() const override { return "s"; }
   void derivatives(double t, std::span<const double> x, const gs::PlantInputs& held,
                    std::span<double> dxdt) const override {
     if (t > 0.25) {

@@ -1,6 +1,7 @@
 // A plant library whose static initialiser throws while it is loaded: a folder scan must list it
 // as unusable and go on; loading it by name must end with a message naming the file.
 #include <stdexcept>
+#include <string_view>
 
 #include "gainsched/plugin.hpp"
 
@@ -14,6 +15,7 @@ const ThrowsWhenLoaded throws_when_loaded;
 class NeverBuilt final : public gs::Plant {
  public:
   explicit NeverBuilt(const gs::PlantArgs&) {}
+  std::string_view time_unit() const override { return "s"; }
   void derivatives(double, std::span<const double>, const gs::PlantInputs&,
                    std::span<double>) const override {}
 };
