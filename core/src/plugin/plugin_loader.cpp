@@ -362,7 +362,15 @@ PluginPtr<Base> create_from(const std::shared_ptr<Library>& library, const Args&
 }  // namespace
 
 PluginPtr<Plant> PluginLoader::create_plant(std::string_view name_or_path, const PlantArgs& args) {
-  return create_from<Plant>(open(PluginKind::plant, name_or_path), args);
+  const auto library = open(PluginKind::plant, name_or_path);
+  auto plant = create_from<Plant>(library, args);
+  // Checked once here so that every header, plot and summary can print the unit as it is.
+  if (!is_time_unit(plant->time_unit())) {
+    throw PluginFailure(fmt::format("{}: time_unit() is '{}', expected one of {}",
+                                    describe_plugin(library->info), plant->time_unit(),
+                                    fmt::join(kTimeUnits, ", ")));
+  }
+  return plant;
 }
 
 PluginPtr<Controller> PluginLoader::create_controller(std::string_view name_or_path,
