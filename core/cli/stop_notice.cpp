@@ -7,6 +7,8 @@
 #include <array>
 #include <cstring>
 
+#include "gainsched/crash_report.hpp"
+
 namespace gs::cli {
 
 namespace {
@@ -22,13 +24,7 @@ std::size_t g_otherwise_length = 0;
 std::array<char, 4096> g_claim{};  // the output folder's lock file, removed on the way out
 
 void write_all(const char* bytes, std::size_t length) {
-  while (length > 0) {
-    const ssize_t written = ::write(STDERR_FILENO, bytes, length);
-    if (written <= 0)
-      return;
-    bytes += written;
-    length -= static_cast<std::size_t>(written);
-  }
+  write_signal_safe(STDERR_FILENO, {bytes, length});
 }
 
 // Copies `text` into `buffer`, NUL-terminated, cut to fit; returns its length.
