@@ -29,6 +29,7 @@ struct Layer {
 struct ConfigNode::Impl {
   std::vector<Layer> layers;  // upper first; never empty
   std::string path;
+  bool has_null_key = false;  // the value of a key written "~" or left empty, read as "null"
 };
 
 namespace {
@@ -334,6 +335,7 @@ std::vector<std::pair<std::string, ConfigNode>> ConfigNode::entries() const {
         auto impl = std::make_shared<Impl>();
         impl->path = child_path(impl_->path, name);
         impl->layers.push_back({value, layer.file});
+        impl->has_null_key = entry.first.IsNull();
         found.push_back({std::move(name), std::move(impl), !value.IsMap()});
         continue;
       }
@@ -498,6 +500,8 @@ std::string ConfigNode::as_identifier(std::string_view what) const {
 }
 
 void ConfigNode::check_identifier(const std::string& name, std::string_view what) const {
+  if (impl_->has_null_key)
+    fail("a key written ~ (or left empty) has no name: give it one");
   if (const std::string problem = identifier_problem(name); !problem.empty()) {
     fail(
         fmt::format("{} '{}' {}: a name that becomes a file or folder name is 1 to {} bytes of "

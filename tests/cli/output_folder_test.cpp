@@ -349,8 +349,9 @@ TEST_F(OutputFolderTest, MistakesAreReportedWithWhatToDo) {
   null_key.replace(null_key.find("  s2:"), 5, "  ~:");
   r = run("validate " + write("nullkey.yaml", null_key));
   EXPECT_EQ(r.status, 2);
-  EXPECT_THAT(r.output, HasSubstr("scenarios: a key written ~ (or left empty) has no name: give "
-                                  "it one"));
+  EXPECT_THAT(r.output,
+              HasSubstr("scenarios.null: a key written ~ (or left empty) has no name: give "
+                        "it one"));
   r = run("analyze rga " +
           write("rga.yaml", base_experiment("1.0", "analysis:\n  rga: {inputs: {}}\n")) +
           " --out " + at("a"));

@@ -149,15 +149,21 @@ TEST_F(PluginFileTest, LoadingAThrowingStaticInitialiserNamesTheFile) {
   const auto result =
       cli("validate '" +
           experiment(kStaticThrowPlugins + "/gainsched-plant-static_throw.so").string() + "'");
+  const std::string file = kStaticThrowPlugins + "/gainsched-plant-static_throw.so";
+  // Whether the exception unwinds through dlopen() depends on the unwinder finding every frame of
+  // the dynamic loader (it does in some builds of the same source, not in others): either the
+  // loader catches it and the file is refused as bad input, or the process ends and both the
+  // terminate handler and the crash report name the file. Never a bare `terminate`.
+  if (result.status == 2) {
+    EXPECT_THAT(result.output, HasSubstr("cannot load '" + file + "' as a plugin: static init"));
+    return;
+  }
   EXPECT_EQ(result.status, 128 + SIGABRT) << result.output;
-  EXPECT_THAT(result.output,
-              HasSubstr("error: plugin file '" + kStaticThrowPlugins +
-                        "/gainsched-plant-static_throw.so': a static initialiser threw "
-                        "std::runtime_error (static init) while it was being loaded"));
-  EXPECT_THAT(result.output,
-              HasSubstr("gainsched: SIGABRT (abort) inside plugin file (" + kStaticThrowPlugins +
-                        "/gainsched-plant-static_throw.so), in its static "
-                        "initialisers (being loaded)"));
+  EXPECT_THAT(result.output, HasSubstr("error: plugin file '" + file +
+                                       "': a static initialiser threw std::runtime_error (static "
+                                       "init) while it was being loaded"));
+  EXPECT_THAT(result.output, HasSubstr("gainsched: SIGABRT (abort) inside plugin file (" + file +
+                                       "), in its static initialisers (being loaded)"));
 }
 
 TEST_F(PluginFileTest, LongNamesKeepTheListingAligned) {
