@@ -180,6 +180,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadFile{"rtol of 1e308 (case 31)",
                 base_with("rtol: 1.0e-8", "rtol: 1.0e308"),
                 {"integrator.rtol: expected a relative tolerance below 1, found 1e+308"}},
+        BadFile{"rtol of 1e-300 (case 26)",
+                base_with("rtol: 1.0e-8", "rtol: 1.0e-300"),
+                {"integrator.rtol: expected a relative tolerance of at least 1e-14 (a few times "
+                 "the double precision 2.22e-16), found 1e-300"}},
         BadFile{"tau = 0 (case 31): dx/dt is not finite",
                 base_with("tau: 0.5}", "tau: 0.0}\n  initial_state: {x: 0.5}"),
                 {"plant.initial_state: dx/dt of state 'x' is",

@@ -1,6 +1,7 @@
 #include "gainsched/integrator.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -11,7 +12,10 @@
 #include "integrators/backends.hpp"
 
 namespace gs {
+
 namespace {
+
+constexpr double kMinRelativeTolerance = 1e-14;
 
 constexpr IntegrationMethod kMethods[] = {
     IntegrationMethod::cvode_bdf, IntegrationMethod::cvode_adams, IntegrationMethod::arkode_erk,
@@ -88,6 +92,15 @@ IntegratorSettings parse_integrator_settings(const ConfigNode& node) {
     // A relative error of 100 % or more asks for no accuracy at all: a typo (1e8 for 1e-8).
     if (settings.rtol >= 1.0)
       rtol->fail(fmt::format("expected a relative tolerance below 1, found {}", settings.rtol));
+    // Below a few ulps no step can meet it: the integrator would shrink its step to nothing and
+    // report a misleading failure of the plant instead.
+    if (settings.rtol < kMinRelativeTolerance) {
+      rtol->fail(fmt::format(
+          "expected a relative tolerance of at least {:g} (a few times the double precision "
+          "{:.3g}), "
+          "found {:g}",
+          kMinRelativeTolerance, std::numeric_limits<double>::epsilon(), settings.rtol));
+    }
   }
   if (const auto atol = node.find("atol"))
     settings.atol = positive_double(*atol);
