@@ -17,6 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "base_experiment.hpp"
 #include "cli_runner.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/fingerprint.hpp"
@@ -39,47 +40,13 @@ CommandResult run(const std::string& arguments) {
 // The reliability cases' base experiment (a first-order plant, one PID loop, a 100-evaluation
 // random search), with the plant's gain and the training's checkpoint cadence as parameters.
 std::string base_experiment(const std::string& gain = "1.0", const std::string& extra = "") {
-  return R"(name: base
-plant:
-  plugin: first_order
-  parameters: {K: )" +
-         gain + R"(, tau: 0.5}
-integrator: {method: dp45, rtol: 1.0e-8, atol: 1.0e-8}
-loop:
-  dt: 0.1
-  controlled: [x]
-  cost:
-    setpoint_error: {x: 1.0}
-    input_change: {u: 0.01}
-  noise:
-    distribution: gaussian
-    scale: {x: 0.01}
-scenarios:
-  s1:
-    steps: 50
-    setpoints: {x: {blocks: [1.0, 2.0], block_steps: 25}}
-  s2:
-    steps: 30
-    setpoints: {x: 0.5}
-controllers:
-  p1:
-    plugin: pid
-    settings:
-      loops:
-        - {measured: x, input: u, kp: 0.71, tau_i: 0.5, tau_d: 0.0,
-           bounds: {kp: [0, 3], tau_i: [0.05, 3], tau_d: [0, 0.5]}}
-    training:
-      optimizer: random_search
-      settings: {batch_size: 10}
-      scenarios: [s1]
-      evaluations: 100
-      checkpoint_every: 1
-simulate: {controller: p1, scenario: s1, seed: 1}
-run:
-  test_scenarios: [s1, s2]
-  seeds: 2
-  reps: 3
-)" + extra;
+  using gs::testing::base_with;
+  using gs::testing::replaced;
+  std::string text = base_with("K: 1.0", "K: " + gain);
+  text = replaced(text, "      evaluations: 100\n",
+                  "      evaluations: 100\n      checkpoint_every: 1\n");
+  text = replaced(text, "run:\n", "simulate: {controller: p1, scenario: s1, seed: 1}\nrun:\n");
+  return text + extra;
 }
 
 std::string host_name() {

@@ -14,6 +14,7 @@
 
 #include <fmt/format.h>
 
+#include "base_experiment.hpp"
 #include "gainsched/atomic_file.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
@@ -32,42 +33,17 @@ using ::testing::HasSubstr;
 
 // The reliability cases' base experiment: a first-order plant under one PID loop.
 std::string base_experiment(const std::string& gain = "1.0", const std::string& steps = "50") {
-  return R"(name: base
-plant:
-  plugin: first_order
-  parameters: {K: )" +
-         gain + R"(, tau: 0.5}
-integrator: {method: dp45, rtol: 1.0e-8, atol: 1.0e-8}
-loop:
-  dt: 0.1
-  controlled: [x]
-  cost:
-    setpoint_error: {x: 1.0}
-    input_change: {u: 0.01}
-scenarios:
-  s1:
-    steps: )" +
-         steps +
-         R"(
-    setpoints: {x: {blocks: [1.0, 2.0], block_steps: 25}}
-  s2:
-    steps: 30
-    setpoints: {x: 0.5}
-controllers:
-  p1:
-    plugin: pid
-    settings:
-      loops:
-        - {measured: x, input: u, kp: 0.71, tau_i: 0.5, tau_d: 0.0,
-           bounds: {kp: [0, 3], tau_i: [0.05, 3], tau_d: [0, 0.5]}}
-    training:
-      optimizer: random_search
-      settings: {batch_size: 5}
-      scenarios: [s1]
-      evaluations: 10
-      checkpoint_every: 1
-run: {test_scenarios: [s1, s2], seeds: 1, reps: 1}
-)";
+  using gs::testing::base_with;
+  using gs::testing::replaced;
+  std::string text = base_with("K: 1.0", "K: " + gain);
+  text = replaced(text, "  noise:\n    distribution: gaussian\n    scale: {x: 0.01}\n", "");
+  text = replaced(text, "    steps: 50\n", "    steps: " + steps + "\n");
+  text = replaced(text, "{batch_size: 10}", "{batch_size: 5}");
+  text = replaced(text, "      evaluations: 100\n",
+                  "      evaluations: 10\n      checkpoint_every: 1\n");
+  text = replaced(text, "run:\n  test_scenarios: [s1, s2]\n  seeds: 2\n  reps: 3\n",
+                  "run: {test_scenarios: [s1, s2], seeds: 1, reps: 1}\n");
+  return text;
 }
 
 class OutputIntegrity : public ::testing::Test {
