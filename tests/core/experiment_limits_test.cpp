@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "base_experiment.hpp"
+#include "experiment_error.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
 
@@ -16,28 +17,8 @@ namespace {
 using testing::base_with;
 using ::testing::HasSubstr;
 
-std::string error_of(const std::string& yaml) {
-  try {
-    Experiment::parse(yaml, "bad.yaml");
-  } catch (const ConfigError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "expected a ConfigError, got: " << e.what();
-    return "";
-  }
-  ADD_FAILURE() << "expected a ConfigError for:\n" << yaml;
-  return "";
-}
-
-struct BadFile {
-  const char* what;
-  std::string yaml;
-  std::vector<std::string> expected;
-};
-
-void PrintTo(const BadFile& file, std::ostream* out) {
-  *out << file.what;
-}
+using gs::testing::BadFile;
+using gs::testing::error_of;
 
 class RefusedAtLoad : public ::testing::TestWithParam<BadFile> {};
 
