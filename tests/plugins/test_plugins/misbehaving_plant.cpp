@@ -14,6 +14,12 @@
 
 namespace {
 
+// UBSan (the sanitizer build) would stop at the store with its own report before the SIGSEGV
+// this plugin exists to cause: the crash handler is what is under test.
+[[gnu::noinline, gnu::no_sanitize_undefined]] void write_one_through(int* volatile pointer) {
+  *pointer = 1;
+}
+
 class MisbehavingPlant final : public gs::Plant {
  public:
   explicit MisbehavingPlant(const gs::PlantArgs& args)
@@ -34,7 +40,7 @@ class MisbehavingPlant final : public gs::Plant {
       if (fault_ == "abort")
         std::abort();
       if (fault_ == "null_write")
-        *null_ = 1;
+        write_one_through(null_);
     }
     dxdt[0] = (held.inputs[0] - x[0]) / 0.5;
   }
