@@ -3,17 +3,21 @@
 # Idempotent: when everything is present it prints nothing and touches nothing.
 #
 #   scripts/install-deps.sh          what the build and the tests need (gcc)
-#   scripts/install-deps.sh --fuzz   that, and clang with its libFuzzer runtime (scripts/fuzz.sh)
+#   scripts/install-deps.sh --fuzz       that, and clang with its libFuzzer runtime (scripts/fuzz.sh)
+#   scripts/install-deps.sh --examples   that, and PyTorch (python3-torch and the ~160 packages it pulls in),
+#                                        which only examples/python's policy-training example needs
 #
-# GAINSCHED_FUZZ_DEPS=1 in the environment does what --fuzz does.
+# GAINSCHED_FUZZ_DEPS=1 in the environment does what --fuzz does. Options combine.
 set -euo pipefail
 
 fuzz=${GAINSCHED_FUZZ_DEPS:-0}
+examples=0
 for arg in "$@"; do
   case "${arg}" in
     --fuzz) fuzz=1 ;;
+    --examples) examples=1 ;;
     *)
-      echo "install-deps.sh: unknown argument '${arg}' (expected --fuzz)" >&2
+      echo "install-deps.sh: unknown argument '${arg}' (expected --fuzz or --examples)" >&2
       exit 2
       ;;
   esac
@@ -26,10 +30,16 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libpagmo-dev gnuplot-nox clang-format time bc libopenmpi-dev openmpi-bin
   python3 python3-yaml
+  # NMPC and the optimal bound (plugins/nmpc), FMU plants (plants/fmu), the Python module (python/).
+  coinor-libipopt-dev libpugixml-dev libzip-dev
+  pybind11-dev python3-dev python3-numpy python3-pytest
 )
 # libtsan (scripts/test.sh --tsan) comes with gcc: libgcc-12-dev, a dependency of build-essential.
 if [[ "${fuzz}" == 1 ]]; then
   packages+=(clang libclang-rt-14-dev)
+fi
+if [[ "${examples}" == 1 ]]; then
+  packages+=(python3-torch)
 fi
 
 missing=()
