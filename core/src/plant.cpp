@@ -52,6 +52,15 @@ void Plant::jacobian(double, std::span<const double>, const PlantInputs&, std::s
   throw Error("this plant has no analytic Jacobian (has_jacobian() is false)");
 }
 
+bool Plant::has_input_jacobian() const {
+  return false;
+}
+
+void Plant::input_jacobian(double, std::span<const double>, const PlantInputs&,
+                           std::span<double>) const {
+  throw Error("this plant has no analytic input Jacobian (has_input_jacobian() is false)");
+}
+
 std::size_t Plant::state_index(std::string_view name) const {
   return index_of(states_, name, "state");
 }

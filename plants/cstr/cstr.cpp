@@ -139,6 +139,24 @@ class Cstr final : public Plant {
     // dV/dt = Fin - Fout does not depend on the state: its row stays zero.
   }
 
+  bool has_input_jacobian() const override { return true; }
+
+  void input_jacobian(double, std::span<const double> x, const PlantInputs& held,
+                      std::span<double> j) const override {
+    const auto& p = held.parameters;
+    const double v = x[V];
+    const double rho_cp = p[rho] * p[Cp];
+    const auto at = [j](std::size_t row, std::size_t column) -> double& {
+      return j[row + column * kStates];
+    };
+    for (double& entry : j)
+      entry = 0.0;
+    at(T, Tc) = p[UA] / (v * rho_cp);
+    at(Ca, Fin) = held.disturbances[Caf] / v;
+    at(T, Fin) = (p[Tf] - x[T]) / v;
+    at(V, Fin) = 1.0;
+  }
+
  private:
   static void expect(std::size_t declared, std::size_t wanted) {
     if (declared != wanted)

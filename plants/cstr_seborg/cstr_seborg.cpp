@@ -141,6 +141,15 @@ class CstrSeborg final : public Plant {
     at(T, T) = -dilution + heat * drate_dT - p[UA] / (rho_c * p[V]);
   }
 
+  bool has_input_jacobian() const override { return true; }
+
+  void input_jacobian(double, std::span<const double>, const PlantInputs& held,
+                      std::span<double> j) const override {
+    const auto& p = held.parameters;
+    j[Ca] = 0.0;
+    j[T] = p[UA] / (p[rho] * p[C] * p[V]);
+  }
+
  private:
   static void expect(std::size_t declared, std::size_t wanted) {
     if (declared != wanted)

@@ -73,6 +73,13 @@ class FirstOrder final : public Plant {
     j[0] = -1.0 / held.parameters[tau];
   }
 
+  bool has_input_jacobian() const override { return true; }
+
+  void input_jacobian(double, std::span<const double>, const PlantInputs& held,
+                      std::span<double> j) const override {
+    j[0] = held.parameters[K] / held.parameters[tau];
+  }
+
  private:
   static void expect(std::size_t declared, std::size_t wanted) {
     if (declared != wanted)

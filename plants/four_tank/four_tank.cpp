@@ -159,6 +159,22 @@ class FourTank final : public Plant {
     at(h4, h4) = -slope[h4] / p[A4];
   }
 
+  bool has_input_jacobian() const override { return true; }
+
+  void input_jacobian(double, std::span<const double>, const PlantInputs& held,
+                      std::span<double> j) const override {
+    const auto& p = held.parameters;
+    const auto at = [j](std::size_t row, std::size_t column) -> double& {
+      return j[row + column * kStates];
+    };
+    for (double& entry : j)
+      entry = 0.0;
+    at(h1, v1) = p[gamma1] * p[k1] / p[A1];
+    at(h4, v1) = (1.0 - p[gamma1]) * p[k1] / p[A4];
+    at(h2, v2) = p[gamma2] * p[k2] / p[A2];
+    at(h3, v2) = (1.0 - p[gamma2]) * p[k2] / p[A3];
+  }
+
  private:
   static void expect(std::size_t declared, std::size_t wanted) {
     if (declared != wanted)

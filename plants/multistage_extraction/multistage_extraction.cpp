@@ -171,6 +171,24 @@ class MultistageExtraction final : public Plant {
     }
   }
 
+  bool has_input_jacobian() const override { return true; }
+
+  void input_jacobian(double, std::span<const double> x, const PlantInputs& held,
+                      std::span<double> j) const override {
+    const auto& p = held.parameters;
+    const auto at = [j](std::size_t row, std::size_t column) -> double& {
+      return j[row + column * kStates];
+    };
+    for (double& entry : j)
+      entry = 0.0;
+    for (std::size_t stage = 0; stage < kStages; ++stage) {
+      const double x_in = stage == 0 ? held.disturbances[X0] : x[liquid(stage - 1)];
+      const double y_in = stage + 1 == kStages ? held.disturbances[Y6] : x[gas(stage + 1)];
+      at(liquid(stage), L) = (x_in - x[liquid(stage)]) / p[Vl];
+      at(gas(stage), G) = (y_in - x[gas(stage)]) / p[Vg];
+    }
+  }
+
  private:
   static void expect(std::size_t declared, std::size_t wanted) {
     if (declared != wanted)

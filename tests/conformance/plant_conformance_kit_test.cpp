@@ -258,6 +258,42 @@ TEST(PlantConformanceKit, JacobianToleranceIsRelative1e5) {
               HasSubstr("defaults: d(dx/dt)/dx = -0.50005, differences give -0.5"));
 }
 
+// Lag's df/du is a; `error` scales it by (1 + error), and an allocating one is caught too.
+class LagWithInputJacobian : public Lag {
+ public:
+  explicit LagWithInputJacobian(double error = 0.0, bool allocate = false)
+      : error_(error), allocate_(allocate) {}
+  bool has_input_jacobian() const override { return true; }
+  void input_jacobian(double, std::span<const double>, const gs::PlantInputs& held,
+                      std::span<double> dfdu) const override {
+    if (allocate_) {
+      const std::vector<double> copy(held.parameters.begin(), held.parameters.end());
+      dfdu[0] = copy[0] * (1.0 + error_);
+      return;
+    }
+    dfdu[0] = held.parameters[0] * (1.0 + error_);
+  }
+
+ private:
+  double error_;
+  bool allocate_;
+};
+
+TEST(PlantConformanceKit, InputJacobianIsCheckedAgainstDifferencesInTheInputs) {
+  const auto points = points_of(Lag{});
+  EXPECT_TRUE(conformance::check_input_jacobian(LagWithInputJacobian(1e-7), points, 1e-5, 1e-8));
+  const auto result =
+      conformance::check_input_jacobian(LagWithInputJacobian(1e-4), points, 1e-5, 1e-8);
+  EXPECT_FALSE(result);
+  EXPECT_THAT(message_of(result),
+              HasSubstr("defaults: d(dx/dt)/du = 0.50005, differences give 0.5"));
+  ASSERT_TRUE(conformance::allocation_counter_works());
+  const auto allocating =
+      conformance::check_no_allocation(LagWithInputJacobian(0.0, true), {{.label = "defaults"}});
+  EXPECT_FALSE(allocating);
+  EXPECT_THAT(message_of(allocating), HasSubstr("defaults: input_jacobian() allocated 1 time(s)"));
+}
+
 TEST(PlantConformanceKit, JacobianEntriesMustAllBeWritten) {
   class TwoStates : public Lag {
    public:

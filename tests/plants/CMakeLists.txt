@@ -2,3 +2,4 @@
 foreach(plant first_order cstr_seborg four_tank multistage_extraction)
   gainsched_add_test(${plant}_test SOURCES ${plant}_test.cpp)
 endforeach()
+gainsched_add_test(plant_derivatives_test SOURCES plant_derivatives_test.cpp)

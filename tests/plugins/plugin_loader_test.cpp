@@ -108,11 +108,11 @@ TEST_F(PluginLoaderTest, AbiMismatchIsRefusedBeforeAnythingRuns) {
                              HasSubstr("rebuild the plugin")));
 }
 
-TEST_F(PluginLoaderTest, APlantBuiltBeforeTimeUnitsIsRefusedByItsAbiVersion) {
+TEST_F(PluginLoaderTest, APlantBuiltBeforeInputJacobiansIsRefusedByItsAbiVersion) {
   const std::string message = message_of<PluginAbiError>([&] {
     loader_.create_plant(kTestPluginDir + "/gainsched-plant-previous_abi.so", PlantArgs{empty_});
   });
-  EXPECT_THAT(message, AllOf(HasSubstr("ABI version 2"), HasSubstr("ABI version 3"),
+  EXPECT_THAT(message, AllOf(HasSubstr("ABI version 3"), HasSubstr("ABI version 4"),
                              HasSubstr("rebuild the plugin")));
 }
 

@@ -87,6 +87,14 @@ class Plant {
   virtual void jacobian(double t, std::span<const double> x, const PlantInputs& held,
                         std::span<double> dfdx_column_major) const;
 
+  /// True if input_jacobian() is implemented.
+  virtual bool has_input_jacobian() const;
+  /// Writes df/du (state_count() x input_count(), column-major) at (t, x) with the held inputs.
+  /// Same contract as jacobian(): no allocation, no throw for finite arguments. The default
+  /// throws. gs::input_jacobian() (plant_derivatives.hpp) falls back to differences without it.
+  virtual void input_jacobian(double t, std::span<const double> x, const PlantInputs& held,
+                              std::span<double> dfdu_column_major) const;
+
   const std::vector<StateInfo>& states() const { return states_; }
   const std::vector<InputInfo>& inputs() const { return inputs_; }
   const std::vector<DisturbanceInfo>& disturbances() const { return disturbances_; }

@@ -16,8 +16,9 @@ namespace {
 
 // UBSan (the sanitizer build) would stop at the store with its own report before the SIGSEGV
 // this plugin exists to cause: the crash handler is what is under test.
-[[gnu::noinline, gnu::no_sanitize_undefined]] void write_one_through(int* volatile pointer) {
-  *pointer = 1;
+[[gnu::noinline, gnu::no_sanitize_undefined]] void write_one_through(int* pointer) {
+  int* volatile target = pointer;  // volatile: the compiler may not drop or move the store
+  *target = 1;
 }
 
 class MisbehavingPlant final : public gs::Plant {

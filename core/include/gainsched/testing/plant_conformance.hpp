@@ -48,6 +48,7 @@
 #include "gainsched/config.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/integrator.hpp"
+#include "gainsched/plant_derivatives.hpp"
 #include "gainsched/plugin_loader.hpp"
 #include "gainsched/random.hpp"
 #include "gainsched/version.hpp"
@@ -391,66 +392,50 @@ inline ::testing::AssertionResult check_derivatives(const Plant& plant,
   return report.result();
 }
 
-/// At each point, jacobian() writes every one of the n x n entries (column-major) finitely and
-/// nothing outside them, and matches differences of derivatives(): for column k, the step is
-/// h_k = cbrt(eps) s_k with s_k = max(|x_k|, |initial_k|) (1 where both are 0), central where
-/// [x_k - h_k, x_k + h_k] lies inside the state's bounds, else the one-sided three-point formula
-/// inside them; both err by O(h^2). Entry (i, k) passes when
-///   |J_ik - D_ik| <= rtol max(|J_ik|, |D_ik|) + atol R_i / s_k,  R_i = max(|f_i|, max_k |D_ik|
-///   s_k),
-/// R_i being the size of row i in f's own unit, so the floor needs no unit of its own.
-inline ::testing::AssertionResult check_jacobian(const Plant& plant,
-                                                 const std::vector<OperatingPoint>& points,
-                                                 double rtol, double atol) {
-  detail::Report report;
+namespace detail {
+
+/// check_jacobian() and check_input_jacobian(): `analytic(r, held, out)` writes the n x m matrix
+/// whose columns differentiate f with respect to `variable`.
+template <class Analytic>
+::testing::AssertionResult check_against_differences(const Plant& plant,
+                                                     const std::vector<OperatingPoint>& points,
+                                                     double rtol, double atol,
+                                                     DifferentiatedVariable variable,
+                                                     const char* function, Analytic analytic) {
+  Report report;
   const std::size_t n = plant.state_count();
-  const double step = std::cbrt(std::numeric_limits<double>::epsilon());
+  const bool by_state = variable == DifferentiatedVariable::states;
+  const std::size_t m = by_state ? n : plant.input_count();
   for (const auto& point : points) {
     try {
-      const auto r = detail::resolve(plant, point);
+      const auto r = resolve(plant, point);
       const PlantInputs held = r.held();
-      std::vector<double> buffer(n * n + 2, std::numeric_limits<double>::quiet_NaN());
-      buffer.front() = buffer.back() = detail::kGuard;
-      const std::span<double> analytic = std::span<double>(buffer).subspan(1, n * n);
-      plant.jacobian(0.0, r.x, held, analytic);
-      if (buffer.front() != detail::kGuard || buffer.back() != detail::kGuard)
-        report.fail() << point.label << ": jacobian() wrote outside the n x n matrix";
-      std::vector<double> f(n), numeric(n * n), scale(n);
+      std::vector<double> buffer(n * m + 2, std::numeric_limits<double>::quiet_NaN());
+      buffer.front() = buffer.back() = kGuard;
+      const std::span<double> exact_matrix = std::span<double>(buffer).subspan(1, n * m);
+      analytic(r, held, exact_matrix);
+      if (buffer.front() != kGuard || buffer.back() != kGuard)
+        report.fail() << point.label << ": " << function << " wrote outside the " << n << " x " << m
+                      << " matrix";
+      std::vector<double> f(n), numeric(n * m), scale(m);
+      std::vector<double> scratch(derivative_scratch_size(plant));
       plant.derivatives(0.0, r.x, held, f);
-      std::vector<double> a(n), b(n), x(r.x);
-      for (std::size_t k = 0; k < n; ++k) {
-        const StateInfo& info = plant.states()[k];
-        scale[k] = std::max(std::abs(r.x[k]), std::abs(info.initial));
+      difference_jacobian(plant, variable, 0.0, r.x, held, numeric, scratch);
+      for (std::size_t k = 0; k < m; ++k) {
+        const double reference = by_state ? plant.states()[k].initial : plant.inputs()[k].nominal;
+        scale[k] = std::max(std::abs(by_state ? r.x[k] : r.u[k]), std::abs(reference));
         if (scale[k] == 0.0)
           scale[k] = 1.0;
-        const double h = step * scale[k];
-        const auto eval = [&](double offset, std::vector<double>& out) {
-          x[k] = r.x[k] + offset;
-          plant.derivatives(0.0, x, held, out);
-          x[k] = r.x[k];
-        };
-        if (r.x[k] - h >= info.lower && r.x[k] + h <= info.upper) {
-          eval(h, a);
-          eval(-h, b);
-          for (std::size_t i = 0; i < n; ++i)
-            numeric[i + k * n] = (a[i] - b[i]) / (2.0 * h);
-        } else {
-          const double sign = r.x[k] - h < info.lower ? 1.0 : -1.0;  // step into the bounds
-          eval(sign * h, a);
-          eval(sign * 2.0 * h, b);
-          for (std::size_t i = 0; i < n; ++i)
-            numeric[i + k * n] = sign * (-3.0 * f[i] + 4.0 * a[i] - b[i]) / (2.0 * h);
-        }
       }
       for (std::size_t i = 0; i < n; ++i) {
         double row = std::abs(f[i]);
-        for (std::size_t k = 0; k < n; ++k)
+        for (std::size_t k = 0; k < m; ++k)
           row = std::max(row, std::abs(numeric[i + k * n]) * scale[k]);
-        for (std::size_t k = 0; k < n; ++k) {
-          const double exact = analytic[i + k * n];
+        for (std::size_t k = 0; k < m; ++k) {
+          const double exact = exact_matrix[i + k * n];
           const double approx = numeric[i + k * n];
-          const std::string entry =
-              "d(d" + plant.states()[i].name + "/dt)/d" + plant.states()[k].name;
+          const std::string entry = "d(d" + plant.states()[i].name + "/dt)/d" +
+                                    (by_state ? plant.states()[k].name : plant.inputs()[k].name);
           if (!std::isfinite(exact)) {
             report.fail() << point.label << ": " << entry << " = " << exact
                           << " (unwritten if nan)";
@@ -461,8 +446,8 @@ inline ::testing::AssertionResult check_jacobian(const Plant& plant,
           if (!(std::abs(exact - approx) <= tolerance)) {
             report.fail() << point.label << ": " << entry << " = " << exact << ", differences give "
                           << approx << " (|difference| " << std::abs(exact - approx)
-                          << " > tolerance " << tolerance << ") at x = " << detail::join(r.x)
-                          << ", u = " << detail::join(r.u);
+                          << " > tolerance " << tolerance << ") at x = " << join(r.x)
+                          << ", u = " << join(r.u);
           }
         }
       }
@@ -471,6 +456,39 @@ inline ::testing::AssertionResult check_jacobian(const Plant& plant,
     }
   }
   return report.result();
+}
+
+}  // namespace detail
+
+/// At each point, jacobian() writes every one of the n x n entries (column-major) finitely and
+/// nothing outside them, and matches differences of derivatives() (gs::difference_jacobian(),
+/// plant_derivatives.hpp: for column k the step is h_k = cbrt(eps) s_k with
+/// s_k = max(|x_k|, |initial_k|), 1 where both are 0, central where [x_k - h_k, x_k + h_k] lies
+/// inside the state's bounds, else one-sided three-point inside them; both err by O(h^2)).
+/// Entry (i, k) passes when
+///   |J_ik - D_ik| <= rtol max(|J_ik|, |D_ik|) + atol R_i / s_k,  R_i = max(|f_i|, max_k |D_ik|
+///   s_k),
+/// R_i being the size of row i in f's own unit, so the floor needs no unit of its own.
+inline ::testing::AssertionResult check_jacobian(const Plant& plant,
+                                                 const std::vector<OperatingPoint>& points,
+                                                 double rtol, double atol) {
+  return detail::check_against_differences(
+      plant, points, rtol, atol, DifferentiatedVariable::states, "jacobian()",
+      [&](const auto& r, const PlantInputs& held, std::span<double> out) {
+        plant.jacobian(0.0, r.x, held, out);
+      });
+}
+
+/// As check_jacobian(), for input_jacobian() (n x input_count()) against differences in the
+/// inputs (s_k = max(|u_k|, |nominal_k|), the step kept inside the input's bounds).
+inline ::testing::AssertionResult check_input_jacobian(const Plant& plant,
+                                                       const std::vector<OperatingPoint>& points,
+                                                       double rtol, double atol) {
+  return detail::check_against_differences(
+      plant, points, rtol, atol, DifferentiatedVariable::inputs, "input_jacobian()",
+      [&](const auto& r, const PlantInputs& held, std::span<double> out) {
+        plant.input_jacobian(0.0, r.x, held, out);
+      });
 }
 
 /// True when this executable counts allocations (GAINSCHED_PLANT_CONFORMANCE_COUNT_ALLOCATIONS
@@ -488,13 +506,13 @@ inline bool allocation_counter_works() {
   return detail::allocations > 0;
 }
 
-/// derivatives() (and jacobian() when has_jacobian()) allocate nothing at any point, counted
-/// after one warm-up call per point. Needs allocation_counter_works().
+/// derivatives() (and jacobian(), input_jacobian() when the plant has them) allocate nothing at any
+/// point, counted after one warm-up call per point. Needs allocation_counter_works().
 inline ::testing::AssertionResult check_no_allocation(const Plant& plant,
                                                       const std::vector<OperatingPoint>& points) {
   detail::Report report;
   const std::size_t n = plant.state_count();
-  std::vector<double> dxdt(n), dfdx(n * n);
+  std::vector<double> dxdt(n), dfdx(n * n), dfdu(n * plant.input_count());
   for (const auto& point : points) {
     try {
       const auto r = detail::resolve(plant, point);
@@ -512,6 +530,10 @@ inline ::testing::AssertionResult check_no_allocation(const Plant& plant,
       if (plant.has_jacobian()) {
         if (const std::size_t c = count([&] { plant.jacobian(0.0, r.x, held, dfdx); }))
           report.fail() << point.label << ": jacobian() allocated " << c << " time(s)";
+      }
+      if (plant.has_input_jacobian()) {
+        if (const std::size_t c = count([&] { plant.input_jacobian(0.0, r.x, held, dfdu); }))
+          report.fail() << point.label << ": input_jacobian() allocated " << c << " time(s)";
       }
     } catch (const std::exception& e) {
       detail::counting_allocations = false;
@@ -837,6 +859,13 @@ TYPED_TEST_P(PlantConformance, JacobianMatchesFiniteDifferences) {
                              this->options().jacobian_atol));
 }
 
+TYPED_TEST_P(PlantConformance, InputJacobianMatchesFiniteDifferences) {
+  if (!this->plant().has_input_jacobian())
+    GTEST_SKIP() << "has_input_jacobian() is false";
+  EXPECT_TRUE(check_input_jacobian(this->plant(), this->points(), this->options().jacobian_rtol,
+                                   this->options().jacobian_atol));
+}
+
 TYPED_TEST_P(PlantConformance, LoadsByNameAndByPath) {
   EXPECT_TRUE(check_loading(this->loader(), detail::name_of<TypeParam>(), this->options().settings,
                             this->plant()));
@@ -859,8 +888,8 @@ TYPED_TEST_P(PlantConformance, ConcurrentEpisodesMatchSequentialOnes) {
 REGISTER_TYPED_TEST_SUITE_P(PlantConformance, NamesArePlainAndUnique, EveryVariableHasAUnit,
                             BoundsHoldTheirDefaults, SizesAgree, DerivativesAreFinite,
                             DerivativesDoNotAllocate, JacobianMatchesFiniteDifferences,
-                            LoadsByNameAndByPath, RefusesUnknownSettings,
-                            ConcurrentEpisodesMatchSequentialOnes);
+                            InputJacobianMatchesFiniteDifferences, LoadsByNameAndByPath,
+                            RefusesUnknownSettings, ConcurrentEpisodesMatchSequentialOnes);
 // An executable may include this header for the check functions alone.
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(PlantConformance);
 
