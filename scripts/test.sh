@@ -78,6 +78,11 @@ if [[ -n "${GAINSCHED_REFERENCE_DIR:-}" ]]; then
   cmake_args+=("-DGAINSCHED_REFERENCE_DIR=$(cd "${GAINSCHED_REFERENCE_DIR}" && pwd)")
 fi
 
+# The benchmarks are timed in Release only: the sanitizer builds skip them.
+if ((sanitize || tsan)); then
+  cmake_args+=(-DGAINSCHED_BUILD_BENCHMARKS=OFF)
+fi
+
 set -x
 cmake -S "${root}" -B "${build_dir}" "${cmake_args[@]}" "-DGAINSCHED_MPI=$( ((sanitize || tsan)) && echo OFF || echo ON)"
 if ((tsan)); then

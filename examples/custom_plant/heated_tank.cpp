@@ -95,29 +95,45 @@ class HeatedTank final : public gs::Plant {
     at(level_, level_) = -v.cv / (2.0 * std::sqrt(std::max(v.h, v.min_level))) / v.area;
   }
 
+  bool has_input_jacobian() const override { return true; }
+
+  // df/du, the columns in input order (Q, F): what linearisation and MPC use.
+  void input_jacobian(double /*t*/, std::span<const double> x, const gs::PlantInputs& held,
+                      std::span<double> dfdu) const override {
+    const Terms v = terms(x, held);
+    const std::size_t n = state_count();
+    auto at = [&](std::size_t row, std::size_t col) -> double& { return dfdu[col * n + row]; };
+    at(temperature_, heater_) = kJ_per_min_per_kW / (v.rho_cp * v.holdup);
+    at(level_, heater_) = 0.0;
+    at(temperature_, inflow_) = (v.Ti - v.T) / v.holdup;
+    at(level_, inflow_) = 1.0 / v.area;
+  }
+
  private:
+  static constexpr double kJ_per_min_per_kW = 60.0;
+
   struct Terms {
-    double h, F, area, cv, min_level, holdup, outflow, dTdt;
+    double T, Ti, h, F, area, cv, rho_cp, min_level, holdup, outflow, dTdt;
     bool level_clamped;
   };
 
   Terms terms(std::span<const double> x, const gs::PlantInputs& held) const {
     Terms v{};
-    const double T = x[temperature_];
+    v.T = x[temperature_];
     v.h = x[level_];
     const double Q = held.inputs[heater_];
     v.F = held.inputs[inflow_];
-    const double Ti = held.disturbances[inlet_temperature_];
+    v.Ti = held.disturbances[inlet_temperature_];
     v.area = held.parameters[area_];
     v.cv = held.parameters[outlet_];
-    const double rho_cp = held.parameters[rho_cp_];
+    v.rho_cp = held.parameters[rho_cp_];
     v.min_level = held.parameters[min_level_];
 
     v.level_clamped = v.h < v.min_level;
     v.holdup = v.area * std::max(v.h, v.min_level);    // m3
     v.outflow = v.cv * std::sqrt(std::max(v.h, 0.0));  // m3/min
-    constexpr double kJ_per_min_per_kW = 60.0;
-    v.dTdt = v.F * (Ti - T) / v.holdup + kJ_per_min_per_kW * Q / (rho_cp * v.holdup);  // K/min
+    v.dTdt =
+        v.F * (v.Ti - v.T) / v.holdup + kJ_per_min_per_kW * Q / (v.rho_cp * v.holdup);  // K/min
     return v;
   }
 

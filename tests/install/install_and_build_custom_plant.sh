@@ -150,9 +150,9 @@ ctest=${GAINSCHED_CTEST:-$(dirname "${cmake}")/ctest}
 kit_output=$("${ctest}" --test-dir "${consumer_build}" --output-on-failure --no-tests=error 2>&1) ||
   { echo "${kit_output}" >&2; fail "the conformance kit failed on ${plugin}"; }
 echo "${kit_output}" | tail -n 3
-# Every check ran: the suite has 10, and heated_tank has a Jacobian, so none is skipped.
-grep -qE '^100% tests passed, 0 tests failed out of 10$' <<<"${kit_output}" ||
-  fail "expected the 10 conformance checks to pass"
+# Every check ran: the suite has 11, and heated_tank has both Jacobians, so none is skipped.
+grep -qE '^100% tests passed, 0 tests failed out of 11$' <<<"${kit_output}" ||
+  fail "expected the 11 conformance checks to pass"
 ! grep -q 'Skipped' <<<"${kit_output}" || fail "a conformance check was skipped"
 
 # no_project_warnings <compile_commands.json> <text>: the compile lines naming <text> carry none
