@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
@@ -123,8 +124,9 @@ class DistributedTest : public ::testing::Test {
     if (std::string(GAINSCHED_MPIEXEC).empty()) {
       GTEST_SKIP() << "built without MPI (configure with -DGAINSCHED_MPI=ON)";
     }
+    // The process id keeps two checkouts' suites, run at once, out of each other's folders.
     out_ = fs::temp_directory_path() /
-           ("gainsched-distributed-" +
+           ("gainsched-distributed-" + std::to_string(::getpid()) + "-" +
             std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(out_);
     fs::create_directories(out_);
