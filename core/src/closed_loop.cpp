@@ -108,160 +108,182 @@ void ClosedLoop::add_noise(std::span<double> values) {
 
 double ClosedLoop::run_sub_episode(const Scenario& scenario, std::size_t index, std::uint64_t seed,
                                    bool with_noise, Trajectory* record) {
-  const SubEpisode& sub = scenario.sub_episodes[index];
+  begin_sub_episode(scenario, index, seed, with_noise, record);
+  double total = 0.0;
+  while (step_ < sub_->steps) {
+    const Observation observation = observe();
+    total += act(observation, record);
+  }
+  return total;
+}
+
+void ClosedLoop::begin_sub_episode(const Scenario& scenario, std::size_t index, std::uint64_t seed,
+                                   bool with_noise, Trajectory* record) {
+  scenario_ = &scenario;
+  sub_ = &scenario.sub_episodes[index];
+  sub_index_ = index;
   const bool noisy = with_noise && loop_.noise.active();
-  const bool noise_enters_state = noisy && loop_.noise.enters_state;
-  const bool noise_on_measurement = noisy && !loop_.noise.enters_state;
+  noise_enters_state_ = noisy && loop_.noise.enters_state;
+  noise_on_measurement_ = noisy && !loop_.noise.enters_state;
   random_.reseed(derive_seed(seed, {index}));
 
-  std::copy(sub.initial_state.begin(), sub.initial_state.end(), state_.begin());
+  std::copy(sub_->initial_state.begin(), sub_->initial_state.end(), state_.begin());
   std::copy(loop_.initial_inputs.begin(), loop_.initial_inputs.end(), previous_inputs_.begin());
-  const std::size_t controlled = loop_.controlled_states.size();
-  const std::size_t inputs = plant_.input_count();
-  const auto& input_info = plant_.inputs();
-  const bool delayed = max_input_delay_ > 0;
   // Before step 0 the plant has been receiving u_-1 for as long as any delay reaches back.
-  if (delayed)
+  if (max_input_delay_ > 0)
     past_inputs_.fill(loop_.initial_inputs);
-  const PlantInputs held{
-      delayed ? std::span<const double>(delayed_inputs_) : std::span<const double>(inputs_),
-      disturbances_, loop_.parameters};
-  const std::size_t signal_count = record ? controller_->signal_names().size() : 0;
+  signal_count_ = record ? controller_->signal_names().size() : 0;
   if (record)
     row_.assign(record->columns().size(), 0.0);
   position_ = EpisodePosition{scenario.name, index, 0};
-
-  Controller& controller = *controller_;
   {
     const PluginCallScope scope(controller_.site(), "reset()", &position_);
-    controller.reset();
+    controller_->reset();
   }
   // The integrator may carry a step size from interval to interval; starting each sub-episode
   // afresh keeps its result independent of what this worker ran before (training's 1 = N
   // threads guarantee).
   integrator_->reset();
-  double total = 0.0;
-  double time = 0.0;
-  std::size_t step = 0;
-  try {
-    for (step = 0; step < sub.steps; ++step) {
-      position_.step = step;
-      for (std::size_t j = 0; j < controlled; ++j)
-        setpoint_[j] = sub.setpoints[j].at(step);
-      for (std::size_t j = 0; j < disturbances_.size(); ++j) {
-        disturbances_[j] = sub.disturbances[j].at(step);
-      }
-      std::copy(state_.begin(), state_.end(), measurement_.begin());
-      if (noise_on_measurement)
-        add_noise(measurement_);
-      if (step == 0) {
-        measurements_.fill(measurement_);
-      } else {
-        if (step - 1 < loop_.warmup_steps && loop_.warmup_repeats_history) {
-          const auto latest = measurements_.age(0);
-          std::copy(latest.begin(), latest.end(), previous_measurement_.begin());
-          measurements_.fill(previous_measurement_);
-        }
-        measurements_.push(measurement_);
-      }
-      for (std::size_t age = 0; age < shown_setpoints_.depth(); ++age) {
-        const std::size_t lag = loop_.shown_setpoint_lag(age);
-        const std::size_t shown_step = step >= lag ? step - lag : 0;
-        auto shown = shown_setpoints_.entry(age);
-        for (std::size_t j = 0; j < controlled; ++j)
-          shown[j] = sub.setpoints[j].at(shown_step);
-      }
+  time_ = 0.0;
+  step_ = 0;
+}
 
-      const Observation observation(measurements_, shown_setpoints_, setpoint_, previous_inputs_,
-                                    step, time, loop_.dt);
-      std::copy(previous_inputs_.begin(), previous_inputs_.end(), inputs_.begin());
-      try {
-        const PluginCallScope scope(controller_.site(), "compute()", &position_);
-        controller.compute(observation, inputs_);
-      } catch (const std::exception& e) {
-        throw PluginFailure(fmt::format("{} failed in {}: {}", controller_.site().label(),
-                                        describe(position_), e.what()));
-      } catch (...) {
-        throw PluginFailure(
-            fmt::format("{} threw a non-standard exception (not derived from "
-                        "std::exception) in {}",
-                        controller_.site().label(), describe(position_)));
-      }
-      if (step < loop_.warmup_steps) {
-        std::copy(loop_.warmup_inputs.begin(), loop_.warmup_inputs.end(), inputs_.begin());
-      }
-      double cost = 0.0;
-      for (std::size_t i = 0; i < inputs; ++i) {
-        inputs_[i] = std::clamp(inputs_[i], input_info[i].lower, input_info[i].upper);
-        const double change = inputs_[i] - previous_inputs_[i];
-        cost += loop_.cost.input_change[i] * change * change;
-      }
-      for (std::size_t j = 0; j < controlled; ++j) {
-        const double error = setpoint_[j] - state_[loop_.controlled_states[j]];
-        cost += loop_.cost.setpoint_error[j] * error * error;
-      }
-
-      if (delayed) {
-        // past_inputs_ holds u_k-1 (age 0) back to u_k-max; u_k joins it after the read.
-        for (std::size_t i = 0; i < inputs; ++i) {
-          const std::size_t delay = loop_.input_delay[i];
-          delayed_inputs_[i] = delay == 0 ? inputs_[i] : past_inputs_.age(delay - 1)[i];
-        }
-        past_inputs_.push(inputs_);
-      }
-      try {
-        const PluginCallScope scope(*plant_site_, "derivatives() or jacobian()", &position_);
-        integrator_->advance(held, time, loop_.dt, state_);
-      } catch (const IntegrationError&) {
-        throw;
-      } catch (const std::exception& e) {
-        // Integrators rethrow what the plant threw, after their C frames.
-        throw PluginFailure(fmt::format("{} failed in {}: {}", plant_site_->label(),
-                                        describe(position_), e.what()));
-      } catch (...) {
-        throw PluginFailure(
-            fmt::format("{} threw a non-standard exception (not derived from "
-                        "std::exception) in {}",
-                        plant_site_->label(), describe(position_)));
-      }
-      if (loop_.check_state_ranges)
-        check_state_ranges(time);
-      if (noise_enters_state)
-        add_noise(state_);
-
-      if (record) {
-        std::size_t c = 0;
-        row_[c++] = static_cast<double>(index);
-        row_[c++] = static_cast<double>(step);
-        row_[c++] = time;
-        for (double v : setpoint_)
-          row_[c++] = v;
-        for (double v : inputs_)
-          row_[c++] = v;
-        for (double v : state_)
-          row_[c++] = v;
-        for (double v : disturbances_)
-          row_[c++] = v;
-        const auto signals = controller.signals();
-        if (signals.size() != signal_count) {
-          throw PluginFailure(fmt::format(
-              "{}: signals() returned {} values in {}, but signal_names() names {}",
-              controller_.site().label(), signals.size(), describe(position_), signal_count));
-        }
-        for (std::size_t s = 0; s < signal_count; ++s)
-          row_[c++] = signals[s];
-        row_[c++] = cost;
-        record->append(row_);
-      }
-      total += cost;
-      std::copy(inputs_.begin(), inputs_.end(), previous_inputs_.begin());
-      time += loop_.dt;
-    }
-  } catch (const IntegrationError& e) {
-    throw IntegrationError(fmt::format("scenario '{}', sub-episode {}, step {}: {}", scenario.name,
-                                       index, step, e.what()));
+Observation ClosedLoop::observe() {
+  const SubEpisode& sub = *sub_;
+  const std::size_t step = step_;
+  const std::size_t controlled = loop_.controlled_states.size();
+  position_.step = step;
+  for (std::size_t j = 0; j < controlled; ++j)
+    setpoint_[j] = sub.setpoints[j].at(step);
+  for (std::size_t j = 0; j < disturbances_.size(); ++j) {
+    disturbances_[j] = sub.disturbances[j].at(step);
   }
-  return total;
+  std::copy(state_.begin(), state_.end(), measurement_.begin());
+  if (noise_on_measurement_)
+    add_noise(measurement_);
+  if (step == 0) {
+    measurements_.fill(measurement_);
+  } else {
+    if (step - 1 < loop_.warmup_steps && loop_.warmup_repeats_history) {
+      const auto latest = measurements_.age(0);
+      std::copy(latest.begin(), latest.end(), previous_measurement_.begin());
+      measurements_.fill(previous_measurement_);
+    }
+    measurements_.push(measurement_);
+  }
+  for (std::size_t age = 0; age < shown_setpoints_.depth(); ++age) {
+    const std::size_t lag = loop_.shown_setpoint_lag(age);
+    const std::size_t shown_step = step >= lag ? step - lag : 0;
+    auto shown = shown_setpoints_.entry(age);
+    for (std::size_t j = 0; j < controlled; ++j)
+      shown[j] = sub.setpoints[j].at(shown_step);
+  }
+  return Observation(measurements_, shown_setpoints_, setpoint_, previous_inputs_, step, time_,
+                     loop_.dt);
+}
+
+double ClosedLoop::act(const Observation& observation, Trajectory* record) {
+  const std::size_t step = step_;
+  const std::size_t controlled = loop_.controlled_states.size();
+  const std::size_t inputs = plant_.input_count();
+  const auto& input_info = plant_.inputs();
+  const bool delayed = max_input_delay_ > 0;
+  const PlantInputs held{
+      delayed ? std::span<const double>(delayed_inputs_) : std::span<const double>(inputs_),
+      disturbances_, loop_.parameters};
+  Controller& controller = *controller_;
+  try {
+    std::copy(previous_inputs_.begin(), previous_inputs_.end(), inputs_.begin());
+    try {
+      const PluginCallScope scope(controller_.site(), "compute()", &position_);
+      controller.compute(observation, inputs_);
+    } catch (const std::exception& e) {
+      throw PluginFailure(fmt::format("{} failed in {}: {}", controller_.site().label(),
+                                      describe(position_), e.what()));
+    } catch (...) {
+      throw PluginFailure(
+          fmt::format("{} threw a non-standard exception (not derived from "
+                      "std::exception) in {}",
+                      controller_.site().label(), describe(position_)));
+    }
+    if (step < loop_.warmup_steps) {
+      std::copy(loop_.warmup_inputs.begin(), loop_.warmup_inputs.end(), inputs_.begin());
+    }
+    double cost = 0.0;
+    for (std::size_t i = 0; i < inputs; ++i) {
+      inputs_[i] = std::clamp(inputs_[i], input_info[i].lower, input_info[i].upper);
+      const double change = inputs_[i] - previous_inputs_[i];
+      cost += loop_.cost.input_change[i] * change * change;
+    }
+    for (std::size_t j = 0; j < controlled; ++j) {
+      const double error = setpoint_[j] - state_[loop_.controlled_states[j]];
+      cost += loop_.cost.setpoint_error[j] * error * error;
+    }
+
+    if (delayed) {
+      // past_inputs_ holds u_k-1 (age 0) back to u_k-max; u_k joins it after the read.
+      for (std::size_t i = 0; i < inputs; ++i) {
+        const std::size_t delay = loop_.input_delay[i];
+        delayed_inputs_[i] = delay == 0 ? inputs_[i] : past_inputs_.age(delay - 1)[i];
+      }
+      past_inputs_.push(inputs_);
+    }
+    try {
+      const PluginCallScope scope(*plant_site_, "derivatives() or jacobian()", &position_);
+      integrator_->advance(held, time_, loop_.dt, state_);
+    } catch (const IntegrationError&) {
+      throw;
+    } catch (const std::exception& e) {
+      // Integrators rethrow what the plant threw, after their C frames.
+      throw PluginFailure(
+          fmt::format("{} failed in {}: {}", plant_site_->label(), describe(position_), e.what()));
+    } catch (...) {
+      throw PluginFailure(
+          fmt::format("{} threw a non-standard exception (not derived from "
+                      "std::exception) in {}",
+                      plant_site_->label(), describe(position_)));
+    }
+    if (loop_.check_state_ranges)
+      check_state_ranges(time_);
+    if (noise_enters_state_)
+      add_noise(state_);
+
+    if (record)
+      record_row(cost, *record);
+    std::copy(inputs_.begin(), inputs_.end(), previous_inputs_.begin());
+    time_ += loop_.dt;
+    ++step_;
+    return cost;
+  } catch (const IntegrationError& e) {
+    throw IntegrationError(fmt::format("scenario '{}', sub-episode {}, step {}: {}",
+                                       scenario_->name, sub_index_, step, e.what()));
+  }
+}
+
+void ClosedLoop::record_row(double cost, Trajectory& record) {
+  const std::size_t signal_count = signal_count_;
+  std::size_t c = 0;
+  row_[c++] = static_cast<double>(sub_index_);
+  row_[c++] = static_cast<double>(step_);
+  row_[c++] = time_;
+  for (double v : setpoint_)
+    row_[c++] = v;
+  for (double v : inputs_)
+    row_[c++] = v;
+  for (double v : state_)
+    row_[c++] = v;
+  for (double v : disturbances_)
+    row_[c++] = v;
+  const auto signals = controller_->signals();
+  if (signals.size() != signal_count) {
+    throw PluginFailure(
+        fmt::format("{}: signals() returned {} values in {}, but signal_names() names {}",
+                    controller_.site().label(), signals.size(), describe(position_), signal_count));
+  }
+  for (std::size_t s = 0; s < signal_count; ++s)
+    row_[c++] = signals[s];
+  row_[c++] = cost;
+  record.append(row_);
 }
 
 }  // namespace gs

@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,7 @@
 #include "gainsched/history.hpp"
 #include "gainsched/integrator.hpp"
 #include "gainsched/loop_settings.hpp"
+#include "gainsched/observation.hpp"
 #include "gainsched/plugin_loader.hpp"
 #include "gainsched/random.hpp"
 #include "gainsched/scenario.hpp"
@@ -53,12 +55,29 @@ class ClosedLoop {
   /// disturbances, the controller's signals, cost.
   std::vector<std::string> trajectory_columns() const;
 
+  /// Step by step, what run() does for one sub-episode (an environment's reset and step):
+  /// begin_sub_episode() resets the loop, then for each of the sub-episode's steps observe()
+  /// prepares step k's observation and act() lets the controller choose u_k, integrates over dt
+  /// and returns cost_k (appending a row to `record` when given, as run() does).
+  void begin_sub_episode(const Scenario& scenario, std::size_t index, std::uint64_t seed,
+                         bool with_noise, Trajectory* record = nullptr);
+  Observation observe();
+  double act(const Observation& observation, Trajectory* record = nullptr);
+  /// The step observe() prepares next; the sub-episode is over when it reaches its steps.
+  std::size_t step() const { return step_; }
+  /// The plant state x_k (after the last act()), its last inputs u_{k-1} and the disturbances.
+  std::span<const double> state() const { return state_; }
+  std::span<const double> previous_inputs() const { return previous_inputs_; }
+  std::span<const double> disturbances() const { return disturbances_; }
+  std::span<const double> setpoint() const { return setpoint_; }
+
   Controller& controller() { return *controller_; }
   const PluginPtr<Controller>& controller_plugin() const { return controller_; }
 
  private:
   double run_sub_episode(const Scenario& scenario, std::size_t index, std::uint64_t seed,
                          bool with_noise, Trajectory* record);
+  void record_row(double cost, Trajectory& record);
   void add_noise(std::span<double> values);
   void check_state_ranges(double time) const;
   /// "scenario '<name>', sub-episode <i>, step <k>", for messages.
@@ -72,6 +91,15 @@ class ClosedLoop {
   // Where the episode is, for messages and the crash report (crash_report.hpp).
   EpisodePosition position_;
   Random random_;
+  // The sub-episode under way (begin_sub_episode()).
+  const Scenario* scenario_ = nullptr;
+  const SubEpisode* sub_ = nullptr;
+  std::size_t sub_index_ = 0;
+  std::size_t step_ = 0;
+  double time_ = 0.0;
+  bool noise_on_measurement_ = false;
+  bool noise_enters_state_ = false;
+  std::size_t signal_count_ = 0;
   // Work buffers, sized once.
   std::vector<double> state_;
   std::vector<double> measurement_;
