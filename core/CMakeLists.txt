@@ -31,6 +31,7 @@ add_library(gainsched SHARED
   src/pid_law.cpp
   src/pid_settings.cpp
   src/closed_loop.cpp
+  src/episode_stepper.cpp
   src/trajectory.cpp
   src/experiment.cpp
   src/presets.cpp
