@@ -1,0 +1,52 @@
+"""gainsched from Python: the C++ engine's experiments, plants, closed loops, training and
+step-by-step environments (docs/python.md).
+
+    import gainsched
+    experiment = gainsched.Experiment("examples/cstr_paper/static_pid.yaml")
+    result = experiment.simulate()               # dict: total_cost, reward, trajectory, ...
+    env = gainsched.Env(experiment, action="inputs")
+    observation, info = env.reset(seed=0)
+"""
+
+from ._gainsched import Experiment as ExperimentType
+from ._gainsched import Plant, __version__
+from .env import Env, VectorEnv
+from .exceptions import (
+    ConfigError,
+    Error,
+    IntegrationError,
+    PluginAbiError,
+    PluginError,
+    PluginFailure,
+    PluginKindError,
+    PluginNotFoundError,
+)
+from .experiment import Experiment
+from . import spaces
+
+
+def trajectory_frame(trajectory):
+    """A trajectory dict (``simulate(...)["trajectory"]``) as a pandas DataFrame (needs pandas)."""
+    import pandas
+
+    return pandas.DataFrame(trajectory)
+
+
+__all__ = [
+    "ConfigError",
+    "Env",
+    "Error",
+    "Experiment",
+    "ExperimentType",
+    "IntegrationError",
+    "Plant",
+    "PluginAbiError",
+    "PluginError",
+    "PluginFailure",
+    "PluginKindError",
+    "PluginNotFoundError",
+    "VectorEnv",
+    "__version__",
+    "spaces",
+    "trajectory_frame",
+]

@@ -1,0 +1,19 @@
+"""The engine's errors, raised as these types (all derive from gainsched.Error, a RuntimeError).
+
+ConfigError: bad input; its message starts ``file:line:col: key.path:``.
+IntegrationError: an integration failed (the message names scenario, sub-episode and step).
+PluginError, with PluginNotFoundError, PluginKindError, PluginAbiError and PluginFailure: a
+plugin could not be loaded or misbehaved (the message names it).
+Bad arguments from Python (an action of the wrong shape, a NaN) raise ValueError.
+"""
+
+from ._gainsched import (  # noqa: F401
+    ConfigError,
+    Error,
+    IntegrationError,
+    PluginAbiError,
+    PluginError,
+    PluginFailure,
+    PluginKindError,
+    PluginNotFoundError,
+)

@@ -1,0 +1,44 @@
+#pragma once
+// The pieces of the `gainsched._gainsched` extension module, one binding function per concept.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <pybind11/pybind11.h>
+
+#include "gainsched/experiment.hpp"
+
+namespace gs::python {
+
+namespace py = pybind11;
+
+/// A loaded experiment shared by everything made from it (environments, plants), so that a
+/// Python object never outlives the experiment its C++ object points into.
+using SharedExperiment = std::shared_ptr<Experiment>;
+
+/// An experiment's plant, keeping the experiment alive.
+class PythonPlant {
+ public:
+  explicit PythonPlant(SharedExperiment experiment) : experiment_(std::move(experiment)) {}
+  const Plant& plant() const { return experiment_->plant(); }
+  const std::string& plugin() const { return experiment_->plant_plugin(); }
+  const std::vector<double>& experiment_parameters() const {
+    return experiment_->loop().parameters;
+  }
+
+ private:
+  SharedExperiment experiment_;
+};
+
+/// "(3,)", "(2, 4)": an array's shape for messages.
+inline std::string shape_of(const py::handle& array) {
+  return py::str(array.attr("shape")).cast<std::string>();
+}
+
+void bind_errors(py::module_& m);
+void bind_experiment(py::module_& m);
+void bind_plant(py::module_& m);
+void bind_environment(py::module_& m);
+
+}  // namespace gs::python

@@ -1,0 +1,299 @@
+// Experiments from Python: loading, and the simulate / evaluate / train commands as functions
+// that return NumPy arrays and plain dicts, and write files only when given a folder.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <numeric>
+
+#include <fmt/format.h>
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+#include <nlohmann/json.hpp>
+
+#include "bindings.hpp"
+#include "controllers.hpp"
+#include "gainsched/atomic_file.hpp"
+#include "gainsched/closed_loop.hpp"
+#include "gainsched/error.hpp"
+#include "gainsched/fingerprint.hpp"
+#include "gainsched/output_path.hpp"
+#include "gainsched/random.hpp"
+#include "gainsched/study.hpp"
+#include "gainsched/training.hpp"
+#include "gainsched/version.hpp"
+
+namespace gs::python {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+/// The columns of a trajectory, each as a NumPy array.
+py::dict trajectory_columns(const Trajectory& trajectory) {
+  py::dict columns;
+  const std::size_t rows = trajectory.rows();
+  for (std::size_t c = 0; c < trajectory.columns().size(); ++c) {
+    py::array_t<double> column(static_cast<py::ssize_t>(rows));
+    double* data = column.mutable_data();
+    for (std::size_t r = 0; r < rows; ++r)
+      data[r] = trajectory.at(r, c);
+    columns[py::str(trajectory.columns()[c])] = column;
+  }
+  return columns;
+}
+
+/// Writes `files` into `out`, refusing to replace any unless `force`.
+void write_results(const fs::path& out, bool force, const Trajectory& trajectory,
+                   const nlohmann::json& summary) {
+  fs::create_directories(out);
+  for (const char* name : {"trajectory.csv", "summary.json"}) {
+    if (!force && fs::exists(out / name)) {
+      throw ConfigError(
+          fmt::format("{} exists: pass force=True to replace it", (out / name).string()));
+    }
+  }
+  trajectory.write_csv(path_inside(out, "trajectory.csv"));
+  write_file_atomically(path_inside(out, "summary.json"), summary.dump(2) + "\n");
+}
+
+py::object to_python(const nlohmann::json& json) {
+  return py::module_::import("json").attr("loads")(json.dump());
+}
+
+py::dict curve_point(const LearningCurvePoint& p) {
+  py::dict point;
+  point["batch"] = p.batch;
+  point["evaluations"] = p.evaluations;
+  point["best"] = p.best;
+  point["batch_best"] = p.batch_best;
+  point["batch_median"] = p.batch_median;
+  point["seconds"] = p.seconds;
+  return point;
+}
+
+py::dict simulate(const SharedExperiment& experiment, const py::object& controller,
+                  const std::string& scenario_name, std::optional<std::uint64_t> seed,
+                  std::optional<bool> noise_option, const std::string& policy,
+                  const py::object& out, bool force, const std::string& action,
+                  const std::string& like) {
+  const auto& defaults = experiment->simulate_defaults();
+  const std::string scenario_label = scenario_name.empty() ? defaults.scenario : scenario_name;
+  const Scenario& scenario = experiment->scenario(scenario_label);
+  const bool noise = noise_option.value_or(defaults.noise) && experiment->loop().noise.active();
+  const std::uint64_t episode_seed = seed.value_or(defaults.seed);
+  LoopController chosen =
+      make_controller(*experiment, controller, defaults.controller, policy, action, like);
+  ClosedLoop loop(experiment->plant(), experiment->loop(), experiment->integrator(),
+                  std::move(chosen.controller));
+  Trajectory trajectory(loop.trajectory_columns());
+  trajectory.reserve_rows(scenario.total_steps());
+  EpisodeResult result;
+  {
+    py::gil_scoped_release release;
+    result = loop.run(scenario, episode_seed, noise, &trajectory);
+  }
+  const nlohmann::json summary{{"gainsched_version", kVersion},
+                               {"experiment", experiment->name()},
+                               {"controller", chosen.name},
+                               {"scenario", scenario_label},
+                               {"noise", noise},
+                               {"seed", episode_seed},
+                               {"steps", scenario.total_steps()},
+                               {"dt", experiment->loop().dt},
+                               {"total_cost", result.total_cost},
+                               {"reward", -result.total_cost},
+                               {"sub_episode_costs", result.sub_episode_costs}};
+  if (!out.is_none())
+    write_results(out.cast<fs::path>(), force, trajectory, summary);
+  py::dict dict = to_python(summary);
+  dict["trajectory"] = trajectory_columns(trajectory);
+  return dict;
+}
+
+py::dict evaluate(const SharedExperiment& experiment, const py::object& controller,
+                  const std::string& scenario_name, const std::string& policy,
+                  std::optional<std::size_t> reps_option, std::optional<std::uint64_t> seed_option,
+                  std::optional<bool> noise_option, bool allow_foreign_policy,
+                  const py::object& out, bool force, const std::string& action,
+                  const std::string& like) {
+  const std::string scenario_label =
+      scenario_name.empty() ? experiment->simulate_defaults().scenario : scenario_name;
+  const Scenario& scenario = experiment->scenario(scenario_label);
+  // The rollouts of `gainsched evaluate` and `run`: the run: section's seed, reps and noise.
+  StudyPlan rollouts;
+  if (auto run = experiment->document().find("run"))
+    rollouts = parse_study_plan(*run, *experiment);
+  const bool noise = noise_option.value_or(rollouts.noise) && experiment->loop().noise.active();
+  const std::uint64_t seed = seed_option.value_or(rollouts.seed);
+  const std::size_t reps = reps_option.value_or(rollouts.reps);
+  if (reps == 0)
+    throw ConfigError("reps must be at least 1");
+  LoopController chosen =
+      make_controller(*experiment, controller, "", policy, action, like, allow_foreign_policy);
+  ClosedLoop loop(experiment->plant(), experiment->loop(), experiment->integrator(),
+                  std::move(chosen.controller));
+  Trajectory trajectory(loop.trajectory_columns());
+  std::vector<double> rewards;
+  {
+    py::gil_scoped_release release;
+    for (std::size_t rep = 0; rep < reps; ++rep) {
+      const EpisodeResult result =
+          loop.run(scenario, derive_seed(seed, {rep}), noise, rep == 0 ? &trajectory : nullptr);
+      rewards.push_back(-result.total_cost);
+    }
+  }
+  const double mean = std::accumulate(rewards.begin(), rewards.end(), 0.0) / rewards.size();
+  double variance = 0.0;
+  for (double r : rewards)
+    variance += (r - mean) * (r - mean);
+  const double stddev = rewards.size() > 1 ? std::sqrt(variance / (rewards.size() - 1)) : 0.0;
+  const auto [low, high] = std::minmax_element(rewards.begin(), rewards.end());
+  const nlohmann::json summary{{"gainsched_version", kVersion},
+                               {"experiment", experiment->name()},
+                               {"controller", chosen.name},
+                               {"policy", policy},
+                               {"scenario", scenario_label},
+                               {"noise", noise},
+                               {"seed", seed},
+                               {"reps", reps},
+                               {"rewards", rewards},
+                               {"reward_mean", mean},
+                               {"reward_std", stddev},
+                               {"reward_min", *low},
+                               {"reward_max", *high}};
+  if (!out.is_none())
+    write_results(out.cast<fs::path>(), force, trajectory, summary);
+  py::dict dict = to_python(summary);
+  dict["trajectory"] = trajectory_columns(trajectory);
+  return dict;
+}
+
+py::dict train(const SharedExperiment& experiment, const std::string& controller,
+               const std::string& budget, std::size_t threads, const py::object& callback,
+               const py::object& checkpoint, bool resume) {
+  const TrainingSpec spec = experiment->training(controller, budget);
+  TrainingRunOptions run;
+  run.threads = threads;
+  if (!checkpoint.is_none()) {
+    run.checkpoint_file = checkpoint.cast<fs::path>();
+    if (resume && fs::exists(run.checkpoint_file)) {
+      TrainingCheckpoint saved = read_checkpoint(run.checkpoint_file);
+      check_checkpoint_matches(saved, experiment->name(), controller, spec);
+      require_checkpoint_fingerprint(saved, experiment_fingerprint(*experiment, controller));
+      run.resume_from = std::move(saved);
+    }
+  }
+  std::vector<std::string> warnings;
+  run.warning = [&warnings](const std::string& text) { warnings.push_back(text); };
+  // After every batch (its checkpoint, when due, already written): Ctrl-C and the callback.
+  // An exception from either ends train() there, leaving the last checkpoint in place.
+  run.progress = [&callback](const LearningCurvePoint& point, std::size_t total) {
+    py::gil_scoped_acquire acquire;
+    if (PyErr_CheckSignals() != 0)
+      throw py::error_already_set();
+    if (!callback.is_none()) {
+      py::dict progress = curve_point(point);
+      progress["budget"] = total;
+      callback(progress);
+    }
+  };
+  TrainingOutcome outcome;
+  {
+    py::gil_scoped_release release;
+    outcome = gs::train(*experiment, controller, spec, run);
+  }
+  auto policy = experiment->create_controller(controller);
+  policy->set_parameters(outcome.best);
+  py::dict result;
+  result["controller"] = controller;
+  result["best_cost"] = outcome.best_cost;
+  result["parameters"] =
+      py::array_t<double>(static_cast<py::ssize_t>(outcome.best.size()), outcome.best.data());
+  result["policy"] = to_python(policy->save());
+  py::list curve;
+  for (const auto& point : outcome.curve)
+    curve.append(curve_point(point));
+  result["curve"] = curve;
+  result["evaluations"] = outcome.evaluations;
+  result["failures"] = outcome.failures;
+  result["seconds"] = outcome.seconds;
+  result["threads"] = outcome.threads;
+  result["resumed_at_batch"] =
+      outcome.resumed_at_batch ? py::cast(*outcome.resumed_at_batch) : py::object(py::none());
+  result["warnings"] = warnings;
+  return result;
+}
+
+}  // namespace
+
+void bind_experiment(py::module_& m) {
+  py::class_<Experiment, SharedExperiment>(m, "Experiment")
+      .def_static(
+          "load", [](const fs::path& file) { return SharedExperiment(Experiment::load(file)); },
+          py::arg("file"), py::call_guard<py::gil_scoped_release>(),
+          "Loads and validates an experiment file (as `gainsched validate`).")
+      .def_static(
+          "parse",
+          [](const std::string& text, const std::string& source) {
+            return SharedExperiment(Experiment::parse(text, source));
+          },
+          py::arg("text"), py::arg("source") = "<string>", py::call_guard<py::gil_scoped_release>(),
+          "An experiment from YAML text; `source` names it in messages and is the folder "
+          "relative paths start from.")
+      .def_property_readonly("name", &Experiment::name)
+      .def_property_readonly("preset", &Experiment::preset)
+      .def_property_readonly("plant", [](const SharedExperiment& e) { return PythonPlant(e); })
+      .def_property_readonly("dt", [](const Experiment& e) { return e.loop().dt; })
+      .def_property_readonly("controlled",
+                             [](const Experiment& e) { return e.loop().controlled_names; })
+      .def_property_readonly("scenarios",
+                             [](const Experiment& e) {
+                               std::vector<std::string> names;
+                               for (const auto& s : e.scenarios())
+                                 names.push_back(s.name);
+                               return names;
+                             })
+      .def(
+          "scenario_steps",
+          [](const Experiment& e, const std::string& name) {
+            std::vector<std::size_t> steps;
+            for (const auto& sub : e.scenario(name).sub_episodes)
+              steps.push_back(sub.steps);
+            return steps;
+          },
+          py::arg("scenario"), "The steps of each sub-episode of a scenario.")
+      .def_property_readonly("controllers",
+                             [](const Experiment& e) {
+                               py::dict controllers;
+                               for (const auto& c : e.controllers())
+                                 controllers[py::str(c.name)] = c.plugin;
+                               return controllers;
+                             })
+      .def_property_readonly("simulate_defaults",
+                             [](const Experiment& e) {
+                               const auto& d = e.simulate_defaults();
+                               py::dict dict;
+                               dict["controller"] = d.controller;
+                               dict["scenario"] = d.scenario;
+                               dict["noise"] = d.noise;
+                               dict["seed"] = d.seed;
+                               return dict;
+                             })
+      .def_property_readonly("warnings", &Experiment::warnings)
+      .def("simulate", &simulate, py::arg("controller") = py::none(), py::arg("scenario") = "",
+           py::arg("seed") = py::none(), py::arg("noise") = py::none(), py::arg("policy") = "",
+           py::arg("out") = py::none(), py::arg("force") = false, py::arg("action") = "inputs",
+           py::arg("like") = "")
+      .def("evaluate", &evaluate, py::arg("controller"), py::arg("scenario") = "",
+           py::arg("policy") = "", py::arg("reps") = py::none(), py::arg("seed") = py::none(),
+           py::arg("noise") = py::none(), py::arg("allow_foreign_policy") = false,
+           py::arg("out") = py::none(), py::arg("force") = false, py::arg("action") = "inputs",
+           py::arg("like") = "")
+      .def("train", &train, py::arg("controller"), py::arg("budget") = "", py::arg("threads") = 0,
+           py::arg("callback") = py::none(), py::arg("checkpoint") = py::none(),
+           py::arg("resume") = false);
+}
+
+}  // namespace gs::python

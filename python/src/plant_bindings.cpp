@@ -1,0 +1,217 @@
+// An experiment's plant from Python: its declared variables and its physics,
+// derivatives(t, x, u, d, p) and the Jacobian, one point or a batch of points (rows) per call.
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+#include <fmt/format.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+#include "gainsched/error.hpp"
+#include "gainsched/plant.hpp"
+#include "gainsched/plugin_loader.hpp"
+
+namespace gs::python {
+
+namespace {
+
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+/// A (count,) vector or a (rows, count) batch; `fallback` when None. Rows of 1 broadcast.
+struct Operand {
+  Array values;
+  std::size_t rows = 1;
+  bool batched = false;
+};
+
+Operand operand(const py::object& given, const std::vector<double>& fallback, std::size_t count,
+                const char* name) {
+  Operand result;
+  if (given.is_none()) {
+    result.values = Array(static_cast<py::ssize_t>(fallback.size()), fallback.data());
+  } else {
+    result.values = Array::ensure(given);
+    if (!result.values)
+      throw py::value_error(fmt::format("{}: expected an array of numbers", name));
+  }
+  const auto& values = result.values;
+  if (values.ndim() == 2) {
+    result.batched = true;
+    result.rows = static_cast<std::size_t>(values.shape(0));
+  }
+  const std::size_t columns =
+      values.ndim() == 0 ? 1 : static_cast<std::size_t>(values.shape(values.ndim() - 1));
+  if (values.ndim() > 2 || columns != count) {
+    throw py::value_error(
+        fmt::format("{}: expected {} values (shape ({},) or (batch, {})), got an array of shape {}",
+                    name, count, count, count, shape_of(values)));
+  }
+  return result;
+}
+
+std::size_t batch_size(std::initializer_list<const Operand*> operands) {
+  std::size_t rows = 1;
+  for (const Operand* o : operands) {
+    if (!o->batched || o->rows == 1)
+      continue;
+    if (rows != 1 && rows != o->rows)
+      throw py::value_error(fmt::format("batches of {} and {} rows do not match", rows, o->rows));
+    rows = o->rows;
+  }
+  return rows;
+}
+
+std::span<const double> row(const Operand& o, std::size_t index, std::size_t count) {
+  const std::size_t r = o.batched && o.rows > 1 ? index : 0;
+  return {o.values.data() + r * count, count};
+}
+
+bool any_batched(std::initializer_list<const Operand*> operands) {
+  for (const Operand* o : operands)
+    if (o->batched)
+      return true;
+  return false;
+}
+
+template <typename Evaluate>
+void call_plant(const PythonPlant& plant, const char* what, Evaluate&& evaluate) {
+  try {
+    evaluate();
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw PluginFailure(
+        fmt::format("plant plugin '{}' failed in {}: {}", plant.plugin(), what, e.what()));
+  }
+}
+
+// One function for derivatives (width n) and the Jacobian (width n*n, column-major in C++,
+// returned as [row][column] so that J[i, j] = d f_i / d x_j).
+py::array evaluate(const PythonPlant& self, double t, const py::object& x, const py::object& u,
+                   const py::object& d, const py::object& p, bool jacobian) {
+  const Plant& plant = self.plant();
+  const std::size_t n = plant.state_count();
+  const Operand xs = operand(x, plant.default_initial_state(), n, "x");
+  const Operand us = operand(u, plant.nominal_inputs(), plant.input_count(), "u");
+  const Operand ds = operand(d, plant.nominal_disturbances(), plant.disturbance_count(), "d");
+  const Operand ps = operand(p, self.experiment_parameters(), plant.parameter_count(), "p");
+  if (jacobian && !plant.has_jacobian()) {
+    throw py::value_error(
+        fmt::format("plant '{}' has no analytic Jacobian (has_jacobian is False)", self.plugin()));
+  }
+  const std::size_t rows = batch_size({&xs, &us, &ds, &ps});
+  const bool batched = any_batched({&xs, &us, &ds, &ps});
+  const std::size_t width = jacobian ? n * n : n;
+  std::vector<double> out(rows * width);
+  {
+    py::gil_scoped_release release;
+    std::vector<double> column_major(jacobian ? n * n : 0);
+    call_plant(self, jacobian ? "jacobian()" : "derivatives()", [&] {
+      for (std::size_t r = 0; r < rows; ++r) {
+        const PlantInputs held{row(us, r, plant.input_count()),
+                               row(ds, r, plant.disturbance_count()),
+                               row(ps, r, plant.parameter_count())};
+        const std::span<double> target(out.data() + r * width, width);
+        if (!jacobian) {
+          plant.derivatives(t, row(xs, r, n), held, target);
+          continue;
+        }
+        plant.jacobian(t, row(xs, r, n), held, column_major);
+        for (std::size_t i = 0; i < n; ++i)
+          for (std::size_t j = 0; j < n; ++j)
+            target[i * n + j] = column_major[j * n + i];
+      }
+    });
+  }
+  std::vector<py::ssize_t> shape;
+  if (batched)
+    shape.push_back(static_cast<py::ssize_t>(rows));
+  shape.push_back(static_cast<py::ssize_t>(n));
+  if (jacobian)
+    shape.push_back(static_cast<py::ssize_t>(n));
+  py::array_t<double> result(shape);
+  std::copy(out.begin(), out.end(), result.mutable_data());
+  return result;
+}
+
+template <typename Info, typename Fill>
+py::list describe(const std::vector<Info>& infos, Fill&& fill) {
+  py::list list;
+  for (const auto& info : infos) {
+    py::dict entry;
+    entry["name"] = info.name;
+    entry["unit"] = info.unit;
+    entry["description"] = info.description;
+    fill(info, entry);
+    list.append(entry);
+  }
+  return list;
+}
+
+}  // namespace
+
+void bind_plant(py::module_& m) {
+  py::class_<PythonPlant>(m, "Plant", "An experiment's plant: dx/dt = f(t, x, u, d; p), stateless.")
+      .def_property_readonly("plugin", &PythonPlant::plugin)
+      .def_property_readonly(
+          "time_unit", [](const PythonPlant& p) { return std::string(p.plant().time_unit()); })
+      .def_property_readonly("has_jacobian",
+                             [](const PythonPlant& p) { return p.plant().has_jacobian(); })
+      .def_property_readonly("states",
+                             [](const PythonPlant& p) {
+                               return describe(p.plant().states(),
+                                               [](const StateInfo& s, py::dict& e) {
+                                                 e["initial"] = s.initial;
+                                                 e["lower"] = s.lower;
+                                                 e["upper"] = s.upper;
+                                               });
+                             })
+      .def_property_readonly("inputs",
+                             [](const PythonPlant& p) {
+                               return describe(p.plant().inputs(),
+                                               [](const InputInfo& s, py::dict& e) {
+                                                 e["lower"] = s.lower;
+                                                 e["upper"] = s.upper;
+                                                 e["nominal"] = s.nominal;
+                                               });
+                             })
+      .def_property_readonly("disturbances",
+                             [](const PythonPlant& p) {
+                               return describe(p.plant().disturbances(),
+                                               [](const DisturbanceInfo& s, py::dict& e) {
+                                                 e["nominal"] = s.nominal;
+                                               });
+                             })
+      .def_property_readonly("parameters",
+                             [](const PythonPlant& p) {
+                               const auto& values = p.experiment_parameters();
+                               py::list list = describe(p.plant().parameters(),
+                                                        [](const ParameterInfo& s, py::dict& e) {
+                                                          e["default"] = s.default_value;
+                                                        });
+                               for (std::size_t i = 0; i < values.size(); ++i)
+                                 list[i].cast<py::dict>()["value"] = values[i];
+                               return list;
+                             })
+      .def(
+          "derivatives",
+          [](const PythonPlant& p, double t, const py::object& x, const py::object& u,
+             const py::object& d,
+             const py::object& params) { return evaluate(p, t, x, u, d, params, false); },
+          py::arg("t"), py::arg("x"), py::arg("u") = py::none(), py::arg("d") = py::none(),
+          py::arg("p") = py::none(),
+          "dx/dt at (t, x) with inputs u, disturbances d and parameters p (defaults: the "
+          "nominal inputs and disturbances and the experiment's parameters). Any argument may "
+          "be a batch of rows; the result is then a batch.")
+      .def(
+          "jacobian",
+          [](const PythonPlant& p, double t, const py::object& x, const py::object& u,
+             const py::object& d,
+             const py::object& params) { return evaluate(p, t, x, u, d, params, true); },
+          py::arg("t"), py::arg("x"), py::arg("u") = py::none(), py::arg("d") = py::none(),
+          py::arg("p") = py::none(), "df/dx, J[i, j] = d f_i / d x_j (a batch of them for rows).");
+}
+
+}  // namespace gs::python
