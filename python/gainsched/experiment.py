@@ -18,7 +18,7 @@ def Experiment(source, name="<dict>"):
     if isinstance(source, _gainsched.Experiment):
         return source
     if isinstance(source, dict):
-        return _gainsched.Experiment.parse(json.dumps(source), os.path.join(os.getcwd(), name))
+        return _gainsched.Experiment.parse(json.dumps(source, indent=1), os.path.join(os.getcwd(), name))
     if isinstance(source, str) and "\n" in source:
         return _gainsched.Experiment.parse(source, os.path.join(os.getcwd(), "<string>"))
     if isinstance(source, (str, os.PathLike)):

@@ -43,7 +43,11 @@ def test_cirl_actions_reproduce_the_cpp_trajectory(gainsched, cirl):
 def test_cirl_observation_is_the_networks_input(gainsched, cirl):
     env = cirl_env(gainsched, cirl)
     assert env.observation_space.shape == (15,)
-    assert env.observation_names[:3] == ["Cb[k]", "T[k]", "V[k]"] or len(env.observation_names) == 15
+    assert env.observation_names[:4] == ["Cb[k]", "T[k]", "V[k]", "Cb[k-1]"]
+    assert env.observation_names[-1] == "V_sp[k-2]"
+    low, high = env.gain_bounds
+    np.testing.assert_array_equal(low, [-5, 0, 0.01, 0, 0, 0.01])
+    np.testing.assert_array_equal(high, [25, 20, 10, 1, 2, 1])
 
 
 def test_plant_inputs_as_actions_reproduce_a_pid_run(gainsched, static_pid):

@@ -80,7 +80,8 @@ def test_policy_file_replaces_the_weights(cirl, tmp_path):
             "test_disturbance", "--reps", 2, "--policy", files[0], "--allow-foreign-policy",
             "--out", tmp_path / "cli")
     cli = read_json(tmp_path / "cli" / "summary.json")
-    loaded = cirl.evaluate("cirl_dist", scenario="test_disturbance", reps=2, policy=str(files[0]),
-                           allow_foreign_policy=True)
+    with pytest.warns(UserWarning, match="has no record of what it was trained for"):
+        loaded = cirl.evaluate("cirl_dist", scenario="test_disturbance", reps=2,
+                               policy=str(files[0]), allow_foreign_policy=True)
     assert loaded["rewards"] == cli["rewards"]
     assert len(result["rewards"]) == 2
