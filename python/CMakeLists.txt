@@ -44,3 +44,10 @@ set(GAINSCHED_PYTHON_INSTALL_DIR
     CACHE STRING "Where `cmake --install` puts the gainsched Python package (relative: to the prefix)")
 install(TARGETS gainsched_python LIBRARY DESTINATION "${GAINSCHED_PYTHON_INSTALL_DIR}/gainsched")
 install(FILES ${python_modules} DESTINATION "${GAINSCHED_PYTHON_INSTALL_DIR}/gainsched")
+
+# `cmake --build build --target bench_python`: bench/python_env_step.py (docs/performance.md).
+add_custom_target(bench_python
+  COMMAND ${CMAKE_COMMAND} -E env "PYTHONPATH=${PROJECT_BINARY_DIR}/python"
+          "${Python3_EXECUTABLE}" "${PROJECT_SOURCE_DIR}/bench/python_env_step.py"
+  DEPENDS gainsched_python
+  USES_TERMINAL)

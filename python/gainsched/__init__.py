@@ -9,7 +9,7 @@ step-by-step environments (docs/python.md).
 """
 
 from ._gainsched import Experiment as ExperimentType
-from ._gainsched import Plant, __version__
+from ._gainsched import Plant, __version__, derive_seed
 from .env import Env, VectorEnv
 from .exceptions import (
     ConfigError,
@@ -47,6 +47,7 @@ __all__ = [
     "PluginNotFoundError",
     "VectorEnv",
     "__version__",
+    "derive_seed",
     "spaces",
     "trajectory_frame",
 ]

@@ -177,6 +177,8 @@ class VectorEnv:
         )
         self.np_random = np.random.default_rng()
         self.seeds = None
+        self.scenario = scenario or self.experiment.simulate_defaults["scenario"]
+        self.steps_per_episode = sum(self.experiment.scenario_steps(self.scenario))
 
     def reset(self, *, seed=None, options=None):
         if seed is not None:

@@ -1,6 +1,9 @@
 // The extension module behind the `gainsched` Python package (python/gainsched/__init__.py
 // re-exports it with the environment and spaces written in Python).
+#include <pybind11/stl.h>
+
 #include "bindings.hpp"
+#include "gainsched/random.hpp"
 #include "gainsched/version.hpp"
 
 PYBIND11_MODULE(_gainsched, m) {
@@ -10,4 +13,25 @@ PYBIND11_MODULE(_gainsched, m) {
   gs::python::bind_plant(m);
   gs::python::bind_experiment(m);
   gs::python::bind_environment(m);
+  m.def(
+      "derive_seed",
+      [](std::uint64_t seed, const std::vector<std::uint64_t>& at) {
+        switch (at.size()) {
+          case 0:
+            return gs::derive_seed(seed, {});
+          case 1:
+            return gs::derive_seed(seed, {at[0]});
+          case 2:
+            return gs::derive_seed(seed, {at[0], at[1]});
+          case 3:
+            return gs::derive_seed(seed, {at[0], at[1], at[2]});
+          case 4:
+            return gs::derive_seed(seed, {at[0], at[1], at[2], at[3]});
+          default:
+            throw pybind11::value_error("derive_seed takes at most 4 coordinates");
+        }
+      },
+      pybind11::arg("seed"), pybind11::arg("coordinates"),
+      "The engine's seed of the stream at `coordinates` under `seed` (evaluate's rollout r has "
+      "derive_seed(seed, [r])).");
 }
