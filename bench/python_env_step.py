@@ -128,8 +128,9 @@ def main():
     experiment = gainsched.Experiment(EXPERIMENT)
     env = gainsched.Env(experiment, **OPTIONS)
     vector = gainsched.VectorEnv(experiment, args.batch, **OPTIONS)
-    steps = env.steps_per_episode
-    loop = cpu(lambda: experiment.simulate(lambda o: np.zeros(6), **OPTIONS) and steps)
+    zeros = np.zeros(6)
+    loop = cpu(lambda: sum(experiment.simulate(lambda o: zeros, seed=s, **OPTIONS)["steps"]
+                           for s in range(max(1, args.episodes // 5))))
     rows = [
         ("Env.step, per call", cpu(lambda: env_steps(env, args.episodes))),
         (f"VectorEnv.step ({args.batch} envs), per env-step",
