@@ -32,6 +32,7 @@ add_library(gainsched SHARED
   src/pid_settings.cpp
   src/closed_loop.cpp
   src/episode_stepper.cpp
+  src/rollouts.cpp
   src/trajectory.cpp
   src/experiment.cpp
   src/presets.cpp

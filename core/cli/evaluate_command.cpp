@@ -1,8 +1,5 @@
-#include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <numeric>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -15,7 +12,7 @@
 #include "gainsched/limits.hpp"
 #include "gainsched/output_path.hpp"
 #include "gainsched/policy_file.hpp"
-#include "gainsched/random.hpp"
+#include "gainsched/rollouts.hpp"
 #include "gainsched/study.hpp"
 #include "gainsched/version.hpp"
 #include "output.hpp"
@@ -62,24 +59,14 @@ int evaluate(const EvaluateOptions& options) {
   ClosedLoop loop(experiment->plant(), experiment->loop(), experiment->integrator(),
                   std::move(controller));
   const OutputClaim claim =
-      options.plot
-          ? prepare_output(out, {"trajectory.csv", "summary.json", "plots"}, options.force)
-          : prepare_output(out, {"trajectory.csv", "summary.json"}, options.force);
+      options.plot ? prepare_output(out, {"trajectory.csv", "summary.json", "plots"}, options.force)
+                   : prepare_output(out, {"trajectory.csv", "summary.json"}, options.force);
 
   Trajectory trajectory(loop.trajectory_columns());
-  std::vector<double> rewards;
-  for (std::size_t rep = 0; rep < reps; ++rep) {
-    const std::uint64_t rep_seed = derive_seed(seed, {rep});
-    const EpisodeResult result =
-        loop.run(scenario, rep_seed, noise, rep == 0 ? &trajectory : nullptr);
-    rewards.push_back(-result.total_cost);
-  }
-  const double mean = std::accumulate(rewards.begin(), rewards.end(), 0.0) / rewards.size();
-  double variance = 0.0;
-  for (double r : rewards)
-    variance += (r - mean) * (r - mean);
-  const double stddev = rewards.size() > 1 ? std::sqrt(variance / (rewards.size() - 1)) : 0.0;
-  const auto [low, high] = std::minmax_element(rewards.begin(), rewards.end());
+  const Rollouts rollouts_run = run_rollouts(loop, scenario, seed, reps, noise, &trajectory);
+  const std::vector<double>& rewards = rollouts_run.rewards;
+  const double mean = rollouts_run.mean;
+  const double stddev = rollouts_run.stddev;
 
   trajectory.write_csv(path_inside(out, "trajectory.csv"));
   const nlohmann::json summary{
@@ -98,14 +85,14 @@ int evaluate(const EvaluateOptions& options) {
       {"rewards", rewards},
       {"reward_mean", mean},
       {"reward_std", stddev},
-      {"reward_min", *low},
-      {"reward_max", *high},
+      {"reward_min", rollouts_run.min},
+      {"reward_max", rollouts_run.max},
       {"scenarios", {{scenario_name, {{"total_cost", -mean}, {"reward", mean}}}}}};
   write_file_atomically(path_inside(out, "summary.json"), summary.dump(2) + "\n");
   std::printf("%s\n", fmt::format("{} on {} ({} rep(s), noise {}): reward {:.6g} +- {:.2g} (min "
                                   "{:.6g}, max {:.6g})",
                                   options.controller, scenario_name, reps, noise ? "on" : "off",
-                                  mean, stddev, *low, *high)
+                                  mean, stddev, rollouts_run.min, rollouts_run.max)
                           .c_str());
   std::printf("results in %s\n", out.string().c_str());
   return options.plot ? draw_rollout_plots("evaluate", *experiment, options.controller,

@@ -11,16 +11,8 @@ step-by-step environments (docs/python.md).
 from ._gainsched import Experiment as ExperimentType
 from ._gainsched import Plant, __version__, derive_seed
 from .env import Env, VectorEnv
-from .exceptions import (
-    ConfigError,
-    Error,
-    IntegrationError,
-    PluginAbiError,
-    PluginError,
-    PluginFailure,
-    PluginKindError,
-    PluginNotFoundError,
-)
+from .exceptions import *  # noqa: F401,F403 (the engine's exception types)
+from .exceptions import __all__ as _exception_names
 from .experiment import Experiment
 from . import spaces
 
@@ -32,19 +24,11 @@ def trajectory_frame(trajectory):
     return pandas.DataFrame(trajectory)
 
 
-__all__ = [
-    "ConfigError",
+__all__ = _exception_names + [
     "Env",
-    "Error",
     "Experiment",
     "ExperimentType",
-    "IntegrationError",
     "Plant",
-    "PluginAbiError",
-    "PluginError",
-    "PluginFailure",
-    "PluginKindError",
-    "PluginNotFoundError",
     "VectorEnv",
     "__version__",
     "derive_seed",

@@ -7,7 +7,7 @@ plugin could not be loaded or misbehaved (the message names it).
 Bad arguments from Python (an action of the wrong shape, a NaN) raise ValueError.
 """
 
-from ._gainsched import (  # noqa: F401
+from ._gainsched import (
     ConfigError,
     Error,
     IntegrationError,
@@ -17,3 +17,14 @@ from ._gainsched import (  # noqa: F401
     PluginKindError,
     PluginNotFoundError,
 )
+
+__all__ = [
+    "ConfigError",
+    "Error",
+    "IntegrationError",
+    "PluginAbiError",
+    "PluginError",
+    "PluginFailure",
+    "PluginKindError",
+    "PluginNotFoundError",
+]

@@ -1,9 +1,6 @@
 // Experiments from Python: loading, and the simulate / evaluate / train commands as functions
 // that return NumPy arrays and plain dicts, and write files only when given a folder.
-#include <algorithm>
-#include <cmath>
 #include <filesystem>
-#include <numeric>
 
 #include <fmt/format.h>
 #include <pybind11/functional.h>
@@ -19,7 +16,7 @@
 #include "gainsched/error.hpp"
 #include "gainsched/fingerprint.hpp"
 #include "gainsched/output_path.hpp"
-#include "gainsched/random.hpp"
+#include "gainsched/rollouts.hpp"
 #include "gainsched/study.hpp"
 #include "gainsched/training.hpp"
 #include "gainsched/version.hpp"
@@ -135,21 +132,11 @@ py::dict evaluate(const SharedExperiment& experiment, const py::object& controll
   ClosedLoop loop(experiment->plant(), experiment->loop(), experiment->integrator(),
                   std::move(chosen.controller));
   Trajectory trajectory(loop.trajectory_columns());
-  std::vector<double> rewards;
+  Rollouts rollouts_run;
   {
     py::gil_scoped_release release;
-    for (std::size_t rep = 0; rep < reps; ++rep) {
-      const EpisodeResult result =
-          loop.run(scenario, derive_seed(seed, {rep}), noise, rep == 0 ? &trajectory : nullptr);
-      rewards.push_back(-result.total_cost);
-    }
+    rollouts_run = run_rollouts(loop, scenario, seed, reps, noise, &trajectory);
   }
-  const double mean = std::accumulate(rewards.begin(), rewards.end(), 0.0) / rewards.size();
-  double variance = 0.0;
-  for (double r : rewards)
-    variance += (r - mean) * (r - mean);
-  const double stddev = rewards.size() > 1 ? std::sqrt(variance / (rewards.size() - 1)) : 0.0;
-  const auto [low, high] = std::minmax_element(rewards.begin(), rewards.end());
   const nlohmann::json summary{{"gainsched_version", kVersion},
                                {"experiment", experiment->name()},
                                {"controller", chosen.name},
@@ -158,11 +145,11 @@ py::dict evaluate(const SharedExperiment& experiment, const py::object& controll
                                {"noise", noise},
                                {"seed", seed},
                                {"reps", reps},
-                               {"rewards", rewards},
-                               {"reward_mean", mean},
-                               {"reward_std", stddev},
-                               {"reward_min", *low},
-                               {"reward_max", *high}};
+                               {"rewards", rollouts_run.rewards},
+                               {"reward_mean", rollouts_run.mean},
+                               {"reward_std", rollouts_run.stddev},
+                               {"reward_min", rollouts_run.min},
+                               {"reward_max", rollouts_run.max}};
   if (!out.is_none())
     write_results(out.cast<fs::path>(), force, trajectory, summary);
   py::dict dict = to_python(summary);
