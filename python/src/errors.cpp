@@ -9,14 +9,13 @@ namespace gs::python {
 void bind_errors(py::module_& m) {
   // Registered base first: pybind11 tries the most recently registered translator first.
   auto error = py::register_exception<Error>(m, "Error", PyExc_RuntimeError);
-  auto config = py::register_exception<ConfigError>(m, "ConfigError", error.ptr());
+  py::register_exception<ConfigError>(m, "ConfigError", error.ptr());
   py::register_exception<IntegrationError>(m, "IntegrationError", error.ptr());
   auto plugin = py::register_exception<PluginError>(m, "PluginError", error.ptr());
   py::register_exception<PluginNotFoundError>(m, "PluginNotFoundError", plugin.ptr());
   py::register_exception<PluginKindError>(m, "PluginKindError", plugin.ptr());
   py::register_exception<PluginAbiError>(m, "PluginAbiError", plugin.ptr());
   py::register_exception<PluginFailure>(m, "PluginFailure", plugin.ptr());
-  static_cast<void>(config);
 }
 
 }  // namespace gs::python

@@ -216,7 +216,8 @@ py::dict train(const SharedExperiment& experiment, const std::string& controller
 }  // namespace
 
 void bind_experiment(py::module_& m) {
-  py::class_<Experiment, SharedExperiment>(m, "Experiment")
+  py::class_<Experiment, SharedExperiment> experiment(m, "Experiment");
+  experiment
       .def_static(
           "load", [](const fs::path& file) { return SharedExperiment(Experiment::load(file)); },
           py::arg("file"), py::call_guard<py::gil_scoped_release>(),
@@ -281,6 +282,7 @@ void bind_experiment(py::module_& m) {
       .def("train", &train, py::arg("controller"), py::arg("budget") = "", py::arg("threads") = 0,
            py::arg("callback") = py::none(), py::arg("checkpoint") = py::none(),
            py::arg("resume") = false);
+  add_study_methods(experiment);
 }
 
 }  // namespace gs::python
