@@ -8,12 +8,11 @@ step-by-step environments (docs/python.md).
     observation, info = env.reset(seed=0)
 """
 
-from ._gainsched import Experiment as ExperimentType
+from ._gainsched import Experiment
 from ._gainsched import Plant, __version__, derive_seed
 from .env import Env, VectorEnv
 from .exceptions import *  # noqa: F401,F403 (the engine's exception types)
 from .exceptions import __all__ as _exception_names
-from .experiment import Experiment
 from . import spaces
 
 
@@ -27,7 +26,6 @@ def trajectory_frame(trajectory):
 __all__ = _exception_names + [
     "Env",
     "Experiment",
-    "ExperimentType",
     "Plant",
     "VectorEnv",
     "__version__",

@@ -60,9 +60,7 @@ _SEED_LIMIT = 2**63
 
 
 def _experiment(source):
-    from .experiment import Experiment
-
-    return source if isinstance(source, _gainsched.Experiment) else Experiment(source)
+    return source if isinstance(source, _gainsched.Experiment) else _gainsched.Experiment(source)
 
 
 def _spaces(stepper):

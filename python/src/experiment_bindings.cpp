@@ -213,11 +213,44 @@ py::dict train(const SharedExperiment& experiment, const std::string& controller
   return result;
 }
 
+SharedExperiment from_source(const py::object& source, const std::string& name) {
+  const auto os = py::module_::import("os");
+  const std::string here = os.attr("getcwd")().cast<std::string>();
+  std::string text;
+  std::string source_name;
+  if (py::isinstance<py::dict>(source)) {
+    // JSON is YAML; indented, so that messages' line numbers point somewhere useful.
+    text = py::module_::import("json")
+               .attr("dumps")(source, py::arg("indent") = 1)
+               .cast<std::string>();
+    source_name = (fs::path(here) / name).string();
+  } else if (py::isinstance<py::str>(source) &&
+             source.cast<std::string>().find('\n') != std::string::npos) {
+    text = source.cast<std::string>();
+    source_name = (fs::path(here) / "<string>").string();
+  } else if (py::isinstance<py::str>(source) || py::isinstance(source, os.attr("PathLike"))) {
+    const fs::path file = os.attr("fspath")(source).cast<std::string>();
+    py::gil_scoped_release release;
+    return SharedExperiment(Experiment::load(file));
+  } else {
+    throw py::type_error(
+        fmt::format("Experiment(source): expected a file name, YAML text or a dict, not {}",
+                    py::type::of(source).attr("__name__").cast<std::string>()));
+  }
+  py::gil_scoped_release release;
+  return SharedExperiment(Experiment::parse(text, source_name));
+}
+
 }  // namespace
 
 void bind_experiment(py::module_& m) {
   py::class_<Experiment, SharedExperiment> experiment(m, "Experiment");
   experiment
+      .def(py::init(&from_source), py::arg("source"), py::arg("name") = "<dict>",
+           "Loads and validates an experiment, as `gainsched validate` does, from a file name "
+           "(str or os.PathLike), YAML text (a str with a newline) or a dict of the same "
+           "document (`name` then stands for the file in messages; relative paths start from "
+           "the current directory).")
       .def_static(
           "load", [](const fs::path& file) { return SharedExperiment(Experiment::load(file)); },
           py::arg("file"), py::call_guard<py::gil_scoped_release>(),

@@ -11,6 +11,7 @@
 #include "bindings.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/plant.hpp"
+#include "gainsched/plant_derivatives.hpp"
 #include "gainsched/plugin_loader.hpp"
 
 namespace gs::python {
@@ -87,41 +88,66 @@ void call_plant(const PythonPlant& plant, const char* what, Evaluate&& evaluate)
   }
 }
 
-// One function for derivatives (width n) and the Jacobian (width n*n, column-major in C++,
-// returned as [row][column] so that J[i, j] = d f_i / d x_j).
+/// What evaluate() computes: f, or its derivative with respect to x, u or d.
+enum class Wanted { derivatives, by_states, by_inputs, by_disturbances };
+
+Wanted jacobian_of(const std::string& wrt) {
+  if (wrt == "x")
+    return Wanted::by_states;
+  if (wrt == "u")
+    return Wanted::by_inputs;
+  if (wrt == "d")
+    return Wanted::by_disturbances;
+  throw py::value_error(fmt::format("wrt='{}': expected 'x', 'u' or 'd'", wrt));
+}
+
+// One function for the derivatives (width n) and the Jacobians (n x m, column-major in C++,
+// returned as [row][column] so that J[i, j] = d f_i / d v_j); gs::state_jacobian and its
+// siblings use the plant's analytic Jacobian when it has one, differences otherwise.
 py::array evaluate(const PythonPlant& self, double t, const py::object& x, const py::object& u,
-                   const py::object& d, const py::object& p, bool jacobian) {
+                   const py::object& d, const py::object& p, Wanted wanted) {
   const Plant& plant = self.plant();
   const std::size_t n = plant.state_count();
   const Operand xs = operand(x, plant.default_initial_state(), n, "x");
   const Operand us = operand(u, plant.nominal_inputs(), plant.input_count(), "u");
   const Operand ds = operand(d, plant.nominal_disturbances(), plant.disturbance_count(), "d");
   const Operand ps = operand(p, self.experiment_parameters(), plant.parameter_count(), "p");
-  if (jacobian && !plant.has_jacobian()) {
-    throw py::value_error(
-        fmt::format("plant '{}' has no analytic Jacobian (has_jacobian is False)", self.plugin()));
-  }
+  const bool jacobian = wanted != Wanted::derivatives;
+  const std::size_t columns = wanted == Wanted::by_inputs         ? plant.input_count()
+                              : wanted == Wanted::by_disturbances ? plant.disturbance_count()
+                                                                  : n;
   const std::size_t rows = batch_size({&xs, &us, &ds, &ps});
   const bool batched = any_batched({&xs, &us, &ds, &ps});
-  const std::size_t width = jacobian ? n * n : n;
+  const std::size_t width = jacobian ? n * columns : n;
   std::vector<double> out(rows * width);
   {
     py::gil_scoped_release release;
-    std::vector<double> column_major(jacobian ? n * n : 0);
+    std::vector<double> column_major(jacobian ? n * columns : 0);
+    std::vector<double> scratch(jacobian ? derivative_scratch_size(plant) : 0);
     call_plant(self, jacobian ? "jacobian()" : "derivatives()", [&] {
       for (std::size_t r = 0; r < rows; ++r) {
         const PlantInputs held{row(us, r, plant.input_count()),
                                row(ds, r, plant.disturbance_count()),
                                row(ps, r, plant.parameter_count())};
         const std::span<double> target(out.data() + r * width, width);
-        if (!jacobian) {
-          plant.derivatives(t, row(xs, r, n), held, target);
-          continue;
+        const auto state = row(xs, r, n);
+        switch (wanted) {
+          case Wanted::derivatives:
+            plant.derivatives(t, state, held, target);
+            continue;
+          case Wanted::by_states:
+            state_jacobian(plant, t, state, held, column_major, scratch);
+            break;
+          case Wanted::by_inputs:
+            input_jacobian(plant, t, state, held, column_major, scratch);
+            break;
+          case Wanted::by_disturbances:
+            disturbance_jacobian(plant, t, state, held, column_major, scratch);
+            break;
         }
-        plant.jacobian(t, row(xs, r, n), held, column_major);
         for (std::size_t i = 0; i < n; ++i)
-          for (std::size_t j = 0; j < n; ++j)
-            target[i * n + j] = column_major[j * n + i];
+          for (std::size_t j = 0; j < columns; ++j)
+            target[i * columns + j] = column_major[j * n + i];
       }
     });
   }
@@ -130,7 +156,7 @@ py::array evaluate(const PythonPlant& self, double t, const py::object& x, const
     shape.push_back(static_cast<py::ssize_t>(rows));
   shape.push_back(static_cast<py::ssize_t>(n));
   if (jacobian)
-    shape.push_back(static_cast<py::ssize_t>(n));
+    shape.push_back(static_cast<py::ssize_t>(columns));
   py::array_t<double> result(shape);
   std::copy(out.begin(), out.end(), result.mutable_data());
   return result;
@@ -198,8 +224,9 @@ void bind_plant(py::module_& m) {
       .def(
           "derivatives",
           [](const PythonPlant& p, double t, const py::object& x, const py::object& u,
-             const py::object& d,
-             const py::object& params) { return evaluate(p, t, x, u, d, params, false); },
+             const py::object& d, const py::object& params) {
+            return evaluate(p, t, x, u, d, params, Wanted::derivatives);
+          },
           py::arg("t"), py::arg("x"), py::arg("u") = py::none(), py::arg("d") = py::none(),
           py::arg("p") = py::none(),
           "dx/dt at (t, x) with inputs u, disturbances d and parameters p (defaults: the "
@@ -208,10 +235,13 @@ void bind_plant(py::module_& m) {
       .def(
           "jacobian",
           [](const PythonPlant& p, double t, const py::object& x, const py::object& u,
-             const py::object& d,
-             const py::object& params) { return evaluate(p, t, x, u, d, params, true); },
+             const py::object& d, const py::object& params,
+             const std::string& wrt) { return evaluate(p, t, x, u, d, params, jacobian_of(wrt)); },
           py::arg("t"), py::arg("x"), py::arg("u") = py::none(), py::arg("d") = py::none(),
-          py::arg("p") = py::none(), "df/dx, J[i, j] = d f_i / d x_j (a batch of them for rows).");
+          py::arg("p") = py::none(), py::arg("wrt") = "x",
+          "df/dx (wrt='x'), df/du ('u') or df/dd ('d'): J[i, j] = d f_i / d v_j, a batch of them "
+          "for rows. The plant's analytic Jacobian where it has one, differences otherwise "
+          "(gainsched/plant_derivatives.hpp).");
 }
 
 }  // namespace gs::python

@@ -65,3 +65,20 @@ def test_parameters_change_the_physics(plant):
         changed = p.copy()
         changed[0] *= 1.5
         assert not np.array_equal(plant.derivatives(0.0, x, p=changed), plant.derivatives(0.0, x))
+
+
+def test_input_and_disturbance_jacobians(plant):
+    x = initial(plant)
+    u = np.array([v["nominal"] for v in plant.inputs])
+    d = np.array([v["nominal"] for v in plant.disturbances])
+    by_u = plant.jacobian(0.0, x, u, d, wrt="u")
+    by_d = plant.jacobian(0.0, x, u, d, wrt="d")
+    assert by_u.shape == (5, 2) and by_d.shape == (5, 1)
+    # dV/dt = Fin - Fout: 1 per unit of Fin, nothing from Tc; dT/dt depends on Tc through the
+    # jacket, UA / (V rho Cp).
+    assert by_u[4].tolist() == [0.0, 1.0]
+    assert by_u[3, 0] == pytest.approx(5e4 / (102.0 * 1000.0 * 0.239), rel=1e-9)
+    # dCa/dt = (Fin Caf - Fout Ca)/V - r: d/dCaf = Fin / V (differences: 1e-7 relative).
+    assert by_d[0, 0] == pytest.approx(100.0 / 102.0, rel=1e-7)
+    with pytest.raises(ValueError, match="wrt='p': expected 'x', 'u' or 'd'"):
+        plant.jacobian(0.0, x, wrt="p")
