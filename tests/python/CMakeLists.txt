@@ -12,13 +12,21 @@ set(python_test_environment
   "GAINSCHED_BUILD_DIR=${PROJECT_BINARY_DIR}"
   "GAINSCHED_CLI=$<TARGET_FILE:gainsched_cli>"
   "GAINSCHED_CMAKE=${CMAKE_COMMAND}")
-# Under AddressSanitizer the interpreter is not instrumented: the runtime must be loaded first,
-# and CPython's own allocations at exit are not leaks of ours.
+# Under AddressSanitizer (scripts/test.sh --sanitize) the interpreter is not instrumented: the
+# runtime must be loaded first, and CPython's own allocations at exit are not leaks of ours.
+# Not yet run that way, so the tests are disabled there (ctest lists them as "Not Run
+# (Disabled)") unless GAINSCHED_PYTHON_TESTS_UNDER_ASAN is ON.
+set(python_tests_disabled OFF)
 if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=[^ ]*address")
+  option(GAINSCHED_PYTHON_TESTS_UNDER_ASAN
+         "Run the Python tests in an AddressSanitizer build (libasan preloaded)" OFF)
   execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
                   OUTPUT_VARIABLE asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
   list(APPEND python_test_environment "LD_PRELOAD=${asan_runtime}"
        "ASAN_OPTIONS=detect_leaks=0:abort_on_error=0")
+  if(NOT GAINSCHED_PYTHON_TESTS_UNDER_ASAN)
+    set(python_tests_disabled ON)
+  endif()
 endif()
 foreach(test_file IN LISTS python_tests)
   get_filename_component(test_name "${test_file}" NAME_WE)
@@ -27,5 +35,6 @@ foreach(test_file IN LISTS python_tests)
                    --rootdir "${CMAKE_CURRENT_SOURCE_DIR}" "${test_file}"
            WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
   set_tests_properties(python.${test_name} PROPERTIES
-    LABELS python TIMEOUT 600 ENVIRONMENT "${python_test_environment}")
+    LABELS python TIMEOUT 600 ENVIRONMENT "${python_test_environment}"
+    DISABLED ${python_tests_disabled})
 endforeach()
