@@ -1,6 +1,6 @@
 cmake_minimum_required(VERSION 3.25)
 project(gainsched VERSION 0.1.0 DESCRIPTION "Gain scheduling and control-informed RL for process plants"
-        LANGUAGES CXX)
+        LANGUAGES CXX C)  # C: the FMUs built by gainsched_add_fmu (plants/fmu)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

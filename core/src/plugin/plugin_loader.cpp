@@ -18,6 +18,7 @@
 #include "elf_check.hpp"
 #include "gainsched/config.hpp"
 #include "gainsched/error.hpp"
+#include "gainsched/shared_library.hpp"
 #include "plugin_probe.hpp"
 
 namespace gs {
@@ -400,6 +401,43 @@ PluginPtr<Controller> clone_controller(const PluginPtr<Controller>& controller) 
     throw PluginFailure(
         fmt::format("{}: clone failed: clone() returned nothing", controller.site().label()));
   return controller.adopt(std::move(copy));
+}
+
+struct SharedLibrary::Impl {
+  boost::dll::shared_library library;
+  fs::path file;
+};
+
+SharedLibrary::SharedLibrary(const fs::path& file) : impl_(std::make_unique<Impl>()) {
+  std::error_code ec;
+  impl_->file = fs::canonical(file, ec);
+  if (ec)
+    throw PluginNotFoundError(fmt::format("library '{}' does not exist", file.string()));
+  const std::string problem = detail::elf_problem(impl_->file);
+  if (!problem.empty()) {
+    throw PluginError(
+        fmt::format("'{}' is not a usable shared library: {}", impl_->file.string(), problem));
+  }
+  try {
+    impl_->library.load(boost::dll::fs::path(impl_->file.string()),
+                        boost::dll::load_mode::rtld_now | boost::dll::load_mode::rtld_local);
+  } catch (const std::exception& e) {
+    throw PluginError(fmt::format("cannot load '{}': {}", impl_->file.string(), e.what()));
+  }
+}
+
+SharedLibrary::~SharedLibrary() = default;
+SharedLibrary::SharedLibrary(SharedLibrary&&) noexcept = default;
+SharedLibrary& SharedLibrary::operator=(SharedLibrary&&) noexcept = default;
+
+void* SharedLibrary::symbol(const std::string& name) const {
+  if (!impl_->library.has(name))
+    return nullptr;
+  return reinterpret_cast<void*>(&impl_->library.get<void()>(name));
+}
+
+const fs::path& SharedLibrary::file() const {
+  return impl_->file;
 }
 
 }  // namespace gs

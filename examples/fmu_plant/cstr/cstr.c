@@ -1,0 +1,375 @@
+/* The CSTR of Bloor et al.'s control-informed RL paper as an FMI 2.0 Model Exchange FMU with
+ * directional derivatives: the same equations, constants and floating-point operations as the
+ * native `cstr` plant (plants/cstr/cstr.cpp), so both give the same closed-loop costs.
+ *
+ * The FMI 2.0 types are declared here from the standard's text (FMI 2.0.4, section 2.1), as a
+ * modelling tool's generated code would include them from fmi2Functions.h. Build it into a .fmu
+ * with gainsched_add_fmu() (cmake/GainschedFmu.cmake).
+ *
+ * Compile definitions make the broken variants the tests refuse (tests/fmu/models):
+ *   CSTR_FMU_GUID="..."        the GUID this binary accepts (default: the shipped XML's)
+ *   CSTR_FMU_NULL_INSTANCE     fmi2Instantiate always returns NULL
+ *   CSTR_FMU_ERROR_ABOVE_T=x   fmi2GetDerivatives returns fmi2Error when T > x
+ */
+#include <math.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <string.h>
+
+typedef void* fmi2Component;
+typedef void* fmi2ComponentEnvironment;
+typedef unsigned int fmi2ValueReference;
+typedef double fmi2Real;
+typedef int fmi2Integer;
+typedef int fmi2Boolean;
+typedef const char* fmi2String;
+typedef enum { fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal, fmi2Pending } fmi2Status;
+typedef enum { fmi2ModelExchange, fmi2CoSimulation } fmi2Type;
+typedef struct {
+  void (*logger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
+  void* (*allocateMemory)(size_t, size_t);
+  void (*freeMemory)(void*);
+  void (*stepFinished)(fmi2ComponentEnvironment, fmi2Status);
+  fmi2ComponentEnvironment componentEnvironment;
+} fmi2CallbackFunctions;
+typedef struct {
+  fmi2Boolean newDiscreteStatesNeeded;
+  fmi2Boolean terminateSimulation;
+  fmi2Boolean nominalsOfContinuousStatesChanged;
+  fmi2Boolean valuesOfContinuousStatesChanged;
+  fmi2Boolean nextEventTimeDefined;
+  fmi2Real nextEventTime;
+} fmi2EventInfo;
+
+#define FMI2_EXPORT __attribute__((visibility("default")))
+
+#ifndef CSTR_FMU_GUID
+#define CSTR_FMU_GUID "{8c4e810f-3df3-4a00-8276-176fa3c9f000}"
+#endif
+
+/* Value references: those of modelDescription.xml. */
+enum { Ca, Cb, Cc, T, V, kStates };
+enum { kDerivatives = 5, kTc = 10, kFin = 11, kCaf = 12, kParameters = 13 };  /* time is 24 */
+enum { Tf, Fout, rho, Cp, UA, mdelH_AB, EoverR_AB, k0_AB, mdelH_BC, EoverR_BC, k0_BC, kParameterCount };
+enum { kValueCount = 24 };
+
+static const fmi2Real kStart[kValueCount] = {
+    0.8, 0.0, 0.0, 327.0, 102.0,                       /* states */
+    0.0, 0.0, 0.0, 0.0, 0.0,                           /* derivatives (computed) */
+    302.0, 100.0, 1.0,                                 /* Tc, Fin, Caf */
+    350.0, 100.0, 1000.0, 0.239, 5e4, 5e3, 8750.0, 7.2e10, 4e3, 10750.0, 8.2e10};
+
+typedef struct {
+  fmi2CallbackFunctions callbacks;
+  char name[64];
+  fmi2Real time;
+  fmi2Real values[kValueCount];
+} Instance;
+
+static void log_error(Instance* c, const char* message) {
+  if (c->callbacks.logger)
+    c->callbacks.logger(c->callbacks.componentEnvironment, c->name, fmi2Error, "logStatusError",
+                        "%s", message);
+}
+
+static void derivatives(const fmi2Real* v, fmi2Real* dxdt) {
+  const fmi2Real* x = v;
+  const fmi2Real* p = v + kParameters;
+  const double fin = v[kFin];
+  const double vol = x[V];
+  const double rate_ab = p[k0_AB] * exp(-p[EoverR_AB] / x[T]) * x[Ca];
+  const double rate_bc = p[k0_BC] * exp(-p[EoverR_BC] / x[T]) * x[Cb];
+  const double rho_cp = p[rho] * p[Cp];
+
+  dxdt[Ca] = (fin * v[kCaf] - p[Fout] * x[Ca]) / vol - rate_ab;
+  dxdt[Cb] = rate_ab - rate_bc - p[Fout] * x[Cb] / vol;
+  dxdt[Cc] = rate_bc - p[Fout] * x[Cc] / vol;
+  dxdt[T] = fin / vol * (p[Tf] - x[T]) + p[mdelH_AB] / rho_cp * rate_ab +
+            p[mdelH_BC] / rho_cp * rate_bc + p[UA] / (vol * rho_cp) * (v[kTc] - x[T]);
+  dxdt[V] = fin - p[Fout];
+}
+
+/* d(dx/dt)/d(known) for a state or an input (value reference `known`), all five rows. */
+static int partials(const fmi2Real* v, fmi2ValueReference known, fmi2Real* column) {
+  const fmi2Real* x = v;
+  const fmi2Real* p = v + kParameters;
+  const double fin = v[kFin];
+  const double caf = v[kCaf];
+  const double vol = x[V];
+  const double temp = x[T];
+  const double k_ab = p[k0_AB] * exp(-p[EoverR_AB] / temp);
+  const double k_bc = p[k0_BC] * exp(-p[EoverR_BC] / temp);
+  const double drate_ab_dt = k_ab * x[Ca] * p[EoverR_AB] / (temp * temp);
+  const double drate_bc_dt = k_bc * x[Cb] * p[EoverR_BC] / (temp * temp);
+  const double rho_cp = p[rho] * p[Cp];
+  const double heat_ab = p[mdelH_AB] / rho_cp;
+  const double heat_bc = p[mdelH_BC] / rho_cp;
+  const double jacket = p[UA] / (vol * rho_cp);
+  const double dilution = p[Fout] / vol;
+  int i;
+  for (i = 0; i < kStates; ++i)
+    column[i] = 0.0;
+  switch (known) {
+    case Ca:
+      column[Ca] = -dilution - k_ab;
+      column[Cb] = k_ab;
+      column[T] = heat_ab * k_ab;
+      return 1;
+    case Cb:
+      column[Cb] = -k_bc - dilution;
+      column[Cc] = k_bc;
+      column[T] = heat_bc * k_bc;
+      return 1;
+    case Cc:
+      column[Cc] = -dilution;
+      return 1;
+    case T:
+      column[Ca] = -drate_ab_dt;
+      column[Cb] = drate_ab_dt - drate_bc_dt;
+      column[Cc] = drate_bc_dt;
+      column[T] = -fin / vol + heat_ab * drate_ab_dt + heat_bc * drate_bc_dt - jacket;
+      return 1;
+    case V:
+      column[Ca] = -(fin * caf - p[Fout] * x[Ca]) / (vol * vol);
+      column[Cb] = p[Fout] * x[Cb] / (vol * vol);
+      column[Cc] = p[Fout] * x[Cc] / (vol * vol);
+      column[T] = -fin * (p[Tf] - temp) / (vol * vol) - jacket * (v[kTc] - temp) / vol;
+      return 1;
+    case kTc:
+      column[T] = jacket;
+      return 1;
+    case kFin:
+      column[Ca] = caf / vol;
+      column[T] = (p[Tf] - temp) / vol;
+      column[V] = 1.0;
+      return 1;
+    case kCaf:
+      column[Ca] = fin / vol;
+      return 1;
+    default:
+      return 0;
+  }
+}
+
+FMI2_EXPORT const char* fmi2GetTypesPlatform(void) { return "default"; }
+FMI2_EXPORT const char* fmi2GetVersion(void) { return "2.0"; }
+
+FMI2_EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType,
+                                          fmi2String fmuGUID, fmi2String fmuResourceLocation,
+                                          const fmi2CallbackFunctions* functions,
+                                          fmi2Boolean visible, fmi2Boolean loggingOn) {
+  Instance* c;
+  (void)fmuResourceLocation;
+  (void)visible;
+  (void)loggingOn;
+  if (!functions || !functions->allocateMemory)
+    return NULL;
+  c = (Instance*)functions->allocateMemory(1, sizeof(Instance));
+  if (!c)
+    return NULL;
+  c->callbacks = *functions;
+  strncpy(c->name, instanceName ? instanceName : "cstr", sizeof c->name - 1);
+#ifdef CSTR_FMU_NULL_INSTANCE
+  log_error(c, "this test FMU never instantiates");
+  functions->freeMemory(c);
+  return NULL;
+#endif
+  if (fmuType != fmi2ModelExchange || !fmuGUID || strcmp(fmuGUID, CSTR_FMU_GUID) != 0) {
+    log_error(c, fmuType != fmi2ModelExchange ? "only Model Exchange is implemented"
+                                              : "GUID mismatch: this binary is " CSTR_FMU_GUID);
+    functions->freeMemory(c);
+    return NULL;
+  }
+  memcpy(c->values, kStart, sizeof kStart);
+  return c;
+}
+
+FMI2_EXPORT void fmi2FreeInstance(fmi2Component c) {
+  Instance* instance = (Instance*)c;
+  if (instance)
+    instance->callbacks.freeMemory(instance);
+}
+
+FMI2_EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n,
+                                           const fmi2String categories[]) {
+  (void)c, (void)on, (void)n, (void)categories;
+  return fmi2OK;
+}
+
+FMI2_EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined,
+                                           fmi2Real tolerance, fmi2Real startTime,
+                                           fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
+  (void)toleranceDefined, (void)tolerance, (void)stopTimeDefined, (void)stopTime;
+  ((Instance*)c)->time = startTime;
+  return fmi2OK;
+}
+
+FMI2_EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
+FMI2_EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
+FMI2_EXPORT fmi2Status fmi2Terminate(fmi2Component c) { (void)c; return fmi2OK; }
+
+FMI2_EXPORT fmi2Status fmi2Reset(fmi2Component c) {
+  memcpy(((Instance*)c)->values, kStart, sizeof kStart);
+  return fmi2OK;
+}
+
+FMI2_EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                   fmi2Real value[]) {
+  Instance* instance = (Instance*)c;
+  fmi2Real rates[kStates];
+  size_t i;
+  derivatives(instance->values, rates);
+  for (i = 0; i < nvr; ++i) {
+    if (vr[i] >= kValueCount)
+      return fmi2Error;
+    value[i] = vr[i] >= kDerivatives && vr[i] < kTc ? rates[vr[i] - kDerivatives]
+                                                     : instance->values[vr[i]];
+  }
+  return fmi2OK;
+}
+
+FMI2_EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                   const fmi2Real value[]) {
+  Instance* instance = (Instance*)c;
+  size_t i;
+  for (i = 0; i < nvr; ++i) {
+    if (vr[i] >= kValueCount || (vr[i] >= kDerivatives && vr[i] < kTc)) {
+      log_error(instance, "fmi2SetReal: not a settable value reference");
+      return fmi2Error;
+    }
+    instance->values[vr[i]] = value[i];
+  }
+  return fmi2OK;
+}
+
+FMI2_EXPORT fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                                      fmi2Integer value[]) {
+  (void)c, (void)vr, (void)value;
+  return n == 0 ? fmi2OK : fmi2Error;
+}
+FMI2_EXPORT fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                                      fmi2Boolean value[]) {
+  (void)c, (void)vr, (void)value;
+  return n == 0 ? fmi2OK : fmi2Error;
+}
+FMI2_EXPORT fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                                     fmi2String value[]) {
+  (void)c, (void)vr, (void)value;
+  return n == 0 ? fmi2OK : fmi2Error;
+}
+FMI2_EXPORT fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                                      const fmi2Integer value[]) {
+  (void)c, (void)vr, (void)value;
+  return n == 0 ? fmi2OK : fmi2Error;
+}
+FMI2_EXPORT fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                                      const fmi2Boolean value[]) {
+  (void)c, (void)vr, (void)value;
+  return n == 0 ? fmi2OK : fmi2Error;
+}
+FMI2_EXPORT fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                                     const fmi2String value[]) {
+  (void)c, (void)vr, (void)value;
+  return n == 0 ? fmi2OK : fmi2Error;
+}
+
+FMI2_EXPORT fmi2Status fmi2GetDirectionalDerivative(fmi2Component c,
+                                                    const fmi2ValueReference unknowns[],
+                                                    size_t nUnknown,
+                                                    const fmi2ValueReference knowns[],
+                                                    size_t nKnown, const fmi2Real seeds[],
+                                                    fmi2Real sensitivity[]) {
+  Instance* instance = (Instance*)c;
+  fmi2Real total[kStates] = {0.0, 0.0, 0.0, 0.0, 0.0};
+  fmi2Real column[kStates];
+  size_t i, k;
+  for (k = 0; k < nKnown; ++k) {
+    if (!partials(instance->values, knowns[k], column)) {
+      log_error(instance, "fmi2GetDirectionalDerivative: a known is no state or input");
+      return fmi2Error;
+    }
+    for (i = 0; i < kStates; ++i)
+      total[i] += seeds[k] * column[i];
+  }
+  for (i = 0; i < nUnknown; ++i) {
+    if (unknowns[i] < kDerivatives || unknowns[i] >= kTc) {
+      log_error(instance, "fmi2GetDirectionalDerivative: an unknown is no state derivative");
+      return fmi2Error;
+    }
+    sensitivity[i] = total[unknowns[i] - kDerivatives];
+  }
+  return fmi2OK;
+}
+
+/* Model Exchange. The model has no events: the event functions only report that. */
+FMI2_EXPORT fmi2Status fmi2EnterEventMode(fmi2Component c) { (void)c; return fmi2OK; }
+
+FMI2_EXPORT fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo* info) {
+  (void)c;
+  memset(info, 0, sizeof *info);
+  return fmi2OK;
+}
+
+FMI2_EXPORT fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) { (void)c; return fmi2OK; }
+
+FMI2_EXPORT fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetPrior,
+                                                   fmi2Boolean* enterEventMode,
+                                                   fmi2Boolean* terminateSimulation) {
+  (void)c, (void)noSetPrior;
+  *enterEventMode = 0;
+  *terminateSimulation = 0;
+  return fmi2OK;
+}
+
+FMI2_EXPORT fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
+  ((Instance*)c)->time = time;
+  return fmi2OK;
+}
+
+FMI2_EXPORT fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {
+  Instance* instance = (Instance*)c;
+  if (nx != kStates) {
+    log_error(instance, "fmi2SetContinuousStates: the model has 5 states");
+    return fmi2Error;
+  }
+  memcpy(instance->values, x, sizeof(fmi2Real) * kStates);
+  return fmi2OK;
+}
+
+FMI2_EXPORT fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
+  Instance* instance = (Instance*)c;
+  if (nx != kStates)
+    return fmi2Error;
+  memcpy(x, instance->values, sizeof(fmi2Real) * kStates);
+  return fmi2OK;
+}
+
+FMI2_EXPORT fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real dxdt[], size_t nx) {
+  Instance* instance = (Instance*)c;
+  if (nx != kStates) {
+    log_error(instance, "fmi2GetDerivatives: the model has 5 states");
+    return fmi2Error;
+  }
+#ifdef CSTR_FMU_ERROR_ABOVE_T
+  if (instance->values[T] > CSTR_FMU_ERROR_ABOVE_T) {
+    log_error(instance, "the reactor temperature left the model's range");
+    return fmi2Error;
+  }
+#endif
+  derivatives(instance->values, dxdt);
+  return fmi2OK;
+}
+
+FMI2_EXPORT fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real indicators[], size_t n) {
+  (void)c, (void)indicators;
+  return n == 0 ? fmi2OK : fmi2Error;
+}
+
+FMI2_EXPORT fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x[],
+                                                         size_t nx) {
+  size_t i;
+  (void)c;
+  for (i = 0; i < nx; ++i)
+    x[i] = 1.0;
+  return fmi2OK;
+}

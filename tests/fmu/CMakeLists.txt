@@ -1,0 +1,15 @@
+# The fmu plant (plants/fmu, docs/fmu.md): the shipped CSTR FMU against the native cstr plant,
+# the refusals, thread independence, and the conformance kit over the FMU plant.
+add_subdirectory(models)
+
+gainsched_add_test(fmu_plant_test SOURCES fmu_plant_test.cpp)
+target_compile_definitions(fmu_plant_test PRIVATE
+  GAINSCHED_TEST_FMU_DIR="${GAINSCHED_TEST_FMU_DIR}"
+  GAINSCHED_FMU_BUILD_DIR="${GAINSCHED_FMU_BUILD_DIR}")
+get_property(test_fmus DIRECTORY models PROPERTY BUILDSYSTEM_TARGETS)
+add_dependencies(fmu_plant_test cstr_fmu ${test_fmus})
+
+include(GainschedConformance)
+gainsched_add_plant_conformance_test(fmu_plant_conformance PLUGIN fmu
+  SETTINGS "{fmu: ${GAINSCHED_FMU_BUILD_DIR}/cstr.fmu, disturbances: [Caf]}")
+add_dependencies(fmu_plant_conformance cstr_fmu)
