@@ -32,10 +32,10 @@ SharedLibrary open_binary(const fs::path& folder, const std::string& model_ident
                           const std::string& fmu) {
   const fs::path relative = fs::path("binaries") / kPlatform / (model_identifier + ".so");
   if (!fs::is_regular_file(folder / relative)) {
-    throw ConfigError(fmt::format("FMU '{}' has no binary for this platform: expected '{}' "
-                                  "(modelIdentifier '{}'), the archive holds: {}",
-                                  fmu, relative.string(), model_identifier,
-                                  binaries_present(folder)));
+    throw ConfigError(
+        fmt::format("FMU '{}' has no binary for this platform: expected '{}' "
+                    "(modelIdentifier '{}'), the archive holds: {}",
+                    fmu, relative.string(), model_identifier, binaries_present(folder)));
   }
   try {
     return SharedLibrary(folder / relative);
@@ -54,9 +54,10 @@ FmuBinary::FmuBinary(const fs::path& folder, const std::string& model_identifier
     // FMI 2.0 binaries export the functions under their plain names (no FMI2_FUNCTION_PREFIX).
     void* address = library_.symbol(std::string(name));
     if (address == nullptr) {
-      throw ConfigError(fmt::format("FMU '{}': its binary exports no '{}', which FMI 2.0 Model "
-                                    "Exchange requires",
-                                    fmu, name));
+      throw ConfigError(
+          fmt::format("FMU '{}': its binary exports no '{}', which FMI 2.0 Model "
+                      "Exchange requires",
+                      fmu, name));
     }
     function = reinterpret_cast<std::remove_reference_t<decltype(function)>>(address);
   };
@@ -78,9 +79,10 @@ FmuBinary::FmuBinary(const fs::path& folder, const std::string& model_identifier
     bind(functions_.get_directional_derivative, "fmi2GetDirectionalDerivative");
   const char* version = functions_.get_version();
   if (version == nullptr || std::string_view(version) != "2.0") {
-    throw ConfigError(fmt::format("FMU '{}': its binary implements FMI version '{}', expected "
-                                  "'2.0'",
-                                  fmu, version ? version : "(null)"));
+    throw ConfigError(
+        fmt::format("FMU '{}': its binary implements FMI version '{}', expected "
+                    "'2.0'",
+                    fmu, version ? version : "(null)"));
   }
 }
 

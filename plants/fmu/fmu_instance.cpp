@@ -35,8 +35,8 @@ const char* status_name(fmi2::Status status) {
 // The FMI logger: a printf-style message formatted on the stack (it may come from inside
 // derivatives(), which must not allocate), kept for refusals and written to stderr, the
 // framework's log, never to stdout, where results go.
-void log_message(fmi2::ComponentEnvironment environment, fmi2::String instance,
-                 fmi2::Status status, fmi2::String category, fmi2::String message, ...) {
+void log_message(fmi2::ComponentEnvironment environment, fmi2::String instance, fmi2::Status status,
+                 fmi2::String category, fmi2::String message, ...) {
   auto* sink = static_cast<LogSink*>(environment);
   std::array<char, 512> text{};
   va_list arguments;
@@ -65,9 +65,9 @@ FmuInstance::FmuInstance(const InstanceLayout& layout, std::span<const double> p
       input_values_(layout.inputs.size()) {
   log_.fmu = layout_.fmu;
   callbacks_ = {log_message, allocate, std::free, nullptr, &log_};
-  component_ = fmi_.instantiate("gainsched", fmi2::ModelExchange, layout_.guid.c_str(),
-                                layout_.resource_uri.c_str(), &callbacks_, fmi2::kFalse,
-                                fmi2::kFalse);
+  component_ =
+      fmi_.instantiate("gainsched", fmi2::ModelExchange, layout_.guid.c_str(),
+                       layout_.resource_uri.c_str(), &callbacks_, fmi2::kFalse, fmi2::kFalse);
   if (component_ == nullptr) {
     throw ConfigError(fmt::format(
         "FMU '{}': fmi2Instantiate returned no instance (Model Exchange, GUID '{}' from its "
@@ -76,10 +76,11 @@ FmuInstance::FmuInstance(const InstanceLayout& layout, std::span<const double> p
   }
   if (!initialize(parameters_)) {
     fmi_.free_instance(component_);
-    throw ConfigError(fmt::format("FMU '{}': initialisation failed (fmi2SetupExperiment, "
-                                  "fmi2EnterInitializationMode, fmi2ExitInitializationMode or the "
-                                  "event iteration); the FMU said: '{}'",
-                                  layout_.fmu, log_.last_message.data()));
+    throw ConfigError(
+        fmt::format("FMU '{}': initialisation failed (fmi2SetupExperiment, "
+                    "fmi2EnterInitializationMode, fmi2ExitInitializationMode or the "
+                    "event iteration); the FMU said: '{}'",
+                    layout_.fmu, log_.last_message.data()));
   }
 }
 
@@ -104,7 +105,8 @@ bool FmuInstance::initialize(std::span<const double> parameters) noexcept {
     if (!fmi2::usable(fmi_.new_discrete_states(component_, &event)) || event.terminate_simulation)
       return false;
   }
-  if (event.new_discrete_states_needed || !fmi2::usable(fmi_.enter_continuous_time_mode(component_)))
+  if (event.new_discrete_states_needed ||
+      !fmi2::usable(fmi_.enter_continuous_time_mode(component_)))
     return false;
   std::copy(parameters.begin(), parameters.end(), parameters_.begin());
   usable_ = true;
@@ -113,9 +115,9 @@ bool FmuInstance::initialize(std::span<const double> parameters) noexcept {
 
 bool FmuInstance::prepare(double t, std::span<const double> x, const PlantInputs& held) noexcept {
   // Fixed parameters can only be set before initialisation: new values mean a fresh start.
-  const bool same_parameters =
-      std::equal(held.parameters.begin(), held.parameters.end(), parameters_.begin(),
-                 parameters_.end(), [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; });
+  const bool same_parameters = std::equal(
+      held.parameters.begin(), held.parameters.end(), parameters_.begin(), parameters_.end(),
+      [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; });
   if (!usable_ || !same_parameters) {
     if (!fmi2::usable(fmi_.reset(component_)) || !initialize(held.parameters))
       return false;

@@ -21,7 +21,7 @@ struct InstanceLayout {
   const Functions* functions = nullptr;
   std::string fmu;  ///< the archive, for messages
   std::string guid;
-  std::string resource_uri;  ///< file:// URI of the unpacked resources/ folder
+  std::string resource_uri;                       ///< file:// URI of the unpacked resources/ folder
   std::vector<fmi2::ValueReference> states;       ///< in FMU order
   std::vector<fmi2::ValueReference> derivatives;  ///< in FMU order
   std::vector<std::size_t> state_of_plant;        ///< plant state i is FMU state state_of_plant[i]
@@ -60,14 +60,15 @@ class FmuInstance {
  private:
   bool initialize(std::span<const double> parameters) noexcept;
   bool prepare(double t, std::span<const double> x, const PlantInputs& held) noexcept;
-  bool directional(std::span<const fmi2::ValueReference> knowns, std::span<double> columns) noexcept;
+  bool directional(std::span<const fmi2::ValueReference> knowns,
+                   std::span<double> columns) noexcept;
 
   const InstanceLayout& layout_;
   const Functions& fmi_;
   LogSink log_;
   fmi2::CallbackFunctions callbacks_{};
   fmi2::Component component_ = nullptr;
-  bool usable_ = false;  // initialised, in continuous-time mode, no error since
+  bool usable_ = false;             // initialised, in continuous-time mode, no error since
   std::vector<double> parameters_;  // the values the instance was initialised with
   std::vector<double> fmu_states_, fmu_rates_, input_values_;
 };

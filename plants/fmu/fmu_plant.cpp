@@ -82,11 +82,12 @@ class FmuPlant final : public Plant {
  public:
   explicit FmuPlant(const PlantArgs& args) {
     const ConfigNode& settings = args.settings;
-    settings.allow_only({"fmu", "states", "inputs", "disturbances", "parameters", "bounds",
-                         "time_unit"});
+    settings.allow_only(
+        {"fmu", "states", "inputs", "disturbances", "parameters", "bounds", "time_unit"});
     if (!settings.has("fmu"))
-      settings.fail("the fmu plant needs `fmu:`, the path of the .fmu file (relative to the "
-                    "experiment file)");
+      settings.fail(
+          "the fmu plant needs `fmu:`, the path of the .fmu file (relative to the "
+          "experiment file)");
     const ConfigNode fmu_node = settings["fmu"];
     const fs::path archive = locate_fmu(fmu_node);
     fmu_ = archive.string();
@@ -99,9 +100,8 @@ class FmuPlant final : public Plant {
     }
     declare_variables(settings);
     try {
-      binary_ = std::make_unique<fmu::FmuBinary>(unpacked_->folder(),
-                                                 model_.model_exchange->model_identifier,
-                                                 has_jacobian_, fmu_);
+      binary_ = std::make_unique<fmu::FmuBinary>(
+          unpacked_->folder(), model_.model_exchange->model_identifier, has_jacobian_, fmu_);
       layout_.functions = &binary_->functions();
       // The first instance, for this thread: a null fmi2Instantiate (a GUID the binary does not
       // know, say) is refused here rather than at the first step.
@@ -137,9 +137,10 @@ class FmuPlant final : public Plant {
  private:
   void check_supported() {
     if (model_.fmi_version != "2.0") {
-      throw ConfigError(fmt::format("FMU '{}': fmiVersion is '{}', expected '2.0' (the fmu plant "
-                                    "supports FMI 2.0)",
-                                    fmu_, model_.fmi_version));
+      throw ConfigError(
+          fmt::format("FMU '{}': fmiVersion is '{}', expected '2.0' (the fmu plant "
+                      "supports FMI 2.0)",
+                      fmu_, model_.fmi_version));
     }
     if (!model_.model_exchange) {
       throw ConfigError(fmt::format(
@@ -165,15 +166,16 @@ class FmuPlant final : public Plant {
     if (!index) {
       std::vector<std::string> all = names_where(model_, [](const RealVariable&) { return true; });
       const std::string nearest = nearest_name(name, all);
-      where.fail(fmt::format("FMU '{}' has no Real variable '{}'{} (its variables: {})", fmu_,
-                             name, nearest.empty() ? "" : fmt::format(" (did you mean '{}'?)", nearest),
+      where.fail(fmt::format("FMU '{}' has no Real variable '{}'{} (its variables: {})", fmu_, name,
+                             nearest.empty() ? "" : fmt::format(" (did you mean '{}'?)", nearest),
                              fmt::join(all, ", ")));
     }
     const RealVariable& v = model_.variables[*index];
     if (fits != nullptr && !fits(v)) {
-      where.fail(fmt::format("FMU '{}': variable '{}' has causality '{}' and variability '{}', "
-                             "expected {}",
-                             fmu_, name, v.causality, v.variability, expected));
+      where.fail(
+          fmt::format("FMU '{}': variable '{}' has causality '{}' and variability '{}', "
+                      "expected {}",
+                      fmu_, name, v.causality, v.variability, expected));
     }
     return v;
   }
@@ -191,17 +193,19 @@ class FmuPlant final : public Plant {
     if (auto node = settings.find("states")) {
       order = node->as_distinct_strings();
       if (order.size() != fmu_names.size()) {
-        node->fail(fmt::format("lists {} state(s); FMU '{}' has {}, all of which must be listed "
-                               "(in the order the plant should have them): {}",
-                               order.size(), fmu_, fmu_names.size(), fmt::join(fmu_names, ", ")));
+        node->fail(
+            fmt::format("lists {} state(s); FMU '{}' has {}, all of which must be listed "
+                        "(in the order the plant should have them): {}",
+                        order.size(), fmu_, fmu_names.size(), fmt::join(fmu_names, ", ")));
       }
     }
     for (std::size_t i = 0; i < order.size(); ++i) {
       const auto at = std::find(fmu_names.begin(), fmu_names.end(), order[i]);
       if (at == fmu_names.end()) {
-        settings["states"].at(i).fail(fmt::format("FMU '{}' has no continuous state '{}' (its "
-                                                  "states: {})",
-                                                  fmu_, order[i], fmt::join(fmu_names, ", ")));
+        settings["states"].at(i).fail(
+            fmt::format("FMU '{}' has no continuous state '{}' (its "
+                        "states: {})",
+                        fmu_, order[i], fmt::join(fmu_names, ", ")));
       }
       const auto k = static_cast<std::size_t>(at - fmu_names.begin());
       const RealVariable& s = model_.variables[fmu_states[k]];
@@ -250,11 +254,12 @@ class FmuPlant final : public Plant {
         upper = range[1];
       }
       if (!std::isfinite(lower) || !std::isfinite(upper) || !(lower < upper)) {
-        where.fail(fmt::format("input '{}' of FMU '{}' needs finite bounds lower < upper (its "
-                               "XML gives min {} and max {}): give them in bounds: {{{}: [lower, "
-                               "upper]}}",
-                               u.name, fmu_, u.min ? fmt::format("{}", *u.min) : "none",
-                               u.max ? fmt::format("{}", *u.max) : "none", u.name));
+        where.fail(
+            fmt::format("input '{}' of FMU '{}' needs finite bounds lower < upper (its "
+                        "XML gives min {} and max {}): give them in bounds: {{{}: [lower, "
+                        "upper]}}",
+                        u.name, fmu_, u.min ? fmt::format("{}", *u.min) : "none",
+                        u.max ? fmt::format("{}", *u.max) : "none", u.name));
       }
       const double nominal = u.start.value_or(0.5 * (lower + upper));
       if (!(lower <= nominal && nominal <= upper)) {
@@ -278,9 +283,11 @@ class FmuPlant final : public Plant {
     if (auto node = settings.find("parameters"))
       parameters = node->as_distinct_strings();
     for (std::size_t i = 0; i < parameters.size(); ++i) {
-      const ConfigNode where = settings.find("parameters") ? settings["parameters"].at(i) : settings;
-      const RealVariable& p = variable(where, parameters[i], is_parameter,
-                                       "causality 'parameter' and variability 'fixed' or 'tunable'");
+      const ConfigNode where =
+          settings.find("parameters") ? settings["parameters"].at(i) : settings;
+      const RealVariable& p =
+          variable(where, parameters[i], is_parameter,
+                   "causality 'parameter' and variability 'fixed' or 'tunable'");
       declare_parameter({p.name, unit_of(p), p.description, p.start.value_or(0.0)});
       layout_.parameters.push_back(p.value_reference);
     }
@@ -289,9 +296,10 @@ class FmuPlant final : public Plant {
     if (auto node = settings.find("time_unit"))
       time_unit_ = node->as_choice({"ms", "s", "min", "h", "d"});
     else if (!is_time_unit(time_unit_))
-      settings["fmu"].fail(fmt::format("FMU '{}': its time variable has unit '{}', which is none "
-                                       "of ms, s, min, h, d: give `time_unit:`",
-                                       fmu_, time_unit_));
+      settings["fmu"].fail(
+          fmt::format("FMU '{}': its time variable has unit '{}', which is none "
+                      "of ms, s, min, h, d: give `time_unit:`",
+                      fmu_, time_unit_));
 
     has_jacobian_ = model_.model_exchange->provides_directional_derivative;
     layout_.fmu = fmu_;

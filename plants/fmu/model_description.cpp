@@ -20,9 +20,10 @@ std::optional<double> number_attribute(const pugi::xml_node& node, const char* n
   char* end = nullptr;
   const double value = std::strtod(text, &end);
   if (end == text || *end != '\0') {
-    throw ConfigError(fmt::format("FMU '{}': modelDescription.xml: variable '{}': {}=\"{}\" is "
-                                  "not a number",
-                                  fmu, variable, name, text));
+    throw ConfigError(
+        fmt::format("FMU '{}': modelDescription.xml: variable '{}': {}=\"{}\" is "
+                    "not a number",
+                    fmu, variable, name, text));
   }
   return value;
 }
@@ -32,8 +33,8 @@ std::size_t index_attribute(const pugi::xml_node& node, const char* name, std::s
   const long long index = node.attribute(name).as_llong(0);
   if (index < 1 || static_cast<std::size_t>(index) > count) {
     throw ConfigError(fmt::format(
-        "FMU '{}': modelDescription.xml: {} {}=\"{}\" is not a ScalarVariable index (1 to {})",
-        fmu, node.name(), name, node.attribute(name).value(), count));
+        "FMU '{}': modelDescription.xml: {} {}=\"{}\" is not a ScalarVariable index (1 to {})", fmu,
+        node.name(), name, node.attribute(name).value(), count));
   }
   return static_cast<std::size_t>(index - 1);
 }
@@ -57,19 +58,20 @@ std::optional<std::size_t> ModelDescription::find(const std::string& name) const
   return std::nullopt;
 }
 
-ModelDescription read_model_description(const std::filesystem::path& file,
-                                        const std::string& fmu) {
+ModelDescription read_model_description(const std::filesystem::path& file, const std::string& fmu) {
   pugi::xml_document document;
   const pugi::xml_parse_result parsed = document.load_file(file.c_str());
   if (parsed.status == pugi::status_file_not_found) {
-    throw ConfigError(fmt::format("FMU '{}' holds no modelDescription.xml at its top level: it "
-                                  "is not an FMU",
-                                  fmu));
+    throw ConfigError(
+        fmt::format("FMU '{}' holds no modelDescription.xml at its top level: it "
+                    "is not an FMU",
+                    fmu));
   }
   if (!parsed) {
-    throw ConfigError(fmt::format("FMU '{}': modelDescription.xml is not valid XML ({} at byte "
-                                  "{})",
-                                  fmu, parsed.description(), parsed.offset));
+    throw ConfigError(
+        fmt::format("FMU '{}': modelDescription.xml is not valid XML ({} at byte "
+                    "{})",
+                    fmu, parsed.description(), parsed.offset));
   }
   const pugi::xml_node root = document.child("fmiModelDescription");
   if (!root) {
@@ -129,9 +131,10 @@ ModelDescription read_model_description(const std::filesystem::path& file,
       continue;
     const std::size_t xml_index = *variable.derivative_of;
     if (xml_index < 1 || xml_index > real_index.size() || !real_index[xml_index - 1]) {
-      throw ConfigError(fmt::format("FMU '{}': modelDescription.xml: '{}' is the derivative of "
-                                    "ScalarVariable {}, which is no Real variable",
-                                    fmu, variable.name, xml_index));
+      throw ConfigError(
+          fmt::format("FMU '{}': modelDescription.xml: '{}' is the derivative of "
+                      "ScalarVariable {}, which is no Real variable",
+                      fmu, variable.name, xml_index));
     }
     variable.derivative_of = *real_index[xml_index - 1];
   }
@@ -140,9 +143,10 @@ ModelDescription read_model_description(const std::filesystem::path& file,
     const std::size_t xml_index = index_attribute(unknown, "index", real_index.size(), fmu);
     const auto index = real_index[xml_index];
     if (!index || !model.variables[*index].derivative_of) {
-      throw ConfigError(fmt::format("FMU '{}': modelDescription.xml: ModelStructure/Derivatives "
-                                    "lists ScalarVariable {}, which is no state derivative",
-                                    fmu, xml_index + 1));
+      throw ConfigError(
+          fmt::format("FMU '{}': modelDescription.xml: ModelStructure/Derivatives "
+                      "lists ScalarVariable {}, which is no state derivative",
+                      fmu, xml_index + 1));
     }
     model.derivatives.push_back(*index);
   }

@@ -49,7 +49,6 @@ struct ModelDescription {
 };
 
 /// Parses `file`; throws ConfigError naming `fmu` (the archive, for messages) and what is wrong.
-ModelDescription read_model_description(const std::filesystem::path& file,
-                                        const std::string& fmu);
+ModelDescription read_model_description(const std::filesystem::path& file, const std::string& fmu);
 
 }  // namespace gs::fmu

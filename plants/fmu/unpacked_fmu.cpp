@@ -58,9 +58,10 @@ fs::path make_private_folder(const fs::path& archive) {
     base = "/tmp";
   std::string pattern = (base / fmt::format("gainsched-fmu-{}-XXXXXX", ::getpid())).string();
   if (::mkdtemp(pattern.data()) == nullptr) {
-    throw ConfigError(fmt::format("FMU '{}': cannot create a temporary folder under '{}' to "
-                                  "unpack it into",
-                                  archive.string(), base.string()));
+    throw ConfigError(
+        fmt::format("FMU '{}': cannot create a temporary folder under '{}' to "
+                    "unpack it into",
+                    archive.string(), base.string()));
   }
   return pattern;
 }
@@ -88,9 +89,10 @@ void unpack(const fs::path& archive, const fs::path& folder) {
     zip_error_init_with_code(&reason, error);
     const std::string text = zip_error_strerror(&reason);
     zip_error_fini(&reason);
-    throw ConfigError(fmt::format("FMU '{}' is not a readable zip archive ({}): an FMU is a zip "
-                                  "holding modelDescription.xml and binaries/",
-                                  archive.string(), text));
+    throw ConfigError(
+        fmt::format("FMU '{}' is not a readable zip archive ({}): an FMU is a zip "
+                    "holding modelDescription.xml and binaries/",
+                    archive.string(), text));
   }
   const zip_int64_t count = zip_get_num_entries(zip.get(), 0);
   std::vector<char> buffer(1 << 16);
@@ -111,9 +113,8 @@ void unpack(const fs::path& archive, const fs::path& folder) {
     const std::unique_ptr<zip_file_t, EntryCloser> entry(zip_fopen_index(zip.get(), index, 0));
     std::ofstream out(target, std::ios::binary);
     if (!entry || !out) {
-      throw ConfigError(
-          fmt::format("FMU '{}': cannot unpack entry '{}' into '{}'", archive.string(), name,
-                      folder.string()));
+      throw ConfigError(fmt::format("FMU '{}': cannot unpack entry '{}' into '{}'",
+                                    archive.string(), name, folder.string()));
     }
     zip_int64_t read = 0;
     while ((read = zip_fread(entry.get(), buffer.data(), buffer.size())) > 0)

@@ -65,8 +65,10 @@ class FmuPlant : public ::testing::Test {
   // plant settings' keys.
   fs::path experiment_with(const std::string& settings) const {
     const fs::path file = folder_ / "experiment.yaml";
-    std::ofstream(file) << "include: " << (kSource / "examples/fmu_plant/static_pid.yaml").string()
-                        << "\nplant:\n  settings:\n" << settings;
+    std::ofstream out(file);
+    out << "include: " << (kSource / "examples/fmu_plant/static_pid.yaml").string() << "\n";
+    if (!settings.empty())
+      out << "plant:\n  settings:\n" << settings;
     return file;
   }
 
@@ -97,7 +99,7 @@ TEST_F(FmuPlant, GivesTheNativeCstrsStaticPidCost) {
       noise_free_cost(kSource / "examples/cstr_paper/static_pid.yaml", "static_pid", "test");
   const double fmu =
       noise_free_cost(kSource / "examples/fmu_plant/static_pid.yaml", "static_pid", "test");
-  EXPECT_NEAR(native, 1.86399252, 1e-8);
+  EXPECT_NEAR(native, 1.8639924328, 1e-9);  // dp45 at 1.5e-8 (the paper preset's integrator)
   EXPECT_NEAR(fmu, native, 1e-9 * native);
 }
 
@@ -214,7 +216,7 @@ TEST_F(FmuPlant, RefusesAnFmuWithoutABinaryForThisPlatform) {
 }
 
 TEST_F(FmuPlant, RefusesAMappedNameTheFmuLacks) {
-  const std::string message = refusal("    disturbances: [Cafx]\n");
+  const std::string message = refusal("    inputs: [Tc, Fin]\n    disturbances: [Cafx]\n");
   EXPECT_THAT(message, HasSubstr("plant.settings.disturbances[0]: FMU '"));
   EXPECT_THAT(message, HasSubstr("cstr.fmu' has no Real variable 'Cafx' (did you mean 'Caf'?)"));
   EXPECT_THAT(refusal("    inputs: [Tc, Ca]\n"),
@@ -241,8 +243,8 @@ TEST_F(FmuPlant, RefusesCoSimulationAndEvents) {
 }
 
 TEST_F(FmuPlant, WithoutDirectionalDerivativesHasNoJacobian) {
-  const auto experiment = Experiment::load(
-      experiment_with("    fmu: " + (kTestFmus / "no_directional_derivatives.fmu").string() + "\n"));
+  const auto experiment = Experiment::load(experiment_with(
+      "    fmu: " + (kTestFmus / "no_directional_derivatives.fmu").string() + "\n"));
   EXPECT_FALSE(experiment->plant().has_jacobian());
 }
 
@@ -287,10 +289,9 @@ controllers:
   std::string outputs[2];
   for (int threads : {1, 2}) {
     const fs::path out = folder_ / ("threads" + std::to_string(threads));
-    const auto result =
-        run_shell(std::string(GAINSCHED_CLI) + " train " + file.string() +
-                  " --controller static_pid --seed 3 --threads " + std::to_string(threads) +
-                  " --out " + out.string());
+    const auto result = run_shell(std::string(GAINSCHED_CLI) + " train " + file.string() +
+                                  " --controller static_pid --seed 3 --threads " +
+                                  std::to_string(threads) + " --out " + out.string());
     ASSERT_EQ(result.status, 0) << result.output;
     outputs[threads - 1] = read_text(out / "policy.json") + read_text(out / "learning_curve.csv");
   }
