@@ -43,11 +43,21 @@ void log_message(fmi2::ComponentEnvironment environment, fmi2::String instance, 
   va_start(arguments, message);
   std::vsnprintf(text.data(), text.size(), message ? message : "", arguments);
   va_end(arguments);
-  if (sink != nullptr)
-    sink->last_message = text;
-  std::fprintf(stderr, "fmu %s (%.*s): %s: %s: %s\n", instance ? instance : "?",
-               sink ? static_cast<int>(sink->fmu.size()) : 0, sink ? sink->fmu.data() : "",
-               status_name(status), category ? category : "", text.data());
+  if (sink == nullptr) {
+    std::fprintf(stderr, "fmu %s: %s: %s: %s\n", instance ? instance : "?", status_name(status),
+                 category ? category : "", text.data());
+    return;
+  }
+  sink->last_message = text;
+  // An FMU that fails in a training fails again at every retried step: a few lines say it.
+  if (++sink->messages > LogSink::kShown)
+    return;
+  std::fprintf(stderr, "fmu %s (%.*s): %s: %s: %s%s\n", instance ? instance : "?",
+               static_cast<int>(sink->fmu.size()), sink->fmu.data(), status_name(status),
+               category ? category : "", text.data(),
+               sink->messages == LogSink::kShown
+                   ? " (further messages of this instance are not shown)"
+                   : "");
 }
 
 void* allocate(std::size_t count, std::size_t size) {

@@ -30,10 +30,14 @@ struct InstanceLayout {
 };
 
 /// What an instance's logger callback receives: the FMU's last message, kept for the refusal of
-/// a failed fmi2Instantiate, and the instance's name for the lines written to the log (stderr).
+/// a failed fmi2Instantiate, and the FMU's name for the lines written to the log (stderr, never
+/// stdout, where results go).
 struct LogSink {
   std::string_view fmu;
   std::array<char, 512> last_message{};
+  /// Messages written to the log: the first kShown of each instance.
+  static constexpr std::size_t kShown = 5;
+  std::size_t messages = 0;
 };
 
 class FmuInstance {

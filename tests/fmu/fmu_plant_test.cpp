@@ -261,6 +261,41 @@ TEST_F(FmuPlant, AnFmuErrorIsAnIntegrationFailure) {
   EXPECT_THAT(result.output, HasSubstr("dp45"));
 }
 
+// In training, an evaluation whose FMU fails is penalised and counted as any integration failure;
+// the FMU's messages go to stderr, a few per instance, never to stdout.
+TEST_F(FmuPlant, FmuErrorsInTrainingAreCountedFailures) {
+  const fs::path file = folder_ / "training.yaml";
+  std::ofstream(file) << "include: "
+                      << (kSource / "examples/fmu_plant/setpoint_tracking.yaml").string() << R"(
+plant:
+  settings:
+    fmu: )" << (kTestFmus / "derivative_error.fmu").string()
+                      << R"(
+controllers:
+  static_pid:
+    training:
+      settings: {popsize: 2, maxiter: 1}
+      episodes: 1
+)";
+  const fs::path out = folder_ / "out";
+  // A subshell: run_shell joins stderr to stdout after the command.
+  std::string command = std::string(GAINSCHED_CLI) + " train " + file.string() +
+                        " --controller static_pid --threads 2 --out " + out.string() + " 2>" +
+                        (folder_ / "stderr.txt").string();
+  command.insert(0, 1, '(');
+  command.push_back(')');
+  const auto result = run_shell(command);
+  ASSERT_EQ(result.status, 0) << result.output;
+  EXPECT_THAT(result.output, HasSubstr("after 24 evaluations"));
+  EXPECT_THAT(result.output, HasSubstr("15 failed evaluations"));
+  EXPECT_THAT(result.output, ::testing::Not(HasSubstr("logStatusError")));
+  const auto summary = nlohmann::json::parse(read_text(out / "summary.json"));
+  EXPECT_EQ(summary["failed_evaluations"].get<int>(), 15);
+  const std::string log = read_text(folder_ / "stderr.txt");
+  EXPECT_THAT(log, HasSubstr("the reactor temperature left the model's range (further messages "
+                             "of this instance are not shown)"));
+}
+
 TEST_F(FmuPlant, UnpacksIntoAFolderRemovedWithThePlant) {
   EXPECT_TRUE(unpack_folders().empty());
   {
