@@ -21,4 +21,5 @@ install(FILES "${PROJECT_BINARY_DIR}/gainschedConfig.cmake"
               "${PROJECT_BINARY_DIR}/gainschedConfigVersion.cmake"
               cmake/GainschedPlugin.cmake
               cmake/GainschedConformance.cmake
+              cmake/GainschedFmu.cmake  # include("${gainsched_DIR}/GainschedFmu.cmake"): C sources into an FMU
         DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/gainsched")
