@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The architecture rule: plugins (plants/, plugins/, optimizers/, examples/) see only the SDK
-# headers (gainsched/...); the engine (core/) never includes a plugin; plugins never include each
-# other. Prints every violation and fails if there is one.
+# headers (gainsched/...) and their own (a header beside the file, for a plugin of several files);
+# the engine (core/) never includes a plugin; plugins never include each other. Prints every
+# violation and fails if there is one.
 set -euo pipefail
 root=${1:?usage: check_includes.sh <source dir>}
 cd "${root}"
@@ -9,7 +10,7 @@ status=0
 while IFS= read -r -d '' file; do
   while IFS= read -r line; do
     header=$(sed -E 's/^#include "([^"]+)".*/\1/' <<<"${line}")
-    if [[ "${header}" != gainsched/* ]]; then
+    if [[ "${header}" != gainsched/* && ( "${header}" == */* || ! -f "$(dirname "${file}")/${header}" ) ]]; then
       echo "${file}: includes \"${header}\": a plugin may include only the SDK (gainsched/...)"
       status=1
     fi
