@@ -72,6 +72,19 @@ class FmuPlant : public ::testing::Test {
     return file;
   }
 
+  // A short DE training of the FMU setpoint-tracking experiment's static PID (`maxiter`
+  // generations of 2 x 6 candidates, 1 episode each), on the FMU file `fmu` if given.
+  fs::path training_with(int maxiter, const fs::path& fmu = {}) const {
+    const fs::path file = folder_ / "training.yaml";
+    std::ofstream out(file);
+    out << "include: " << (kSource / "examples/fmu_plant/setpoint_tracking.yaml").string() << "\n";
+    if (!fmu.empty())
+      out << "plant: {settings: {fmu: " << fmu.string() << "}}\n";
+    out << "controllers:\n  static_pid:\n    training:\n      settings: {popsize: 2, maxiter: "
+        << maxiter << "}\n      episodes: 1\n";
+    return file;
+  }
+
   std::string refusal(const std::string& settings) const {
     try {
       Experiment::load(experiment_with(settings));
@@ -264,19 +277,7 @@ TEST_F(FmuPlant, AnFmuErrorIsAnIntegrationFailure) {
 // In training, an evaluation whose FMU fails is penalised and counted as any integration failure;
 // the FMU's messages go to stderr, a few per instance, never to stdout.
 TEST_F(FmuPlant, FmuErrorsInTrainingAreCountedFailures) {
-  const fs::path file = folder_ / "training.yaml";
-  std::ofstream(file) << "include: "
-                      << (kSource / "examples/fmu_plant/setpoint_tracking.yaml").string() << R"(
-plant:
-  settings:
-    fmu: )" << (kTestFmus / "derivative_error.fmu").string()
-                      << R"(
-controllers:
-  static_pid:
-    training:
-      settings: {popsize: 2, maxiter: 1}
-      episodes: 1
-)";
+  const fs::path file = training_with(1, kTestFmus / "derivative_error.fmu");
   const fs::path out = folder_ / "out";
   // A subshell: run_shell joins stderr to stdout after the command.
   std::string command = std::string(GAINSCHED_CLI) + " train " + file.string() +
@@ -312,15 +313,7 @@ TEST_F(FmuPlant, UnpacksIntoAFolderRemovedWithThePlant) {
 
 // Each thread drives its own FMI instance; the policy and learning curve are those of 1 thread.
 TEST_F(FmuPlant, TrainingOnTwoThreadsIsBitwiseOneThread) {
-  const fs::path file = folder_ / "training.yaml";
-  std::ofstream(file) << "include: "
-                      << (kSource / "examples/fmu_plant/setpoint_tracking.yaml").string() << R"(
-controllers:
-  static_pid:
-    training:
-      settings: {popsize: 2, maxiter: 2}
-      episodes: 1
-)";
+  const fs::path file = training_with(2);
   std::string outputs[2];
   for (int threads : {1, 2}) {
     const fs::path out = folder_ / ("threads" + std::to_string(threads));
