@@ -188,6 +188,18 @@ TEST_F(FmuPlant, StatesCanBeReordered) {
   std::vector<double> rates(5);
   plant.derivatives(0.0, x, {u, d, p}, rates);
   EXPECT_EQ(rates[0], 1.0);  // dV/dt = 101 - 100
+
+  // Rows and columns of the Jacobian follow the plant's order: entry (i, k) is the native
+  // plant's (4 - i, 4 - k).
+  const auto native = Experiment::load(kSource / "examples/cstr_paper/static_pid.yaml");
+  const std::vector<double> native_x(x.rbegin(), x.rend());
+  std::vector<double> reordered(25), expected(25);
+  plant.jacobian(0.0, x, {u, d, p}, reordered);
+  native->plant().jacobian(0.0, native_x, {u, d, p}, expected);
+  for (std::size_t i = 0; i < 5; ++i) {
+    for (std::size_t k = 0; k < 5; ++k)
+      EXPECT_EQ(reordered[i + 5 * k], expected[(4 - i) + 5 * (4 - k)]) << i << ", " << k;
+  }
 }
 
 TEST_F(FmuPlant, RefusesAMissingFile) {
