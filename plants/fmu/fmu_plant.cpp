@@ -134,6 +134,17 @@ class FmuPlant final : public Plant {
       std::fill(dfdx.begin(), dfdx.end(), kNaN);
   }
 
+  bool has_input_jacobian() const override { return has_jacobian_; }
+
+  void input_jacobian(double t, std::span<const double> x, const PlantInputs& held,
+                      std::span<double> dfdu) const override {
+    if (!has_jacobian_)
+      Plant::input_jacobian(t, x, held, dfdu);
+    fmu::FmuInstance* instance = instance_for_this_thread();
+    if (instance == nullptr || !instance->input_jacobian(t, x, held, dfdu))
+      std::fill(dfdu.begin(), dfdu.end(), kNaN);
+  }
+
  private:
   void check_supported() {
     if (model_.fmi_version != "2.0") {

@@ -164,6 +164,21 @@ TEST_F(FmuPlant, JacobianByDirectionalDerivativesIsTheNativeOne) {
         << "entry " << k;
 }
 
+TEST_F(FmuPlant, InputJacobianByDirectionalDerivativesIsTheNativeOne) {
+  const auto fmu = Experiment::load(kSource / "examples/fmu_plant/static_pid.yaml");
+  const auto native = Experiment::load(kSource / "examples/cstr_paper/static_pid.yaml");
+  ASSERT_TRUE(fmu->plant().has_input_jacobian());
+  const std::vector<double> x{0.7, 0.2, 0.1, 335.0, 101.0};
+  const std::vector<double> u{310.0, 101.0}, d{1.1};
+  const auto p = native->plant().default_parameters();
+  std::vector<double> from_fmu(10), from_native(10);
+  fmu->plant().input_jacobian(0.0, x, {u, d, p}, from_fmu);
+  native->plant().input_jacobian(0.0, x, {u, d, p}, from_native);
+  for (std::size_t k = 0; k < 10; ++k)
+    EXPECT_NEAR(from_fmu[k], from_native[k], 1e-12 * std::max(1.0, std::abs(from_native[k])))
+        << "entry " << k;
+}
+
 TEST_F(FmuPlant, ParametersFromTheExperimentReachTheFmu) {
   const auto experiment = Experiment::load(experiment_with(""));
   const Plant& plant = experiment->plant();
@@ -271,6 +286,7 @@ TEST_F(FmuPlant, WithoutDirectionalDerivativesHasNoJacobian) {
   const auto experiment = Experiment::load(experiment_with(
       "    fmu: " + (kTestFmus / "no_directional_derivatives.fmu").string() + "\n"));
   EXPECT_FALSE(experiment->plant().has_jacobian());
+  EXPECT_FALSE(experiment->plant().has_input_jacobian());
 }
 
 // fmi2Error from fmi2GetDerivatives becomes non-finite derivatives, which the integrator refuses
