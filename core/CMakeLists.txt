@@ -20,6 +20,7 @@ add_library(gainsched SHARED
   src/csv.cpp
   src/identifier.cpp
   src/plant.cpp
+  src/own_solver_plant.cpp
   src/plant_derivatives.cpp
   src/controller.cpp
   src/optimizer.cpp

@@ -10,6 +10,7 @@
 #include "gainsched/error.hpp"
 #include "gainsched/identifier.hpp"
 #include "gainsched/limits.hpp"
+#include "gainsched/own_solver_plant.hpp"
 #include "gainsched/presets.hpp"
 #include "gainsched/steady_state.hpp"
 #include "gainsched/study.hpp"
@@ -252,6 +253,8 @@ void Experiment::check_state_ranges(const ConfigNode& where,
 
 void Experiment::check_initial_steady_state() {
   const Plant& plant = *plant_;
+  if (!missing_derivatives_reason(plant).empty())
+    return;  // a plant with its own solver has no derivatives to check
   const auto disturbances = plant.nominal_disturbances();
   std::vector<double> rates(plant.state_count(), 0.0);
   const PlantInputs held{loop_.initial_inputs, disturbances, loop_.parameters};

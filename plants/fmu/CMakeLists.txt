@@ -6,6 +6,7 @@ find_package(pugixml REQUIRED)
 gainsched_add_plugin(fmu KIND plant SOURCES
   fmu_plant.cpp
   fmu_instance.cpp
+  co_simulation_integrator.cpp
   fmu_binary.cpp
   model_description.cpp
   unpacked_fmu.cpp)

@@ -66,6 +66,9 @@ using EnterContinuousTimeMode = Status (*)(Component);
 using SetTime = Status (*)(Component, Real);
 using SetContinuousStates = Status (*)(Component, const Real[], std::size_t);
 using GetDerivatives = Status (*)(Component, Real[], std::size_t);
+// Co-Simulation.
+using DoStep = Status (*)(Component, Real current_communication_point, Real communication_step_size,
+                          Boolean no_set_state_prior_to_current_point);
 
 /// A status at which the instance's results can be used (OK or Warning).
 inline bool usable(Status status) {

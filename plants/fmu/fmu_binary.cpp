@@ -48,7 +48,7 @@ SharedLibrary open_binary(const fs::path& folder, const std::string& model_ident
 }  // namespace
 
 FmuBinary::FmuBinary(const fs::path& folder, const std::string& model_identifier,
-                     bool directional_derivatives, const std::string& fmu)
+                     FmuInterface interface, bool directional_derivatives, const std::string& fmu)
     : library_(open_binary(folder, model_identifier, fmu)) {
   const auto bind = [&](auto& function, std::string_view name) {
     // FMI 2.0 binaries export the functions under their plain names (no FMI2_FUNCTION_PREFIX).
@@ -70,11 +70,15 @@ FmuBinary::FmuBinary(const fs::path& folder, const std::string& model_identifier
   bind(functions_.reset, "fmi2Reset");
   bind(functions_.get_real, "fmi2GetReal");
   bind(functions_.set_real, "fmi2SetReal");
-  bind(functions_.new_discrete_states, "fmi2NewDiscreteStates");
-  bind(functions_.enter_continuous_time_mode, "fmi2EnterContinuousTimeMode");
-  bind(functions_.set_time, "fmi2SetTime");
-  bind(functions_.set_continuous_states, "fmi2SetContinuousStates");
-  bind(functions_.get_derivatives, "fmi2GetDerivatives");
+  if (interface == FmuInterface::model_exchange) {
+    bind(functions_.new_discrete_states, "fmi2NewDiscreteStates");
+    bind(functions_.enter_continuous_time_mode, "fmi2EnterContinuousTimeMode");
+    bind(functions_.set_time, "fmi2SetTime");
+    bind(functions_.set_continuous_states, "fmi2SetContinuousStates");
+    bind(functions_.get_derivatives, "fmi2GetDerivatives");
+  } else {
+    bind(functions_.do_step, "fmi2DoStep");
+  }
   if (directional_derivatives)
     bind(functions_.get_directional_derivative, "fmi2GetDirectionalDerivative");
   const char* version = functions_.get_version();

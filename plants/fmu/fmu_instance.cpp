@@ -66,6 +66,10 @@ void* allocate(std::size_t count, std::size_t size) {
 
 }  // namespace
 
+fmi2::CallbackFunctions callbacks_for(LogSink& sink) {
+  return {log_message, allocate, std::free, nullptr, &sink};
+}
+
 FmuInstance::FmuInstance(const InstanceLayout& layout, std::span<const double> parameters)
     : layout_(layout),
       fmi_(*layout.functions),
@@ -74,7 +78,7 @@ FmuInstance::FmuInstance(const InstanceLayout& layout, std::span<const double> p
       fmu_rates_(layout.states.size()),
       input_values_(layout.inputs.size()) {
   log_.fmu = layout_.fmu;
-  callbacks_ = {log_message, allocate, std::free, nullptr, &log_};
+  callbacks_ = callbacks_for(log_);
   component_ =
       fmi_.instantiate("gainsched", fmi2::ModelExchange, layout_.guid.c_str(),
                        layout_.resource_uri.c_str(), &callbacks_, fmi2::kFalse, fmi2::kFalse);

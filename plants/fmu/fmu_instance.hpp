@@ -40,6 +40,9 @@ struct LogSink {
   std::size_t messages = 0;
 };
 
+/// The callbacks every instance is created with: its logger writes to the log through `sink`.
+fmi2::CallbackFunctions callbacks_for(LogSink& sink);
+
 class FmuInstance {
  public:
   /// Instantiates and initialises with `parameters`; throws ConfigError naming the FMU, its GUID

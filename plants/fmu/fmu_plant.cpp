@@ -25,10 +25,12 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "co_simulation_integrator.hpp"
 #include "fmu_binary.hpp"
 #include "fmu_instance.hpp"
 #include "gainsched/config.hpp"
 #include "gainsched/error.hpp"
+#include "gainsched/own_solver_plant.hpp"
 #include "gainsched/plant.hpp"
 #include "gainsched/plugin.hpp"
 #include "model_description.hpp"
@@ -74,16 +76,22 @@ std::vector<std::string> names_where(const ModelDescription& model, auto predica
 bool is_input(const RealVariable& v) {
   return v.causality == "input";
 }
+bool is_output(const RealVariable& v) {
+  return v.causality == "output";
+}
+bool is_readable(const RealVariable& v) {
+  return v.causality == "output" || v.causality == "local";
+}
 bool is_parameter(const RealVariable& v) {
   return v.causality == "parameter" && (v.variability == "fixed" || v.variability == "tunable");
 }
 
-class FmuPlant final : public Plant {
+class FmuPlant final : public OwnSolverPlant {
  public:
   explicit FmuPlant(const PlantArgs& args) {
     const ConfigNode& settings = args.settings;
-    settings.allow_only(
-        {"fmu", "states", "inputs", "disturbances", "parameters", "bounds", "time_unit"});
+    settings.allow_only({"fmu", "interface", "states", "inputs", "disturbances", "parameters",
+                         "bounds", "time_unit"});
     if (!settings.has("fmu"))
       settings.fail(
           "the fmu plant needs `fmu:`, the path of the .fmu file (relative to the "
@@ -94,28 +102,49 @@ class FmuPlant final : public Plant {
     try {
       unpacked_ = std::make_unique<fmu::UnpackedFmu>(archive);
       model_ = fmu::read_model_description(unpacked_->folder() / "modelDescription.xml", fmu_);
-      check_supported();
     } catch (const ConfigError& e) {
       fmu_node.fail(e.what());
     }
+    choose_interface(settings);
     declare_variables(settings);
     try {
-      binary_ = std::make_unique<fmu::FmuBinary>(
-          unpacked_->folder(), model_.model_exchange->model_identifier, has_jacobian_, fmu_);
+      const fmu::Interface& chosen =
+          co_simulation() ? *model_.co_simulation : *model_.model_exchange;
+      binary_ = std::make_unique<fmu::FmuBinary>(unpacked_->folder(), chosen.model_identifier,
+                                                 interface_, has_jacobian_, fmu_);
       layout_.functions = &binary_->functions();
-      // The first instance, for this thread: a null fmi2Instantiate (a GUID the binary does not
-      // know, say) is refused here rather than at the first step.
-      instance_for_this_thread_or_throw();
+      // A first instance: a null fmi2Instantiate (a GUID the binary does not know, say) is
+      // refused here rather than at the first step.
+      if (co_simulation())
+        fmu::CoSimulationIntegrator(*this, IntegratorSettings{}, layout_);
+      else
+        instance_for_this_thread_or_throw();
     } catch (const ConfigError& e) {
       fmu_node.fail(e.what());
     }
+  }
+
+  bool has_own_solver() const override { return co_simulation(); }
+
+  std::unique_ptr<Integrator> own_integrator(const IntegratorSettings& settings) const override {
+    return std::make_unique<fmu::CoSimulationIntegrator>(*this, settings, layout_);
+  }
+
+  std::string own_solver_reason() const override {
+    return fmt::format(
+        "the fmu plant runs '{}' as an FMI 2.0 Co-Simulation FMU, which brings its own solver "
+        "and gives no derivatives{}",
+        fmu_,
+        model_.model_exchange ? " (its Model Exchange interface does: plant.settings.interface: "
+                                "model_exchange)"
+                              : "");
   }
 
   std::string_view time_unit() const override { return time_unit_; }
 
   void derivatives(double t, std::span<const double> x, const PlantInputs& held,
                    std::span<double> dxdt) const override {
-    fmu::FmuInstance* instance = instance_for_this_thread();
+    fmu::FmuInstance* instance = co_simulation() ? nullptr : instance_for_this_thread();
     if (instance == nullptr || !instance->derivatives(t, x, held, dxdt)) {
       // An FMU error is an integration failure: the integrators refuse non-finite derivatives,
       // and training penalises and counts it like any other plant's.
@@ -146,28 +175,40 @@ class FmuPlant final : public Plant {
   }
 
  private:
-  void check_supported() {
+  bool co_simulation() const { return interface_ == fmu::FmuInterface::co_simulation; }
+
+  // `interface:`, else Model Exchange when the FMU has it, else Co-Simulation.
+  void choose_interface(const ConfigNode& settings) {
+    const ConfigNode where = settings.find("interface").value_or(settings["fmu"]);
     if (model_.fmi_version != "2.0") {
-      throw ConfigError(
-          fmt::format("FMU '{}': fmiVersion is '{}', expected '2.0' (the fmu plant "
-                      "supports FMI 2.0)",
+      settings["fmu"].fail(
+          fmt::format("FMU '{}': fmiVersion is '{}', expected '2.0' (the fmu plant supports FMI "
+                      "2.0)",
                       fmu_, model_.fmi_version));
     }
-    if (!model_.model_exchange) {
-      throw ConfigError(fmt::format(
-          "FMU '{}' has no <ModelExchange> interface{}: the fmu plant needs the model's "
-          "derivatives (FMI 2.0 Model Exchange), which gainsched's integrators, analyses and "
-          "NMPC use; export the model for Model Exchange",
-          fmu_, model_.co_simulation ? " (only Co-Simulation)" : ""));
+    std::string wanted = model_.model_exchange ? "model_exchange" : "co_simulation";
+    if (settings.has("interface"))
+      wanted = settings["interface"].as_choice({"model_exchange", "co_simulation"});
+    interface_ = wanted == "model_exchange" ? fmu::FmuInterface::model_exchange
+                                            : fmu::FmuInterface::co_simulation;
+    if (!(co_simulation() ? model_.co_simulation : model_.model_exchange)) {
+      where.fail(fmt::format("FMU '{}' has no <{}> interface (it has {})", fmu_,
+                             co_simulation() ? "CoSimulation" : "ModelExchange",
+                             model_.model_exchange  ? "Model Exchange only"
+                             : model_.co_simulation ? "Co-Simulation only"
+                                                    : "neither"));
     }
+    if (co_simulation())
+      return;  // events and states are the FMU's own solver's business
     if (model_.event_indicators > 0) {
-      throw ConfigError(fmt::format(
-          "FMU '{}' declares {} event indicator(s): state and time events are not supported "
-          "(gainsched integrates over each control interval without stopping at events)",
+      where.fail(fmt::format(
+          "FMU '{}' declares {} event indicator(s): state and time events are not supported in "
+          "Model Exchange (gainsched integrates over each control interval without stopping at "
+          "events; its Co-Simulation interface, if it has one, handles them itself)",
           fmu_, model_.event_indicators));
     }
     if (model_.derivatives.empty())
-      throw ConfigError(fmt::format("FMU '{}' has no continuous states", fmu_));
+      where.fail(fmt::format("FMU '{}' has no continuous states", fmu_));
   }
 
   // The FMU's Real variable `name`, refused at `where` unless it exists and `fits`.
@@ -193,7 +234,33 @@ class FmuPlant final : public Plant {
 
   static std::string unit_of(const RealVariable& v) { return v.unit.empty() ? "1" : v.unit; }
 
+  // Co-Simulation: the plant's states are FMU outputs (or locals) read after each step.
+  void declare_co_simulation_states(const ConfigNode& settings) {
+    std::vector<std::string> names = names_where(model_, is_output);
+    if (auto node = settings.find("states"))
+      names = node->as_distinct_strings();
+    else if (names.empty())
+      settings["fmu"].fail(
+          fmt::format("Co-Simulation FMU '{}' has no Real outputs: give the "
+                      "variables that are the plant's states in `states:`",
+                      fmu_));
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      const ConfigNode where = settings.find("states") ? settings["states"].at(i) : settings;
+      const RealVariable& s =
+          variable(where, names[i], is_readable, "causality 'output' or 'local'");
+      layout_.state_of_plant.push_back(i);
+      layout_.states.push_back(s.value_reference);
+      declare_state({s.name, unit_of(s), s.description, s.start.value_or(0.0),
+                     s.min.value_or(-std::numeric_limits<double>::infinity()),
+                     s.max.value_or(std::numeric_limits<double>::infinity())});
+    }
+  }
+
   void declare_states(const ConfigNode& settings) {
+    if (co_simulation()) {
+      declare_co_simulation_states(settings);
+      return;
+    }
     std::vector<std::size_t> fmu_states;  // index in model_.variables of each FMU state
     for (const std::size_t derivative : model_.derivatives)
       fmu_states.push_back(*model_.variables[derivative].derivative_of);
@@ -312,7 +379,7 @@ class FmuPlant final : public Plant {
                       "of ms, s, min, h, d: give `time_unit:`",
                       fmu_, time_unit_));
 
-    has_jacobian_ = model_.model_exchange->provides_directional_derivative;
+    has_jacobian_ = !co_simulation() && model_.model_exchange->provides_directional_derivative;
     layout_.fmu = fmu_;
     layout_.guid = model_.guid;
     layout_.resource_uri = "file://" + (unpacked_->folder() / "resources").string();
@@ -358,6 +425,7 @@ class FmuPlant final : public Plant {
   ModelDescription model_;
   std::unique_ptr<fmu::FmuBinary> binary_;
   fmu::InstanceLayout layout_;
+  fmu::FmuInterface interface_ = fmu::FmuInterface::model_exchange;
   bool has_jacobian_ = false;
   std::string time_unit_;
   const std::uint64_t serial_ = next_serial();

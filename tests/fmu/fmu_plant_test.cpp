@@ -29,7 +29,9 @@ using testing::run_shell;
 
 const fs::path kSource = GAINSCHED_SOURCE_DIR;
 const fs::path kTestFmus = GAINSCHED_TEST_FMU_DIR;
-const fs::path kShippedCstr = fs::path(GAINSCHED_FMU_BUILD_DIR) / "cstr.fmu";
+// Plant settings (YAML lines) of the CSTR as a Co-Simulation FMU, whose states are locals.
+const std::string kCoSimulation = "    fmu: " + (kTestFmus / "co_simulation_only.fmu").string() +
+                                  "\n    states: [Ca, Cb, Cc, T, V]\n";
 
 double noise_free_cost(const fs::path& file, const std::string& controller,
                        const std::string& scenario) {
@@ -73,13 +75,12 @@ class FmuPlant : public ::testing::Test {
   }
 
   // A short DE training of the FMU setpoint-tracking experiment's static PID (`maxiter`
-  // generations of 2 x 6 candidates, 1 episode each), on the FMU file `fmu` if given.
-  fs::path training_with(int maxiter, const fs::path& fmu = {}) const {
+  // generations of 2 x 6 candidates, 1 episode each), with `more` YAML (plant settings, say).
+  fs::path training_with(int maxiter, const std::string& more = "") const {
     const fs::path file = folder_ / "training.yaml";
     std::ofstream out(file);
-    out << "include: " << (kSource / "examples/fmu_plant/setpoint_tracking.yaml").string() << "\n";
-    if (!fmu.empty())
-      out << "plant: {settings: {fmu: " << fmu.string() << "}}\n";
+    out << "include: " << (kSource / "examples/fmu_plant/setpoint_tracking.yaml").string() << "\n"
+        << more;
     out << "controllers:\n  static_pid:\n    training:\n      settings: {popsize: 2, maxiter: "
         << maxiter << "}\n      episodes: 1\n";
     return file;
@@ -273,13 +274,71 @@ TEST_F(FmuPlant, RefusesANullInstance) {
                         "the FMU said: 'this test FMU never instantiates'"));
 }
 
-TEST_F(FmuPlant, RefusesCoSimulationAndEvents) {
+TEST_F(FmuPlant, RefusesAMissingInterfaceAndEvents) {
+  EXPECT_THAT(refusal("    fmu: " + (kTestFmus / "co_simulation_only.fmu").string() +
+                      "\n    interface: model_exchange\n"),
+              HasSubstr("plant.settings.interface: FMU '" +
+                        (kTestFmus / "co_simulation_only.fmu").string() +
+                        "' has no <ModelExchange> interface (it has Co-Simulation only)"));
   EXPECT_THAT(refusal_of_fmu("co_simulation_only"),
-              HasSubstr("co_simulation_only.fmu' has no <ModelExchange> interface (only "
-                        "Co-Simulation)"));
+              HasSubstr("Co-Simulation FMU '" + (kTestFmus / "co_simulation_only.fmu").string() +
+                        "' has no Real outputs: give the variables that are the plant's states "
+                        "in `states:`"));
   EXPECT_THAT(refusal_of_fmu("with_events"),
               HasSubstr("with_events.fmu' declares 2 event indicator(s): state and time events "
-                        "are not supported"));
+                        "are not supported in Model Exchange"));
+}
+
+// The same model through fmi2DoStep (classical Runge-Kutta, 200 steps per control interval,
+// examples/fmu_plant/cstr/cstr.c): within 1e-8 of the native total (it is 3.2e-9 away).
+TEST_F(FmuPlant, CoSimulationGivesTheNativeCostToItsSolversAccuracy) {
+  const double native =
+      noise_free_cost(kSource / "examples/cstr_paper/static_pid.yaml", "static_pid", "test");
+  const double co_simulation =
+      noise_free_cost(experiment_with(kCoSimulation), "static_pid", "test");
+  EXPECT_NEAR(co_simulation, native, 1e-8 * native);
+  EXPECT_NE(co_simulation, native);  // it is another solver's result
+}
+
+TEST_F(FmuPlant, CoSimulationRefusesWhatNeedsDerivativesOrASettableState) {
+  const fs::path file = experiment_with(kCoSimulation);
+  const auto experiment = Experiment::load(file);
+  EXPECT_FALSE(experiment->plant().has_jacobian());
+  auto result = run_shell(std::string(GAINSCHED_CLI) + " analyze rga " + file.string() + " --out " +
+                          (folder_ / "rga").string());
+  EXPECT_EQ(result.status, 2) << result.output;
+  EXPECT_THAT(result.output,
+              HasSubstr("steady states need the plant's derivatives (dx/dt = 0 is how a steady "
+                        "state is recognised), and this plant has none: the fmu plant runs '" +
+                        (kTestFmus / "co_simulation_only.fmu").string() +
+                        "' as an FMI 2.0 Co-Simulation FMU, which brings its own solver and gives "
+                        "no derivatives"));
+  // The paper preset's noisy measurement replaces the state, which lives inside the FMU.
+  result = run_shell(std::string(GAINSCHED_CLI) + " simulate " + file.string() + " --out " +
+                     (folder_ / "noisy").string());
+  EXPECT_EQ(result.status, 1) << result.output;
+  EXPECT_THAT(result.output,
+              HasSubstr("scenario 'test', sub-episode 0, step 1: Co-Simulation FMU"));
+  EXPECT_THAT(result.output, HasSubstr("its state cannot be set, and the state was changed after "
+                                       "the last interval"));
+}
+
+// One FMI Co-Simulation instance per ClosedLoop (per worker): 2 threads train as 1.
+TEST_F(FmuPlant, CoSimulationTrainingOnTwoThreadsIsBitwiseOneThread) {
+  const fs::path file = training_with(
+      2, "plant:\n  settings:\n" + kCoSimulation + "loop: {noise: {enters_state: false}}\n");
+  std::string outputs[2];
+  for (int threads : {1, 2}) {
+    const fs::path out = folder_ / ("threads" + std::to_string(threads));
+    const auto result = run_shell(std::string(GAINSCHED_CLI) + " train " + file.string() +
+                                  " --controller static_pid --seed 3 --threads " +
+                                  std::to_string(threads) + " --out " + out.string());
+    ASSERT_EQ(result.status, 0) << result.output;
+    EXPECT_THAT(result.output, ::testing::Not(HasSubstr("failed evaluations")));
+    outputs[threads - 1] = read_text(out / "policy.json") + read_text(out / "learning_curve.csv");
+  }
+  EXPECT_FALSE(outputs[0].empty());
+  EXPECT_EQ(outputs[0], outputs[1]);
 }
 
 TEST_F(FmuPlant, WithoutDirectionalDerivativesHasNoJacobian) {
@@ -305,7 +364,8 @@ TEST_F(FmuPlant, AnFmuErrorIsAnIntegrationFailure) {
 // In training, an evaluation whose FMU fails is penalised and counted as any integration failure;
 // the FMU's messages go to stderr, a few per instance, never to stdout.
 TEST_F(FmuPlant, FmuErrorsInTrainingAreCountedFailures) {
-  const fs::path file = training_with(1, kTestFmus / "derivative_error.fmu");
+  const fs::path file = training_with(
+      1, "plant: {settings: {fmu: " + (kTestFmus / "derivative_error.fmu").string() + "}}\n");
   const fs::path out = folder_ / "out";
   // A subshell: run_shell joins stderr to stdout after the command.
   std::string command = std::string(GAINSCHED_CLI) + " train " + file.string() +

@@ -10,6 +10,7 @@
 
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
+#include "gainsched/own_solver_plant.hpp"
 
 namespace gs {
 
@@ -78,6 +79,12 @@ double steady_state_residual(const Plant& plant, std::span<const double> x,
 
 SteadyStateSolver::SteadyStateSolver(const Plant& plant, const SteadyStateOptions& options)
     : plant_(plant), options_(options), integrator_(make_integrator(plant, options.integrator)) {
+  if (const std::string reason = missing_derivatives_reason(plant); !reason.empty()) {
+    throw ConfigError(
+        fmt::format("steady states need the plant's derivatives (dx/dt = 0 is how "
+                    "a steady state is recognised), and this plant has none: {}",
+                    reason));
+  }
   if (!(options.interval > 0.0) || !std::isfinite(options.interval)) {
     throw ConfigError(
         fmt::format("steady state: interval must be positive, got {}", options.interval));

@@ -9,6 +9,7 @@
 
 #include "gainsched/config.hpp"
 #include "gainsched/error.hpp"
+#include "gainsched/own_solver_plant.hpp"
 #include "integrators/backends.hpp"
 
 namespace gs {
@@ -142,6 +143,8 @@ void Integrator::fail(double t_start, double dt, double t_reached, std::span<con
 
 std::unique_ptr<Integrator> make_integrator(const Plant& plant,
                                             const IntegratorSettings& settings) {
+  if (auto own = own_integrator_of(plant, settings))
+    return own;
   switch (settings.method) {
     case IntegrationMethod::cvode_bdf:
     case IntegrationMethod::cvode_adams:

@@ -1,6 +1,8 @@
 /* The CSTR of Bloor et al.'s control-informed RL paper as an FMI 2.0 Model Exchange FMU with
  * directional derivatives: the same equations, constants and floating-point operations as the
- * native `cstr` plant (plants/cstr/cstr.cpp), so both give the same closed-loop costs.
+ * native `cstr` plant (plants/cstr/cstr.cpp), so both give the same closed-loop costs. It also
+ * implements Co-Simulation (fmi2DoStep: classical Runge-Kutta, CSTR_FMU_SUBSTEPS steps per
+ * communication step), which tests/fmu/models packs with a <CoSimulation> description.
  *
  * The FMI 2.0 types are declared here from the standard's text (FMI 2.0.4, section 2.1), as a
  * modelling tool's generated code would include them from fmi2Functions.h. Build it into a .fmu
@@ -42,6 +44,10 @@ typedef struct {
 } fmi2EventInfo;
 
 #define FMI2_EXPORT __attribute__((visibility("default")))
+
+#ifndef CSTR_FMU_SUBSTEPS
+#define CSTR_FMU_SUBSTEPS 200
+#endif
 
 #ifndef CSTR_FMU_GUID
 #define CSTR_FMU_GUID "{8c4e810f-3df3-4a00-8276-176fa3c9f000}"
@@ -174,9 +180,9 @@ FMI2_EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuT
   functions->freeMemory(c);
   return NULL;
 #endif
-  if (fmuType != fmi2ModelExchange || !fmuGUID || strcmp(fmuGUID, CSTR_FMU_GUID) != 0) {
-    log_error(c, fmuType != fmi2ModelExchange ? "only Model Exchange is implemented"
-                                              : "GUID mismatch: this binary is " CSTR_FMU_GUID);
+  (void)fmuType; /* both interfaces share the model */
+  if (!fmuGUID || strcmp(fmuGUID, CSTR_FMU_GUID) != 0) {
+    log_error(c, "GUID mismatch: this binary is " CSTR_FMU_GUID);
     functions->freeMemory(c);
     return NULL;
   }
@@ -371,5 +377,39 @@ FMI2_EXPORT fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Re
   (void)c;
   for (i = 0; i < nx; ++i)
     x[i] = 1.0;
+  return fmi2OK;
+}
+
+/* Co-Simulation: the FMU integrates itself over each communication step. */
+FMI2_EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
+                                  fmi2Real communicationStepSize, fmi2Boolean noSetPrior) {
+  Instance* instance = (Instance*)c;
+  const double h = communicationStepSize / CSTR_FMU_SUBSTEPS;
+  fmi2Real start[kStates], k1[kStates], k2[kStates], k3[kStates], k4[kStates];
+  fmi2Real stage[kValueCount];
+  int step, i;
+  (void)noSetPrior;
+  memcpy(stage, instance->values, sizeof stage);
+  for (step = 0; step < CSTR_FMU_SUBSTEPS; ++step) {
+    memcpy(start, instance->values, sizeof start);
+    derivatives(instance->values, k1);
+    for (i = 0; i < kStates; ++i)
+      stage[i] = start[i] + 0.5 * h * k1[i];
+    derivatives(stage, k2);
+    for (i = 0; i < kStates; ++i)
+      stage[i] = start[i] + 0.5 * h * k2[i];
+    derivatives(stage, k3);
+    for (i = 0; i < kStates; ++i)
+      stage[i] = start[i] + h * k3[i];
+    derivatives(stage, k4);
+    for (i = 0; i < kStates; ++i)
+      instance->values[i] = start[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+  }
+  instance->time = currentCommunicationPoint + communicationStepSize;
+  return fmi2OK;
+}
+
+FMI2_EXPORT fmi2Status fmi2CancelStep(fmi2Component c) {
+  (void)c;
   return fmi2OK;
 }

@@ -35,9 +35,10 @@ gainsched_test_fmu(windows_only PLATFORM win64)
 gainsched_test_fmu(null_instance DEFINITIONS CSTR_FMU_NULL_INSTANCE)
 # T starts at 327 K and the static PID's test run heats the reactor beyond 330 K.
 gainsched_test_fmu(derivative_error DEFINITIONS CSTR_FMU_ERROR_ABOVE_T=330.0)
+# The Co-Simulation FMU: the same binary (its fmi2DoStep), described as Co-Simulation only.
 gainsched_test_fmu(co_simulation_only
   REPLACE "<ModelExchange modelIdentifier=\"cstr\" providesDirectionalDerivative=\"true\"/>"
-          "<CoSimulation modelIdentifier=\"cstr\"/>")
+          "<CoSimulation modelIdentifier=\"cstr\" canHandleVariableCommunicationStepSize=\"true\"/>")
 gainsched_test_fmu(no_directional_derivatives
   REPLACE "providesDirectionalDerivative=\"true\"" "providesDirectionalDerivative=\"false\"")
 gainsched_test_fmu(with_events
