@@ -25,17 +25,7 @@ CoSimulationIntegrator::CoSimulationIntegrator(const Plant& plant,
       fmi_(*layout.functions),
       outputs_(layout.states.size()),
       input_values_(layout.inputs.size()) {
-  log_.fmu = layout_.fmu;
-  callbacks_ = callbacks_for(log_);
-  component_ =
-      fmi_.instantiate("gainsched", fmi2::CoSimulation, layout_.guid.c_str(),
-                       layout_.resource_uri.c_str(), &callbacks_, fmi2::kFalse, fmi2::kFalse);
-  if (component_ == nullptr) {
-    throw ConfigError(fmt::format(
-        "FMU '{}': fmi2Instantiate returned no instance (Co-Simulation, GUID '{}' from its "
-        "modelDescription.xml); the FMU said: '{}'",
-        layout_.fmu, layout_.guid, log_.last_message.data()));
-  }
+  component_ = instantiate(layout_, fmi2::CoSimulation, log_, callbacks_);
 }
 
 CoSimulationIntegrator::~CoSimulationIntegrator() {

@@ -66,8 +66,21 @@ void* allocate(std::size_t count, std::size_t size) {
 
 }  // namespace
 
-fmi2::CallbackFunctions callbacks_for(LogSink& sink) {
-  return {log_message, allocate, std::free, nullptr, &sink};
+fmi2::Component instantiate(const InstanceLayout& layout, fmi2::Type type, LogSink& sink,
+                            fmi2::CallbackFunctions& callbacks) {
+  sink.fmu = layout.fmu;
+  callbacks = {log_message, allocate, std::free, nullptr, &sink};
+  fmi2::Component component = layout.functions->instantiate("gainsched", type, layout.guid.c_str(),
+                                                            layout.resource_uri.c_str(), &callbacks,
+                                                            fmi2::kFalse, fmi2::kFalse);
+  if (component == nullptr) {
+    throw ConfigError(
+        fmt::format("FMU '{}': fmi2Instantiate returned no instance ({}, GUID '{}' from its "
+                    "modelDescription.xml); the FMU said: '{}'",
+                    layout.fmu, type == fmi2::ModelExchange ? "Model Exchange" : "Co-Simulation",
+                    layout.guid, sink.last_message.data()));
+  }
+  return component;
 }
 
 FmuInstance::FmuInstance(const InstanceLayout& layout, std::span<const double> parameters)
@@ -77,17 +90,7 @@ FmuInstance::FmuInstance(const InstanceLayout& layout, std::span<const double> p
       fmu_states_(layout.states.size()),
       fmu_rates_(layout.states.size()),
       input_values_(layout.inputs.size()) {
-  log_.fmu = layout_.fmu;
-  callbacks_ = callbacks_for(log_);
-  component_ =
-      fmi_.instantiate("gainsched", fmi2::ModelExchange, layout_.guid.c_str(),
-                       layout_.resource_uri.c_str(), &callbacks_, fmi2::kFalse, fmi2::kFalse);
-  if (component_ == nullptr) {
-    throw ConfigError(fmt::format(
-        "FMU '{}': fmi2Instantiate returned no instance (Model Exchange, GUID '{}' from its "
-        "modelDescription.xml); the FMU said: '{}'",
-        layout_.fmu, layout_.guid, log_.last_message.data()));
-  }
+  component_ = instantiate(layout_, fmi2::ModelExchange, log_, callbacks_);
   if (!initialize(parameters_)) {
     fmi_.free_instance(component_);
     throw ConfigError(

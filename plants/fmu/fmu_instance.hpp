@@ -40,8 +40,11 @@ struct LogSink {
   std::size_t messages = 0;
 };
 
-/// The callbacks every instance is created with: its logger writes to the log through `sink`.
-fmi2::CallbackFunctions callbacks_for(LogSink& sink);
+/// An instance of the FMU of `layout` for `type`, its logger writing to the log through `sink`
+/// (which, like `callbacks`, must outlive it); throws ConfigError naming the FMU, its GUID and
+/// the FMU's own message when fmi2Instantiate returns null.
+fmi2::Component instantiate(const InstanceLayout& layout, fmi2::Type type, LogSink& sink,
+                            fmi2::CallbackFunctions& callbacks);
 
 class FmuInstance {
  public:

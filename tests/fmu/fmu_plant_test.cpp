@@ -149,35 +149,34 @@ TEST_F(FmuPlant, DeclaresTheNativeCstrsVariablesFromTheXml) {
   EXPECT_EQ(a.disturbances()[0].name, "Caf");
   EXPECT_EQ(a.default_parameters(), b.default_parameters());
   EXPECT_TRUE(a.has_jacobian());
+  EXPECT_TRUE(a.has_input_jacobian());
+}
+
+// `derivative` (jacobian or input_jacobian, `entries` values) of the FMU plant and of the native
+// cstr at one point away from the defaults, entry by entry.
+void expect_native_derivative(void (Plant::*derivative)(double, std::span<const double>,
+                                                        const PlantInputs&, std::span<double>)
+                                  const,
+                              std::size_t entries) {
+  const auto fmu = Experiment::load(kSource / "examples/fmu_plant/static_pid.yaml");
+  const auto native = Experiment::load(kSource / "examples/cstr_paper/static_pid.yaml");
+  const std::vector<double> x{0.7, 0.2, 0.1, 335.0, 101.0};
+  const std::vector<double> u{310.0, 101.0}, d{1.1};
+  const auto p = native->plant().default_parameters();
+  std::vector<double> from_fmu(entries), from_native(entries);
+  (fmu->plant().*derivative)(0.0, x, {u, d, p}, from_fmu);
+  (native->plant().*derivative)(0.0, x, {u, d, p}, from_native);
+  for (std::size_t k = 0; k < entries; ++k)
+    EXPECT_NEAR(from_fmu[k], from_native[k], 1e-12 * std::max(1.0, std::abs(from_native[k])))
+        << "entry " << k;
 }
 
 TEST_F(FmuPlant, JacobianByDirectionalDerivativesIsTheNativeOne) {
-  const auto fmu = Experiment::load(kSource / "examples/fmu_plant/static_pid.yaml");
-  const auto native = Experiment::load(kSource / "examples/cstr_paper/static_pid.yaml");
-  const std::vector<double> x{0.7, 0.2, 0.1, 335.0, 101.0};
-  const std::vector<double> u{310.0, 101.0}, d{1.1};
-  const auto p = native->plant().default_parameters();
-  std::vector<double> from_fmu(25), from_native(25);
-  fmu->plant().jacobian(0.0, x, {u, d, p}, from_fmu);
-  native->plant().jacobian(0.0, x, {u, d, p}, from_native);
-  for (std::size_t k = 0; k < 25; ++k)
-    EXPECT_NEAR(from_fmu[k], from_native[k], 1e-12 * std::max(1.0, std::abs(from_native[k])))
-        << "entry " << k;
+  expect_native_derivative(&Plant::jacobian, 25);
 }
 
 TEST_F(FmuPlant, InputJacobianByDirectionalDerivativesIsTheNativeOne) {
-  const auto fmu = Experiment::load(kSource / "examples/fmu_plant/static_pid.yaml");
-  const auto native = Experiment::load(kSource / "examples/cstr_paper/static_pid.yaml");
-  ASSERT_TRUE(fmu->plant().has_input_jacobian());
-  const std::vector<double> x{0.7, 0.2, 0.1, 335.0, 101.0};
-  const std::vector<double> u{310.0, 101.0}, d{1.1};
-  const auto p = native->plant().default_parameters();
-  std::vector<double> from_fmu(10), from_native(10);
-  fmu->plant().input_jacobian(0.0, x, {u, d, p}, from_fmu);
-  native->plant().input_jacobian(0.0, x, {u, d, p}, from_native);
-  for (std::size_t k = 0; k < 10; ++k)
-    EXPECT_NEAR(from_fmu[k], from_native[k], 1e-12 * std::max(1.0, std::abs(from_native[k])))
-        << "entry " << k;
+  expect_native_derivative(&Plant::input_jacobian, 10);
 }
 
 TEST_F(FmuPlant, ParametersFromTheExperimentReachTheFmu) {
