@@ -67,6 +67,10 @@ add_library(gainsched SHARED
   src/analysis/metrics.cpp
   src/analysis/steady_state.cpp
   src/analysis/analysis_settings.cpp
+  src/design/operating_points.cpp
+  src/design/local_model.cpp
+  src/design/tuning_rules.cpp
+  src/design/gain_schedule_design.cpp
   "${preset_source}")
 add_library(gainsched::gainsched ALIAS gainsched)
 target_include_directories(gainsched PUBLIC

@@ -12,6 +12,7 @@
 
 #include "analyze_command.hpp"
 #include "commands.hpp"
+#include "design_command.hpp"
 #include "distributed/distributed.hpp"
 #include "gainsched/config.hpp"
 #include "gainsched/crash_report.hpp"
@@ -119,6 +120,25 @@ void add_training_options(CLI::App& command, std::size_t& threads, std::string& 
       ->excludes(force_option);
 }
 
+// --controller, --schedule-on, --grid and --at: what `design` and `analyze operating-points`
+// solve for (required by `design`; `analyze` checks them only for operating-points).
+void add_design_request_options(CLI::App& command, gs::cli::DesignOptions& options, bool required) {
+  auto* controller = command.add_option(
+      "--controller", options.controller,
+      "Controller whose loops give the pairing and PID conventions (operating-points, design)");
+  auto* schedule = command.add_option("--schedule-on", options.schedule_on,
+                                      "Controlled variable the table is scheduled on");
+  auto* grid = command.add_option("--grid", options.grid,
+                                  "Values of the scheduled setpoint: LO:HI:N or v1,v2,...");
+  command.add_option("--at", options.at,
+                     "Setpoint of another controlled variable, VAR=VALUE (repeatable)");
+  if (required) {
+    controller->required();
+    schedule->required();
+    grid->required();
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -197,12 +217,34 @@ int main(int argc, char** argv) {
   gs::cli::AnalyzeOptions analyze;
   auto* analyze_cmd = app.add_subcommand(
       "analyze", "Steady states over a grid of inputs, or the gain matrix and RGA of the plant");
-  analyze_cmd->add_option("analysis", analyze.what, "steady-state or rga")
+  analyze_cmd->add_option("analysis", analyze.what, "steady-state, rga or operating-points")
       ->required()
-      ->check(CLI::IsMember({"steady-state", "rga"}));
+      ->check(CLI::IsMember({"steady-state", "rga", "operating-points"}));
   analyze_cmd->add_option("experiment", analyze.experiment, "Experiment file (YAML)")->required();
   analyze_cmd->add_option("--out", analyze.out, "Output folder")->check(kFolder);
   analyze_cmd->add_flag("--force", analyze.force, "Overwrite existing results");
+  gs::cli::DesignOptions operating_points;
+  add_design_request_options(*analyze_cmd, operating_points, false);
+
+  gs::cli::DesignOptions design;
+  auto* design_cmd = app.add_subcommand(
+      "design",
+      "Design a gain_table controller from the model: operating points, local models, tuning "
+      "rule, closed-loop checks");
+  design_cmd->add_option("experiment", design.experiment, "Experiment file (YAML)")->required();
+  add_design_request_options(*design_cmd, design, true);
+  design_cmd->add_option("--rule", design.rule, "Tuning rule (default simc-pi)")
+      ->check(CLI::IsMember({"simc-pi", "simc-pid", "imc-pi", "imc-pid"}));
+  design_cmd->add_option("--tau-c", design.tau_c,
+                         "Closed-loop time constant (lambda) of every loop (default: its theta)");
+  design_cmd
+      ->add_option("--response", design.response,
+                   "Fit the models to the linear model's or the nonlinear plant's step response")
+      ->check(CLI::IsMember({"linear", "nonlinear"}));
+  design_cmd->add_option("--name", design.name,
+                         "Name of the written controller (default designed_<rule>)");
+  design_cmd->add_option("--out", design.out, "Output folder")->check(kFolder);
+  design_cmd->add_flag("--force", design.force, "Overwrite existing results");
 
   std::string validate_file;
   auto* validate_cmd =
@@ -245,8 +287,16 @@ int main(int argc, char** argv) {
       return gs::cli::train(train);
     if (*evaluate_cmd)
       return gs::cli::evaluate(evaluate);
+    if (*analyze_cmd && analyze.what == "operating-points") {
+      operating_points.experiment = analyze.experiment;
+      operating_points.out = analyze.out;
+      operating_points.force = analyze.force;
+      return gs::cli::analyze_operating_points(operating_points);
+    }
     if (*analyze_cmd)
       return gs::cli::analyze(analyze);
+    if (*design_cmd)
+      return gs::cli::design(design);
     if (*validate_cmd)
       return gs::cli::validate(validate_file);
     if (*plugins_cmd)

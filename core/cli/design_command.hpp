@@ -1,0 +1,31 @@
+#pragma once
+// `gainsched design EXPERIMENT --controller NAME --schedule-on VAR --grid LO:HI:N [--at VAR=VALUE]
+//  [--rule R] [--tau-c T] [--response linear|nonlinear] [--name TABLE] [--out DIR] [--force]`:
+// a gain_table controller designed from the model (gainsched/design/gain_schedule_design.hpp),
+// and `gainsched analyze operating-points EXPERIMENT` with the same options: the operating points
+// alone.
+
+#include <string>
+#include <vector>
+
+namespace gs::cli {
+
+struct DesignOptions {
+  std::string experiment;
+  std::string controller;
+  std::string schedule_on;
+  std::string grid;             // "LO:HI:N" or "v1,v2,..."
+  std::vector<std::string> at;  // "VAR=VALUE"
+  std::string rule = "simc-pi";
+  std::string tau_c;  // empty: each loop's theta
+  std::string response = "linear";
+  std::string name;  // empty: designed_<rule>, dashes as underscores
+  std::string out;   // empty: results/<experiment>/design-<name> (operating-points:
+                     // analyze-operating-points)
+  bool force = false;
+};
+
+int design(const DesignOptions& options);
+int analyze_operating_points(const DesignOptions& options);
+
+}  // namespace gs::cli

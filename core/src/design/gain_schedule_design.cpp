@@ -1,0 +1,406 @@
+#include "gainsched/design/gain_schedule_design.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "gainsched/closed_loop.hpp"
+#include "gainsched/config.hpp"
+#include "gainsched/error.hpp"
+#include "gainsched/experiment.hpp"
+#include "gainsched/metrics.hpp"
+#include "gainsched/steady_state.hpp"
+#include "gainsched/trajectory.hpp"
+
+namespace gs::design {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using GainBounds = std::array<std::array<double, 2>, 3>;
+/// Control steps of each closed-loop check before its setpoint step.
+constexpr std::size_t kCheckLeadSteps = 10;
+
+std::vector<std::string> loop_names(const std::vector<PidLoopSettings>& loops) {
+  std::vector<std::string> names;
+  for (const auto& loop : loops)
+    names.push_back(loop.measured);
+  return names;
+}
+
+/// The disturbances at step 0 of the experiment's first scenario (nominal without one).
+std::vector<double> initial_disturbances(const Experiment& experiment) {
+  std::vector<double> d = experiment.plant().nominal_disturbances();
+  if (!experiment.scenarios().empty()) {
+    const SubEpisode& first = experiment.scenarios().front().sub_episodes.front();
+    for (std::size_t i = 0; i < d.size() && i < first.disturbances.size(); ++i)
+      d[i] = first.disturbances[i].at(0);
+  }
+  return d;
+}
+
+std::vector<double> initial_state(const Experiment& experiment) {
+  if (experiment.scenarios().empty())
+    return experiment.plant().default_initial_state();
+  return experiment.scenarios().front().sub_episodes.front().initial_state;
+}
+
+SteadyStateOptions forward_options(const Experiment& experiment) {
+  SteadyStateOptions options;
+  options.interval = experiment.loop().dt;
+  options.max_time = 1e4 * experiment.loop().dt;
+  options.tolerance = 1e-10;
+  options.integrator = experiment.integrator();
+  return options;
+}
+
+std::string number_list(const std::vector<double>& values) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < values.size(); ++i)
+    s += fmt::format("{}{}", i == 0 ? "" : ", ", values[i]);
+  return s + "]";
+}
+
+/// The `settings:` of a gain_table with `columns[loop][gain]` over `breakpoints`, indented.
+std::string table_settings(const OperatingPointSetup& setup, const std::string& schedule_on,
+                           const std::vector<double>& breakpoints,
+                           const std::vector<std::array<std::vector<double>, 3>>& columns,
+                           const std::vector<GainBounds>& bounds, double derivative_sign,
+                           const std::string& indent) {
+  std::string s;
+  s += fmt::format("{}schedule_on: {{setpoint: {}}}\n", indent, schedule_on);
+  s += fmt::format("{}breakpoints: {}\n", indent, number_list(breakpoints));
+  s += fmt::format("{}form: {}\n", indent,
+                   setup.options.form == PidForm::velocity ? "velocity" : "position");
+  s +=
+      fmt::format("{}parameterisation: {}\n", indent, setup.normalised ? "normalised" : "physical");
+  s += fmt::format("{}derivative_sign: {}\n", indent, derivative_sign);
+  s += fmt::format("{}tau_i_offset: {}\n", indent, setup.options.tau_i_offset);
+  s += fmt::format("{}loops:\n", indent);
+  for (std::size_t l = 0; l < setup.loops.size(); ++l) {
+    const PidLoopSettings& loop = setup.loops[l];
+    const auto& b = bounds[l];
+    s += fmt::format("{}  - measured: {}\n", indent, loop.measured);
+    s += fmt::format("{}    input: {}\n", indent, loop.node["input"].as_string());
+    s += fmt::format("{}    bounds: {{kp: [{}, {}], tau_i: [{}, {}], tau_d: [{}, {}]}}\n", indent,
+                     b[0][0], b[0][1], b[1][0], b[1][1], b[2][0], b[2][1]);
+    s += fmt::format("{}    table:\n", indent);
+    for (std::size_t g = 0; g < kPidGainNames.size(); ++g) {
+      s += fmt::format("{}      {}: {}\n", indent, kPidGainNames[g], number_list(columns[l][g]));
+    }
+  }
+  return s;
+}
+
+/// The table's derivative_sign: +1 when the rule has a derivative term (the designed derivative
+/// acts as the textbook's), else the reference controller's.
+double table_derivative_sign(const OperatingPointSetup& setup, TuningRule rule) {
+  return has_derivative(rule) ? 1.0 : setup.options.derivative_sign;
+}
+
+/// The rule's gains in the PID layer's conventions; `widened` (the table's bounds, from the
+/// reference loop's) grown to hold them, so the table says what the rule designed.
+PidGains to_table(const PidGains& designed, const PidOptions& options, const GainBounds& reference,
+                  GainBounds& widened, std::string& note) {
+  PidGains written{designed.kp, designed.tau_i - options.tau_i_offset, designed.tau_d};
+  const double values[3] = {written.kp, written.tau_i, written.tau_d};
+  for (std::size_t g = 0; g < 3; ++g) {
+    const auto [low, high] = reference[g];
+    if (values[g] < low || values[g] > high) {
+      note += fmt::format(
+          "{}{} = {:.6g} is outside the reference bounds [{:g}, {:g}], which the "
+          "table widens",
+          note.empty() ? "" : "; ", kPidGainNames[g], values[g], low, high);
+    }
+    widened[g][0] = std::min(widened[g][0], values[g]);
+    widened[g][1] = std::max(widened[g][1], values[g]);
+  }
+  return written;
+}
+
+LoopCheck check_point(const Experiment& experiment, const GainScheduleDesign& design,
+                      const DesignedPoint& designed, double step) {
+  LoopCheck check;
+  check.step = step;
+  const OperatingPointSetup& setup = design.setup;
+  std::vector<std::array<std::vector<double>, 3>> columns;
+  for (const auto& loop : designed.loops) {
+    columns.push_back({std::vector<double>{loop.written.kp},
+                       std::vector<double>{loop.written.tau_i},
+                       std::vector<double>{loop.written.tau_d}});
+  }
+  const double value = designed.point.targets[setup.scheduled];
+  const std::string text =
+      table_settings(setup, design.request.schedule_on, {value}, columns, design.bounds,
+                     table_derivative_sign(setup, design.request.rule), "");
+  try {
+    const ConfigNode settings = ConfigNode::parse(text, "designed table");
+    const Plant& plant = experiment.plant();
+    auto controller = experiment.loader().create_controller(
+        "gain_table", ControllerArgs{settings, plant, experiment.control_loop()});
+    LoopSettings loop = experiment.loop();
+    loop.warmup_steps = 0;
+    loop.initial_inputs = designed.point.inputs;
+    loop.check_state_ranges = true;
+    Scenario scenario;
+    scenario.name = "design check";
+    SubEpisode sub;
+    sub.steps = kCheckLeadSteps + design.request.check_steps;
+    sub.initial_state = designed.point.state;
+    const auto& controlled = experiment.control_loop().controlled_states;
+    for (const std::size_t state : controlled) {
+      double at = designed.point.state[state];
+      for (std::size_t l = 0; l < setup.problem.controlled.size(); ++l) {
+        if (setup.problem.controlled[l] == state)
+          at = designed.point.targets[l];
+      }
+      sub.setpoints.emplace_back(at);
+    }
+    const std::size_t scheduled_state = setup.problem.controlled[setup.scheduled];
+    for (std::size_t i = 0; i < controlled.size(); ++i) {
+      if (controlled[i] == scheduled_state) {
+        sub.setpoints[i] = StepSchedule({0, kCheckLeadSteps}, {value, value + step});
+      }
+    }
+    for (const double d : setup.problem.held.disturbances)
+      sub.disturbances.emplace_back(d);
+    scenario.sub_episodes.push_back(std::move(sub));
+    ClosedLoop closed(plant, loop, experiment.integrator(), std::move(controller));
+    Trajectory trajectory(closed.trajectory_columns());
+    closed.run(scenario, 0, false, &trajectory);
+    const TrajectoryMetrics metrics = compute_metrics(trajectory, loop, plant, scenario);
+    for (const StepMetrics& m : metrics.steps) {
+      if (m.controlled == design.request.schedule_on && m.start_step == kCheckLeadSteps) {
+        check.ran = true;
+        check.overshoot_percent = m.overshoot_percent;
+        check.settling_time = m.settling_time;
+        check.final_error = m.final_error / step;
+      }
+    }
+    if (!check.ran)
+      check.problem = "the check's trajectory has no step segment";
+  } catch (const std::exception& e) {
+    check.problem = e.what();
+  }
+  return check;
+}
+
+}  // namespace
+
+OperatingPointSetup operating_point_setup(const Experiment& experiment,
+                                          const DesignRequest& request) {
+  const Plant& plant = experiment.plant();
+  const ControllerSpec& spec = experiment.controller_spec(request.controller);
+  OperatingPointSetup setup;
+  const auto loops_node = spec.settings.find("loops");
+  if (!loops_node) {
+    throw ConfigError(fmt::format(
+        "--controller {}: its settings have no loops: (the pairing and PID conventions the "
+        "design uses); name a pid, cirl or gain_table controller",
+        request.controller));
+  }
+  setup.options = read_pid_options(spec.settings);
+  if (auto p = spec.settings.find("parameterisation"))
+    setup.normalised = p->as_string() == "normalised";
+  const ControllerArgs args{spec.settings, plant, experiment.control_loop()};
+  setup.loops = read_pid_loops(*loops_node, args, setup.options, PidBoundsRule::optional,
+                               {"kp", "tau_i", "tau_d", "table"});
+
+  bool scheduled_found = false;
+  for (std::size_t l = 0; l < setup.loops.size(); ++l) {
+    setup.problem.controlled.push_back(setup.loops[l].loop.state_index);
+    setup.problem.manipulated.push_back(setup.loops[l].loop.input_index);
+    if (setup.loops[l].measured == request.schedule_on) {
+      setup.scheduled = l;
+      scheduled_found = true;
+    }
+  }
+  const auto names = loop_names(setup.loops);
+  if (!scheduled_found) {
+    throw ConfigError(
+        fmt::format("--schedule-on {}: not a loop of controller '{}', whose loops control {}",
+                    request.schedule_on, request.controller, fmt::join(names, ", ")));
+  }
+  for (const auto& [name, value] : request.at) {
+    if (std::find(names.begin(), names.end(), name) == names.end() || name == request.schedule_on) {
+      throw ConfigError(fmt::format(
+          "--at {}={:g}: {} is not a loop of controller '{}' other than the scheduled {} (its "
+          "loops control {})",
+          name, value, name, request.controller, request.schedule_on, fmt::join(names, ", ")));
+    }
+  }
+  if (request.grid.empty())
+    throw ConfigError("--grid: expected at least one value of the scheduled setpoint");
+  for (std::size_t i = 1; i < request.grid.size(); ++i) {
+    if (!(request.grid[i - 1] < request.grid[i])) {
+      throw ConfigError(fmt::format("--grid: values must increase strictly, found {:g} after {:g}",
+                                    request.grid[i], request.grid[i - 1]));
+    }
+  }
+  for (std::size_t l = 0; l < setup.loops.size(); ++l) {
+    if (l == setup.scheduled) {
+      setup.base_targets.push_back(request.grid.front());
+      continue;
+    }
+    const auto it = request.at.find(setup.loops[l].measured);
+    if (it == request.at.end()) {
+      throw ConfigError(fmt::format(
+          "--at {}=VALUE is needed: the operating points hold every controlled variable but the "
+          "scheduled {} at a setpoint",
+          setup.loops[l].measured, request.schedule_on));
+    }
+    setup.base_targets.push_back(it->second);
+  }
+
+  setup.problem.held.inputs = experiment.loop().initial_inputs;
+  setup.problem.held.disturbances = initial_disturbances(experiment);
+  setup.problem.held.parameters = experiment.loop().parameters;
+
+  // The continuation starts where the plant rests with its nominal inputs, if it rests anywhere.
+  OperatingConditions nominal = setup.problem.held;
+  const auto nominal_inputs = plant.nominal_inputs();
+  for (const std::size_t j : setup.problem.manipulated)
+    nominal.inputs[j] = nominal_inputs[j];
+  std::vector<double> guess = initial_state(experiment);
+  SteadyStateSolver solver(plant, forward_options(experiment));
+  const SteadyState rest = solver.solve(guess, nominal);
+  if (rest.converged)
+    guess = rest.state;
+  std::vector<double> targets = setup.base_targets;
+  targets[setup.scheduled] = guess[setup.problem.controlled[setup.scheduled]];
+  setup.start = solve_operating_point(plant, setup.problem, targets, guess, nominal.inputs, {});
+  if (!setup.start.found()) {
+    throw Error(fmt::format("operating points: no starting point for the continuation: {}",
+                            setup.start.problem));
+  }
+  return setup;
+}
+
+std::vector<OperatingPoint> operating_points(const Experiment& experiment,
+                                             const DesignRequest& request) {
+  const OperatingPointSetup setup = operating_point_setup(experiment, request);
+  return continue_operating_points(experiment.plant(), setup.problem, setup.base_targets,
+                                   setup.scheduled, request.grid, setup.start, {});
+}
+
+GainScheduleDesign design_gain_schedule(const Experiment& experiment,
+                                        const DesignRequest& request) {
+  const Plant& plant = experiment.plant();
+  GainScheduleDesign design;
+  design.request = request;
+  design.setup = operating_point_setup(experiment, request);
+  const OperatingPointSetup& setup = design.setup;
+  const auto points = continue_operating_points(plant, setup.problem, setup.base_targets,
+                                                setup.scheduled, request.grid, setup.start, {});
+  const double dt = experiment.loop().dt;
+  const std::size_t loops = setup.loops.size();
+  const auto& delays = experiment.loop().input_delay;
+
+  std::vector<std::array<std::vector<double>, 3>> columns(loops);
+  for (const auto& loop : setup.loops)
+    design.bounds.push_back(loop.bounds);
+  for (std::size_t p = 0; p < points.size(); ++p) {
+    DesignedPoint designed;
+    designed.point = points[p];
+    if (!designed.point.found()) {
+      design.points.push_back(std::move(designed));
+      continue;
+    }
+    OperatingConditions at = setup.problem.held;
+    at.inputs = designed.point.inputs;
+    designed.model = linearise(plant, designed.point.state, at);
+    const auto size = static_cast<Eigen::Index>(loops);
+    designed.steady_state_gain = Eigen::MatrixXd::Constant(size, size, kNaN);
+    designed.integrating_rate = Eigen::MatrixXd::Constant(size, size, kNaN);
+    bool usable = true;
+    for (std::size_t i = 0; i < loops; ++i) {
+      for (std::size_t j = 0; j < loops; ++j) {
+        try {
+          const ProcessModel pair = fit_process_model(linear_step_response(
+              designed.model, setup.problem.controlled[i], setup.problem.manipulated[j], 20 * dt));
+          auto& target = pair.kind == ResponseKind::integrating ? designed.integrating_rate
+                                                                : designed.steady_state_gain;
+          target(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = pair.gain;
+        } catch (const Error&) {
+          // An unstable point: the loop design below says so.
+        }
+      }
+    }
+    for (std::size_t l = 0; l < loops; ++l) {
+      LoopDesign loop;
+      loop.measured = setup.loops[l].measured;
+      loop.input = plant.inputs()[setup.problem.manipulated[l]].name;
+      const std::size_t state = setup.problem.controlled[l];
+      const std::size_t input = setup.problem.manipulated[l];
+      try {
+        UnitStepResponse response = linear_step_response(designed.model, state, input, 20 * dt);
+        if (request.nonlinear_response) {
+          const InputInfo& info = plant.inputs()[input];
+          double step = 1e-3 * std::max(1.0, std::abs(at.inputs[input]));
+          if (at.inputs[input] + step > info.upper)
+            step = -step;
+          response =
+              nonlinear_step_response(plant, forward_options(experiment), designed.point.state, at,
+                                      state, input, step, response.horizon, 2000);
+        }
+        loop.model = fit_process_model(response);
+        const std::size_t delay = delays.empty() ? 0 : delays[input];
+        loop.dead_time = loop.model.dead_time + static_cast<double>(delay) * dt + dt / 2.0;
+        loop.designed = tune(loop.model, loop.dead_time, request.rule, request.tau_c);
+        loop.written = to_table(loop.designed, setup.options, setup.loops[l].bounds,
+                                design.bounds[l], loop.note);
+      } catch (const Error& e) {
+        loop.note = e.what();
+        usable = false;
+      }
+      designed.loops.push_back(std::move(loop));
+    }
+    if (usable) {
+      design.breakpoints.push_back(request.grid[p]);
+      for (std::size_t l = 0; l < loops; ++l) {
+        columns[l][0].push_back(designed.loops[l].written.kp);
+        columns[l][1].push_back(designed.loops[l].written.tau_i);
+        columns[l][2].push_back(designed.loops[l].written.tau_d);
+      }
+    } else {
+      designed.loops.clear();
+    }
+    design.points.push_back(std::move(designed));
+  }
+  if (design.breakpoints.empty()) {
+    std::string why;
+    for (const auto& point : design.points) {
+      why += "\n  " +
+             (point.point.found() ? std::string("a loop could not be tuned") : point.point.problem);
+    }
+    throw ConfigError(fmt::format("design: no grid point gave a usable local design:{}", why));
+  }
+  // Each check steps the setpoint halfway (check_step) towards the next grid point, the last one
+  // towards the previous point.
+  for (std::size_t p = 0; p < design.points.size(); ++p) {
+    DesignedPoint& designed = design.points[p];
+    if (designed.loops.empty())
+      continue;
+    const auto& grid = request.grid;
+    double spacing = 0.0;
+    if (grid.size() == 1)
+      spacing = std::max(1.0, std::abs(grid[0])) * 0.1;
+    else
+      spacing = p + 1 < grid.size() ? grid[p + 1] - grid[p] : grid[p - 1] - grid[p];
+    designed.loops[setup.scheduled].check =
+        check_point(experiment, design, designed, request.check_step * spacing);
+  }
+  const std::string table =
+      table_settings(setup, request.schedule_on, design.breakpoints, columns, design.bounds,
+                     table_derivative_sign(setup, request.rule), "    ");
+  design.table_yaml = fmt::format(
+      "{}:\n  description: {} gain table on {}, designed from the model by gainsched design "
+      "(pairing and conventions of '{}')\n  plugin: gain_table\n  settings:\n{}",
+      request.table_name, to_string(request.rule), request.schedule_on, request.controller, table);
+  return design;
+}
+
+}  // namespace gs::design
