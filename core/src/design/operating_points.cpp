@@ -346,14 +346,12 @@ std::vector<OperatingPoint> continue_operating_points(
     // Newton stalling where the Jacobian is nearly singular, short of the target, is the fold: it
     // minimises the residual, so it stops at the extreme value the branch reaches.
     if (direct.reciprocal_condition < 1e3 * options.singular_rcond) {
-      const double reached = direct.state[state];
       direct.problem += fmt::format(
-          "; Newton stopped where the Jacobian is nearly singular (reciprocal condition number "
-          "{:.3g}) at {} = {:.10g} ({} = {:.10g} {}), where the steady-state gain d{}/d{} "
-          "vanishes: {} = {:g} is beyond the {} {} reachable on this branch, about {:.6g}",
-          direct.reciprocal_condition, name, reached, paired.name,
-          direct.inputs[problem.manipulated[scheduled]], paired.unit, name, paired.name, name,
-          value, value > reached ? "largest" : "smallest", name, reached);
+          "; Newton stalls there where the Jacobian is nearly singular (reciprocal condition "
+          "number {:.3g}): the steady-state gain d{}/d{} vanishes near the branch's end, and "
+          "{} = {:g} is beyond the {} {} reachable on this branch (about {:.6g})",
+          direct.reciprocal_condition, name, paired.name, name, value,
+          value > current.state[state] ? "largest" : "smallest", name, current.state[state]);
     }
     return direct;
   };
