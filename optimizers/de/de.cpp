@@ -121,6 +121,9 @@ class DifferentialEvolution final : public Optimizer {
     }
     members_ = std::max<std::size_t>(5, popsize_ * box.dimension());
     population_ = initial_population();
+    // A warm start replaces the first members, after the draw, so the others stay as without it.
+    for (std::size_t k = 0; k < box.starting_points.size() && k < members_; ++k)
+      population_[k] = box.starting_points[k];
     energies_.assign(members_, kInf);
     trials_.clear();
     best_cost_ = kInf;

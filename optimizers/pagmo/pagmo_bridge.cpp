@@ -464,6 +464,9 @@ class PagmoBridge final : public Optimizer {
         for (std::size_t i = 0; i < x.size(); ++i)
           x[i] = random_.uniform(box_.lower[i], box_.upper[i]);
       }
+      // A warm start replaces the first individuals of the initial population, after the draw.
+      for (std::size_t k = 0; k < box_.starting_points.size() && k < initial_.size(); ++k)
+        initial_[k] = box_.starting_points[k];
       asked_ = initial_.size();
       return initial_;
     }

@@ -163,6 +163,10 @@ class ParticleSwarm final : public Optimizer {
       random_batch_.assign(std::min(random_candidates_, left), Candidate());
       for (auto& candidate : random_batch_)
         candidate = random_point();
+      // A warm start replaces the first random candidates, after the draw, so the others stay
+      // as without it; the swarm is seeded from this batch.
+      for (std::size_t k = 0; k < box_.starting_points.size() && k < random_batch_.size(); ++k)
+        random_batch_[k] = box_.starting_points[k];
       asked_ = random_batch_.size();
       return random_batch_;
     }

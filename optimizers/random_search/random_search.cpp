@@ -50,6 +50,12 @@ class RandomSearch final : public Optimizer {
         candidate[i] = random_.uniform(box_.lower[i], box_.upper[i]);
       }
     }
+    // A warm start: the first batch begins with the starting points (drawn over, so the other
+    // candidates stay as without them).
+    if (evaluations_ == 0) {
+      for (std::size_t k = 0; k < box_.starting_points.size() && k < batch.size(); ++k)
+        batch[k] = box_.starting_points[k];
+    }
     return batch;
   }
 

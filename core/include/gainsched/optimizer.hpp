@@ -25,6 +25,9 @@ struct OptimizerArgs {
 struct SearchBox {
   std::vector<double> lower;
   std::vector<double> upper;
+  /// Points to evaluate first, each inside the box (a warm start, `training.start: configured`):
+  /// DE and PSO put them in their first population, random search and pagmo in their first batch.
+  std::vector<std::vector<double>> starting_points = {};
   std::size_t dimension() const { return lower.size(); }
 };
 

@@ -49,6 +49,9 @@ struct TrainingSpec {
   /// The cost of an evaluation whose integration failed (it is counted and reported).
   double failure_cost = 1.0e6;
   std::uint64_t seed = 0;
+  /// `start: configured`: the controller's configured parameters are a starting point of the
+  /// search (SearchBox::starting_points); `random` (the default): the optimizer's own start.
+  bool start_configured = false;
   std::string budget;  ///< the budget applied, "" for none
   /// Batches between checkpoints (when the run has a checkpoint file); 0 writes none.
   std::size_t checkpoint_every = 10;

@@ -11,9 +11,10 @@
 namespace gs {
 
 CheckedOptimizer::CheckedOptimizer(PluginPtr<Optimizer> optimizer, const ParameterSpace& space,
-                                   std::size_t budget, bool capped)
+                                   std::size_t budget, bool capped,
+                                   std::vector<Candidate> starting_points)
     : optimizer_(std::move(optimizer)),
-      box_{space.lower, space.upper},
+      box_{space.lower, space.upper, std::move(starting_points)},
       names_(space.names),
       budget_(budget),
       capped_(capped) {}

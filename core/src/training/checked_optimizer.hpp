@@ -21,8 +21,9 @@ class CheckedOptimizer {
  public:
   /// `budget`: the evaluations the run may make (training.evaluations, or
   /// kMaxTrainingEvaluations when the optimizer sets it, `capped`).
+  /// `starting_points` (SearchBox::starting_points) must lie in the box.
   CheckedOptimizer(PluginPtr<Optimizer> optimizer, const ParameterSpace& space, std::size_t budget,
-                   bool capped);
+                   bool capped, std::vector<Candidate> starting_points = {});
 
   void start(std::uint64_t seed);
   /// Continues from a checkpoint's state; throws ConfigError when the plugin refuses it.

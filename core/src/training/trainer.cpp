@@ -59,15 +59,19 @@ PluginPtr<Optimizer> create_optimizer(const Experiment& experiment, const Traini
 }  // namespace
 
 nlohmann::json training_fingerprint(const TrainingSpec& spec) {
-  return {{"optimizer", spec.optimizer},
-          {"settings", canonical_json(spec.optimizer_settings)},
-          {"scenarios", spec.scenarios},
-          {"episodes", spec.episodes},
-          {"evaluations", spec.evaluations},
-          {"noise", spec.noise},
-          {"failure_cost", exact_json(spec.failure_cost)},
-          {"seed", spec.seed},
-          {"budget", spec.budget}};
+  nlohmann::json fingerprint = {{"optimizer", spec.optimizer},
+                                {"settings", canonical_json(spec.optimizer_settings)},
+                                {"scenarios", spec.scenarios},
+                                {"episodes", spec.episodes},
+                                {"evaluations", spec.evaluations},
+                                {"noise", spec.noise},
+                                {"failure_cost", exact_json(spec.failure_cost)},
+                                {"seed", spec.seed},
+                                {"budget", spec.budget}};
+  // Only when set, so that checkpoints written before the key existed still resume.
+  if (spec.start_configured)
+    fingerprint["start"] = "configured";
+  return fingerprint;
 }
 
 nlohmann::json to_json(const TrainingCheckpoint& checkpoint) {
@@ -225,8 +229,12 @@ TrainingOutcome lead_training(const Experiment& experiment, const std::string& c
                     controller));
   }
   const bool capped = spec.evaluations == 0;
+  std::vector<Candidate> starting_points;
+  if (spec.start_configured)
+    starting_points.push_back(experiment.create_controller(controller)->parameters());
   CheckedOptimizer optimizer(create_optimizer(experiment, spec), space,
-                             capped ? kMaxTrainingEvaluations : spec.evaluations, capped);
+                             capped ? kMaxTrainingEvaluations : spec.evaluations, capped,
+                             std::move(starting_points));
   const std::string& name = optimizer.name();
   optimizer.start(spec.seed);
 

@@ -11,8 +11,8 @@ namespace gs {
 TrainingSpec parse_training(const ConfigNode& training, const std::string& budget,
                             const Experiment& experiment) {
   const std::vector<std::string> keys{
-      "description", "optimizer",    "settings", "scenarios", "episodes",        "evaluations",
-      "noise",       "failure_cost", "seed",     "budgets",   "checkpoint_every"};
+      "description", "optimizer",    "settings", "scenarios", "episodes",         "evaluations",
+      "noise",       "failure_cost", "seed",     "budgets",   "checkpoint_every", "start"};
   training.allow_only(keys);
   ConfigNode node = training;
   TrainingSpec spec;
@@ -82,6 +82,8 @@ TrainingSpec parse_training(const ConfigNode& training, const std::string& budge
   }
   if (auto seed = node.find("seed"))
     spec.seed = seed->as_uint64();
+  if (auto start = node.find("start"))
+    spec.start_configured = start->as_choice({"random", "configured"}) == "configured";
   spec.checkpoint_every = node.get_size("checkpoint_every", spec.checkpoint_every);
   return spec;
 }
