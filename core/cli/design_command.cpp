@@ -388,20 +388,23 @@ int design(const DesignOptions& options) {
                           design::to_string(request.rule), request.schedule_on,
                           result.breakpoints.size(), request.grid.size())
                   .c_str());
+  bool noted = false;
   for (const auto& designed : result.points) {
     for (const auto& loop : designed.loops) {
-      std::printf(
-          "%s\n",
-          fmt::format("  {} = {:<8g} {}<-{}: {} K={:.4g} tau={:.4g} theta={:.4g} -> kp={:.4g} "
-                      "tau_i={:.4g} tau_d={:.4g}{}",
-                      request.schedule_on, designed.point.targets[result.setup.scheduled],
-                      loop.measured, loop.input, design::to_string(loop.model.kind),
-                      loop.model.gain, loop.model.time_constant, loop.model.dead_time,
-                      loop.written.kp, loop.written.tau_i, loop.written.tau_d,
-                      loop.note.empty() ? "" : " (" + loop.note + ")")
-              .c_str());
+      noted = noted || !loop.note.empty();
+      std::printf("%s\n",
+                  fmt::format("  {} = {:<6g} {} <- {}: {} K = {:.4g}, tau = {:.4g}, theta = "
+                              "{:.4g}: kp = {:.4g}, tau_i = {:.4g}, tau_d = {:.4g}{}",
+                              request.schedule_on, designed.point.targets[result.setup.scheduled],
+                              loop.measured, loop.input, design::to_string(loop.model.kind),
+                              loop.model.gain, loop.model.time_constant, loop.model.dead_time,
+                              loop.written.kp, loop.written.tau_i, loop.written.tau_d,
+                              loop.note.empty() ? "" : " *")
+                      .c_str());
     }
   }
+  if (noted)
+    std::printf("* see the note in local_designs.csv (bounds widened, rule failures)\n");
   std::printf("results in %s\n", out.string().c_str());
   return 0;
 }

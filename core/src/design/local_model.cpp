@@ -175,6 +175,9 @@ ProcessModel fit_process_model(const UnitStepResponse& response) {
                  : model.gain * (1.0 - std::exp(-(t - model.dead_time) / model.time_constant));
     };
   }
+  // A dead time below 1e-12 of the horizon is what rounding leaves of none.
+  if (model.dead_time < 1e-12 * horizon)
+    model.dead_time = 0.0;
   double error = 0.0;
   for (std::size_t k = 0; k <= 400; ++k) {
     const double t = horizon * static_cast<double>(k) / 400.0;
