@@ -301,8 +301,9 @@ TEST_F(OutputFolderTest, CommandLineValuesOutOfRangeOrEmptyAreRefused) {
 TEST_F(OutputFolderTest, MistakesAreReportedWithWhatToDo) {
   CommandResult r = run("frobnicate " + base_);
   EXPECT_EQ(r.status, 2);
-  EXPECT_THAT(r.output, HasSubstr("error: unknown command 'frobnicate'; the commands are "
-                                  "simulate, train, evaluate, run, analyze, design, validate, plugins"));
+  EXPECT_THAT(r.output,
+              HasSubstr("error: unknown command 'frobnicate'; the commands are "
+                        "simulate, train, evaluate, run, analyze, design, validate, plugins"));
   EXPECT_THAT(run("simulat " + base_).output, HasSubstr("(did you mean 'simulate'?)"));
   r = run("validate " + dir_.string());
   EXPECT_EQ(r.status, 2);
