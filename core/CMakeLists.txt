@@ -65,8 +65,19 @@ add_library(gainsched SHARED
   src/analysis/metrics.cpp
   src/analysis/steady_state.cpp
   src/analysis/analysis_settings.cpp
+  src/optimal_control/variational_system.cpp
+  src/optimal_control/shooting_solver.cpp
+  src/optimal_control/prescribed_inputs.cpp
   "${preset_source}")
 add_library(gainsched::gainsched ALIAS gainsched)
+# Ipopt (optimal control, src/optimal_control/) stays inside the library: no SDK header includes it.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED ipopt)
+target_link_libraries(gainsched PRIVATE ${IPOPT_LINK_LIBRARIES})
+# Only the file that talks to Ipopt sees its headers (as system headers: their warnings are not ours).
+list(TRANSFORM IPOPT_INCLUDE_DIRS PREPEND "-isystem" OUTPUT_VARIABLE ipopt_includes)
+set_source_files_properties(src/optimal_control/shooting_solver.cpp PROPERTIES
+  COMPILE_OPTIONS "${ipopt_includes};${IPOPT_CFLAGS_OTHER}")
 target_include_directories(gainsched PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>

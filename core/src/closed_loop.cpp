@@ -173,7 +173,7 @@ double ClosedLoop::run_sub_episode(const Scenario& scenario, std::size_t index, 
       }
 
       const Observation observation(measurements_, shown_setpoints_, setpoint_, previous_inputs_,
-                                    step, time, loop_.dt);
+                                    step, time, loop_.dt, &sub, index);
       std::copy(previous_inputs_.begin(), previous_inputs_.end(), inputs_.begin());
       try {
         const PluginCallScope scope(controller_.site(), "compute()", &position_);

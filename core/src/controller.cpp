@@ -24,6 +24,7 @@ Controller::~Controller() = default;
 std::size_t Controller::history_depth() const { return 1; }
 std::vector<std::string> Controller::signal_names() const { return {}; }
 std::span<const double> Controller::signals() const { return {}; }
+nlohmann::json Controller::statistics() const { return nlohmann::json::object(); }
 
 nlohmann::json Controller::save() const {
   const ParameterSpace space = parameter_space();

@@ -565,7 +565,7 @@ void Experiment::parse_controllers() {
     const std::string plugin_ref = plugin_reference(section["plugin"]);
     prototypes_.push_back(create_plugin(section["plugin"], [&] {
       return loader_->create_controller(plugin_ref,
-                                        ControllerArgs{spec.settings, *plant_, control_loop_});
+                                        ControllerArgs{spec.settings, *plant_, control_loop_, &loop_, &integrator_});
     }));
     check_trajectory_columns(section, *prototypes_.back());
     spec.training = section.find("training");

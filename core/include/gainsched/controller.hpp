@@ -19,6 +19,8 @@ namespace gs {
 
 class ConfigNode;
 class Plant;
+struct LoopSettings;
+struct IntegratorSettings;
 
 /// The closed loop a controller is plugged into.
 struct ControlLoop {
@@ -37,6 +39,11 @@ struct ControllerArgs {
   const ConfigNode& settings;  ///< the controller's `settings:` section (may be empty)
   const Plant& plant;
   const ControlLoop& loop;
+  /// What a model-based controller (nmpc) plans with: the loop's cost weights, initial inputs and
+  /// parameter values, and the experiment's integrator. Null outside an experiment (unit tests
+  /// that build a controller by hand); a controller that needs them refuses to be made then.
+  const LoopSettings* loop_settings = nullptr;
+  const IntegratorSettings* integrator = nullptr;
 };
 
 /// A box of named, tunable parameters.
@@ -75,6 +82,11 @@ class Controller {
   virtual nlohmann::json save() const;
   /// Reads what save() wrote; ConfigError when names or sizes do not match.
   virtual void load(const nlohmann::json& saved);
+
+  /// What the controller has to report about every step it computed since it was made or
+  /// cloned (a clone starts from nothing): an object that `simulate` writes into its summary
+  /// under "controller" (nmpc: solves, failures, solve times). The default is an empty object.
+  virtual nlohmann::json statistics() const;
 
  protected:
   Controller() = default;

@@ -8,24 +8,27 @@
 
 namespace gs {
 
+struct SubEpisode;
+
 class Observation {
  public:
   Observation(const History& measurements, const History& shown_setpoints,
               std::span<const double> setpoint, std::span<const double> previous_inputs,
-              std::size_t step, double time, double dt)
+              std::size_t step, double time, double dt, const SubEpisode* sub_episode = nullptr,
+              std::size_t sub_episode_index = 0)
       : measurements_(measurements),
         shown_setpoints_(shown_setpoints),
         setpoint_(setpoint),
         previous_inputs_(previous_inputs),
         step_(step),
         time_(time),
-        dt_(dt) {}
+        dt_(dt),
+        sub_episode_(sub_episode),
+        sub_episode_index_(sub_episode_index) {}
 
   /// The measured state vector (every plant state) `age` steps ago; 0 is the measurement taken
   /// before this step. After a reset every slot holds the initial state.
-  std::span<const double> measurement(std::size_t age = 0) const {
-    return measurements_.age(age);
-  }
+  std::span<const double> measurement(std::size_t age = 0) const { return measurements_.age(age); }
   /// The setpoints in force at this step, one per controlled variable: what errors are made of.
   std::span<const double> setpoint() const { return setpoint_; }
   /// The setpoints as a policy is shown them, `age` steps back. Equal to setpoint() history unless
@@ -39,6 +42,11 @@ class Observation {
   std::size_t step() const { return step_; }
   double time() const { return time_; }
   double dt() const { return dt_; }
+  /// The sub-episode being run (its whole setpoint and disturbance schedules), null outside a
+  /// closed loop. Reading its future is a choice a controller must declare: nmpc does with
+  /// `preview: true`, and open_loop uses the index to find its inputs.
+  const SubEpisode* sub_episode() const { return sub_episode_; }
+  std::size_t sub_episode_index() const { return sub_episode_index_; }
 
  private:
   const History& measurements_;
@@ -48,6 +56,8 @@ class Observation {
   std::size_t step_;
   double time_;
   double dt_;
+  const SubEpisode* sub_episode_;
+  std::size_t sub_episode_index_;
 };
 
 }  // namespace gs

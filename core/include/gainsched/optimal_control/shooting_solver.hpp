@@ -1,0 +1,104 @@
+#pragma once
+// Optimal control of a plant model over N control intervals by direct multiple shooting, solved
+// with Ipopt: what the `nmpc` controller solves at every step and `analyze optimal` once per
+// sub-episode. See docs/mpc.md.
+//
+// Decision variables: the inputs u_0 .. u_{M-1} (M = control horizon; interval j >= M holds
+// u_{M-1}) and the states x_1 .. x_N at the shooting nodes; x_0 is given. Constraints:
+// x_{j+1} = F(x_j, u_j, d_j) for every interval, F the model integrated over dt by the
+// framework's integrator, its derivatives from the variational equations. Objective, the loop's
+// own cost from the state after the first step on:
+//   sum_{j=1..N} c_j sum_k w_k (r_{j,k} - x_j[s_k])^2 + sum_{j=0..M-1} sum_i q_i (u_{j,i} -
+//   u_{j-1,i})^2
+// with c_j = 1 except c_N = terminal_weight, and u_{-1} the inputs applied before.
+//
+// One solver is not thread-safe. MUMPS, Ipopt's linear solver here, is not thread-safe either,
+// so solves of different solvers are serialised by a process-wide lock: each result depends on
+// its own data alone, whatever the thread count.
+
+#include <cstddef>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "gainsched/integrator.hpp"
+#include "gainsched/plant.hpp"
+
+namespace gs {
+
+struct ShootingSettings {
+  std::size_t horizon = 20;                    ///< N, control intervals
+  std::size_t control_horizon = 0;             ///< M <= N free moves; 0 means N
+  double dt = 1.0;                             ///< control interval, in the plant's time unit
+  std::vector<std::size_t> controlled_states;  ///< s_k, the tracked states
+  std::vector<double> setpoint_error;          ///< w_k, one per tracked state
+  std::vector<double> input_change;            ///< q_i, one per input
+  double terminal_weight = 1.0;                ///< c_N
+  bool state_bounds = false;  ///< keep x_j within the plant's declared physical ranges
+  IntegratorSettings integrator;
+  std::size_t max_iterations = 100;  ///< Ipopt's max_iter
+  double tolerance = 1e-8;           ///< Ipopt's tol
+  double max_solve_seconds = 0.0;    ///< Ipopt's max_cpu_time; 0 for none
+};
+
+enum class SolveStatus { solved, iteration_limit, time_limit, failed };
+
+/// "solved", "iteration limit", "time limit" or "failed".
+std::string_view status_name(SolveStatus status);
+
+struct SolveOutcome {
+  SolveStatus status = SolveStatus::failed;
+  std::size_t iterations = 0;
+  double objective = 0.0;
+  /// Ipopt's final (unscaled) optimality measures.
+  double dual_infeasibility = 0.0;
+  double constraint_violation = 0.0;
+  double complementarity = 0.0;
+  std::string message;  ///< Ipopt's return status, or the exception that ended the solve
+};
+
+class ShootingSolver {
+ public:
+  /// `model` must outlive the solver. ConfigError when the settings do not fit the model.
+  ShootingSolver(const Plant& model, ShootingSettings settings);
+  ~ShootingSolver();
+  ShootingSolver(const ShootingSolver&) = delete;
+  ShootingSolver& operator=(const ShootingSolver&) = delete;
+
+  const ShootingSettings& settings() const;
+  std::size_t horizon() const;
+  std::size_t control_horizon() const;
+
+  // The problem's data, written by the caller before solve(); sized at construction.
+  double& start_time();                 ///< t of x_0
+  std::span<double> initial_state();    ///< x_0 (n)
+  std::span<double> previous_inputs();  ///< u_{-1} (m)
+  std::span<double> setpoints();        ///< row j (j = 0..N-1): r_{j+1}, one per tracked state
+  std::span<double> disturbances();     ///< row j: d held over interval j
+  std::span<double> parameters();       ///< p (the model's defaults at construction)
+  std::span<double> input_lower();      ///< row j (j < M): bounds of u_j (the plant's at start)
+  std::span<double> input_upper();
+
+  /// The solution of the last successful solve(), and the start of the next one.
+  std::span<double> inputs();  ///< row j: u_j (M x m)
+  std::span<double> states();  ///< row j: x_{j+1} (N x n)
+  /// Bound multipliers of the inputs at the last solution (z_L, z_U of Ipopt), M x m.
+  std::span<const double> input_lower_multipliers() const;
+  std::span<const double> input_upper_multipliers() const;
+
+  /// The initial guess: every input u_{-1}, every state x_0.
+  void guess_constant();
+  /// The initial guess from the last solution shifted by `steps` intervals, the last repeated.
+  void guess_shifted(std::size_t steps = 1);
+
+  /// Solves from the current guess. On success, inputs() and states() hold the solution; on any
+  /// other status they keep the guess. Never throws for a failed solve: the outcome says.
+  SolveOutcome solve();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace gs

@@ -1,0 +1,473 @@
+#include "gainsched/optimal_control/shooting_solver.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <exception>
+#include <mutex>
+
+#include <fmt/format.h>
+#include <IpIpoptApplication.hpp>
+#include <IpSolveStatistics.hpp>
+#include <IpTNLP.hpp>
+
+#include "gainsched/error.hpp"
+#include "variational_system.hpp"
+
+namespace gs {
+
+std::string_view status_name(SolveStatus status) {
+  switch (status) {
+    case SolveStatus::solved:
+      return "solved";
+    case SolveStatus::iteration_limit:
+      return "iteration limit";
+    case SolveStatus::time_limit:
+      return "time limit";
+    case SolveStatus::failed:
+      break;
+  }
+  return "failed";
+}
+
+namespace {
+
+using Ipopt::Index;
+using Ipopt::Number;
+
+// MUMPS (the only linear solver Debian's Ipopt has) keeps global state: one solve at a time.
+std::mutex& mumps_lock() {
+  static std::mutex lock;
+  return lock;
+}
+
+// Ipopt reads any bound beyond 1e19 as none.
+constexpr double kNoBound = 1e20;
+
+}  // namespace
+
+struct ShootingSolver::Impl final : public Ipopt::TNLP {
+  Impl(const Plant& model, ShootingSettings s)
+      : settings(std::move(s)),
+        plant(model),
+        system(model),
+        n(model.state_count()),
+        m(model.input_count()),
+        N(settings.horizon),
+        M(settings.control_horizon == 0 ? settings.horizon : settings.control_horizon) {
+    if (N == 0)
+      throw ConfigError("the horizon must be at least 1 control interval");
+    if (M > N) {
+      throw ConfigError(
+          fmt::format("the control horizon ({}) is longer than the horizon ({})", M, N));
+    }
+    if (!(settings.dt > 0.0))
+      throw ConfigError(fmt::format("the control interval dt = {} is not positive", settings.dt));
+    const std::size_t tracked = settings.controlled_states.size();
+    if (settings.setpoint_error.size() != tracked || settings.input_change.size() != m) {
+      throw ConfigError(fmt::format(
+          "expected {} setpoint-error weights and {} input-change weights, got {} and {}", tracked,
+          m, settings.setpoint_error.size(), settings.input_change.size()));
+    }
+    for (std::size_t s_index : settings.controlled_states) {
+      if (s_index >= n)
+        throw ConfigError(fmt::format("tracked state index {} is not below {}", s_index, n));
+    }
+    integrator = make_integrator(system, settings.integrator);
+    x0.assign(n, 0.0);
+    u_previous = model.nominal_inputs();
+    setpoints.assign(N * tracked, 0.0);
+    disturbances.assign(N * model.disturbance_count(), 0.0);
+    for (std::size_t j = 0; j < N; ++j) {
+      for (std::size_t i = 0; i < model.disturbance_count(); ++i)
+        disturbances[j * model.disturbance_count() + i] = model.disturbances()[i].nominal;
+    }
+    parameters = model.default_parameters();
+    lower.resize(M * m);
+    upper.resize(M * m);
+    for (std::size_t j = 0; j < M; ++j) {
+      for (std::size_t i = 0; i < m; ++i) {
+        lower[j * m + i] = model.inputs()[i].lower;
+        upper[j * m + i] = model.inputs()[i].upper;
+      }
+    }
+    guess.assign(M * m + N * n, 0.0);
+    solution = guess;
+    candidate = guess;
+    z_lower.assign(M * m, 0.0);
+    z_upper.assign(M * m, 0.0);
+    candidate_z_lower = z_lower;
+    candidate_z_upper = z_upper;
+    evaluated_at.assign(guess.size(), 0.0);
+    intervals.assign(N * system.augmented_size(), 0.0);
+
+    app = IpoptApplicationFactory();
+    auto& options = *app->Options();
+    options.SetIntegerValue("print_level", 0);
+    options.SetStringValue("sb", "yes");
+    options.SetIntegerValue("max_iter", static_cast<Index>(settings.max_iterations));
+    options.SetNumericValue("tol", settings.tolerance);
+    if (settings.max_solve_seconds > 0.0)
+      options.SetNumericValue("max_cpu_time", settings.max_solve_seconds);
+    // The objective is quadratic in the decision variables; leaving out the constraints'
+    // curvature (Gauss-Newton) keeps the Hessian constant and positive semi-definite. The
+    // convergence test still uses the exact gradients.
+    options.SetStringValue("hessian_constant", "yes");
+    options.SetStringValue("mu_strategy", "adaptive");
+    // An empty options file name: no ipopt.opt from the working directory changes a result.
+    if (app->Initialize("") != Ipopt::Solve_Succeeded)
+      throw Error("Ipopt could not be initialised");
+  }
+
+  // --- the problem's layout
+  std::size_t uvar(std::size_t j, std::size_t i) const { return j * m + i; }
+  // x_{j+1}, j = 0..N-1
+  std::size_t xvar(std::size_t j, std::size_t i) const { return M * m + j * n + i; }
+  std::size_t move_of(std::size_t interval) const { return std::min(interval, M - 1); }
+  double stage_weight(std::size_t j) const { return j + 1 == N ? settings.terminal_weight : 1.0; }
+
+  // Integrates every interval (values and sensitivities) at w unless already done there.
+  void integrate(const Number* w) {
+    const std::size_t size = guess.size();
+    if (has_evaluation && std::memcmp(w, evaluated_at.data(), size * sizeof(double)) == 0)
+      return;
+    has_evaluation = false;
+    const std::size_t aug = system.augmented_size();
+    const std::size_t nd = plant.disturbance_count();
+    for (std::size_t j = 0; j < N; ++j) {
+      const std::span<double> z(intervals.data() + j * aug, aug);
+      system.start(
+          j == 0 ? std::span<const double>(x0) : std::span<const double>(w + xvar(j - 1, 0), n), z);
+      const PlantInputs held{std::span<const double>(w + uvar(move_of(j), 0), m),
+                             std::span<const double>(disturbances.data() + j * nd, nd), parameters};
+      integrator->reset();
+      integrator->advance(held, t0 + static_cast<double>(j) * settings.dt, settings.dt, z);
+    }
+    std::copy(w, w + size, evaluated_at.begin());
+    has_evaluation = true;
+  }
+
+  // --- Ipopt::TNLP
+  bool get_nlp_info(Index& nv, Index& nc, Index& nnz_jac, Index& nnz_h,
+                    IndexStyleEnum& style) override {
+    nv = static_cast<Index>(M * m + N * n);
+    nc = static_cast<Index>(N * n);
+    nnz_jac = static_cast<Index>(N * n + (N - 1) * n * n + N * n * m);
+    nnz_h = static_cast<Index>(N * settings.controlled_states.size() + M * m + (M - 1) * m);
+    style = C_STYLE;
+    return true;
+  }
+
+  bool get_bounds_info(Index, Number* wl, Number* wu, Index nc, Number* gl, Number* gu) override {
+    std::copy(lower.begin(), lower.end(), wl);
+    std::copy(upper.begin(), upper.end(), wu);
+    for (std::size_t j = 0; j < N; ++j) {
+      for (std::size_t i = 0; i < n; ++i) {
+        const auto& info = plant.states()[i];
+        wl[xvar(j, i)] = settings.state_bounds ? std::max(info.lower, -kNoBound) : -kNoBound;
+        wu[xvar(j, i)] = settings.state_bounds ? std::min(info.upper, kNoBound) : kNoBound;
+      }
+    }
+    std::fill(gl, gl + nc, 0.0);
+    std::fill(gu, gu + nc, 0.0);
+    return true;
+  }
+
+  bool get_starting_point(Index, bool, Number* w, bool, Number*, Number*, Index, bool,
+                          Number*) override {
+    std::copy(guess.begin(), guess.end(), w);
+    return true;
+  }
+
+  bool eval_f(Index, const Number* w, bool, Number& value) override {
+    const std::size_t tracked = settings.controlled_states.size();
+    double sum = 0.0;
+    for (std::size_t j = 0; j < N; ++j) {
+      for (std::size_t k = 0; k < tracked; ++k) {
+        const double e = setpoints[j * tracked + k] - w[xvar(j, settings.controlled_states[k])];
+        sum += stage_weight(j) * settings.setpoint_error[k] * e * e;
+      }
+    }
+    for (std::size_t j = 0; j < M; ++j) {
+      for (std::size_t i = 0; i < m; ++i) {
+        const double before = j == 0 ? u_previous[i] : w[uvar(j - 1, i)];
+        const double change = w[uvar(j, i)] - before;
+        sum += settings.input_change[i] * change * change;
+      }
+    }
+    value = sum;
+    return true;
+  }
+
+  bool eval_grad_f(Index nv, const Number* w, bool, Number* grad) override {
+    std::fill(grad, grad + nv, 0.0);
+    const std::size_t tracked = settings.controlled_states.size();
+    for (std::size_t j = 0; j < N; ++j) {
+      for (std::size_t k = 0; k < tracked; ++k) {
+        const std::size_t v = xvar(j, settings.controlled_states[k]);
+        grad[v] -= 2.0 * stage_weight(j) * settings.setpoint_error[k] *
+                   (setpoints[j * tracked + k] - w[v]);
+      }
+    }
+    for (std::size_t j = 0; j < M; ++j) {
+      for (std::size_t i = 0; i < m; ++i) {
+        const double before = j == 0 ? u_previous[i] : w[uvar(j - 1, i)];
+        const double change = 2.0 * settings.input_change[i] * (w[uvar(j, i)] - before);
+        grad[uvar(j, i)] += change;
+        if (j > 0)
+          grad[uvar(j - 1, i)] -= change;
+      }
+    }
+    return true;
+  }
+
+  bool eval_g(Index, const Number* w, bool, Index, Number* g) override {
+    try {
+      integrate(w);
+    } catch (const std::exception&) {
+      return false;  // Ipopt cuts the step back
+    }
+    const std::size_t aug = system.augmented_size();
+    for (std::size_t j = 0; j < N; ++j) {
+      for (std::size_t i = 0; i < n; ++i)
+        g[j * n + i] = intervals[j * aug + i] - w[xvar(j, i)];
+    }
+    return true;
+  }
+
+  bool eval_jac_g(Index, const Number* w, bool, Index, Index, Index* rows, Index* cols,
+                  Number* values) override {
+    const std::size_t aug = system.augmented_size();
+    if (values == nullptr) {
+      std::size_t e = 0;
+      for (std::size_t j = 0; j < N; ++j) {
+        for (std::size_t c = 0; c < n && j > 0; ++c) {
+          for (std::size_t i = 0; i < n; ++i, ++e) {
+            rows[e] = static_cast<Index>(j * n + i);
+            cols[e] = static_cast<Index>(xvar(j - 1, c));
+          }
+        }
+        for (std::size_t c = 0; c < m; ++c) {
+          for (std::size_t i = 0; i < n; ++i, ++e) {
+            rows[e] = static_cast<Index>(j * n + i);
+            cols[e] = static_cast<Index>(uvar(move_of(j), c));
+          }
+        }
+        for (std::size_t i = 0; i < n; ++i, ++e) {
+          rows[e] = static_cast<Index>(j * n + i);
+          cols[e] = static_cast<Index>(xvar(j, i));
+        }
+      }
+      return true;
+    }
+    try {
+      integrate(w);
+    } catch (const std::exception&) {
+      return false;
+    }
+    std::size_t e = 0;
+    for (std::size_t j = 0; j < N; ++j) {
+      const double* z = intervals.data() + j * aug;
+      if (j > 0) {
+        for (std::size_t k = 0; k < n * n; ++k)
+          values[e++] = z[n + k];
+      }
+      for (std::size_t k = 0; k < n * m; ++k)
+        values[e++] = z[n + n * n + k];
+      for (std::size_t i = 0; i < n; ++i)
+        values[e++] = -1.0;
+    }
+    return true;
+  }
+
+  bool eval_h(Index, const Number*, bool, Number obj_factor, Index, const Number*, bool, Index,
+              Index* rows, Index* cols, Number* values) override {
+    const std::size_t tracked = settings.controlled_states.size();
+    std::size_t e = 0;
+    for (std::size_t j = 0; j < N; ++j) {
+      for (std::size_t k = 0; k < tracked; ++k, ++e) {
+        const std::size_t v = xvar(j, settings.controlled_states[k]);
+        if (values == nullptr) {
+          rows[e] = cols[e] = static_cast<Index>(v);
+        } else {
+          values[e] = obj_factor * 2.0 * stage_weight(j) * settings.setpoint_error[k];
+        }
+      }
+    }
+    for (std::size_t j = 0; j < M; ++j) {
+      for (std::size_t i = 0; i < m; ++i, ++e) {
+        if (values == nullptr) {
+          rows[e] = cols[e] = static_cast<Index>(uvar(j, i));
+        } else {
+          values[e] = obj_factor * 2.0 * settings.input_change[i] * (j + 1 < M ? 2.0 : 1.0);
+        }
+      }
+    }
+    for (std::size_t j = 0; j + 1 < M; ++j) {
+      for (std::size_t i = 0; i < m; ++i, ++e) {
+        if (values == nullptr) {
+          rows[e] = static_cast<Index>(uvar(j + 1, i));
+          cols[e] = static_cast<Index>(uvar(j, i));
+        } else {
+          values[e] = -obj_factor * 2.0 * settings.input_change[i];
+        }
+      }
+    }
+    return true;
+  }
+
+  void finalize_solution(Ipopt::SolverReturn, Index nv, const Number* w, const Number* zl,
+                         const Number* zu, Index, const Number*, const Number*, Number,
+                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    std::copy(w, w + nv, candidate.begin());
+    std::copy(zl, zl + M * m, candidate_z_lower.begin());
+    std::copy(zu, zu + M * m, candidate_z_upper.begin());
+  }
+
+  ShootingSettings settings;
+  const Plant& plant;
+  optimal_control::VariationalSystem system;
+  std::unique_ptr<Integrator> integrator;
+  std::size_t n, m, N, M;
+  double t0 = 0.0;
+  std::vector<double> x0, u_previous, setpoints, disturbances, parameters, lower, upper;
+  std::vector<double> guess, solution, candidate;
+  std::vector<double> z_lower, z_upper, candidate_z_lower, candidate_z_upper;
+  std::vector<double> evaluated_at, intervals;
+  bool has_evaluation = false;
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
+};
+
+namespace {
+
+SolveStatus status_of(Ipopt::ApplicationReturnStatus status) {
+  switch (status) {
+    case Ipopt::Solve_Succeeded:
+    case Ipopt::Solved_To_Acceptable_Level:
+      return SolveStatus::solved;
+    case Ipopt::Maximum_Iterations_Exceeded:
+      return SolveStatus::iteration_limit;
+    case Ipopt::Maximum_CpuTime_Exceeded:
+      return SolveStatus::time_limit;
+    default:
+      return SolveStatus::failed;
+  }
+}
+
+}  // namespace
+
+ShootingSolver::ShootingSolver(const Plant& model, ShootingSettings settings) {
+  // Ipopt's SmartPtr counts references to the TNLP; the extra one held here keeps it alive
+  // until this destructor, whatever Ipopt does with its own.
+  auto* impl = new Impl(model, std::move(settings));
+  impl->AddRef(nullptr);
+  impl_.reset(impl);
+}
+
+ShootingSolver::~ShootingSolver() {
+  Impl* impl = impl_.release();
+  impl->app = nullptr;
+  impl->ReleaseRef(nullptr);
+  if (impl->ReferenceCount() == 0)
+    delete impl;
+}
+
+const ShootingSettings& ShootingSolver::settings() const {
+  return impl_->settings;
+}
+std::size_t ShootingSolver::horizon() const {
+  return impl_->N;
+}
+std::size_t ShootingSolver::control_horizon() const {
+  return impl_->M;
+}
+double& ShootingSolver::start_time() {
+  return impl_->t0;
+}
+std::span<double> ShootingSolver::initial_state() {
+  return impl_->x0;
+}
+std::span<double> ShootingSolver::previous_inputs() {
+  return impl_->u_previous;
+}
+std::span<double> ShootingSolver::setpoints() {
+  return impl_->setpoints;
+}
+std::span<double> ShootingSolver::disturbances() {
+  return impl_->disturbances;
+}
+std::span<double> ShootingSolver::parameters() {
+  return impl_->parameters;
+}
+std::span<double> ShootingSolver::input_lower() {
+  return impl_->lower;
+}
+std::span<double> ShootingSolver::input_upper() {
+  return impl_->upper;
+}
+std::span<double> ShootingSolver::inputs() {
+  return std::span<double>(impl_->solution).first(impl_->M * impl_->m);
+}
+std::span<double> ShootingSolver::states() {
+  return std::span<double>(impl_->solution).subspan(impl_->M * impl_->m);
+}
+std::span<const double> ShootingSolver::input_lower_multipliers() const {
+  return impl_->z_lower;
+}
+std::span<const double> ShootingSolver::input_upper_multipliers() const {
+  return impl_->z_upper;
+}
+
+void ShootingSolver::guess_constant() {
+  Impl& p = *impl_;
+  for (std::size_t j = 0; j < p.M; ++j)
+    std::copy(p.u_previous.begin(), p.u_previous.end(), p.solution.begin() + p.uvar(j, 0));
+  for (std::size_t j = 0; j < p.N; ++j)
+    std::copy(p.x0.begin(), p.x0.end(), p.solution.begin() + p.xvar(j, 0));
+}
+
+void ShootingSolver::guess_shifted(std::size_t steps) {
+  Impl& p = *impl_;
+  auto shift_rows = [steps](std::span<double> rows, std::size_t count, std::size_t width) {
+    for (std::size_t j = 0; j < count; ++j) {
+      const std::size_t from = std::min(j + steps, count - 1);
+      std::copy(rows.begin() + from * width, rows.begin() + (from + 1) * width,
+                rows.begin() + j * width);
+    }
+  };
+  shift_rows(inputs(), p.M, p.m);
+  shift_rows(states(), p.N, p.n);
+}
+
+SolveOutcome ShootingSolver::solve() {
+  Impl& p = *impl_;
+  p.guess = p.solution;
+  p.has_evaluation = false;
+  SolveOutcome outcome;
+  Ipopt::ApplicationReturnStatus status = Ipopt::Internal_Error;
+  try {
+    const std::lock_guard lock(mumps_lock());
+    status = p.app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(&p));
+  } catch (const std::exception& e) {
+    outcome.message = e.what();
+    return outcome;
+  }
+  outcome.status = status_of(status);
+  outcome.message = fmt::format("Ipopt status {}", static_cast<int>(status));
+  if (auto stats = p.app->Statistics(); Ipopt::IsValid(stats)) {
+    outcome.iterations = static_cast<std::size_t>(stats->IterationCount());
+    outcome.objective = stats->FinalObjective();
+    double kkt = 0.0;
+    stats->Infeasibilities(outcome.dual_infeasibility, outcome.constraint_violation,
+                           outcome.complementarity, kkt);
+  }
+  if (outcome.status == SolveStatus::solved) {
+    p.solution = p.candidate;
+    p.z_lower = p.candidate_z_lower;
+    p.z_upper = p.candidate_z_upper;
+  } else {
+    p.solution = p.guess;
+  }
+  return outcome;
+}
+
+}  // namespace gs

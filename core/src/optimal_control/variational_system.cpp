@@ -1,0 +1,115 @@
+#include "variational_system.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+namespace gs::optimal_control {
+
+namespace {
+
+// Central differences: the error is O(h^2), smallest near h = eps^(1/3) relative.
+double difference_step(double value) {
+  static const double relative = std::cbrt(std::numeric_limits<double>::epsilon());
+  return relative * std::max(1.0, std::abs(value));
+}
+
+}  // namespace
+
+VariationalSystem::VariationalSystem(const Plant& model)
+    : model_(model),
+      n_(model.state_count()),
+      m_(model.input_count()),
+      dfdx_(n_ * n_),
+      dfdu_(n_ * m_),
+      scratch_(2 * n_ + std::max(n_, m_)) {
+  for (const auto& s : model.states())
+    declare_state({.name = s.name, .unit = s.unit, .description = s.description});
+  for (std::size_t i = 0; i < n_ * (n_ + m_); ++i)
+    declare_state({.name = fmt::format("sensitivity{}", i), .unit = "", .description = ""});
+  for (const auto& u : model.inputs())
+    declare_input(u);
+  for (const auto& d : model.disturbances())
+    declare_disturbance(d);
+  for (const auto& p : model.parameters())
+    declare_parameter(p);
+}
+
+void VariationalSystem::start(std::span<const double> x, std::span<double> z) const {
+  std::fill(z.begin(), z.end(), 0.0);
+  std::copy(x.begin(), x.end(), z.begin());
+  for (std::size_t i = 0; i < n_; ++i)
+    z[n_ + i * n_ + i] = 1.0;
+}
+
+void VariationalSystem::model_jacobians(double t, std::span<const double> x,
+                                        const PlantInputs& held) const {
+  const std::span<double> plus(scratch_.data(), n_);
+  const std::span<double> minus(scratch_.data() + n_, n_);
+  const std::span<double> moved(scratch_.data() + 2 * n_, std::max(n_, m_));
+  if (model_.has_jacobian()) {
+    model_.jacobian(t, x, held, dfdx_);
+  } else {
+    const std::span<double> state = moved.first(n_);
+    std::copy(x.begin(), x.end(), state.begin());
+    for (std::size_t j = 0; j < n_; ++j) {
+      const double h = difference_step(x[j]);
+      state[j] = x[j] + h;
+      model_.derivatives(t, state, held, plus);
+      state[j] = x[j] - h;
+      model_.derivatives(t, state, held, minus);
+      state[j] = x[j];
+      for (std::size_t i = 0; i < n_; ++i)
+        dfdx_[j * n_ + i] = (plus[i] - minus[i]) / (2 * h);
+    }
+  }
+  const std::span<double> inputs = moved.first(m_);
+  std::copy(held.inputs.begin(), held.inputs.end(), inputs.begin());
+  const PlantInputs perturbed{inputs, held.disturbances, held.parameters};
+  for (std::size_t j = 0; j < m_; ++j) {
+    const double h = difference_step(inputs[j]);
+    inputs[j] = held.inputs[j] + h;
+    model_.derivatives(t, x, perturbed, plus);
+    inputs[j] = held.inputs[j] - h;
+    model_.derivatives(t, x, perturbed, minus);
+    inputs[j] = held.inputs[j];
+    for (std::size_t i = 0; i < n_; ++i)
+      dfdu_[j * n_ + i] = (plus[i] - minus[i]) / (2 * h);
+  }
+}
+
+void VariationalSystem::derivatives(double t, std::span<const double> z, const PlantInputs& held,
+                                    std::span<double> dzdt) const {
+  const auto x = z.first(n_);
+  model_.derivatives(t, x, held, dzdt.first(n_));
+  model_jacobians(t, x, held);
+  // Column c of S_x (c < n) and of S_u (c >= n): A s_c, plus column c - n of B for S_u.
+  for (std::size_t c = 0; c < n_ + m_; ++c) {
+    const double* s = z.data() + n_ + c * n_;
+    double* ds = dzdt.data() + n_ + c * n_;
+    for (std::size_t i = 0; i < n_; ++i) {
+      double sum = c >= n_ ? dfdu_[(c - n_) * n_ + i] : 0.0;
+      for (std::size_t k = 0; k < n_; ++k)
+        sum += dfdx_[k * n_ + i] * s[k];
+      ds[i] = sum;
+    }
+  }
+}
+
+void VariationalSystem::jacobian(double t, std::span<const double> z, const PlantInputs& held,
+                                 std::span<double> dzdz) const {
+  model_jacobians(t, z.first(n_), held);
+  const std::size_t size = augmented_size();
+  std::fill(dzdz.begin(), dzdz.end(), 0.0);
+  for (std::size_t block = 0; block < 1 + n_ + m_; ++block) {
+    const std::size_t offset = block * n_;
+    for (std::size_t col = 0; col < n_; ++col) {
+      for (std::size_t row = 0; row < n_; ++row)
+        dzdz[(offset + col) * size + offset + row] = dfdx_[col * n_ + row];
+    }
+  }
+}
+
+}  // namespace gs::optimal_control

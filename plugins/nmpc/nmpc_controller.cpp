@@ -1,0 +1,240 @@
+// Nonlinear model predictive control over the plant plugin's own model (docs/mpc.md).
+//
+// At every step: direct multiple shooting over `horizon` intervals from the measured state,
+// solved by Ipopt (gs::ShootingSolver), warm-started from the previous plan shifted by one step;
+// the first move is applied. The objective is the loop's own cost, so the score compares with
+// every other controller's. A solve that fails or hits a limit applies the previous plan's input
+// for this step (the previous inputs before any plan), and is counted.
+//
+// settings (all optional):
+//   horizon: 20               control intervals N
+//   control_horizon: N        free moves M <= N; later intervals hold the last
+//   preview: false            true: the sub-episode's future setpoints; false: r_k held
+//   terminal_weight: 1        weight of the tracking error at the horizon's end
+//   state_bounds: false       keep predicted states in the plant's declared ranges
+//   max_iterations: 100       Ipopt's max_iter
+//   tolerance: 1e-8           Ipopt's tol
+//   max_solve_time: 0         Ipopt's max_cpu_time, seconds (0: none; a hit is timing-dependent)
+//   integrator: {...}         the model's integrator (default: the experiment's)
+//   disturbances: {name: v}   the model's disturbances (default: their nominal values)
+//   parameters: {name: v}     the model's parameters (default: the experiment's values)
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "gainsched/config.hpp"
+#include "gainsched/controller.hpp"
+#include "gainsched/error.hpp"
+#include "gainsched/integrator.hpp"
+#include "gainsched/loop_settings.hpp"
+#include "gainsched/optimal_control/shooting_solver.hpp"
+#include "gainsched/plant.hpp"
+#include "gainsched/plugin.hpp"
+#include "gainsched/scenario.hpp"
+
+namespace gs::plugins {
+namespace {
+
+struct NmpcOptions {
+  ShootingSettings shooting;
+  bool preview = false;
+  std::vector<double> disturbances;
+  std::vector<double> parameters;
+};
+
+NmpcOptions read_options(const ControllerArgs& args) {
+  const ConfigNode& s = args.settings;
+  s.allow_only({"horizon", "control_horizon", "preview", "terminal_weight", "state_bounds",
+                "max_iterations", "tolerance", "max_solve_time", "integrator", "disturbances",
+                "parameters"});
+  if (args.loop_settings == nullptr || args.integrator == nullptr)
+    throw ConfigError("nmpc needs the loop's settings and integrator (made outside an experiment)");
+  const LoopSettings& loop = *args.loop_settings;
+  const Plant& plant = args.plant;
+  if (std::any_of(loop.input_delay.begin(), loop.input_delay.end(),
+                  [](std::size_t d) { return d > 0; })) {
+    s.fail("nmpc does not model loop.input_delay: its predictions would ignore the dead time");
+  }
+  NmpcOptions o;
+  ShootingSettings& sh = o.shooting;
+  sh.horizon = s.get_size("horizon", 20);
+  if (sh.horizon == 0 || sh.horizon > 10000)
+    s["horizon"].fail(fmt::format("expected 1 to 10000 control intervals, got {}", sh.horizon));
+  sh.control_horizon = s.get_size("control_horizon", sh.horizon);
+  if (sh.control_horizon == 0 || sh.control_horizon > sh.horizon) {
+    s["control_horizon"].fail(
+        fmt::format("expected 1 to the horizon ({}), got {}", sh.horizon, sh.control_horizon));
+  }
+  o.preview = s.get_bool("preview", false);
+  sh.terminal_weight = s.get_double("terminal_weight", 1.0);
+  if (!(sh.terminal_weight >= 0.0) || !std::isfinite(sh.terminal_weight))
+    s["terminal_weight"].fail(fmt::format("expected a number >= 0, got {}", sh.terminal_weight));
+  sh.state_bounds = s.get_bool("state_bounds", false);
+  sh.max_iterations = s.get_size("max_iterations", 100);
+  if (sh.max_iterations == 0 || sh.max_iterations > 100000) {
+    s["max_iterations"].fail(
+        fmt::format("expected 1 to 100000 iterations, got {}", sh.max_iterations));
+  }
+  sh.tolerance = s.get_double("tolerance", 1e-8);
+  if (!(sh.tolerance > 0.0) || !(sh.tolerance < 1.0))
+    s["tolerance"].fail(fmt::format("expected a number in (0, 1), got {}", sh.tolerance));
+  sh.max_solve_seconds = s.get_double("max_solve_time", 0.0);
+  if (!(sh.max_solve_seconds >= 0.0) || !std::isfinite(sh.max_solve_seconds))
+    s["max_solve_time"].fail(fmt::format("expected seconds >= 0, got {}", sh.max_solve_seconds));
+  sh.integrator =
+      s.has("integrator") ? parse_integrator_settings(s["integrator"]) : *args.integrator;
+  sh.dt = args.loop.dt;
+  sh.controlled_states = args.loop.controlled_states;
+  sh.setpoint_error = loop.cost.setpoint_error;
+  sh.input_change = loop.cost.input_change;
+
+  o.disturbances = plant.nominal_disturbances();
+  if (auto d = s.find("disturbances")) {
+    for (const auto& [name, value] : d->entries()) {
+      try {
+        o.disturbances[plant.disturbance_index(name)] = value.as_double();
+      } catch (const ConfigError& e) {
+        value.fail(e.what());
+      }
+    }
+  }
+  o.parameters = loop.parameters.empty() ? plant.default_parameters() : loop.parameters;
+  if (auto p = s.find("parameters")) {
+    for (const auto& [name, value] : p->entries()) {
+      try {
+        o.parameters[plant.parameter_index(name)] = value.as_double();
+      } catch (const ConfigError& e) {
+        value.fail(e.what());
+      }
+    }
+  }
+  return o;
+}
+
+class NmpcController final : public Controller {
+ public:
+  explicit NmpcController(const ControllerArgs& args)
+      : plant_(args.plant), options_(read_options(args)) {
+    make_solver();
+  }
+  NmpcController(const NmpcController& other)
+      : Controller(other), plant_(other.plant_), options_(other.options_) {
+    make_solver();
+  }
+
+  std::unique_ptr<Controller> clone() const override {
+    return std::make_unique<NmpcController>(*this);
+  }
+  void reset() override { has_plan_ = false; }
+
+  void compute(const Observation& observation, std::span<double> inputs) override {
+    ShootingSolver& solver = *solver_;
+    const auto x = observation.measurement();
+    std::copy(x.begin(), x.end(), solver.initial_state().begin());
+    const auto before = observation.previous_inputs();
+    std::copy(before.begin(), before.end(), solver.previous_inputs().begin());
+    solver.start_time() = observation.time();
+    write_setpoints(observation);
+    if (has_plan_) {
+      solver.guess_shifted(1);
+    } else {
+      solver.guess_constant();
+    }
+    const auto started = std::chrono::steady_clock::now();
+    const SolveOutcome outcome = solver.solve();
+    solve_seconds_.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+    ++status_counts_[static_cast<std::size_t>(outcome.status)];
+    iterations_ += outcome.iterations;
+    if (outcome.status == SolveStatus::solved)
+      has_plan_ = true;
+    // Solved: the new plan's first move. Otherwise the guess, which is the previous plan shifted
+    // to this step (or u_{k-1} everywhere before any plan).
+    const auto first = solver.inputs().first(inputs.size());
+    std::copy(first.begin(), first.end(), inputs.begin());
+    signals_[0] = static_cast<double>(outcome.status);
+    signals_[1] = static_cast<double>(outcome.iterations);
+  }
+
+  std::vector<std::string> signal_names() const override {
+    return {"nmpc_status", "nmpc_iterations"};
+  }
+  std::span<const double> signals() const override { return signals_; }
+
+  ParameterSpace parameter_space() const override { return {}; }
+  std::vector<double> parameters() const override { return {}; }
+  void set_parameters(std::span<const double> values) override {
+    if (!values.empty())
+      throw ConfigError(fmt::format("nmpc has no tunable parameters, got {}", values.size()));
+  }
+
+  nlohmann::json statistics() const override {
+    std::vector<double> sorted = solve_seconds_;
+    std::sort(sorted.begin(), sorted.end());
+    const auto quantile = [&](double q) {
+      if (sorted.empty())
+        return 0.0;
+      const auto at = static_cast<std::size_t>(std::ceil(q * static_cast<double>(sorted.size())));
+      return 1e3 * sorted[std::min(sorted.size() - 1, at == 0 ? 0 : at - 1)];
+    };
+    const std::size_t failures = sorted.size() - status_counts_[0];
+    return {{"solves", sorted.size()},
+            {"failures", failures},
+            {"iteration_limit", status_counts_[1]},
+            {"time_limit", status_counts_[2]},
+            {"solver_failed", status_counts_[3]},
+            {"iterations", iterations_},
+            {"solve_time_ms",
+             {{"median", quantile(0.5)}, {"p95", quantile(0.95)}, {"max", quantile(1.0)}}}};
+  }
+
+ private:
+  void make_solver() {
+    solver_ = std::make_unique<ShootingSolver>(plant_, options_.shooting);
+    std::copy(options_.parameters.begin(), options_.parameters.end(),
+              solver_->parameters().begin());
+    const std::size_t nd = plant_.disturbance_count();
+    for (std::size_t j = 0; j < solver_->horizon(); ++j) {
+      std::copy(options_.disturbances.begin(), options_.disturbances.end(),
+                solver_->disturbances().begin() + static_cast<std::ptrdiff_t>(j * nd));
+    }
+    // Room for a long episode's timings up front; a longer one grows the vector.
+    solve_seconds_.reserve(4096);
+  }
+
+  // Row j is the setpoint of x_{k+j+1}: r_k held, or with preview the sub-episode's own
+  // (its last value past its end).
+  void write_setpoints(const Observation& observation) {
+    const auto r = observation.setpoint();
+    const std::span<double> rows = solver_->setpoints();
+    const SubEpisode* sub = options_.preview ? observation.sub_episode() : nullptr;
+    for (std::size_t j = 0; j < solver_->horizon(); ++j) {
+      for (std::size_t k = 0; k < r.size(); ++k) {
+        if (sub == nullptr) {
+          rows[j * r.size() + k] = r[k];
+        } else {
+          const std::size_t step = std::min(observation.step() + j + 1, sub->steps - 1);
+          rows[j * r.size() + k] = sub->setpoints[k].at(step);
+        }
+      }
+    }
+  }
+
+  const Plant& plant_;
+  NmpcOptions options_;
+  std::unique_ptr<ShootingSolver> solver_;
+  bool has_plan_ = false;
+  std::vector<double> solve_seconds_;
+  std::size_t status_counts_[4] = {0, 0, 0, 0};
+  std::size_t iterations_ = 0;
+  double signals_[2] = {0.0, 0.0};
+};
+
+}  // namespace
+}  // namespace gs::plugins
+
+GAINSCHED_EXPORT_CONTROLLER(gs::plugins::NmpcController, "nmpc", "1.0.0",
+                            "nonlinear MPC: multiple shooting over the plant model, Ipopt")

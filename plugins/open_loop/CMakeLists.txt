@@ -1,0 +1,1 @@
+gainsched_add_plugin(open_loop KIND controller SOURCES open_loop_controller.cpp)
