@@ -68,6 +68,7 @@ add_library(gainsched SHARED
   src/optimal_control/variational_system.cpp
   src/optimal_control/shooting_solver.cpp
   src/optimal_control/prescribed_inputs.cpp
+  src/optimal_control/optimal_bound.cpp
   "${preset_source}")
 add_library(gainsched::gainsched ALIAS gainsched)
 # Ipopt (optimal control, src/optimal_control/) stays inside the library: no SDK header includes it.

@@ -291,6 +291,8 @@ int analyze_rga(const Experiment& experiment, const RgaAnalysis& analysis, const
 }  // namespace
 
 int analyze(const AnalyzeOptions& options) {
+  if (options.what == "optimal")
+    return analyze_optimal(options);
   if (options.what != "steady-state" && options.what != "rga") {
     throw ConfigError(
         fmt::format("analyze: unknown analysis '{}' (steady-state or rga)", options.what));

@@ -2,18 +2,22 @@
 // `gainsched analyze steady-state|rga EXPERIMENT.yaml [--out DIR] [--force]`: the plant's
 // steady states over a grid of inputs, or its gain matrix and relative gain array, as the
 // experiment's `analysis:` section says (see gainsched/steady_state.hpp).
+// `gainsched analyze optimal EXPERIMENT.yaml --scenario S`: the scenario's optimal bound
+// (optimal_command.cpp).
 
 #include <string>
 
 namespace gs::cli {
 
 struct AnalyzeOptions {
-  std::string what;        // "steady-state" or "rga"
+  std::string what;        // "steady-state", "rga" or "optimal"
   std::string experiment;  // the experiment file
   std::string out;         // empty: results/<experiment>/analyze-<what>
   bool force = false;
+  std::string scenario;  // optimal: empty for the simulate section's
 };
 
 int analyze(const AnalyzeOptions& options);
+int analyze_optimal(const AnalyzeOptions& options);
 
 }  // namespace gs::cli

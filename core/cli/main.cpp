@@ -196,13 +196,17 @@ int main(int argc, char** argv) {
 
   gs::cli::AnalyzeOptions analyze;
   auto* analyze_cmd = app.add_subcommand(
-      "analyze", "Steady states over a grid of inputs, or the gain matrix and RGA of the plant");
-  analyze_cmd->add_option("analysis", analyze.what, "steady-state or rga")
+      "analyze",
+      "Steady states over a grid of inputs, the gain matrix and RGA of the plant, or the "
+      "optimal bound of a scenario");
+  analyze_cmd->add_option("analysis", analyze.what, "steady-state, rga or optimal")
       ->required()
-      ->check(CLI::IsMember({"steady-state", "rga"}));
+      ->check(CLI::IsMember({"steady-state", "rga", "optimal"}));
   analyze_cmd->add_option("experiment", analyze.experiment, "Experiment file (YAML)")->required();
   analyze_cmd->add_option("--out", analyze.out, "Output folder")->check(kFolder);
   analyze_cmd->add_flag("--force", analyze.force, "Overwrite existing results");
+  analyze_cmd->add_option("--scenario", analyze.scenario,
+                          "optimal: the scenario (default: the simulate section's)");
 
   std::string validate_file;
   auto* validate_cmd =

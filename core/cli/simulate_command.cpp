@@ -42,9 +42,8 @@ int simulate(const SimulateOptions& options) {
   ClosedLoop loop(experiment->plant(), experiment->loop(), experiment->integrator(),
                   experiment->create_controller(controller_name));
   const OutputClaim claim =
-      options.plot
-          ? prepare_output(out, {"trajectory.csv", "summary.json", "plots"}, options.force)
-          : prepare_output(out, {"trajectory.csv", "summary.json"}, options.force);
+      options.plot ? prepare_output(out, {"trajectory.csv", "summary.json", "plots"}, options.force)
+                   : prepare_output(out, {"trajectory.csv", "summary.json"}, options.force);
   Trajectory trajectory(loop.trajectory_columns());
   trajectory.reserve_rows(scenario.total_steps());
   const auto started = std::chrono::steady_clock::now();
@@ -72,6 +71,8 @@ int simulate(const SimulateOptions& options) {
       {"wall_seconds", seconds},
       {"scenarios",
        {{scenario_name, {{"total_cost", result.total_cost}, {"reward", -result.total_cost}}}}}};
+  if (const nlohmann::json statistics = loop.controller().statistics(); !statistics.empty())
+    summary["controller_statistics"] = statistics;
   write_file_atomically(path_inside(out, "summary.json"), summary.dump(2) + "\n");
 
   std::printf("%s\n",

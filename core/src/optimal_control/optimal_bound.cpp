@@ -1,0 +1,102 @@
+#include "gainsched/optimal_control/optimal_bound.hpp"
+
+#include <algorithm>
+
+#include <fmt/format.h>
+
+#include "gainsched/error.hpp"
+#include "gainsched/experiment.hpp"
+
+namespace gs {
+
+namespace {
+
+std::vector<double> solve_sub_episode(const Experiment& experiment, const SubEpisode& sub,
+                                      std::size_t index, const OptimalBoundSettings& settings,
+                                      std::vector<SolveOutcome>& solves) {
+  const Plant& plant = experiment.plant();
+  const LoopSettings& loop = experiment.loop();
+  const std::size_t m = plant.input_count();
+  const std::size_t nd = plant.disturbance_count();
+  ShootingSettings shooting;
+  shooting.horizon = sub.steps;
+  shooting.dt = loop.dt;
+  shooting.controlled_states = loop.controlled_states;
+  shooting.setpoint_error = loop.cost.setpoint_error;
+  shooting.input_change = loop.cost.input_change;
+  shooting.terminal_weight = 0.0;
+  shooting.state_bounds = settings.state_bounds;
+  shooting.integrator = experiment.integrator();
+  shooting.max_iterations = settings.max_iterations;
+  shooting.tolerance = settings.tolerance;
+  ShootingSolver solver(plant, shooting);
+
+  std::copy(sub.initial_state.begin(), sub.initial_state.end(), solver.initial_state().begin());
+  std::copy(loop.initial_inputs.begin(), loop.initial_inputs.end(),
+            solver.previous_inputs().begin());
+  if (!loop.parameters.empty())
+    std::copy(loop.parameters.begin(), loop.parameters.end(), solver.parameters().begin());
+  const std::size_t tracked = loop.controlled_states.size();
+  for (std::size_t j = 0; j < sub.steps; ++j) {
+    // Row j is the setpoint of x_{j+1}, the state step j + 1 is charged for.
+    const std::size_t step = std::min(j + 1, sub.steps - 1);
+    for (std::size_t k = 0; k < tracked; ++k)
+      solver.setpoints()[j * tracked + k] = sub.setpoints[k].at(step);
+    for (std::size_t i = 0; i < nd; ++i)
+      solver.disturbances()[j * nd + i] = sub.disturbances[i].at(j);
+  }
+  // Warm-up steps apply the loop's inputs (clamped as the loop clamps them): fixed moves.
+  for (std::size_t j = 0; j < std::min(loop.warmup_steps, sub.steps); ++j) {
+    for (std::size_t i = 0; i < m; ++i) {
+      const double fixed =
+          std::clamp(loop.warmup_inputs[i], plant.inputs()[i].lower, plant.inputs()[i].upper);
+      solver.input_lower()[j * m + i] = fixed;
+      solver.input_upper()[j * m + i] = fixed;
+    }
+  }
+  solver.guess_constant();
+  const SolveOutcome outcome = solver.solve();
+  solves.push_back(outcome);
+  if (outcome.status != SolveStatus::solved) {
+    throw Error(fmt::format(
+        "optimal bound: sub-episode {} ({} steps) not solved: {} after {} "
+        "iterations ({})",
+        index, sub.steps, status_name(outcome.status), outcome.iterations, outcome.message));
+  }
+  std::vector<double> inputs(solver.inputs().begin(), solver.inputs().end());
+  // Ipopt honours the bounds to its own relaxation; the loop would clamp anyway.
+  for (std::size_t j = 0; j < sub.steps; ++j) {
+    for (std::size_t i = 0; i < m; ++i) {
+      double& u = inputs[j * m + i];
+      u = std::clamp(u, plant.inputs()[i].lower, plant.inputs()[i].upper);
+    }
+  }
+  return inputs;
+}
+
+}  // namespace
+
+OptimalBound optimal_bound(const Experiment& experiment, const Scenario& scenario,
+                           const OptimalBoundSettings& settings) {
+  const LoopSettings& loop = experiment.loop();
+  if (std::any_of(loop.input_delay.begin(), loop.input_delay.end(),
+                  [](std::size_t d) { return d > 0; })) {
+    throw ConfigError(
+        "analyze optimal does not model loop.input_delay: the bound would ignore the dead time");
+  }
+  OptimalBound bound{
+      {experiment.plant().input_count(), {}}, Trajectory(std::vector<std::string>{}), {}, {}};
+  for (std::size_t i = 0; i < scenario.sub_episodes.size(); ++i) {
+    bound.inputs.sub_episodes.push_back(
+        solve_sub_episode(experiment, scenario.sub_episodes[i], i, settings, bound.solves));
+  }
+  ClosedLoop replay(experiment.plant(), loop, experiment.integrator(),
+                    PluginPtr<Controller>(nullptr, std::make_unique<PrescribedInputs>(bound.inputs),
+                                          "open_loop"));
+  bound.trajectory = Trajectory(replay.trajectory_columns());
+  bound.trajectory.reserve_rows(scenario.total_steps());
+  bound.cost = replay.run(scenario, 0, false, &bound.trajectory);
+  return bound;
+}
+
+}  // namespace gs

@@ -1,0 +1,1 @@
+gainsched_add_test(nmpc_test SOURCES nmpc_test.cpp)
