@@ -1,1 +1,2 @@
 gainsched_add_test(nmpc_test SOURCES nmpc_test.cpp)
+gainsched_add_test(optimal_bound_test SOURCES optimal_bound_test.cpp)

@@ -1,0 +1,143 @@
+// `gainsched analyze optimal`: the bound's inputs, replayed through `simulate` by the open_loop
+// controller, give the reported cost; and no controller does better than the bound.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_runner.hpp"
+
+namespace gs {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+class OptimalBoundTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("gainsched-optimal-" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write(const std::string& name, const std::string& text) const {
+    std::ofstream(dir_ / name) << text;
+    return (dir_ / name).string();
+  }
+  static testing::CommandResult cli(const std::string& arguments) {
+    return testing::run_shell(std::string(GAINSCHED_CLI) + " " + arguments);
+  }
+  static double total_cost(const fs::path& summary) {
+    return nlohmann::json::parse(testing::read_text(summary))["total_cost"].get<double>();
+  }
+  // The bound of `scenario`, then a simulate of `replay_yaml`'s controller `replay` on it.
+  void bound_and_replay(const std::string& experiment, const std::string& replay_yaml,
+                        const std::string& scenario, double& bound, double& replayed) {
+    const auto optimal = cli("analyze optimal " + experiment + " --scenario " + scenario +
+                             " --out " + (dir_ / "bound").string());
+    ASSERT_EQ(optimal.status, 0) << optimal.output;
+    EXPECT_THAT(optimal.output, HasSubstr("optimal bound on " + scenario));
+    const auto simulate = cli("simulate " + replay_yaml + " --controller replay --scenario " +
+                              scenario + " --noise off --out " + (dir_ / "replay").string());
+    ASSERT_EQ(simulate.status, 0) << simulate.output;
+    bound = total_cost(dir_ / "bound" / "summary.json");
+    replayed = total_cost(dir_ / "replay" / "summary.json");
+  }
+  fs::path dir_;
+};
+
+TEST_F(OptimalBoundTest, ThePaperCstrBoundReplayedThroughSimulateGivesItsCost) {
+  const std::string head = "name: bound\npreset: paper\nsimulate: {scenario: test}\ncontrollers:\n";
+  // Any controller will do: the bound does not use it.
+  const std::string experiment =
+      write("bound.yaml",
+            head + "  hold: {plugin: open_loop, settings: {inputs: {Tc: [302], Fin: [99]}}}\n");
+  const std::string replay =
+      write("replay.yaml",
+            head + "  replay: {plugin: open_loop, settings: {inputs: bound/inputs.csv}}\n");
+  double bound = 0.0;
+  double replayed = 0.0;
+  bound_and_replay(experiment, replay, "test", bound, replayed);
+  EXPECT_NEAR(replayed, bound, 1e-8 * bound);
+  // The static PID of the paper costs 1.863992433 on this scenario (README.md).
+  EXPECT_LT(bound, 1.863992433);
+  EXPECT_GT(bound, 0.0);
+}
+
+TEST_F(OptimalBoundTest, SubEpisodesAndWarmUpAreReplayedToTheSameCostAndBeatAPid) {
+  const std::string head = R"(name: bound_first_order
+plant: {plugin: first_order}
+integrator: {method: dp45, rtol: 1.0e-10, atol: 1.0e-10}
+loop:
+  dt: 0.1
+  controlled: [x]
+  cost: {setpoint_error: {x: 1.0}, input_change: {u: 0.05}}
+  warmup: {steps: 3, inputs: {u: 0.5}}
+scenarios:
+  two:
+    sub_episodes:
+      - {steps: 30, setpoints: {x: {steps: [0, 10], values: [1, 12]}}}
+      - {steps: 20, initial_state: {x: 2}, setpoints: {x: -3}, disturbances: {d: 0.5}}
+controllers:
+)";
+  const std::string experiment =
+      write("bound.yaml", head +
+                              "  pid: {plugin: pid, settings: {loops: [{measured: x, input: u, "
+                              "kp: 2, tau_i: 0.5, tau_d: 0}]}}\n");
+  const std::string replay =
+      write("replay.yaml",
+            head + "  replay: {plugin: open_loop, settings: {inputs: bound/inputs.csv}}\n");
+  double bound = 0.0;
+  double replayed = 0.0;
+  bound_and_replay(experiment, replay, "two", bound, replayed);
+  EXPECT_NEAR(replayed, bound, 1e-8 * bound);
+  const auto pid =
+      cli("simulate " + experiment + " --controller pid --scenario two --noise off --out " +
+          (dir_ / "pid").string());
+  ASSERT_EQ(pid.status, 0) << pid.output;
+  EXPECT_LT(bound, total_cost(dir_ / "pid" / "summary.json"));
+  // Warm-up: the bound's first three inputs are the loop's 0.5, in each sub-episode.
+  const std::string inputs = testing::read_text(dir_ / "bound" / "inputs.csv");
+  EXPECT_THAT(inputs, HasSubstr("sub_episode,step,u\n0,0,0.5\n0,1,0.5\n0,2,0.5\n"));
+  EXPECT_THAT(inputs, HasSubstr("\n1,0,0.5\n1,1,0.5\n1,2,0.5\n"));
+}
+
+TEST_F(OptimalBoundTest, AnOpenLoopCsvWithoutAnInputColumnIsRefusedNamingIt) {
+  write("inputs.csv", "step,v\n0,1\n");
+  const std::string replay = write("replay.yaml", R"(plant: {plugin: first_order}
+loop: {dt: 0.1, controlled: [x]}
+scenarios: {s: {steps: 3, setpoints: {x: 1}}}
+controllers: {replay: {plugin: open_loop, settings: {inputs: inputs.csv}}}
+)");
+  const auto result = cli("validate " + replay);
+  EXPECT_EQ(result.status, 2) << result.output;
+  EXPECT_THAT(result.output, HasSubstr("controllers.replay.settings.inputs"));
+  EXPECT_THAT(result.output, HasSubstr("inputs.csv:1: the header has no column for input 'u'"));
+}
+
+TEST_F(OptimalBoundTest, InlineOpenLoopInputsAreAppliedStepByStepThenHeld) {
+  const std::string replay = write("replay.yaml", R"(plant: {plugin: first_order}
+loop: {dt: 0.1, controlled: [x]}
+scenarios: {s: {steps: 4, setpoints: {x: 1}}}
+controllers: {replay: {plugin: open_loop, settings: {inputs: {u: [1.5, -2]}}}}
+)");
+  const auto result =
+      cli("simulate " + replay + " --noise off --out " + (dir_ / "inline").string());
+  ASSERT_EQ(result.status, 0) << result.output;
+  const std::string trajectory = testing::read_text(dir_ / "inline" / "trajectory.csv");
+  // sub_episode, step, time, x_sp, u, ...
+  EXPECT_THAT(trajectory, HasSubstr("\n0,0,0,1,1.5,"));
+  EXPECT_THAT(trajectory, HasSubstr("\n0,1,0.10000000000000001,1,-2,"));
+  EXPECT_THAT(trajectory, HasSubstr("\n0,3,0.30000000000000004,1,-2,"));
+}
+
+}  // namespace
+}  // namespace gs
