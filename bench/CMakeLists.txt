@@ -20,3 +20,5 @@ endfunction()
 gainsched_add_benchmark(gainsched_bench SOURCES micro_benchmarks.cpp LIBRARIES benchmark::benchmark)
 gainsched_add_benchmark(gainsched_integrator_accuracy SOURCES integrator_accuracy.cpp)
 gainsched_add_benchmark(gainsched_loading SOURCES loading.cpp)
+# One NMPC step on the paper's CSTR (docs/performance.md#nmpc).
+gainsched_add_benchmark(gainsched_nmpc_step SOURCES nmpc_step.cpp LIBRARIES benchmark::benchmark)

@@ -38,6 +38,9 @@ struct StudyPlan {
   bool noise = true;
   std::uint64_t seed = 0;
   std::string budget;  ///< applied to every trained controller ("" for none)
+  /// Also the optimal bound of each test scenario (optimal_control/optimal_bound.hpp) and every
+  /// controller's gap to it (`run: {optimal_bound: true}`).
+  bool optimal_bound = false;
 };
 
 /// Reads `run:`; ConfigError for unknown controllers or scenarios.
@@ -71,6 +74,8 @@ struct StudyResult {
   StudyPlan plan;
   std::vector<StudyPolicy> policies;
   std::vector<StudyEvaluation> evaluations;
+  /// The optimal bound's total cost, one per test scenario, when plan.optimal_bound.
+  std::vector<double> optimal_bound_costs;
   double seconds = 0.0;
 };
 

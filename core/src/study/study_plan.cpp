@@ -12,7 +12,8 @@ namespace gs {
 
 StudyPlan parse_study_plan(const ConfigNode& node, const Experiment& experiment) {
   node.allow_only(
-      {"description", "controllers", "test_scenarios", "seeds", "reps", "noise", "seed"});
+      {"description", "controllers", "test_scenarios", "seeds", "reps", "noise", "seed",
+       "optimal_bound"});
   StudyPlan plan;
   if (auto controllers = node.find("controllers")) {
     plan.controllers = controllers->as_distinct_strings();
@@ -59,6 +60,7 @@ StudyPlan parse_study_plan(const ConfigNode& node, const Experiment& experiment)
     }
   }
   plan.noise = node.get_bool("noise", true);
+  plan.optimal_bound = node.get_bool("optimal_bound", false);
   if (auto seed = node.find("seed"))
     plan.seed = seed->as_uint64();
   check_study_limits(plan, fmt::format("{}: {}", node.location(), node.path()));
@@ -93,7 +95,8 @@ nlohmann::json to_json(const StudyPlan& plan) {
           {"reps", plan.reps},
           {"noise", plan.noise},
           {"evaluation_seed", plan.seed},
-          {"budget", plan.budget}};
+          {"budget", plan.budget},
+          {"optimal_bound", plan.optimal_bound}};
 }
 
 }  // namespace gs

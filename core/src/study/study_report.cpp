@@ -168,6 +168,25 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
     table += "\n";
   }
 
+  // The gap of each controller's median test reward to the scenario's optimal bound.
+  nlohmann::json bounds = nlohmann::json::object();
+  std::string bound_table;
+  if (!result.optimal_bound_costs.empty()) {
+    bound_table = "| controller | scenario | median test reward | optimal bound | gap |\n"
+                  "|---|---|---|---|---|\n";
+    for (std::size_t i = 0; i < plan.test_scenarios.size(); ++i) {
+      const std::string& s = plan.test_scenarios[i];
+      const double bound = -result.optimal_bound_costs[i];
+      bounds[s]["reward"] = bound;
+      for (const auto& c : plan.controllers) {
+        const double median = rewards[c][s]["median"].get<double>();
+        bounds[s]["gap"][c] = bound - median;
+        bound_table += fmt::format("| {} | {} | {} | {} | {} |\n", c, s, number(median),
+                                   number(bound), number(bound - median));
+      }
+    }
+  }
+
   std::string failures;
   for (const auto& e : result.evaluations) {
     if (e.failed_reps > 0) {
@@ -187,6 +206,13 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
       experiment.name(), plan.reps, plan.noise ? "noisy" : "noise-free", plan.seeds, table);
   if (!failures.empty())
     markdown += "Failed rollouts (left out of the means):\n\n" + failures + "\n";
+  if (!bound_table.empty()) {
+    markdown +=
+        "Gap to the optimal bound (`gainsched analyze optimal`: open-loop optimal inputs with the "
+        "whole scenario known, noise off; the gap is the bound's reward minus the median test "
+        "reward):\n\n" +
+        bound_table + "\n";
+  }
   if (!metrics.empty()) {
     // Column names from the first entry: every controller has the same loops and inputs.
     const auto& first = metrics.begin().value().begin().value();
@@ -251,6 +277,7 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
                          {"time_unit", std::string(experiment.plant().time_unit())},
                          {"dt", experiment.loop().dt},
                          {"test_reward", rewards},
+                         {"optimal_bound", bounds},
                          {"metrics_median", metrics},
                          {"training", trainings},
                          {"wall_seconds", result.seconds}};

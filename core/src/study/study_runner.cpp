@@ -4,6 +4,7 @@
 
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
+#include "gainsched/optimal_control/optimal_bound.hpp"
 #include "gainsched/study.hpp"
 #include "policy_evaluation.hpp"
 #include "study_trainings.hpp"
@@ -79,6 +80,14 @@ StudyResult run_study(const Experiment& experiment, const StudyPlan& plan,
       detail::evaluate_policies(experiment, plan, result.policies, options.threads, log);
   log(fmt::format("evaluated {} polic(ies) on {} scenario(s), {} rollouts each",
                   result.policies.size(), plan.test_scenarios.size(), plan.reps));
+  if (plan.optimal_bound) {
+    for (const auto& name : plan.test_scenarios) {
+      result.optimal_bound_costs.push_back(
+          optimal_bound(experiment, experiment.scenario(name)).cost.total_cost);
+      log(fmt::format("optimal bound on {}: reward {:.6g}", name,
+                      -result.optimal_bound_costs.back()));
+    }
+  }
   result.seconds = seconds_since(started);
   return result;
 }
