@@ -112,7 +112,9 @@ struct ShootingSolver::Impl final : public Ipopt::TNLP {
     // curvature (Gauss-Newton) keeps the Hessian constant and positive semi-definite. The
     // convergence test still uses the exact gradients.
     options.SetStringValue("hessian_constant", "yes");
-    options.SetStringValue("mu_strategy", "adaptive");
+    // MUMPS's default 1000 % workspace margin costs page faults at every solve of these small
+    // systems; Ipopt raises it again if a factorisation needs it.
+    options.SetIntegerValue("mumps_mem_percent", 5);
     // An empty options file name: no ipopt.opt from the working directory changes a result.
     if (app->Initialize("") != Ipopt::Solve_Succeeded)
       throw Error("Ipopt could not be initialised");
@@ -315,6 +317,16 @@ struct ShootingSolver::Impl final : public Ipopt::TNLP {
     return true;
   }
 
+  // A cold start (a constant guess) takes Ipopt's defaults. A warm start (a shifted plan, already
+  // nearly optimal) starts with a small barrier parameter and leaves the guess where it is:
+  // about a third of the iterations on the paper's CSTR (docs/performance.md#nmpc).
+  void set_start_options() {
+    auto& options = *app->Options();
+    options.SetNumericValue("mu_init", warm ? 1e-6 : 0.1);
+    options.SetNumericValue("bound_push", warm ? 1e-6 : 1e-2);
+    options.SetNumericValue("bound_frac", warm ? 1e-6 : 1e-2);
+  }
+
   void finalize_solution(Ipopt::SolverReturn, Index nv, const Number* w, const Number* zl,
                          const Number* zu, Index, const Number*, const Number*, Number,
                          const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
@@ -334,6 +346,8 @@ struct ShootingSolver::Impl final : public Ipopt::TNLP {
   std::vector<double> z_lower, z_upper, candidate_z_lower, candidate_z_upper;
   std::vector<double> evaluated_at, intervals;
   bool has_evaluation = false;
+  bool solved_once = false;
+  bool warm = false;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
 };
 
@@ -419,6 +433,7 @@ std::span<const double> ShootingSolver::input_upper_multipliers() const {
 
 void ShootingSolver::guess_constant() {
   Impl& p = *impl_;
+  p.warm = false;
   for (std::size_t j = 0; j < p.M; ++j)
     std::copy(p.u_previous.begin(), p.u_previous.end(), p.solution.begin() + p.uvar(j, 0));
   for (std::size_t j = 0; j < p.N; ++j)
@@ -427,6 +442,7 @@ void ShootingSolver::guess_constant() {
 
 void ShootingSolver::guess_shifted(std::size_t steps) {
   Impl& p = *impl_;
+  p.warm = true;
   auto shift_rows = [steps](std::span<double> rows, std::size_t count, std::size_t width) {
     for (std::size_t j = 0; j < count; ++j) {
       const std::size_t from = std::min(j + steps, count - 1);
@@ -446,7 +462,10 @@ SolveOutcome ShootingSolver::solve() {
   Ipopt::ApplicationReturnStatus status = Ipopt::Internal_Error;
   try {
     const std::lock_guard lock(mumps_lock());
-    status = p.app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(&p));
+    p.set_start_options();
+    status = p.solved_once ? p.app->ReOptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(&p))
+                           : p.app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(&p));
+    p.solved_once = true;
   } catch (const std::exception& e) {
     outcome.message = e.what();
     return outcome;
