@@ -1,22 +1,12 @@
 #include "variational_system.hpp"
 
 #include <algorithm>
-#include <cmath>
-#include <limits>
 
 #include <fmt/format.h>
 
+#include "gainsched/plant_derivatives.hpp"
+
 namespace gs::optimal_control {
-
-namespace {
-
-// Central differences: the error is O(h^2), smallest near h = eps^(1/3) relative.
-double difference_step(double value) {
-  static const double relative = std::cbrt(std::numeric_limits<double>::epsilon());
-  return relative * std::max(1.0, std::abs(value));
-}
-
-}  // namespace
 
 VariationalSystem::VariationalSystem(const Plant& model)
     : model_(model),
@@ -24,7 +14,7 @@ VariationalSystem::VariationalSystem(const Plant& model)
       m_(model.input_count()),
       dfdx_(n_ * n_),
       dfdu_(n_ * m_),
-      scratch_(2 * n_ + std::max(n_, m_)) {
+      scratch_(derivative_scratch_size(model)) {
   for (const auto& s : model.states())
     declare_state({.name = s.name, .unit = s.unit, .description = s.description});
   for (std::size_t i = 0; i < n_ * (n_ + m_); ++i)
@@ -46,38 +36,8 @@ void VariationalSystem::start(std::span<const double> x, std::span<double> z) co
 
 void VariationalSystem::model_jacobians(double t, std::span<const double> x,
                                         const PlantInputs& held) const {
-  const std::span<double> plus(scratch_.data(), n_);
-  const std::span<double> minus(scratch_.data() + n_, n_);
-  const std::span<double> moved(scratch_.data() + 2 * n_, std::max(n_, m_));
-  if (model_.has_jacobian()) {
-    model_.jacobian(t, x, held, dfdx_);
-  } else {
-    const std::span<double> state = moved.first(n_);
-    std::copy(x.begin(), x.end(), state.begin());
-    for (std::size_t j = 0; j < n_; ++j) {
-      const double h = difference_step(x[j]);
-      state[j] = x[j] + h;
-      model_.derivatives(t, state, held, plus);
-      state[j] = x[j] - h;
-      model_.derivatives(t, state, held, minus);
-      state[j] = x[j];
-      for (std::size_t i = 0; i < n_; ++i)
-        dfdx_[j * n_ + i] = (plus[i] - minus[i]) / (2 * h);
-    }
-  }
-  const std::span<double> inputs = moved.first(m_);
-  std::copy(held.inputs.begin(), held.inputs.end(), inputs.begin());
-  const PlantInputs perturbed{inputs, held.disturbances, held.parameters};
-  for (std::size_t j = 0; j < m_; ++j) {
-    const double h = difference_step(inputs[j]);
-    inputs[j] = held.inputs[j] + h;
-    model_.derivatives(t, x, perturbed, plus);
-    inputs[j] = held.inputs[j] - h;
-    model_.derivatives(t, x, perturbed, minus);
-    inputs[j] = held.inputs[j];
-    for (std::size_t i = 0; i < n_; ++i)
-      dfdu_[j * n_ + i] = (plus[i] - minus[i]) / (2 * h);
-  }
+  gs::state_jacobian(model_, t, x, held, dfdx_, scratch_);
+  gs::input_jacobian(model_, t, x, held, dfdu_, scratch_);
 }
 
 void VariationalSystem::derivatives(double t, std::span<const double> z, const PlantInputs& held,
