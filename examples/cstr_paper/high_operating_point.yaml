@@ -49,8 +49,19 @@ controllers:
       budgets:
         quick: {settings: {maxiter: 5}, episodes: 1}
 
+  nmpc:
+    description: nonlinear MPC over the plant model, 20 intervals, the setpoint held over them
+    plugin: nmpc
+    settings: {horizon: 20}
+
+  nmpc_preview:
+    description: the same NMPC, shown the scenario's future setpoints (docs/mpc.md)
+    plugin: nmpc
+    settings: {horizon: 20, preview: true}
+
 run:
-  controllers: [cirl_normal, cirl_extended, static_pid]
+  controllers: [cirl_normal, cirl_extended, static_pid, nmpc, nmpc_preview]
+  optimal_bound: true  # each test scenario's bound and every controller's gap to it
   test_scenarios: [test_high_op]
   seeds: 10
   reps: 10

@@ -61,6 +61,16 @@ controllers:
       budgets:
         quick: {settings: {iterations: 10}, evaluations: 330, episodes: 1}
 
+  nmpc:
+    description: nonlinear MPC over the plant model, 20 intervals, the setpoint held over them
+    plugin: nmpc
+    settings: {horizon: 20}
+
+  nmpc_preview:
+    description: the same NMPC, shown the scenario's future setpoints (docs/mpc.md)
+    plugin: nmpc
+    settings: {horizon: 20, preview: true}
+
 simulate:
   controller: static_pid
   scenario: test
@@ -68,7 +78,8 @@ simulate:
 
 # gainsched run examples/cstr_paper/setpoint_tracking.yaml [--budget quick] [--seeds N]
 run:
-  controllers: [cirl, static_pid, pure_rl]
+  controllers: [cirl, static_pid, pure_rl, nmpc, nmpc_preview]
+  optimal_bound: true  # each test scenario's bound and every controller's gap to it
   test_scenarios: [test]
   seeds: 10
   reps: 10
