@@ -45,6 +45,8 @@ TABLE_PATHS = [
     ("Settings of the `mlp` controller", None, ["controller:mlp"]),
     ("`observation` and `network`", None, ["controller:cirl", "controller:mlp"]),
     ("Settings of the `gain_table` controller", None, ["controller:gain_table"]),
+    ("Settings of the `nmpc` controller", None, ["controller:nmpc"]),
+    ("Settings of the `open_loop` controller", None, ["controller:open_loop"]),
     ("`simulate`", None, ["simulate"]),
     ("`run`", None, ["run"]),
     ("`analysis`", "Keys common to both", ["analysis.steady_state", "analysis.rga"]),
