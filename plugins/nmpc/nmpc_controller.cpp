@@ -22,6 +22,8 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <string>
+#include <string_view>
 
 #include <fmt/format.h>
 
@@ -44,6 +46,22 @@ struct NmpcOptions {
   std::vector<double> disturbances;
   std::vector<double> parameters;
 };
+
+// `key: {name: value, ...}` over `values`; an unknown name fails at its own node.
+template <class IndexOf>
+void override_named(const ConfigNode& settings, std::string_view key, std::vector<double>& values,
+                    IndexOf index_of) {
+  const auto node = settings.find(key);
+  if (!node)
+    return;
+  for (const auto& [name, value] : node->entries()) {
+    try {
+      values[index_of(name)] = value.as_double();
+    } catch (const ConfigError& e) {
+      value.fail(e.what());
+    }
+  }
+}
 
 NmpcOptions read_options(const ControllerArgs& args) {
   const ConfigNode& s = args.settings;
@@ -92,25 +110,11 @@ NmpcOptions read_options(const ControllerArgs& args) {
   sh.input_change = loop.cost.input_change;
 
   o.disturbances = plant.nominal_disturbances();
-  if (auto d = s.find("disturbances")) {
-    for (const auto& [name, value] : d->entries()) {
-      try {
-        o.disturbances[plant.disturbance_index(name)] = value.as_double();
-      } catch (const ConfigError& e) {
-        value.fail(e.what());
-      }
-    }
-  }
+  override_named(s, "disturbances", o.disturbances,
+                 [&](const std::string& name) { return plant.disturbance_index(name); });
   o.parameters = loop.parameters.empty() ? plant.default_parameters() : loop.parameters;
-  if (auto p = s.find("parameters")) {
-    for (const auto& [name, value] : p->entries()) {
-      try {
-        o.parameters[plant.parameter_index(name)] = value.as_double();
-      } catch (const ConfigError& e) {
-        value.fail(e.what());
-      }
-    }
-  }
+  override_named(s, "parameters", o.parameters,
+                 [&](const std::string& name) { return plant.parameter_index(name); });
   return o;
 }
 
