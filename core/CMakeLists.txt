@@ -72,8 +72,26 @@ add_library(gainsched SHARED
   src/design/local_model.cpp
   src/design/tuning_rules.cpp
   src/design/gain_schedule_design.cpp
+  src/optimal_control/variational_system.cpp
+  src/optimal_control/shooting_solver.cpp
+  src/optimal_control/prescribed_inputs.cpp
+  src/optimal_control/optimal_bound.cpp
   "${preset_source}")
 add_library(gainsched::gainsched ALIAS gainsched)
+# Ipopt (optimal control, src/optimal_control/) stays inside the library: no SDK header includes it.
+# Only libipopt itself is linked, not the rest of pkg-config's list: Debian's sequential MUMPS
+# (libdmumps_seq, libmumps_common_seq, which libipopt needs) defines stand-ins for MPI_Init,
+# MPI_Comm_rank, MPI_Finalize and MPI_Wtime. Linked directly, they could come before Open MPI in
+# the lookup order, and a distributed run would start with the stand-in MPI_Init (seen: a rank
+# crashing in distributed_test). One level further down, the real MPI is always found first.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED ipopt)
+find_library(GAINSCHED_IPOPT_LIBRARY ipopt HINTS ${IPOPT_LIBRARY_DIRS} REQUIRED)
+target_link_libraries(gainsched PRIVATE ${GAINSCHED_IPOPT_LIBRARY})
+# Only the file that talks to Ipopt sees its headers (as system headers: their warnings are not ours).
+list(TRANSFORM IPOPT_INCLUDE_DIRS PREPEND "-isystem" OUTPUT_VARIABLE ipopt_includes)
+set_source_files_properties(src/optimal_control/shooting_solver.cpp PROPERTIES
+  COMPILE_OPTIONS "${ipopt_includes};${IPOPT_CFLAGS_OTHER}")
 target_include_directories(gainsched PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>

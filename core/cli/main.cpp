@@ -216,13 +216,17 @@ int main(int argc, char** argv) {
 
   gs::cli::AnalyzeOptions analyze;
   auto* analyze_cmd = app.add_subcommand(
-      "analyze", "Steady states over a grid of inputs, or the gain matrix and RGA of the plant");
-  analyze_cmd->add_option("analysis", analyze.what, "steady-state, rga or operating-points")
+      "analyze",
+      "Steady states over a grid of inputs, the gain matrix and RGA of the plant, the operating "
+      "points of a gain schedule, or the optimal bound of a scenario");
+  analyze_cmd->add_option("analysis", analyze.what, "steady-state, rga, operating-points or optimal")
       ->required()
-      ->check(CLI::IsMember({"steady-state", "rga", "operating-points"}));
+      ->check(CLI::IsMember({"steady-state", "rga", "operating-points", "optimal"}));
   analyze_cmd->add_option("experiment", analyze.experiment, "Experiment file (YAML)")->required();
   analyze_cmd->add_option("--out", analyze.out, "Output folder")->check(kFolder);
   analyze_cmd->add_flag("--force", analyze.force, "Overwrite existing results");
+  analyze_cmd->add_option("--scenario", analyze.scenario,
+                          "optimal: the scenario (default: the simulate section's)");
   gs::cli::DesignOptions operating_points;
   add_design_request_options(*analyze_cmd, operating_points, false);
 

@@ -179,7 +179,7 @@ Observation ClosedLoop::observe() {
       shown[j] = sub.setpoints[j].at(shown_step);
   }
   return Observation(measurements_, shown_setpoints_, setpoint_, previous_inputs_, step, time_,
-                     loop_.dt);
+                     loop_.dt, &sub, sub_index_);
 }
 
 double ClosedLoop::act(const Observation& observation, Trajectory* record) {
