@@ -78,9 +78,10 @@ if [[ -n "${GAINSCHED_REFERENCE_DIR:-}" ]]; then
   cmake_args+=("-DGAINSCHED_REFERENCE_DIR=$(cd "${GAINSCHED_REFERENCE_DIR}" && pwd)")
 fi
 
-# The benchmarks are timed in Release only: the sanitizer builds skip them.
+# The benchmarks are timed in Release only, and the Python module's tests cannot run under a
+# sanitizer without preloading its runtime (docs/python.md): the sanitizer builds skip both.
 if ((sanitize || tsan)); then
-  cmake_args+=(-DGAINSCHED_BUILD_BENCHMARKS=OFF)
+  cmake_args+=(-DGAINSCHED_BUILD_BENCHMARKS=OFF -DGAINSCHED_PYTHON=OFF)
 fi
 
 set -x
