@@ -4,8 +4,9 @@
 #
 #   scripts/install-deps.sh          what the build and the tests need (gcc)
 #   scripts/install-deps.sh --fuzz       that, and clang with its libFuzzer runtime (scripts/fuzz.sh)
-#   scripts/install-deps.sh --examples   that, and PyTorch (python3-torch and the ~160 packages it pulls in),
-#                                        which only examples/python's policy-training example needs
+#   scripts/install-deps.sh --examples   that, and what only examples/python needs: PyTorch
+#                                        (python3-torch and the ~160 packages it pulls in) for the
+#                                        policy-training example, matplotlib for the figure
 #
 # GAINSCHED_FUZZ_DEPS=1 in the environment does what --fuzz does. Options combine.
 set -euo pipefail
@@ -39,7 +40,7 @@ if [[ "${fuzz}" == 1 ]]; then
   packages+=(clang libclang-rt-14-dev)
 fi
 if [[ "${examples}" == 1 ]]; then
-  packages+=(python3-torch)
+  packages+=(python3-torch python3-matplotlib)
 fi
 
 missing=()
