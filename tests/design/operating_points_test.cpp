@@ -15,6 +15,7 @@
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/steady_state.hpp"
+#include "reference_pid.hpp"
 
 namespace gs::design {
 namespace {
@@ -22,18 +23,10 @@ namespace {
 using ::testing::HasSubstr;
 
 std::unique_ptr<Experiment> paper() {
-  return Experiment::parse(R"(preset: paper
-controllers:
-  pid:
-    plugin: pid
-    settings:
-      loops:
-        - {measured: Cb, input: Tc, kp: 3.09, tau_i: 0.034, tau_d: 0.83,
-           bounds: {kp: [-5, 25], tau_i: [0, 20], tau_d: [0.01, 10]}}
-        - {measured: V, input: Fin, kp: 0.84, tau_i: 1.85, tau_d: 0.08,
-           bounds: {kp: [0, 1], tau_i: [0, 2], tau_d: [0.01, 1]}}
-)",
-                           "operating_points.yaml");
+  return Experiment::parse(
+      "preset: paper\ncontrollers:\n  pid:\n    plugin: pid\n    settings:\n      " +
+          gs::testing::kReferencePidLoops + "\n",
+      "operating_points.yaml");
 }
 
 DesignRequest request(std::vector<double> grid) {
