@@ -9,6 +9,8 @@ if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
 endif()
 # -fsanitize=fuzzer-no-link instruments without linking libFuzzer's main(); only the fuzz
 # targets link it (fuzz/CMakeLists.txt). A UBSan finding aborts, so libFuzzer keeps it as a crash.
+# Debug information comes from the build type (scripts/sanitizer-build.sh: -O1 -g1, line tables,
+# enough for file:line stacks and three times cheaper to compile than -g).
 add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
-                    -fno-omit-frame-pointer -g)
+                    -fno-omit-frame-pointer)
 add_link_options(-fsanitize=address,undefined)

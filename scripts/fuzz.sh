@@ -1,19 +1,21 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets (clang, ASan + UBSan, in build-fuzz/) and runs each for a bounded
-# time. Exits non-zero when a target crashes, leaks, hangs, runs out of memory or trips a
-# sanitizer; the input that did is kept in build-fuzz/crashes/<target>/, and its path, size and
-# contents (base64) are printed, so a CI log alone is enough to reproduce it.
+# Builds the libFuzzer targets (clang, ASan + UBSan) in the sanitizer build that
+# `scripts/test.sh --sanitize` uses (build-sanitize/, scripts/sanitizer-build.sh: after the
+# sanitized suite only the two targets are left to compile), and runs each for a bounded time.
+# Exits non-zero when a target crashes, leaks, hangs, runs out of memory or trips a sanitizer;
+# the input that did is kept in build-sanitize/crashes/<target>/, and its path, size and contents
+# (base64) are printed, so a CI log alone is enough to reproduce it.
 #
 #   scripts/fuzz.sh                    every target, FUZZ_SECONDS (default 60) seconds each
 #   scripts/fuzz.sh fuzz_policy        one target
 #   scripts/fuzz.sh --build-only       build, run nothing
 #
-# Environment: FUZZ_SECONDS (seconds per target), FUZZ_BUILD_DIR (default build-fuzz),
+# Environment: FUZZ_SECONDS (seconds per target), FUZZ_BUILD_DIR (default build-sanitize),
 # FUZZ_ARGS (extra libFuzzer flags). Re-run one crash with
-#   build-fuzz/bin/<target> build-fuzz/crashes/<target>/crash-...
+#   build-sanitize/bin/<target> build-sanitize/crashes/<target>/crash-...
 # or, from a CI log, `base64 -d > input` with the printed contents, then the same command.
 # The seeds are the shipped examples and policies (fuzz/CMakeLists.txt copies them at configure
-# time); the corpus grown by a run stays in build-fuzz/corpus/<target>/ and seeds the next one.
+# time); the corpus grown by a run stays in build-sanitize/corpus/<target>/ and seeds the next one.
 set -euo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -25,7 +27,7 @@ for arg in "$@"; do
   case "${arg}" in
     --build-only) build_only=1 ;;
     -h | --help)
-      sed -n '2,16p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+      sed -n '2,17p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
       exit 0
       ;;
     fuzz_*) targets+=("${arg}") ;;
@@ -40,12 +42,12 @@ done
 "${root}/scripts/install-deps.sh" --fuzz
 
 seconds=${FUZZ_SECONDS:-60}
-build_dir=${FUZZ_BUILD_DIR:-${root}/build-fuzz}
+source "${root}/scripts/sanitizer-build.sh"
+build_dir=${FUZZ_BUILD_DIR:-${sanitize_build_dir}}
 jobs=$(nproc 2>/dev/null || echo 2)
 
 set -x
-cmake -S "${root}" -B "${build_dir}" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_COMPILER=clang++ -DGAINSCHED_FUZZ=ON -DBUILD_TESTING=OFF
+cmake -S "${root}" -B "${build_dir}" "${sanitize_cmake_args[@]}"
 cmake --build "${build_dir}" --parallel "${jobs}" --target "${targets[@]}"
 set +x
 ((build_only)) && exit 0

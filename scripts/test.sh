@@ -2,12 +2,13 @@
 # Builds gainsched and runs every test.
 #
 #   scripts/test.sh              Release build in build/ (BUILD_DIR overrides), warnings are errors
-#   scripts/test.sh --sanitize   RelWithDebInfo with ASan + UBSan in build-sanitize/
+#   scripts/test.sh --sanitize   clang -O1, ASan + UBSan, in build-sanitize/ (scripts/sanitizer-build.sh;
+#                                scripts/fuzz.sh builds its fuzz targets in the same build)
 #   scripts/test.sh --tsan       RelWithDebInfo with ThreadSanitizer in build-tsan/, running the
 #                                tests that run threads: training, checkpoints, the thread pool,
-#                                the threaded policy evaluation of a study and the conformance
-#                                kit's concurrent-episodes check (TSAN_TESTS, a ctest -R regex,
-#                                overrides)
+#                                the threaded policy evaluation of a study, NMPC clones on two
+#                                threads and the conformance kit's concurrent-episodes check
+#                                (TSAN_TESTS, a ctest -R regex, overrides)
 #
 # Environment: BUILD_DIR (build folder), BUILD_TYPE (default Release), GAINSCHED_REFERENCE_DIR
 # (the reference data; default tests/reference).
@@ -36,22 +37,20 @@ if ((sanitize && tsan)); then
   exit 2
 fi
 
-"${root}/scripts/install-deps.sh"
+# The sanitizer build is clang's (with its libFuzzer runtime, for the fuzz targets it also holds).
+if ((sanitize)); then
+  "${root}/scripts/install-deps.sh" --fuzz
+else
+  "${root}/scripts/install-deps.sh"
+fi
 
 jobs=$(nproc 2>/dev/null || echo 2)
 
-# Same flags as the `sanitize` preset of CMakePresets.json.
-sanitizer_flags="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
 cmake_args=(-G Ninja -DBUILD_TESTING=ON -DGAINSCHED_WARNINGS_AS_ERRORS=ON)
 if ((sanitize)); then
-  build_dir=${BUILD_DIR:-${root}/build-sanitize}
-  cmake_args+=(
-    -DCMAKE_BUILD_TYPE=RelWithDebInfo
-    "-DCMAKE_CXX_FLAGS=${sanitizer_flags}"
-    "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined"
-    "-DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=address,undefined"
-    "-DCMAKE_MODULE_LINKER_FLAGS=-fsanitize=address,undefined"
-  )
+  source "${root}/scripts/sanitizer-build.sh"
+  build_dir=${BUILD_DIR:-${sanitize_build_dir}}
+  cmake_args=("${sanitize_cmake_args[@]}")
   # Report every error, with a stack, and fail the test on it.
   export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:strict_init_order=1}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
@@ -59,15 +58,17 @@ elif ((tsan)); then
   # gcc's ThreadSanitizer (libtsan, from libgcc-12-dev). Only the tests that run threads are
   # worth its 5-15x slowdown: they alone are built and run.
   build_dir=${BUILD_DIR:-${root}/build-tsan}
+  # -O1 -g1 as in the ASan build: line tables are all a report needs, and they compile faster.
   cmake_args+=(
     -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
     "-DCMAKE_CXX_FLAGS=-fsanitize=thread -fno-omit-frame-pointer"
     "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread"
     "-DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=thread"
     "-DCMAKE_MODULE_LINKER_FLAGS=-fsanitize=thread"
   )
   export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1}
-  tsan_tests=${TSAN_TESTS:-Training|ThreadPool|PolicyEvaluation|ConcurrentEpisodes}
+  tsan_tests=${TSAN_TESTS:-Training|ThreadPool|PolicyEvaluation|ConcurrentEpisodes|NmpcDeterminism}
 else
   build_dir=${BUILD_DIR:-${root}/build}
   cmake_args+=("-DCMAKE_BUILD_TYPE=${BUILD_TYPE:-Release}")
@@ -78,23 +79,25 @@ if [[ -n "${GAINSCHED_REFERENCE_DIR:-}" ]]; then
   cmake_args+=("-DGAINSCHED_REFERENCE_DIR=$(cd "${GAINSCHED_REFERENCE_DIR}" && pwd)")
 fi
 
-# The benchmarks are timed in Release only, and the Python module's tests cannot run under a
-# sanitizer without preloading its runtime (docs/python.md): the sanitizer builds skip both.
-if ((sanitize || tsan)); then
-  cmake_args+=(-DGAINSCHED_BUILD_BENCHMARKS=OFF -DGAINSCHED_PYTHON=OFF)
+# As in the ASan build (scripts/sanitizer-build.sh): no benchmarks, Python module or MPI.
+if ((tsan)); then
+  cmake_args+=(-DGAINSCHED_BUILD_BENCHMARKS=OFF -DGAINSCHED_PYTHON=OFF -DGAINSCHED_MPI=OFF)
+elif ((!sanitize)); then
+  cmake_args+=(-DGAINSCHED_MPI=ON)
 fi
 
 set -x
-cmake -S "${root}" -B "${build_dir}" "${cmake_args[@]}" "-DGAINSCHED_MPI=$( ((sanitize || tsan)) && echo OFF || echo ON)"
+cmake -S "${root}" -B "${build_dir}" "${cmake_args[@]}"
 if ((tsan)); then
   # The executables holding those tests (their plugins and the CLI come with them).
   mapfile -t tsan_targets < <(grep -lE "TEST(_F|_P)?\((${tsan_tests})[A-Za-z]*," -r "${root}/tests" \
                                 --include='*.cpp' | xargs -n1 basename | sed 's/\.cpp$//')
   # The conformance kit's typed suite lives in its header; tests/conformance instantiates it for
-  # every shipped plant (ConcurrentEpisodesMatchSequentialOnes is its thread-safety check), and
-  # the kit's own test shows that check failing on a plant with hidden state.
+  # every shipped plant and tests/fmu for the FMU plant (ConcurrentEpisodesMatchSequentialOnes is
+  # its thread-safety check), and the kit's own test shows that check failing on a plant with
+  # hidden state.
   if grep -qE "${tsan_tests}" <<<"PlantConformance/0.ConcurrentEpisodesMatchSequentialOnes"; then
-    tsan_targets+=(shipped_plants_conformance plant_conformance_kit_test)
+    tsan_targets+=(shipped_plants_conformance fmu_plant_conformance plant_conformance_kit_test)
   fi
   if ((${#tsan_targets[@]} == 0)); then
     echo "test.sh: no test matches '${tsan_tests}'" >&2

@@ -29,7 +29,7 @@ import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from compare_output import first_difference  # noqa: E402
-from docs_blocks import read_blocks  # noqa: E402
+from docs_blocks import FEATURES, read_blocks  # noqa: E402
 from expected_errors import report_expected  # noqa: E402
 
 RUN_TIMEOUT_SECONDS = 300
@@ -117,6 +117,18 @@ def plugin_compile_command(build):
     return command
 
 
+def read_cache_options(build):
+    """The BOOL options of the build's CMakeCache.txt, by name."""
+    options = {}
+    cache = build / "CMakeCache.txt"
+    if cache.is_file():
+        for line in cache.read_text().splitlines():
+            match = re.fullmatch(r"(\w+):BOOL=(\S*)", line)
+            if match:
+                options[match[1]] = match[2].upper() in ("ON", "1", "TRUE", "YES", "Y")
+    return options
+
+
 class PageCheck:
     def __init__(self, page_name, page_text, source, build):
         self.page_name = page_name
@@ -124,8 +136,9 @@ class PageCheck:
         self.source, self.build = source, build
         self.errors = []  # (block, message)
         self.counts = {}
-        self.skipped = []
+        self.skipped = []  # (block, why)
         self.compile_command = None
+        self.build_options = read_cache_options(build)
 
     def error(self, block, message, output=None):
         text = f"{block.where}: {message}"
@@ -149,6 +162,12 @@ class PageCheck:
                 if block.errors:
                     previous = block
                     continue
+                missing = self.missing_feature(block, previous)
+                if missing:
+                    self.skipped.append((block, missing))
+                    previous = block
+                    self.count("skip")
+                    continue
                 if block.kind == "run":
                     last_output = (block, self.run_block(block, root, env))
                 elif block.kind == "output":
@@ -160,12 +179,22 @@ class PageCheck:
                 elif block.kind == "compile":
                     self.compile_cpp(block, scratch)
                 elif block.kind == "skip":
-                    self.skipped.append(block)
+                    self.skipped.append((block, f"{block.language} skip: {block.reason}"))
                 if block.kind != "plain":
                     self.count(block.kind)
                 previous = block
         finally:
             shutil.rmtree(scratch, ignore_errors=True)
+
+    def missing_feature(self, block, previous):
+        """Why this build does not run a block: its `needs=` part is left out of the build (and
+        then the `text output` block right after it goes unchecked too); None when it runs."""
+        needs = block.needs
+        if block.kind == "output" and previous is not None and previous.kind == "run":
+            needs = previous.needs
+        if not needs or self.build_options.get(FEATURES[needs], False):
+            return None
+        return f"needs {needs}, which this build leaves out ({FEATURES[needs]}=OFF)"
 
     def run_block(self, block, root, env):
         script = root.parent / f"block-{block.line}.sh"
@@ -241,8 +270,8 @@ class PageCheck:
         parts = ", ".join(f"{n} {kind}" for kind, n in sorted(self.counts.items()))
         print(f"{self.page_name}: {len(self.blocks)} blocks ({parts or 'none checked'}); "
               f"{len(self.errors)} error(s)")
-        for block in self.skipped:
-            print(f"skip {block.where}: {block.language} skip: {block.reason}")
+        for block, reason in self.skipped:
+            print(f"skip {block.where}: {reason}")
 
 
 def main():

@@ -2,6 +2,8 @@
 
 The convention (README.md and docs/*.md; enforced by check_docs.py):
   ```sh run                 run from the project root of a scratch copy; must exit 0
+  ```sh run needs=python    the same, in a build with that part (FEATURES); a build without it
+                            skips the block and the `text output` after it, saying why
   ```sh skip: <reason>      shown, not run; counted
   ```text output [tolerance=<t>]   what the `sh run` block just above printed
   ```yaml                   a complete experiment that `gainsched validate` accepts
@@ -18,6 +20,8 @@ import re
 from dataclasses import dataclass, field
 
 SHELL_LANGUAGES = {"sh", "bash", "shell", "console"}
+# What a `sh run needs=<feature>` block may need: the CMake option of the build that has it.
+FEATURES = {"python": "GAINSCHED_PYTHON", "mpi": "GAINSCHED_MPI"}
 CPP_LANGUAGES = {"cpp", "c++", "cxx"}
 DEFAULT_TOLERANCE = 1e-6
 
@@ -35,6 +39,7 @@ class Block:
     reason: str = ""  # of a skip
     base: str = ""  # of a fragment
     tolerance: float = DEFAULT_TOLERANCE
+    needs: str = ""  # of a run block: a key of FEATURES
     errors: list = field(default_factory=list)
 
     @property
@@ -92,8 +97,16 @@ def classify(block):
                             "yaml skip: <reason>, cpp, cpp skip: <reason>)")
         return
     if block.language in SHELL_LANGUAGES:
-        if words == "run":
+        first, _, rest = words.partition(" ")
+        if first == "run":
             block.kind = "run"
+            for word in rest.split():
+                match = re.fullmatch(r"needs=(\S+)", word)
+                if match and match[1] in FEATURES:
+                    block.needs = match[1]
+                else:
+                    block.errors.append(f"'{block.language} {words}': expected 'sh run' or 'sh run "
+                                        f"needs=<{'|'.join(sorted(FEATURES))}>'")
         elif not parse_skip(block):
             info = f"{block.language} {words}".strip()
             block.errors.append(f"an unmarked shell block (info string '{info}'): mark it 'sh run' "
