@@ -51,21 +51,35 @@ inline constexpr const char* kFactorySymbol = "gainsched_plugin_factory";
 
 #define GAINSCHED_PLUGIN_API extern "C" __attribute__((visibility("default")))
 
-#define GAINSCHED_DETAIL_EXPORT(KIND, ARGS, BASE, TYPE, NAME, VERSION, SUMMARY)          \
-  GAINSCHED_PLUGIN_API const ::gs::PluginDescriptor* gainsched_plugin_descriptor() {     \
+// extern "C" gives the factory an unmangled name for dlsym, nothing more: its std::unique_ptr
+// goes from one C++ binary to another, built against the same SDK (the descriptor's ABI version
+// is checked before the factory is called). clang warns about a C++ return type with C linkage.
+#if defined(__clang__)
+#define GAINSCHED_DETAIL_CXX_RETURN_WITH_C_LINKAGE_BEGIN \
+  _Pragma("clang diagnostic push") _Pragma("clang diagnostic ignored \"-Wreturn-type-c-linkage\"")
+#define GAINSCHED_DETAIL_CXX_RETURN_WITH_C_LINKAGE_END _Pragma("clang diagnostic pop")
+#else
+#define GAINSCHED_DETAIL_CXX_RETURN_WITH_C_LINKAGE_BEGIN
+#define GAINSCHED_DETAIL_CXX_RETURN_WITH_C_LINKAGE_END
+#endif
+
+#define GAINSCHED_DETAIL_EXPORT(KIND, ARGS, BASE, TYPE, NAME, VERSION, SUMMARY)               \
+  GAINSCHED_PLUGIN_API const ::gs::PluginDescriptor* gainsched_plugin_descriptor() {          \
     static const ::gs::PluginDescriptor descriptor{::gs::kAbiVersion, ::gs::PluginKind::KIND, \
-                                                   NAME, VERSION, SUMMARY};              \
-    return &descriptor;                                                                  \
-  }                                                                                      \
-  GAINSCHED_PLUGIN_API std::unique_ptr<BASE> gainsched_plugin_factory(const ARGS& args) { \
-    return std::make_unique<TYPE>(args);                                                 \
-  }
+                                                   NAME, VERSION, SUMMARY};                   \
+    return &descriptor;                                                                       \
+  }                                                                                           \
+  GAINSCHED_DETAIL_CXX_RETURN_WITH_C_LINKAGE_BEGIN                                            \
+  GAINSCHED_PLUGIN_API std::unique_ptr<BASE> gainsched_plugin_factory(const ARGS& args) {     \
+    return std::make_unique<TYPE>(args);                                                      \
+  }                                                                                           \
+  GAINSCHED_DETAIL_CXX_RETURN_WITH_C_LINKAGE_END
 
 #define GAINSCHED_EXPORT_PLANT(TYPE, NAME, VERSION, SUMMARY) \
   GAINSCHED_DETAIL_EXPORT(plant, ::gs::PlantArgs, ::gs::Plant, TYPE, NAME, VERSION, SUMMARY)
-#define GAINSCHED_EXPORT_CONTROLLER(TYPE, NAME, VERSION, SUMMARY)                       \
-  GAINSCHED_DETAIL_EXPORT(controller, ::gs::ControllerArgs, ::gs::Controller, TYPE, NAME, \
-                          VERSION, SUMMARY)
-#define GAINSCHED_EXPORT_OPTIMIZER(TYPE, NAME, VERSION, SUMMARY)                        \
-  GAINSCHED_DETAIL_EXPORT(optimizer, ::gs::OptimizerArgs, ::gs::Optimizer, TYPE, NAME, \
-                          VERSION, SUMMARY)
+#define GAINSCHED_EXPORT_CONTROLLER(TYPE, NAME, VERSION, SUMMARY)                                  \
+  GAINSCHED_DETAIL_EXPORT(controller, ::gs::ControllerArgs, ::gs::Controller, TYPE, NAME, VERSION, \
+                          SUMMARY)
+#define GAINSCHED_EXPORT_OPTIMIZER(TYPE, NAME, VERSION, SUMMARY)                                \
+  GAINSCHED_DETAIL_EXPORT(optimizer, ::gs::OptimizerArgs, ::gs::Optimizer, TYPE, NAME, VERSION, \
+                          SUMMARY)

@@ -42,7 +42,8 @@ class Session {
   Session& operator=(const Session&) = delete;
 
  private:
-  bool initialised_ = false;
+  // Unused by the serial build (distributed_serial.cpp), which has nothing to leave.
+  [[maybe_unused]] bool initialised_ = false;
 };
 
 /// This process's rank in its team and the size of the team; 0 and 1 outside a distributed run.
