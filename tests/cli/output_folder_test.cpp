@@ -22,6 +22,7 @@
 #include "gainsched/experiment.hpp"
 #include "gainsched/fingerprint.hpp"
 #include "gainsched/study.hpp"
+#include "gainsched/testing/sanitizer.hpp"
 #include "gainsched/training.hpp"
 
 namespace {
@@ -192,7 +193,7 @@ TEST_F(OutputFolderTest, TooManyThreadsAreRefusedWithTheCapAndRefusedThreadsEndT
   EXPECT_THAT(run("train --help").output, HasSubstr("Worker threads (0: every core; at most 256)"));
   // An address space too small for 256 stacks: the pool says so instead of hanging. (A sanitizer
   // build reserves terabytes of address space and cannot start under such a limit at all.)
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#if GAINSCHED_UNDER_SANITIZER
   GTEST_SKIP() << "ulimit -v does not apply to a sanitizer build";
 #endif
   r = gs::testing::run_shell("ulimit -v 600000; timeout 120 " + std::string(GAINSCHED_CLI) +

@@ -7,6 +7,8 @@
 
 #include <cstddef>
 
+#include "gainsched/testing/sanitizer.hpp"
+
 extern "C" {
 void* __libc_malloc(std::size_t size) noexcept;
 void* __libc_calloc(std::size_t count, std::size_t size) noexcept;
@@ -36,15 +38,7 @@ class CountAllocations {
 // glibc's would hand glibc blocks to the sanitizer's free (ASan aborts at the first allocation,
 // before main: "CHECK failed: asan_posix.cpp ... tsd_key_inited"). Count through the sanitizer's
 // allocation hook instead, which sees every malloc, calloc, realloc and operator new.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define GAINSCHED_SANITIZED_ALLOCATOR 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-#define GAINSCHED_SANITIZED_ALLOCATOR 1
-#endif
-#endif
-
-#ifdef GAINSCHED_SANITIZED_ALLOCATOR
+#if GAINSCHED_UNDER_SANITIZER
 // From <sanitizer/allocator_interface.h>, which gcc does not ship; both runtimes export it.
 extern "C" int __sanitizer_install_malloc_and_free_hooks(
     void (*malloc_hook)(const volatile void*, std::size_t), void (*free_hook)(const volatile void*));

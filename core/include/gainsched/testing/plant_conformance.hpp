@@ -51,6 +51,7 @@
 #include "gainsched/plant_derivatives.hpp"
 #include "gainsched/plugin_loader.hpp"
 #include "gainsched/random.hpp"
+#include "gainsched/testing/sanitizer.hpp"
 #include "gainsched/version.hpp"
 
 namespace gs::conformance {
@@ -911,15 +912,7 @@ GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(PlantConformance);
 // operator new, which calls it) because Eigen allocates through malloc; the plugin, loaded later,
 // binds to the executable's definition.
 #ifdef GAINSCHED_PLANT_CONFORMANCE_COUNT_ALLOCATIONS
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define GAINSCHED_CONFORMANCE_SANITIZED_ALLOCATOR 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-#define GAINSCHED_CONFORMANCE_SANITIZED_ALLOCATOR 1
-#endif
-#endif
-
-#ifdef GAINSCHED_CONFORMANCE_SANITIZED_ALLOCATOR
+#if GAINSCHED_UNDER_SANITIZER
 // Under a sanitizer, malloc is the sanitizer's and must stay so: count through its hook instead.
 extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*,
                                                                              std::size_t),
