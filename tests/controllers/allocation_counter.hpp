@@ -40,8 +40,9 @@ class CountAllocations {
 // allocation hook instead, which sees every malloc, calloc, realloc and operator new.
 #if GAINSCHED_UNDER_SANITIZER
 // From <sanitizer/allocator_interface.h>, which gcc does not ship; both runtimes export it.
-extern "C" int __sanitizer_install_malloc_and_free_hooks(
-    void (*malloc_hook)(const volatile void*, std::size_t), void (*free_hook)(const volatile void*));
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*,
+                                                                             std::size_t),
+                                                         void (*free_hook)(const volatile void*));
 
 namespace gs::testing::detail {
 inline void count_allocation(const volatile void* /*pointer*/, std::size_t /*size*/) {
