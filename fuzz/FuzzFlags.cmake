@@ -14,3 +14,8 @@ endif()
 add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
                     -fno-omit-frame-pointer)
 add_link_options(-fsanitize=address,undefined)
+# What an executable built elsewhere against this build needs (the runtime must come first):
+# tests/install gives them to the out-of-tree conformance consumer.
+set(GAINSCHED_SANITIZER_CXX_FLAGS
+    "-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer")
+set(GAINSCHED_SANITIZER_LINK_FLAGS "-fsanitize=address,undefined")
