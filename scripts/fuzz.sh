@@ -53,7 +53,8 @@ set +x
 ((build_only)) && exit 0
 
 # Leaks count; a UBSan finding aborts (the build has -fno-sanitize-recover), so it is a crash.
-export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:symbolize=1}
+# intercept_tls_get_addr=0: see scripts/test.sh (LeakSanitizer's crash on dlopen()ed TLS).
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:symbolize=1:intercept_tls_get_addr=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1:abort_on_error=1}
 
 status=0

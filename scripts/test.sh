@@ -51,8 +51,13 @@ if ((sanitize)); then
   source "${root}/scripts/sanitizer-build.sh"
   build_dir=${BUILD_DIR:-${sanitize_build_dir}}
   cmake_args=("${sanitize_cmake_args[@]}")
-  # Report every error, with a stack, and fail the test on it.
-  export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:strict_init_order=1}
+  # Report every error, with a stack, and fail the test on it. intercept_tls_get_addr=0: LeakSanitizer
+  # guesses the layout of a dlopen()ed library's thread-local block from its address, and on
+  # glibc 2.36 the guess can be wrong, so that the leak check at exit crashes ("Tracer caught
+  # signal 11", google/sanitizers#1322) depending on where the block landed; the FMU plugin's
+  # thread_local slot made it happen in CI. Objects reachable only from such a block would then be
+  # reported as leaks, never hidden.
+  export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:strict_init_order=1:intercept_tls_get_addr=0}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 elif ((tsan)); then
   # gcc's ThreadSanitizer (libtsan, from libgcc-12-dev). Only the tests that run threads are

@@ -39,7 +39,7 @@ add_test(NAME docs.selftest.blocks
                  --expect-error "broken_blocks.md:[0-9]+: a 'text output' block must come right after"
                  --expect-error "broken_blocks.md:[0-9]+: yaml: `gainsched validate` refuses it .*loop.dtt: unknown key 'dtt'; did you mean 'dt'"
                  --expect-error "broken_blocks.md:[0-9]+: yaml fragment=examples/first_order/dead_time.yaml: `gainsched validate` refuses it .*loop.noise.scael: unknown key 'scael'; did you mean 'scale'"
-                 --expect-error "broken_blocks.md:[0-9]+: cpp: does not compile .*broken_blocks.md:[0-9]+:.*error: .*designator order"
+                 --expect-error "broken_blocks.md:[0-9]+: cpp: does not compile .*broken_blocks.md:[0-9]+:.*error: .*units"
                  --expect-error "broken_blocks.md:[0-9]+: 'sh skip:' needs a reason"
                  --expect-error "broken_blocks.md:[0-9]+: 'sh run needs=cuda': expected 'sh run' or 'sh run needs=<mpi\\|python>'")
 add_test(NAME docs.selftest.settings_tables

@@ -75,8 +75,18 @@ namespace {
 [[noreturn]] void probe_in_child(const std::string& file) {
   for (const int signal_number : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT})
     ::signal(signal_number, SIG_DFL);
+  // A static initialiser's exception either unwinds out of dlopen (caught here) or, where the
+  // unwinder cannot pass the loader's frames, ends in std::terminate: both are reported alike.
+  // glibc declares dlopen nothrow, so a try around a direct call may be compiled away (clang
+  // does): the call goes through a pointer the compiler cannot see through.
   std::set_terminate(report_terminate);
-  void* handle = ::dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);
+  void* (*const volatile open_library)(const char*, int) = ::dlopen;
+  void* handle = nullptr;
+  try {
+    handle = open_library(file.c_str(), RTLD_NOW | RTLD_LOCAL);
+  } catch (...) {
+    report_terminate();
+  }
   if (handle == nullptr) {
     const char* reason = ::dlerror();
     answer({"error", fmt::format("it cannot be loaded: {}", reason ? reason : "dlopen failed")});

@@ -15,8 +15,9 @@
 namespace {
 
 // UBSan (the sanitizer build) would stop at the store with its own report before the SIGSEGV
-// this plugin exists to cause: the crash handler is what is under test.
-[[gnu::noinline, gnu::no_sanitize_undefined]] void write_one_through(int* pointer) {
+// this plugin exists to cause: the crash handler is what is under test. (The GNU spelling, because
+// gcc and clang both take it; [[gnu::no_sanitize_undefined]] is gcc's alone.)
+__attribute__((noinline, no_sanitize("undefined"))) void write_one_through(int* pointer) {
   int* volatile target = pointer;  // volatile: the compiler may not drop or move the store
   *target = 1;
 }
