@@ -44,6 +44,7 @@ add_library(gainsched SHARED
   src/plugin/plugin_probe.cpp
   src/crash_report.cpp
   src/network.cpp
+  src/network_gain_policy.cpp
   src/distributed/distributed.cpp
   $<IF:$<BOOL:${GAINSCHED_MPI}>,src/distributed/distributed_mpi.cpp,src/distributed/distributed_serial.cpp>
   src/training/thread_pool.cpp
@@ -53,6 +54,7 @@ add_library(gainsched SHARED
   src/training/checked_optimizer.cpp
   src/training/training_outcome.cpp
   src/training/fingerprint.cpp
+  src/training/behaviour_cloning.cpp
   src/study/study_plan.cpp
   src/study/study_runner.cpp
   src/study/study_trainings.cpp

@@ -269,6 +269,8 @@ int train(const TrainOptions& options) {
       summary["ranks"] = distributed::size();
     if (outcome.resumed_at_batch)
       summary["resumed_at_batch"] = *outcome.resumed_at_batch;
+    if (outcome.cloning)
+      summary["cloning"] = to_json(*outcome.cloning);
     summary["experiment_file"] = fs::absolute(options.experiment).string();
     write_file_atomically(path_inside(out, "summary.json"), summary.dump(2) + "\n");
     // Deleted only now that the results are in place: a folder with a checkpoint is an unfinished
@@ -295,6 +297,8 @@ int train(const TrainOptions& options) {
                   outcome.failures ? fmt::format(", {} failed evaluations", outcome.failures)
                                    : std::string())
           .c_str());
+  if (outcome.cloning)
+    std::printf("%s\n", describe(*outcome.cloning).c_str());
   std::printf("results in %s (policy.json, learning_curve.csv, summary.json)\n",
               out.string().c_str());
   return 0;

@@ -567,8 +567,8 @@ void Experiment::parse_controllers() {
     }
     const std::string plugin_ref = plugin_reference(section["plugin"]);
     prototypes_.push_back(create_plugin(section["plugin"], [&] {
-      return loader_->create_controller(plugin_ref,
-                                        ControllerArgs{spec.settings, *plant_, control_loop_, &loop_, &integrator_});
+      return loader_->create_controller(
+          plugin_ref, ControllerArgs{spec.settings, *plant_, control_loop_, &loop_, &integrator_});
     }));
     check_trajectory_columns(section, *prototypes_.back());
     spec.training = section.find("training");
@@ -588,6 +588,8 @@ void Experiment::check_training(const ControllerSpec& spec) const {
   }
   for (const auto& budget : budgets) {
     const TrainingSpec training = parse_training(*spec.training, budget, *this);
+    if (training.cloning && budget.empty())
+      check_cloning(*this, spec.name, *training.cloning);
     // Creating the optimizer checks its settings now rather than when training starts.
     const ConfigNode optimizer =
         budget.empty() ? (*spec.training)["optimizer"] : spec.training->at("optimizer");

@@ -69,6 +69,28 @@ controllers:
       episodes: 3
       budgets:
         quick: {settings: {maxiter: 3}, episodes: 1}
+  cirl_cloned:
+    description: CIRL whose network starts as a clone of the designed table (behavioural cloning), then trained as cirl
+    plugin: cirl
+    settings:
+      # The paper's network and observation (the preset's), with the designed table's gain
+      # bounds, so that the network can output the gains it is cloned from.
+      loops:
+        - {measured: Cb, input: Tc, bounds: {kp: [-5, 140], tau_i: [0, 20], tau_d: [0, 10]}}
+        - {measured: V, input: Fin, bounds: {kp: [0, 1.2], tau_i: [0, 3.4], tau_d: [0, 1]}}
+    training:
+      optimizer: pso
+      start: cloned  # the cloned network is the first of PSO's random candidates
+      teacher: designed_simc_pi
+      cloning: {iterations: 2000, learning_rate: 0.01}
+      settings: {random_candidates: 30, particles: 30, iterations: 150, inertia: 0.6,
+                 cognitive: 1.0, social: 1.0, initial_range: [-0.1, 0.1],
+                 initial_velocity: [-0.2, 0.2]}
+      scenarios: [training]
+      episodes: 3
+      evaluations: 4530
+      budgets:
+        quick: {settings: {iterations: 10}, evaluations: 330, episodes: 1}
 
 simulate:
   controller: designed_simc_pi

@@ -30,6 +30,7 @@
 #include "gainsched/controller.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/network.hpp"
+#include "gainsched/network_gain_policy.hpp"
 #include "gainsched/observation_features.hpp"
 #include "gainsched/pid_law.hpp"
 #include "gainsched/pid_settings.hpp"
@@ -39,7 +40,7 @@
 namespace gs::plugins {
 namespace {
 
-class CirlController final : public Controller {
+class CirlController final : public Controller, public NetworkGainPolicy {
  public:
   explicit CirlController(const ControllerArgs& args) {
     const ConfigNode& s = args.settings;
@@ -141,11 +142,19 @@ class CirlController final : public Controller {
     }
   }
 
+  // NetworkGainPolicy: what behavioural cloning fits.
+  const ObservationFeatures& features() const override { return features_; }
+  const Mlp& network() const override { return network_; }
+  std::vector<std::string> gain_names() const override {
+    return {signal_names_.begin(),
+            signal_names_.begin() + static_cast<std::ptrdiff_t>(gain_low_.size())};
+  }
+  std::span<const double> gain_low() const override { return gain_low_; }
+  std::span<const double> gain_high() const override { return gain_high_; }
+
   nlohmann::json save() const override {
     nlohmann::json json = network_.to_json();
-    std::vector<std::string> outputs(
-        signal_names_.begin(),
-        signal_names_.begin() + static_cast<std::ptrdiff_t>(gain_low_.size()));
+    const std::vector<std::string> outputs = gain_names();
     json["gainsched"] = {{"plugin", "cirl"},
                          {"inputs", features_.names()},
                          {"outputs", outputs},

@@ -23,6 +23,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "gainsched/behaviour_cloning.hpp"
 #include "gainsched/closed_loop.hpp"
 #include "gainsched/config.hpp"
 #include "gainsched/optimizer.hpp"
@@ -52,6 +53,9 @@ struct TrainingSpec {
   /// `start: configured`: the controller's configured parameters are a starting point of the
   /// search (SearchBox::starting_points); `random` (the default): the optimizer's own start.
   bool start_configured = false;
+  /// `start: cloned`: the network is fitted to a teacher's gains first, and the fitted weights
+  /// are a starting point of the search (gainsched/behaviour_cloning.hpp).
+  std::optional<CloningSpec> cloning;
   std::string budget;  ///< the budget applied, "" for none
   /// Batches between checkpoints (when the run has a checkpoint file); 0 writes none.
   std::size_t checkpoint_every = 10;
@@ -176,6 +180,7 @@ struct TrainingOutcome {
   std::size_t threads = 1;
   std::optional<std::size_t> resumed_at_batch;  ///< set when the run continued a checkpoint
   std::size_t checkpoints_written = 0;
+  std::optional<CloningReport> cloning;  ///< with `start: cloned`: how well the start fits
 };
 
 /// Called after every batch; `budget` is the evaluation budget (0 when the optimizer decides).

@@ -71,6 +71,13 @@ nlohmann::json training_fingerprint(const TrainingSpec& spec) {
   // Only when set, so that checkpoints written before the key existed still resume.
   if (spec.start_configured)
     fingerprint["start"] = "configured";
+  if (spec.cloning) {
+    fingerprint["start"] = "cloned";
+    fingerprint["cloning"] = {{"teacher", spec.cloning->teacher},
+                              {"iterations", spec.cloning->iterations},
+                              {"learning_rate", exact_json(spec.cloning->learning_rate)},
+                              {"initial_range", exact_json(spec.cloning->initial_range)}};
+  }
   return fingerprint;
 }
 
@@ -232,6 +239,11 @@ TrainingOutcome lead_training(const Experiment& experiment, const std::string& c
   std::vector<Candidate> starting_points;
   if (spec.start_configured)
     starting_points.push_back(experiment.create_controller(controller)->parameters());
+  std::optional<ClonedPolicy> cloned;
+  if (spec.cloning) {
+    cloned = clone_teacher(experiment, controller, spec);
+    starting_points.push_back(cloned->parameters);
+  }
   CheckedOptimizer optimizer(create_optimizer(experiment, spec), space,
                              capped ? kMaxTrainingEvaluations : spec.evaluations, capped,
                              std::move(starting_points));
@@ -240,6 +252,8 @@ TrainingOutcome lead_training(const Experiment& experiment, const std::string& c
 
   TrainingOutcome outcome;
   outcome.threads = evaluator.threads();
+  if (cloned)
+    outcome.cloning = std::move(cloned->report);
   std::size_t first_batch = 0;
   std::size_t failures_before = 0;
   if (resume) {

@@ -42,6 +42,8 @@ nlohmann::json to_json(const TrainingOutcome& outcome) {
                       {"checkpoints_written", outcome.checkpoints_written}};
   if (outcome.resumed_at_batch)
     json["resumed_at_batch"] = *outcome.resumed_at_batch;
+  if (outcome.cloning)
+    json["cloning"] = to_json(*outcome.cloning);
   return json;
 }
 
@@ -57,6 +59,8 @@ TrainingOutcome training_outcome_from_json(const nlohmann::json& json) {
   outcome.checkpoints_written = json.at("checkpoints_written").get<std::size_t>();
   if (json.contains("resumed_at_batch"))
     outcome.resumed_at_batch = json.at("resumed_at_batch").get<std::size_t>();
+  if (json.contains("cloning"))
+    outcome.cloning = cloning_report_from_json(json.at("cloning"));
   return outcome;
 }
 

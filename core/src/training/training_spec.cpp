@@ -8,11 +8,39 @@
 
 namespace gs {
 
+namespace {
+
+CloningSpec parse_cloning(const ConfigNode& teacher, const std::optional<ConfigNode>& settings) {
+  CloningSpec cloning;
+  cloning.teacher = teacher.as_string();
+  cloning.where = teacher;
+  if (!settings)
+    return cloning;
+  settings->allow_only({"iterations", "learning_rate", "initial_range"});
+  cloning.iterations = settings->get_size("iterations", cloning.iterations);
+  if (auto rate = settings->find("learning_rate")) {
+    cloning.learning_rate = rate->as_double();
+    if (!(cloning.learning_rate > 0.0))
+      rate->fail(fmt::format("expected a positive step size, found {}", cloning.learning_rate));
+  }
+  if (auto range = settings->find("initial_range")) {
+    cloning.initial_range = range->as_double();
+    if (!(cloning.initial_range >= 0.0)) {
+      range->fail(
+          fmt::format("expected a non-negative half-width, found {}", cloning.initial_range));
+    }
+  }
+  return cloning;
+}
+
+}  // namespace
+
 TrainingSpec parse_training(const ConfigNode& training, const std::string& budget,
                             const Experiment& experiment) {
   const std::vector<std::string> keys{
-      "description", "optimizer",    "settings", "scenarios", "episodes",         "evaluations",
-      "noise",       "failure_cost", "seed",     "budgets",   "checkpoint_every", "start"};
+      "description",      "optimizer", "settings",     "scenarios", "episodes",
+      "evaluations",      "noise",     "failure_cost", "seed",      "budgets",
+      "checkpoint_every", "start",     "teacher",      "cloning"};
   training.allow_only(keys);
   ConfigNode node = training;
   TrainingSpec spec;
@@ -82,8 +110,19 @@ TrainingSpec parse_training(const ConfigNode& training, const std::string& budge
   }
   if (auto seed = node.find("seed"))
     spec.seed = seed->as_uint64();
-  if (auto start = node.find("start"))
-    spec.start_configured = start->as_choice({"random", "configured"}) == "configured";
+  const std::string start =
+      node.find("start") ? node["start"].as_choice({"random", "configured", "cloned"}) : "random";
+  spec.start_configured = start == "configured";
+  const auto teacher = node.find("teacher");
+  const auto cloning = node.find("cloning");
+  if (start == "cloned") {
+    if (!teacher)
+      node.fail("start: cloned needs teacher: <a controller of this experiment>");
+    spec.cloning = parse_cloning(*teacher, cloning);
+  } else if (teacher || cloning) {
+    (teacher ? *teacher : *cloning)
+        .fail(fmt::format("is only read with start: cloned (start is '{}')", start));
+  }
   spec.checkpoint_every = node.get_size("checkpoint_every", spec.checkpoint_every);
   return spec;
 }
