@@ -112,6 +112,14 @@ design::DesignRequest make_request(const DesignOptions& options) {
     request.tau_c = tau_c;
   }
   request.nonlinear_response = options.response == "nonlinear";
+  if (!options.optimise.empty()) {
+    if (options.optimise_evaluations == 0) {
+      throw ConfigError("--optimise-evaluations 0: expected at least 1 evaluation at each point");
+    }
+    request.optimise =
+        design::LocalOptimisation{options.optimise, options.optimise_settings,
+                                  options.optimise_evaluations, options.optimise_seed};
+  }
   request.table_name = options.name;
   if (request.table_name.empty()) {
     request.table_name = std::string("designed_") + design::to_string(request.rule);
@@ -249,6 +257,11 @@ nlohmann::json design_report(const Experiment& experiment,
                            {"final_error", loop.check.final_error}}}});
       }
       p["loops"] = loops;
+      p["rule"] = designed.rule;
+      if (result.request.optimise) {
+        p["rule_cost"] = designed.rule_cost;
+        p["optimised_cost"] = designed.optimised_cost;
+      }
     }
     points.push_back(p);
   }
@@ -287,7 +300,7 @@ std::string local_designs_csv(const design::GainScheduleDesign& result) {
   std::string csv =
       csv_row({"setpoint", "measured", "input", "model", "gain", "time_constant", "dead_time",
                "fit_error", "tuning_dead_time", "kp", "tau_i", "tau_d", "check_overshoot_percent",
-               "check_settling_time", "check_final_error", "note"});
+               "check_settling_time", "check_final_error", "rule", "note"});
   for (const auto& designed : result.points) {
     for (const auto& loop : designed.loops) {
       csv += csv_row(
@@ -300,7 +313,7 @@ std::string local_designs_csv(const design::GainScheduleDesign& result) {
            fmt::format("{:.10g}", loop.written.tau_d),
            loop.check.ran ? fmt::format("{:.4g}", loop.check.overshoot_percent) : "",
            loop.check.ran ? fmt::format("{:.4g}", loop.check.settling_time) : "",
-           loop.check.ran ? fmt::format("{:.3g}", loop.check.final_error) : "",
+           loop.check.ran ? fmt::format("{:.3g}", loop.check.final_error) : "", designed.rule,
            loop.note + (loop.check.problem.empty() ? "" : " " + loop.check.problem)});
     }
   }
@@ -400,6 +413,15 @@ int design(const DesignOptions& options) {
                               loop.model.gain, loop.model.time_constant, loop.model.dead_time,
                               loop.written.kp, loop.written.tau_i, loop.written.tau_d,
                               loop.note.empty() ? "" : " *")
+                      .c_str());
+    }
+  }
+  for (const auto& designed : result.points) {
+    if (!std::isnan(designed.optimised_cost)) {
+      std::printf("%s\n",
+                  fmt::format("  {} = {:<6g} {}: check cost {:.6g} -> {:.6g}", request.schedule_on,
+                              designed.point.targets[result.setup.scheduled], designed.rule,
+                              designed.rule_cost, designed.optimised_cost)
                       .c_str());
     }
   }

@@ -1,10 +1,14 @@
 #pragma once
 // `gainsched design EXPERIMENT --controller NAME --schedule-on VAR --grid LO:HI:N [--at VAR=VALUE]
-//  [--rule R] [--tau-c T] [--response linear|nonlinear] [--name TABLE] [--out DIR] [--force]`:
+//  [--rule R] [--tau-c T] [--response linear|nonlinear] [--optimise OPTIMIZER
+//  [--optimise-settings YAML] [--optimise-evaluations N] [--optimise-seed S]] [--name TABLE]
+//  [--out DIR] [--force]`:
 // a gain_table controller designed from the model (gainsched/design/gain_schedule_design.hpp),
 // and `gainsched analyze operating-points EXPERIMENT` with the same options: the operating points
 // alone.
 
+#include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -19,6 +23,10 @@ struct DesignOptions {
   std::string rule = "simc-pi";
   std::string tau_c;  // empty: each loop's theta
   std::string response = "linear";
+  std::string optimise;  // empty: the rule's gains; else an optimizer plugin ("optimise locally")
+  std::string optimise_settings = "{}";
+  std::size_t optimise_evaluations = 200;
+  std::uint64_t optimise_seed = 0;
   std::string name;  // empty: designed_<rule>, dashes as underscores
   std::string out;   // empty: results/<experiment>/design-<name> (operating-points:
                      // analyze-operating-points)

@@ -245,6 +245,15 @@ int main(int argc, char** argv) {
       ->add_option("--response", design.response,
                    "Fit the models to the linear model's or the nonlinear plant's step response")
       ->check(CLI::IsMember({"linear", "nonlinear"}));
+  design_cmd->add_option("--optimise", design.optimise,
+                         "Then tune each point's gains with this optimizer plugin on the point's "
+                         "closed-loop check, from the rule's gains");
+  design_cmd->add_option("--optimise-settings", design.optimise_settings,
+                         "The optimizer's settings, YAML (default {})");
+  design_cmd->add_option("--optimise-evaluations", design.optimise_evaluations,
+                         "Evaluations at each point (default 200)");
+  design_cmd->add_option("--optimise-seed", design.optimise_seed,
+                         "Seed of the local optimisation (default 0)");
   design_cmd->add_option("--name", design.name,
                          "Name of the written controller (default designed_<rule>)");
   design_cmd->add_option("--out", design.out, "Output folder")->check(kFolder);

@@ -13,8 +13,11 @@
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/metrics.hpp"
+#include "gainsched/optimizer.hpp"
+#include "gainsched/plugin_loader.hpp"
 #include "gainsched/steady_state.hpp"
 #include "gainsched/trajectory.hpp"
+#include "training/checked_optimizer.hpp"
 
 namespace gs::design {
 namespace {
@@ -121,57 +124,82 @@ PidGains to_table(const PidGains& designed, const PidOptions& options, const Gai
   return written;
 }
 
+// A point's check: the nonlinear plant from the point's steady state and inputs, without noise
+// or warm-up, kCheckLeadSteps at the point, then the scheduled setpoint steps by `step`.
+struct PointCheck {
+  LoopSettings loop;
+  Scenario scenario;
+};
+
+PointCheck point_check(const Experiment& experiment, const GainScheduleDesign& design,
+                       const DesignedPoint& designed, double step) {
+  const OperatingPointSetup& setup = design.setup;
+  PointCheck check{experiment.loop(), {}};
+  check.loop.warmup_steps = 0;
+  check.loop.initial_inputs = designed.point.inputs;
+  check.loop.check_state_ranges = true;
+  check.scenario.name = "design check";
+  SubEpisode sub;
+  sub.steps = kCheckLeadSteps + design.request.check_steps;
+  sub.initial_state = designed.point.state;
+  const double value = designed.point.targets[setup.scheduled];
+  const auto& controlled = experiment.control_loop().controlled_states;
+  for (const std::size_t state : controlled) {
+    double at = designed.point.state[state];
+    for (std::size_t l = 0; l < setup.problem.controlled.size(); ++l) {
+      if (setup.problem.controlled[l] == state)
+        at = designed.point.targets[l];
+    }
+    sub.setpoints.emplace_back(at);
+  }
+  const std::size_t scheduled_state = setup.problem.controlled[setup.scheduled];
+  for (std::size_t i = 0; i < controlled.size(); ++i) {
+    if (controlled[i] == scheduled_state)
+      sub.setpoints[i] = StepSchedule({0, kCheckLeadSteps}, {value, value + step});
+  }
+  for (const double d : setup.problem.held.disturbances)
+    sub.disturbances.emplace_back(d);
+  check.scenario.sub_episodes.push_back(std::move(sub));
+  return check;
+}
+
+std::vector<PidGains> written_gains(const DesignedPoint& designed) {
+  std::vector<PidGains> gains;
+  for (const auto& loop : designed.loops)
+    gains.push_back(loop.written);
+  return gains;
+}
+
+// The one-breakpoint table of `gains` (per loop, as the table writes them) at the point.
+PluginPtr<Controller> point_table(const Experiment& experiment, const GainScheduleDesign& design,
+                                  const DesignedPoint& designed,
+                                  const std::vector<PidGains>& gains) {
+  std::vector<std::array<std::vector<double>, 3>> columns;
+  for (const auto& g : gains) {
+    columns.push_back(
+        {std::vector<double>{g.kp}, std::vector<double>{g.tau_i}, std::vector<double>{g.tau_d}});
+  }
+  const std::string text = table_settings(
+      design.setup, design.request.schedule_on, {designed.point.targets[design.setup.scheduled]},
+      columns, design.bounds, table_derivative_sign(design.setup, design.request.rule), "");
+  const ConfigNode settings = ConfigNode::parse(text, "designed table");
+  return experiment.loader().create_controller(
+      "gain_table", ControllerArgs{settings, experiment.plant(), experiment.control_loop()});
+}
+
 LoopCheck check_point(const Experiment& experiment, const GainScheduleDesign& design,
                       const DesignedPoint& designed, double step) {
   LoopCheck check;
   check.step = step;
-  const OperatingPointSetup& setup = design.setup;
-  std::vector<std::array<std::vector<double>, 3>> columns;
-  for (const auto& loop : designed.loops) {
-    columns.push_back({std::vector<double>{loop.written.kp},
-                       std::vector<double>{loop.written.tau_i},
-                       std::vector<double>{loop.written.tau_d}});
-  }
-  const double value = designed.point.targets[setup.scheduled];
-  const std::string text =
-      table_settings(setup, design.request.schedule_on, {value}, columns, design.bounds,
-                     table_derivative_sign(setup, design.request.rule), "");
   try {
-    const ConfigNode settings = ConfigNode::parse(text, "designed table");
+    const PointCheck setup = point_check(experiment, design, designed, step);
     const Plant& plant = experiment.plant();
-    auto controller = experiment.loader().create_controller(
-        "gain_table", ControllerArgs{settings, plant, experiment.control_loop()});
-    LoopSettings loop = experiment.loop();
-    loop.warmup_steps = 0;
-    loop.initial_inputs = designed.point.inputs;
-    loop.check_state_ranges = true;
-    Scenario scenario;
-    scenario.name = "design check";
-    SubEpisode sub;
-    sub.steps = kCheckLeadSteps + design.request.check_steps;
-    sub.initial_state = designed.point.state;
-    const auto& controlled = experiment.control_loop().controlled_states;
-    for (const std::size_t state : controlled) {
-      double at = designed.point.state[state];
-      for (std::size_t l = 0; l < setup.problem.controlled.size(); ++l) {
-        if (setup.problem.controlled[l] == state)
-          at = designed.point.targets[l];
-      }
-      sub.setpoints.emplace_back(at);
-    }
-    const std::size_t scheduled_state = setup.problem.controlled[setup.scheduled];
-    for (std::size_t i = 0; i < controlled.size(); ++i) {
-      if (controlled[i] == scheduled_state) {
-        sub.setpoints[i] = StepSchedule({0, kCheckLeadSteps}, {value, value + step});
-      }
-    }
-    for (const double d : setup.problem.held.disturbances)
-      sub.disturbances.emplace_back(d);
-    scenario.sub_episodes.push_back(std::move(sub));
-    ClosedLoop closed(plant, loop, experiment.integrator(), std::move(controller));
+    ClosedLoop closed(plant, setup.loop, experiment.integrator(),
+                      point_table(experiment, design, designed, written_gains(designed)));
     Trajectory trajectory(closed.trajectory_columns());
-    closed.run(scenario, 0, false, &trajectory);
-    const TrajectoryMetrics metrics = compute_metrics(trajectory, loop, plant, scenario);
+    closed.run(setup.scenario, 0, false, &trajectory);
+    const TrajectoryMetrics metrics =
+        compute_metrics(trajectory, setup.loop, plant, setup.scenario);
     for (const StepMetrics& m : metrics.steps) {
       if (m.controlled == design.request.schedule_on && m.start_step == kCheckLeadSteps) {
         check.ran = true;
@@ -186,6 +214,78 @@ LoopCheck check_point(const Experiment& experiment, const GainScheduleDesign& de
     check.problem = e.what();
   }
   return check;
+}
+
+// The cost of an integration that fails: far above any loop's, and finite for the optimizer.
+constexpr double kFailedCheckCost = 1e6;
+
+// "Optimise locally": the point's gains tuned on its check by the request's optimizer, from the
+// rule's gains; the optimised gains replace the written ones when they cost less.
+void optimise_point(const Experiment& experiment, const GainScheduleDesign& design,
+                    DesignedPoint& designed, double step) {
+  const LocalOptimisation& settings = *design.request.optimise;
+  const PointCheck check = point_check(experiment, design, designed, step);
+  const std::size_t loops = designed.loops.size();
+  ParameterSpace space;
+  for (std::size_t l = 0; l < loops; ++l) {
+    for (std::size_t g = 0; g < kPidGainNames.size(); ++g) {
+      space.names.push_back(fmt::format("{}_{}", kPidGainNames[g], designed.loops[l].measured));
+      space.lower.push_back(design.bounds[l][g][0]);
+      space.upper.push_back(design.bounds[l][g][1]);
+    }
+  }
+  const auto to_gains = [loops](const Candidate& c) {
+    std::vector<PidGains> gains(loops);
+    for (std::size_t l = 0; l < loops; ++l)
+      gains[l] = PidGains{c[3 * l], c[3 * l + 1], c[3 * l + 2]};
+    return gains;
+  };
+  Candidate start;
+  for (const auto& g : written_gains(designed)) {
+    start.push_back(g.kp);
+    start.push_back(g.tau_i);
+    start.push_back(g.tau_d);
+  }
+  // The cost of each candidate on one closed loop whose table is replaced candidate by candidate.
+  const auto cost = [&](const Candidate& candidate) {
+    try {
+      ClosedLoop closed(experiment.plant(), check.loop, experiment.integrator(),
+                        point_table(experiment, design, designed, to_gains(candidate)));
+      return closed.total_cost(check.scenario, 0, false);
+    } catch (const IntegrationError&) {
+      return kFailedCheckCost;
+    }
+  };
+  designed.rule_cost = cost(start);
+  PluginPtr<Optimizer> plugin;
+  try {
+    plugin = experiment.loader().create_optimizer(
+        settings.optimizer,
+        OptimizerArgs{ConfigNode::parse(settings.settings, "--optimise-settings")});
+  } catch (const PluginFailure&) {
+    throw;
+  } catch (const PluginError& e) {
+    throw ConfigError(fmt::format("--optimise {}: {}", settings.optimizer, e.what()));
+  }
+  CheckedOptimizer optimizer(std::move(plugin), space, settings.evaluations, false, {start});
+  optimizer.start(settings.seed);
+  while (!optimizer.finished()) {
+    const std::vector<Candidate> batch = optimizer.ask();
+    std::vector<double> costs;
+    for (const auto& candidate : batch)
+      costs.push_back(cost(candidate));
+    optimizer.tell(batch, costs);
+  }
+  designed.optimised_cost = optimizer.best_cost();
+  designed.rule =
+      fmt::format("{}, optimised by {}", to_string(design.request.rule), optimizer.name());
+  if (designed.optimised_cost < designed.rule_cost) {
+    const std::vector<PidGains> best = to_gains(optimizer.best_candidate());
+    for (std::size_t l = 0; l < loops; ++l)
+      designed.loops[l].written = best[l];
+  } else {
+    designed.optimised_cost = designed.rule_cost;
+  }
 }
 
 }  // namespace
@@ -358,16 +458,11 @@ GainScheduleDesign design_gain_schedule(const Experiment& experiment,
       }
       designed.loops.push_back(std::move(loop));
     }
-    if (usable) {
+    if (usable)
       design.breakpoints.push_back(request.grid[p]);
-      for (std::size_t l = 0; l < loops; ++l) {
-        columns[l][0].push_back(designed.loops[l].written.kp);
-        columns[l][1].push_back(designed.loops[l].written.tau_i);
-        columns[l][2].push_back(designed.loops[l].written.tau_d);
-      }
-    } else {
+    else
       designed.loops.clear();
-    }
+    designed.rule = to_string(request.rule);
     design.points.push_back(std::move(designed));
   }
   if (design.breakpoints.empty()) {
@@ -390,8 +485,15 @@ GainScheduleDesign design_gain_schedule(const Experiment& experiment,
       spacing = std::max(1.0, std::abs(grid[0])) * 0.1;
     else
       spacing = p + 1 < grid.size() ? grid[p + 1] - grid[p] : grid[p - 1] - grid[p];
+    if (request.optimise)
+      optimise_point(experiment, design, designed, request.check_step * spacing);
     designed.loops[setup.scheduled].check =
         check_point(experiment, design, designed, request.check_step * spacing);
+    for (std::size_t l = 0; l < loops; ++l) {
+      columns[l][0].push_back(designed.loops[l].written.kp);
+      columns[l][1].push_back(designed.loops[l].written.tau_i);
+      columns[l][2].push_back(designed.loops[l].written.tau_d);
+    }
   }
   const std::string table =
       table_settings(setup, request.schedule_on, design.breakpoints, columns, design.bounds,

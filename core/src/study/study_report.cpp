@@ -138,6 +138,8 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
                            {"failed_evaluations", policy.training.failures},
                            {"seconds", policy.training.seconds},
                            {"threads", policy.training.threads}});
+      if (policy.training.cloning)
+        trainings.back()["cloning"] = to_json(*policy.training.cloning);
     }
   }
   write_file_atomically(path_inside(out, "learning_curves.csv"), curves);
@@ -172,8 +174,9 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
   nlohmann::json bounds = nlohmann::json::object();
   std::string bound_table;
   if (!result.optimal_bound_costs.empty()) {
-    bound_table = "| controller | scenario | median test reward | optimal bound | gap |\n"
-                  "|---|---|---|---|---|\n";
+    bound_table =
+        "| controller | scenario | median test reward | optimal bound | gap |\n"
+        "|---|---|---|---|---|\n";
     for (std::size_t i = 0; i < plan.test_scenarios.size(); ++i) {
       const std::string& s = plan.test_scenarios[i];
       const double bound = -result.optimal_bound_costs[i];
@@ -252,6 +255,22 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
         fmt::format("| {} | {} | {:.6g} | {} | {:.1f} |\n", t["controller"].get<std::string>(),
                     t["seed"].get<std::uint64_t>(), t["best_cost"].get<double>(),
                     t["evaluations"].get<std::size_t>(), t["seconds"].get<double>());
+  }
+  std::string cloned;
+  for (const auto& t : trainings) {
+    if (!t.contains("cloning"))
+      continue;
+    const CloningReport report = cloning_report_from_json(t["cloning"]);
+    cloned += fmt::format("| {} | {} | {} | {} | {:.3g} | {:.3g} |\n",
+                          t["controller"].get<std::string>(), t["seed"].get<std::uint64_t>(),
+                          report.teacher, report.samples, report.worst_rms(), report.worst_max());
+  }
+  if (!cloned.empty()) {
+    markdown +=
+        "\nBehavioural cloning (the start's gains against the teacher's along its trajectories, "
+        "relative to each gain's range; the worst gain):\n\n"
+        "| controller | seed | teacher | steps | rms | max |\n|---|---|---|---|---|---|\n" +
+        cloned;
   }
   if (!plots.empty()) {
     markdown += "\nPlots:\n\n";

@@ -11,6 +11,8 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -30,6 +32,17 @@ class Experiment;
 
 namespace gs::design {
 
+/// The "optimise locally" rule: after the tuning rule, every loop's gains at a point are tuned
+/// together by an optimizer plugin on that point's closed-loop check (the step scenario below,
+/// without noise, costed by the loop's own cost), starting from the rule's gains, within the
+/// table's bounds.
+struct LocalOptimisation {
+  std::string optimizer;          ///< plugin name or path
+  std::string settings = "{}";    ///< its settings, YAML
+  std::size_t evaluations = 200;  ///< the budget at each point
+  std::uint64_t seed = 0;
+};
+
 struct DesignRequest {
   std::string controller;    ///< the experiment's controller giving the pairing and conventions
   std::string schedule_on;   ///< a controlled variable: the setpoint the table is scheduled on
@@ -43,6 +56,7 @@ struct DesignRequest {
   /// span for a one-point grid, of max(1, |value|) then).
   double check_step = 0.5;
   std::size_t check_steps = 80;  ///< control steps of each check after the setpoint step
+  std::optional<LocalOptimisation> optimise;
 };
 
 /// Everything the operating-point search needs, resolved against the experiment.
@@ -93,6 +107,11 @@ struct DesignedPoint {
   Eigen::MatrixXd steady_state_gain;
   Eigen::MatrixXd integrating_rate;
   std::vector<LoopDesign> loops;  ///< empty when the point was not found
+  /// What gave the point's gains: the rule ("simc-pi"), or "simc-pi, optimised by de".
+  std::string rule;
+  /// With `optimise`: the check's cost with the rule's gains and with the optimised ones.
+  double rule_cost = std::numeric_limits<double>::quiet_NaN();
+  double optimised_cost = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct GainScheduleDesign {

@@ -1,0 +1,53 @@
+// The "optimise locally" rule: each point's gains tuned by an optimizer plugin on the point's
+// closed-loop check, starting from the tuning rule's gains.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "design_request.hpp"
+#include "gainsched/design/gain_schedule_design.hpp"
+#include "gainsched/experiment.hpp"
+
+namespace gs::design {
+namespace {
+
+// The first-order plant behind three steps of dead time (K = 1, tau = 0.5 s, dt = 0.1 s), one
+// breakpoint at x = 1, SIMC PI then DE on the check (10 steps at the point, then a step).
+GainScheduleDesign optimised_design(std::uint64_t seed) {
+  const auto experiment =
+      Experiment::load(GAINSCHED_SOURCE_DIR "/examples/first_order/dead_time.yaml");
+  DesignRequest request = make_request("static_pid", "x", {1.0});
+  request.optimise = LocalOptimisation{"de", "{popsize: 5, maxiter: 20, tol: 0}", 200, seed};
+  return design_gain_schedule(*experiment, request);
+}
+
+TEST(LocalOptimisation, BeatsSimcOnItsOwnCheckAndDependsOnTheSeedAlone) {
+  const GainScheduleDesign design = optimised_design(7);
+  ASSERT_EQ(design.points.size(), 1u);
+  const DesignedPoint& point = design.points[0];
+  EXPECT_EQ(point.rule, "simc-pi, optimised by de");
+  // SIMC's gains are still the rule's (kp = tau / (K (tau_c + theta)) = 0.5 / 0.7) and DE's
+  // first candidate; what DE finds costs less on the same check.
+  EXPECT_NEAR(point.loops[0].designed.kp, 0.5 / 0.7, 1e-9);
+  ASSERT_TRUE(std::isfinite(point.rule_cost));
+  EXPECT_LT(point.optimised_cost, 0.9 * point.rule_cost);
+  EXPECT_NE(point.loops[0].written.kp, point.loops[0].designed.kp);
+  // The table holds the optimised gains.
+  EXPECT_NE(design.table_yaml.find(fmt::format("kp: [{}]", point.loops[0].written.kp)),
+            std::string::npos)
+      << design.table_yaml;
+
+  const GainScheduleDesign again = optimised_design(7);
+  EXPECT_EQ(again.points[0].optimised_cost, point.optimised_cost);
+  EXPECT_EQ(again.points[0].loops[0].written.kp, point.loops[0].written.kp);
+  EXPECT_EQ(again.points[0].loops[0].written.tau_i, point.loops[0].written.tau_i);
+  EXPECT_EQ(again.points[0].loops[0].written.tau_d, point.loops[0].written.tau_d);
+}
+
+}  // namespace
+}  // namespace gs::design
