@@ -9,7 +9,7 @@
 # or below THRESHOLD ("never" when it is not within the budget), written to
 # OUT/evaluations_to_threshold.csv and summarised per controller (median, range, seeds that
 # reached it); OUT/median_curves.csv is the median over seeds of the best cost against the
-# evaluations, and OUT/learning_curves.png its plot (with gnuplot).
+# evaluations, and OUT/learning_curves.png its plot (with gnuplot, when installed).
 set -euo pipefail
 if [ $# -ne 3 ]; then
   echo "usage: $0 LEARNING_CURVES_CSV THRESHOLD OUT_DIR" >&2
@@ -77,5 +77,6 @@ set grid
 set yrange [4.5:10]
 plot $plots, $threshold with lines dashtype 2 title 'threshold $threshold'
 EOF
+  rm -f "$out"/median_*.dat
   echo "figure: $out/learning_curves.png"
 fi
