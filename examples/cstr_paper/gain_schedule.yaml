@@ -91,6 +91,8 @@ controllers:
       evaluations: 4530
       budgets:
         quick: {settings: {iterations: 10}, evaluations: 330, episodes: 1}
+        # The cloned start alone (one evaluation), with the full training's clone and fit error.
+        clone: {settings: {random_candidates: 1, particles: 1, iterations: 1}, evaluations: 1}
 
 simulate:
   controller: designed_simc_pi
