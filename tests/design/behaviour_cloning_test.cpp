@@ -93,7 +93,9 @@ TEST(BehaviourCloning, AConstantTeacherIsClonedToAThousandthOfTheBounds) {
   EXPECT_EQ(clone_teacher(*experiment, "cirl_cloned", spec).parameters, cloned.parameters);
 }
 
-std::string refusal(const std::string& training) {
+// What loading refuses of a `student` controller of `plugin` with `training` (after its
+// optimizer and scenarios), next to a pid and an mlp.
+std::string refusal(const std::string& training, const std::string& plugin = "cirl") {
   try {
     Experiment::parse(R"(preset: paper
 controllers:
@@ -105,7 +107,7 @@ controllers:
   pure_rl:
     plugin: mlp
   student:
-    plugin: cirl
+    plugin: )" + plugin + R"(
     training:
       optimizer: random_search
       scenarios: [training]
@@ -148,29 +150,10 @@ TEST(BehaviourCloning, AStudentCannotTeachItselfNorCloneWithoutStartCloned) {
 }
 
 TEST(BehaviourCloning, AStudentWithoutANetworkOfGainsIsRefused) {
-  try {
-    Experiment::parse(R"(preset: paper
-controllers:
-  static_pid:
-    plugin: pid
-    settings:
-      )" + testing::kReferencePidLoops +
-                          R"(
-  pure_rl:
-    plugin: mlp
-    training:
-      optimizer: random_search
-      scenarios: [training]
-      start: cloned
-      teacher: static_pid
-)",
-                      "refusal.yaml");
-    FAIL() << "accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("refusal.yaml:13:16: controllers.pure_rl.training.teacher: "
-                                    "start: cloned needs a controller whose network outputs PID "
-                                    "gains (plugin cirl); 'pure_rl' (plugin 'mlp') is not one"));
-  }
+  EXPECT_THAT(refusal("      start: cloned\n      teacher: static_pid\n", "mlp"),
+              HasSubstr("refusal.yaml:15:16: controllers.student.training.teacher: start: cloned "
+                        "needs a controller whose network outputs PID gains (plugin cirl); "
+                        "'student' (plugin 'mlp') is not one"));
 }
 
 }  // namespace

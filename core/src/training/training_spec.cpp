@@ -113,11 +113,12 @@ TrainingSpec parse_training(const ConfigNode& training, const std::string& budge
   const std::string start =
       node.find("start") ? node["start"].as_choice({"random", "configured", "cloned"}) : "random";
   spec.start_configured = start == "configured";
-  const auto teacher = node.find("teacher");
-  const auto cloning = node.find("cloning");
+  // Not budget settings (a budget takes neither): read where they are written.
+  const auto teacher = training.find("teacher");
+  const auto cloning = training.find("cloning");
   if (start == "cloned") {
     if (!teacher)
-      node.fail("start: cloned needs teacher: <a controller of this experiment>");
+      training.fail("start: cloned needs teacher: <a controller of this experiment>");
     spec.cloning = parse_cloning(*teacher, cloning);
   } else if (teacher || cloning) {
     (teacher ? *teacher : *cloning)
