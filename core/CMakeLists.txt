@@ -23,6 +23,7 @@ add_library(gainsched SHARED
   src/own_solver_plant.cpp
   src/plant_derivatives.cpp
   src/controller.cpp
+  src/controller_statistics.cpp
   src/optimizer.cpp
   src/history.cpp
   src/random.cpp

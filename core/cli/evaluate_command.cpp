@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "gainsched/atomic_file.hpp"
 #include "gainsched/closed_loop.hpp"
+#include "gainsched/controller_statistics.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/limits.hpp"
@@ -69,7 +70,7 @@ int evaluate(const EvaluateOptions& options) {
   const double stddev = rollouts_run.stddev;
 
   trajectory.write_csv(path_inside(out, "trajectory.csv"));
-  const nlohmann::json summary{
+  nlohmann::json summary{
       {"gainsched_version", kVersion},
       {"experiment", experiment->name()},
       {"controller", options.controller},
@@ -88,6 +89,9 @@ int evaluate(const EvaluateOptions& options) {
       {"reward_min", rollouts_run.min},
       {"reward_max", rollouts_run.max},
       {"scenarios", {{scenario_name, {{"total_cost", -mean}, {"reward", mean}}}}}};
+  // Every rollout's steps: reset() between rollouts leaves a controller's statistics alone.
+  if (const nlohmann::json statistics = loop.controller().statistics(); !statistics.empty())
+    summary["controller_statistics"] = summarize_statistics(statistics);
   write_file_atomically(path_inside(out, "summary.json"), summary.dump(2) + "\n");
   std::printf("%s\n", fmt::format("{} on {} ({} rep(s), noise {}): reward {:.6g} +- {:.2g} (min "
                                   "{:.6g}, max {:.6g})",

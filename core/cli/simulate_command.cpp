@@ -12,6 +12,7 @@
 
 #include "gainsched/atomic_file.hpp"
 #include "gainsched/closed_loop.hpp"
+#include "gainsched/controller_statistics.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/output_path.hpp"
@@ -72,7 +73,7 @@ int simulate(const SimulateOptions& options) {
       {"scenarios",
        {{scenario_name, {{"total_cost", result.total_cost}, {"reward", -result.total_cost}}}}}};
   if (const nlohmann::json statistics = loop.controller().statistics(); !statistics.empty())
-    summary["controller_statistics"] = statistics;
+    summary["controller_statistics"] = summarize_statistics(statistics);
   write_file_atomically(path_inside(out, "summary.json"), summary.dump(2) + "\n");
 
   std::printf("%s\n",

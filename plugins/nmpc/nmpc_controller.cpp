@@ -175,24 +175,17 @@ class NmpcController final : public Controller {
       throw ConfigError(fmt::format("nmpc has no tunable parameters, got {}", values.size()));
   }
 
+  // Counts, and the solve times as a sample (gainsched/controller_statistics.hpp): the summaries
+  // merge them over rollouts and threads and show the sample's median, 95th percentile and max.
   nlohmann::json statistics() const override {
-    std::vector<double> sorted = solve_seconds_;
-    std::sort(sorted.begin(), sorted.end());
-    const auto quantile = [&](double q) {
-      if (sorted.empty())
-        return 0.0;
-      const auto at = static_cast<std::size_t>(std::ceil(q * static_cast<double>(sorted.size())));
-      return 1e3 * sorted[std::min(sorted.size() - 1, at == 0 ? 0 : at - 1)];
-    };
-    const std::size_t failures = sorted.size() - status_counts_[0];
-    return {{"solves", sorted.size()},
-            {"failures", failures},
-            {"iteration_limit", status_counts_[1]},
-            {"time_limit", status_counts_[2]},
-            {"solver_failed", status_counts_[3]},
-            {"iterations", iterations_},
-            {"solve_time_ms",
-             {{"median", quantile(0.5)}, {"p95", quantile(0.95)}, {"max", quantile(1.0)}}}};
+    std::vector<double> milliseconds(solve_seconds_.size());
+    std::transform(solve_seconds_.begin(), solve_seconds_.end(), milliseconds.begin(),
+                   [](double seconds) { return 1e3 * seconds; });
+    const std::size_t failures = solve_seconds_.size() - status_counts_[0];
+    return {{"solves", solve_seconds_.size()},      {"failures", failures},
+            {"iteration_limit", status_counts_[1]}, {"time_limit", status_counts_[2]},
+            {"solver_failed", status_counts_[3]},   {"iterations", iterations_},
+            {"solve_time_ms", milliseconds}};
   }
 
  private:

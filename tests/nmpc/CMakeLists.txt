@@ -1,2 +1,3 @@
 gainsched_add_test(nmpc_test SOURCES nmpc_test.cpp)
 gainsched_add_test(optimal_bound_test SOURCES optimal_bound_test.cpp)
+gainsched_add_test(solve_statistics_test SOURCES solve_statistics_test.cpp)

@@ -68,6 +68,8 @@ struct StudyEvaluation {
   double mean_reward = 0.0;
   Trajectory first_rollout;  ///< rep 0
   std::size_t failed_reps = 0;
+  /// Controller::statistics() over the rollouts (counts and samples, controller_statistics.hpp).
+  nlohmann::json controller_statistics = nlohmann::json::object();
 };
 
 struct StudyResult {

@@ -51,6 +51,7 @@ EvaluatedPair evaluate_pair(ClosedLoop& loop, const StudyPlan& plan, const Study
                                        policy.seed_index, scenario.name, rep, e.what()));
     }
   }
+  evaluation.controller_statistics = loop.controller().statistics();
   evaluation.mean_reward =
       evaluation.rewards.empty()
           ? std::nan("")
@@ -65,6 +66,7 @@ nlohmann::json to_json(const EvaluatedPair& pair) {
   return {{"rewards", exact_json(std::span<const double>(e.rewards))},
           {"mean_reward", exact_json(e.mean_reward)},
           {"failed_reps", e.failed_reps},
+          {"controller_statistics", e.controller_statistics},
           {"columns", e.first_rollout.columns()},
           {"first_rollout", exact_json(std::span<const double>(e.first_rollout.values()))},
           {"notes", pair.notes}};
@@ -80,6 +82,7 @@ EvaluatedPair pair_from_json(const nlohmann::json& json, const StudyPolicy& poli
   e.rewards = exact_doubles(json.at("rewards"), "rewards");
   e.mean_reward = exact_double(json.at("mean_reward"), "mean_reward");
   e.failed_reps = json.at("failed_reps").get<std::size_t>();
+  e.controller_statistics = json.at("controller_statistics");
   e.first_rollout = Trajectory(json.at("columns").get<std::vector<std::string>>(),
                                exact_doubles(json.at("first_rollout"), "first_rollout"));
   pair.notes = json.at("notes").get<std::vector<std::string>>();

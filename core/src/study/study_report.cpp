@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "gainsched/atomic_file.hpp"
+#include "gainsched/controller_statistics.hpp"
 #include "gainsched/csv.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/metrics.hpp"
@@ -103,6 +104,61 @@ nlohmann::json write_metrics(const Experiment& experiment, const StudyResult& re
   return medians;
 }
 
+/// Per controller and test scenario, the statistics of its controllers (nmpc: solves, failures,
+/// solve times) merged over seeds in the evaluations' order, as summaries show them; empty ones
+/// left out.
+nlohmann::json merged_controller_statistics(const StudyResult& result) {
+  nlohmann::json merged = nlohmann::json::object();
+  for (const auto& e : result.evaluations) {
+    if (!e.controller_statistics.empty())
+      merge_statistics(merged[e.controller][e.scenario], e.controller_statistics);
+  }
+  for (auto& [controller, scenarios] : merged.items()) {
+    for (auto& [scenario, statistics] : scenarios.items())
+      statistics = summarize_statistics(statistics);
+  }
+  return merged;
+}
+
+std::string statistic_cell(const nlohmann::json& value) {
+  if (value.is_object()) {
+    return fmt::format("{} / {} / {}", number(value.at("median").get<double>()),
+                       number(value.at("p95").get<double>()),
+                       number(value.at("max").get<double>()));
+  }
+  return value.is_number() ? value.dump() : std::string("n/a");
+}
+
+/// The merged statistics as a table, a row per controller and scenario in the plan's order; the
+/// columns those of the first row (samples as median / p95 / max).
+std::string statistics_table(const StudyPlan& plan, const nlohmann::json& statistics) {
+  if (statistics.empty())
+    return {};
+  const nlohmann::json& first = statistics.begin().value().begin().value();
+  std::string table = "| controller | scenario |";
+  std::string rule = "|---|---|";
+  for (const auto& [name, value] : first.items()) {
+    table += value.is_object() ? fmt::format(" {} (median / p95 / max) |", name)
+                               : fmt::format(" {} |", name);
+    rule += "---|";
+  }
+  table += "\n" + rule + "\n";
+  for (const auto& controller : plan.controllers) {
+    for (const auto& scenario : plan.test_scenarios) {
+      if (!statistics.contains(controller) || !statistics.at(controller).contains(scenario))
+        continue;
+      const nlohmann::json& values = statistics.at(controller).at(scenario);
+      table += fmt::format("| {} | {} |", controller, scenario);
+      for (const auto& [name, value] : first.items()) {
+        table += fmt::format(
+            " {} |", values.contains(name) ? statistic_cell(values.at(name)) : std::string("n/a"));
+      }
+      table += "\n";
+    }
+  }
+  return table;
+}
+
 }  // namespace
 
 void write_study(const Experiment& experiment, const StudyResult& result, const fs::path& out,
@@ -172,8 +228,9 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
   nlohmann::json bounds = nlohmann::json::object();
   std::string bound_table;
   if (!result.optimal_bound_costs.empty()) {
-    bound_table = "| controller | scenario | median test reward | optimal bound | gap |\n"
-                  "|---|---|---|---|---|\n";
+    bound_table =
+        "| controller | scenario | median test reward | optimal bound | gap |\n"
+        "|---|---|---|---|---|\n";
     for (std::size_t i = 0; i < plan.test_scenarios.size(); ++i) {
       const std::string& s = plan.test_scenarios[i];
       const double bound = -result.optimal_bound_costs[i];
@@ -195,6 +252,8 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
     }
   }
 
+  const nlohmann::json controller_statistics = merged_controller_statistics(result);
+
   std::string problem;
   const auto plots = detail::write_plots(experiment, result, out, problem);
   if (!problem.empty())
@@ -212,6 +271,13 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
         "whole scenario known, noise off; the gap is the bound's reward minus the median test "
         "reward):\n\n" +
         bound_table + "\n";
+  }
+  if (const std::string statistics = statistics_table(plan, controller_statistics);
+      !statistics.empty()) {
+    markdown +=
+        "Controller statistics over every test rollout of every seed (nmpc: solves, failed "
+        "solves by kind, solver iterations, solve times in ms):\n\n" +
+        statistics + "\n";
   }
   if (!metrics.empty()) {
     // Column names from the first entry: every controller has the same loops and inputs.
@@ -279,6 +345,7 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
                          {"test_reward", rewards},
                          {"optimal_bound", bounds},
                          {"metrics_median", metrics},
+                         {"controller_statistics", controller_statistics},
                          {"training", trainings},
                          {"wall_seconds", result.seconds}};
   write_file_atomically(path_inside(out, "summary.json"), summary.dump(2) + "\n");
