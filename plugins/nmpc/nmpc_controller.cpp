@@ -72,6 +72,11 @@ NmpcOptions read_options(const ControllerArgs& args) {
     throw ConfigError("nmpc needs the loop's settings and integrator (made outside an experiment)");
   const LoopSettings& loop = *args.loop_settings;
   const Plant& plant = args.plant;
+  try {
+    refuse_without_derivatives(plant);
+  } catch (const ConfigError& e) {
+    s.fail(fmt::format("nmpc cannot predict this plant: {}", e.what()));
+  }
   if (std::any_of(loop.input_delay.begin(), loop.input_delay.end(),
                   [](std::size_t d) { return d > 0; })) {
     s.fail("nmpc does not model loop.input_delay: its predictions would ignore the dead time");

@@ -1,3 +1,8 @@
 gainsched_add_test(nmpc_test SOURCES nmpc_test.cpp)
 gainsched_add_test(optimal_bound_test SOURCES optimal_bound_test.cpp)
 gainsched_add_test(solve_statistics_test SOURCES solve_statistics_test.cpp)
+# The Co-Simulation test FMU comes from tests/fmu/models (added before this folder).
+gainsched_add_test(derivative_refusal_test SOURCES derivative_refusal_test.cpp)
+target_compile_definitions(derivative_refusal_test PRIVATE
+  GAINSCHED_TEST_FMU_DIR="${GAINSCHED_TEST_FMU_DIR}")
+add_dependencies(derivative_refusal_test co_simulation_only_fmu)

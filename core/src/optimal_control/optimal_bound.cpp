@@ -76,14 +76,25 @@ std::vector<double> solve_sub_episode(const Experiment& experiment, const SubEpi
 
 }  // namespace
 
-OptimalBound optimal_bound(const Experiment& experiment, const Scenario& scenario,
-                           const OptimalBoundSettings& settings) {
+void check_optimal_bound_problem(const Experiment& experiment) {
   const LoopSettings& loop = experiment.loop();
   if (std::any_of(loop.input_delay.begin(), loop.input_delay.end(),
                   [](std::size_t d) { return d > 0; })) {
     throw ConfigError(
         "analyze optimal does not model loop.input_delay: the bound would ignore the dead time");
   }
+  try {
+    refuse_without_derivatives(experiment.plant());
+  } catch (const ConfigError& e) {
+    throw ConfigError(fmt::format("the optimal bound cannot be computed for plant '{}': {}",
+                                  experiment.plant_plugin(), e.what()));
+  }
+}
+
+OptimalBound optimal_bound(const Experiment& experiment, const Scenario& scenario,
+                           const OptimalBoundSettings& settings) {
+  check_optimal_bound_problem(experiment);
+  const LoopSettings& loop = experiment.loop();
   OptimalBound bound{
       {experiment.plant().input_count(), {}}, Trajectory(std::vector<std::string>{}), {}, {}};
   for (std::size_t i = 0; i < scenario.sub_episodes.size(); ++i) {

@@ -11,6 +11,7 @@
 #include <IpTNLP.hpp>
 
 #include "gainsched/error.hpp"
+#include "gainsched/own_solver_plant.hpp"
 #include "variational_system.hpp"
 
 namespace gs {
@@ -45,6 +46,15 @@ constexpr double kNoBound = 1e20;
 
 }  // namespace
 
+void refuse_without_derivatives(const Plant& model) {
+  if (const std::string reason = missing_derivatives_reason(model); !reason.empty()) {
+    throw ConfigError(
+        fmt::format("multiple shooting needs the plant's derivatives (the variational equations "
+                    "of every shooting interval use df/dx and df/du), and this plant has none: {}",
+                    reason));
+  }
+}
+
 struct ShootingSolver::Impl final : public Ipopt::TNLP {
   Impl(const Plant& model, ShootingSettings s)
       : settings(std::move(s)),
@@ -54,6 +64,8 @@ struct ShootingSolver::Impl final : public Ipopt::TNLP {
         m(model.input_count()),
         N(settings.horizon),
         M(settings.control_horizon == 0 ? settings.horizon : settings.control_horizon) {
+    // Checked before anything asks the plant for a derivative: an own-solver plant answers NaN.
+    refuse_without_derivatives(model);
     if (N == 0)
       throw ConfigError("the horizon must be at least 1 control interval");
     if (M > N) {

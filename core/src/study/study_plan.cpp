@@ -6,14 +6,14 @@
 #include "gainsched/error.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/limits.hpp"
+#include "gainsched/optimal_control/optimal_bound.hpp"
 #include "gainsched/study.hpp"
 
 namespace gs {
 
 StudyPlan parse_study_plan(const ConfigNode& node, const Experiment& experiment) {
-  node.allow_only(
-      {"description", "controllers", "test_scenarios", "seeds", "reps", "noise", "seed",
-       "optimal_bound"});
+  node.allow_only({"description", "controllers", "test_scenarios", "seeds", "reps", "noise", "seed",
+                   "optimal_bound"});
   StudyPlan plan;
   if (auto controllers = node.find("controllers")) {
     plan.controllers = controllers->as_distinct_strings();
@@ -61,6 +61,13 @@ StudyPlan parse_study_plan(const ConfigNode& node, const Experiment& experiment)
   }
   plan.noise = node.get_bool("noise", true);
   plan.optimal_bound = node.get_bool("optimal_bound", false);
+  if (plan.optimal_bound) {
+    try {
+      check_optimal_bound_problem(experiment);
+    } catch (const ConfigError& e) {
+      node["optimal_bound"].fail(e.what());
+    }
+  }
   if (auto seed = node.find("seed"))
     plan.seed = seed->as_uint64();
   check_study_limits(plan, fmt::format("{}: {}", node.location(), node.path()));

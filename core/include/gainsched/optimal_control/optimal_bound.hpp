@@ -34,8 +34,13 @@ struct OptimalBound {
   std::vector<SolveOutcome> solves;  ///< one per sub-episode
 };
 
-/// ConfigError when the loop has input dead time (not modelled); gs::Error naming the
-/// sub-episode and Ipopt's status when a sub-episode's problem is not solved.
+/// ConfigError when the experiment's bound cannot be computed at all: the loop has input dead
+/// time (not modelled), or the plant has no derivatives (a plant with its own solver). What
+/// optimal_bound() checks first, for callers that refuse before they start.
+void check_optimal_bound_problem(const Experiment& experiment);
+
+/// ConfigError as check_optimal_bound_problem(); gs::Error naming the sub-episode and Ipopt's
+/// status when a sub-episode's problem is not solved.
 OptimalBound optimal_bound(const Experiment& experiment, const Scenario& scenario,
                            const OptimalBoundSettings& settings = {});
 

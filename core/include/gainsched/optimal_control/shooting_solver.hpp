@@ -58,9 +58,15 @@ struct SolveOutcome {
   std::string message;  ///< Ipopt's return status, or the exception that ended the solve
 };
 
+/// ConfigError, with the plant's reason, when `model` has no derivatives (a plant with its own
+/// solver, own_solver_plant.hpp): what ShootingSolver checks first, for callers that refuse
+/// such a plant before they make one.
+void refuse_without_derivatives(const Plant& model);
+
 class ShootingSolver {
  public:
-  /// `model` must outlive the solver. ConfigError when the settings do not fit the model.
+  /// `model` must outlive the solver. ConfigError when the settings do not fit the model or the
+  /// model has no derivatives.
   ShootingSolver(const Plant& model, ShootingSettings settings);
   ~ShootingSolver();
   ShootingSolver(const ShootingSolver&) = delete;
