@@ -15,6 +15,7 @@
 //   max_iterations: 100       Ipopt's max_iter
 //   tolerance: 1e-8           Ipopt's tol
 //   max_solve_time: 0         Ipopt's max_cpu_time, seconds (0: none; a hit is timing-dependent)
+//   hessian: gauss_newton     or exact (differenced sensitivities) or limited_memory (L-BFGS)
 //   integrator: {...}         the model's integrator (default: the experiment's)
 //   disturbances: {name: v}   the model's disturbances (default: their nominal values)
 //   parameters: {name: v}     the model's parameters (default: the experiment's values)
@@ -66,8 +67,8 @@ void override_named(const ConfigNode& settings, std::string_view key, std::vecto
 NmpcOptions read_options(const ControllerArgs& args) {
   const ConfigNode& s = args.settings;
   s.allow_only({"horizon", "control_horizon", "preview", "terminal_weight", "state_bounds",
-                "max_iterations", "tolerance", "max_solve_time", "integrator", "disturbances",
-                "parameters"});
+                "max_iterations", "tolerance", "max_solve_time", "hessian", "integrator",
+                "disturbances", "parameters"});
   if (args.loop_settings == nullptr || args.integrator == nullptr)
     throw ConfigError("nmpc needs the loop's settings and integrator (made outside an experiment)");
   const LoopSettings& loop = *args.loop_settings;
@@ -107,6 +108,8 @@ NmpcOptions read_options(const ControllerArgs& args) {
   sh.max_solve_seconds = s.get_double("max_solve_time", 0.0);
   if (!(sh.max_solve_seconds >= 0.0) || !std::isfinite(sh.max_solve_seconds))
     s["max_solve_time"].fail(fmt::format("expected seconds >= 0, got {}", sh.max_solve_seconds));
+  if (const auto hessian = s.find("hessian"))
+    sh.hessian = parse_hessian_approximation(*hessian);
   sh.integrator =
       s.has("integrator") ? parse_integrator_settings(s["integrator"]) : *args.integrator;
   sh.dt = args.loop.dt;

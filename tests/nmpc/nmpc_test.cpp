@@ -164,6 +164,32 @@ TEST(NmpcSettings, RefusesAControlHorizonLongerThanTheHorizon) {
   }
 }
 
+TEST(NmpcSettings, RefusesAnUnknownHessian) {
+  try {
+    Experiment::parse(experiment_text("{hessian: newton}", 1.0), "bad.yaml");
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("controllers.mpc.settings.hessian"));
+    EXPECT_THAT(e.what(),
+                HasSubstr("expected gauss_newton, exact or limited_memory, got 'newton'"));
+  }
+}
+
+// The three Hessians are three ways to the same optimum: on the linear plant, the same first
+// move (the Riccati one) from each.
+TEST(NmpcHessian, EveryApproximationReachesTheRiccatiFirstMove) {
+  for (const std::string hessian : {"gauss_newton", "exact", "limited_memory"}) {
+    SCOPED_TRACE(hessian);
+    const auto experiment = Experiment::parse(
+        experiment_text("{horizon: 5, tolerance: 1.0e-12, hessian: " + hessian + "}", 1.5),
+        "hessian.yaml");
+    const Rollout rollout = roll_out(*experiment);
+    EXPECT_NEAR(rollout.record.at(0, rollout.record.column("u")),
+                riccati_first_move(5, 0.0, 0.0, 1.5), 1e-6);
+    EXPECT_EQ(rollout.statistics["failures"], 0);
+  }
+}
+
 // --- the shooting solver with active input bounds
 
 ShootingSettings bounded_settings(std::size_t horizon) {

@@ -110,6 +110,25 @@ controllers:
   EXPECT_THAT(inputs, HasSubstr("\n1,0,0.5\n1,1,0.5\n1,2,0.5\n"));
 }
 
+// At Cb* = 0.88 the reactor is strongly nonlinear: with the objective's Hessian alone
+// (Gauss-Newton) this 119-step problem did not converge in 3000 iterations; with the exact
+// Lagrangian Hessian it converges (in 14 iterations when written) to a bound below every controller
+// of the case study.
+TEST_F(OptimalBoundTest, TheHighOperatingPointBoundConvergesWithTheExactHessian) {
+  const auto optimal =
+      cli("analyze optimal " + std::string(GAINSCHED_SOURCE_DIR) +
+          "/examples/cstr_paper/high_operating_point.yaml --scenario test_high_op --out " +
+          (dir_ / "bound").string());
+  ASSERT_EQ(optimal.status, 0) << optimal.output;
+  const auto summary = nlohmann::json::parse(testing::read_text(dir_ / "bound" / "summary.json"));
+  ASSERT_EQ(summary["solves"].size(), 1u);
+  EXPECT_EQ(summary["solves"][0]["status"], "solved");
+  EXPECT_LE(summary["solves"][0]["dual_infeasibility"].get<double>(), 1e-10);
+  EXPECT_LE(summary["solves"][0]["constraint_violation"].get<double>(), 1e-10);
+  // docs/results.md: the bound, and nmpc_preview's noise-free cost 1.7358 just above it.
+  EXPECT_NEAR(total_cost(dir_ / "bound" / "summary.json"), 1.735735117, 1e-8);
+}
+
 TEST_F(OptimalBoundTest, AnOpenLoopCsvWithoutAnInputColumnIsRefusedNamingIt) {
   write("inputs.csv", "step,v\n0,1\n");
   const std::string replay = write("replay.yaml", R"(plant: {plugin: first_order}

@@ -29,6 +29,7 @@ std::vector<double> solve_sub_episode(const Experiment& experiment, const SubEpi
   shooting.integrator = experiment.integrator();
   shooting.max_iterations = settings.max_iterations;
   shooting.tolerance = settings.tolerance;
+  shooting.hessian = settings.hessian;
   ShootingSolver solver(plant, shooting);
 
   std::copy(sub.initial_state.begin(), sub.initial_state.end(), solver.initial_state().begin());

@@ -1,6 +1,7 @@
 #include "gainsched/optimal_control/shooting_solver.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <exception>
 #include <mutex>
@@ -10,6 +11,7 @@
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
 
+#include "gainsched/config.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/own_solver_plant.hpp"
 #include "variational_system.hpp"
@@ -28,6 +30,17 @@ std::string_view status_name(SolveStatus status) {
       break;
   }
   return "failed";
+}
+
+HessianApproximation parse_hessian_approximation(const ConfigNode& node) {
+  const std::string name = node.as_string();
+  if (name == "gauss_newton")
+    return HessianApproximation::gauss_newton;
+  if (name == "exact")
+    return HessianApproximation::exact;
+  if (name == "limited_memory")
+    return HessianApproximation::limited_memory;
+  node.fail(fmt::format("expected gauss_newton, exact or limited_memory, got '{}'", name));
 }
 
 namespace {
@@ -111,6 +124,11 @@ struct ShootingSolver::Impl final : public Ipopt::TNLP {
     candidate_z_upper = z_upper;
     evaluated_at.assign(guess.size(), 0.0);
     intervals.assign(N * system.augmented_size(), 0.0);
+    perturbed_state.assign(n, 0.0);
+    perturbed_inputs.assign(m, 0.0);
+    perturbed_interval.assign(system.augmented_size(), 0.0);
+    curvature_base.assign(2 * (n + m), 0.0);
+    curvature.assign((n + m) * (n + m), 0.0);
 
     app = IpoptApplicationFactory();
     auto& options = *app->Options();
@@ -122,8 +140,11 @@ struct ShootingSolver::Impl final : public Ipopt::TNLP {
       options.SetNumericValue("max_cpu_time", settings.max_solve_seconds);
     // The objective is quadratic in the decision variables; leaving out the constraints'
     // curvature (Gauss-Newton) keeps the Hessian constant and positive semi-definite. The
-    // convergence test still uses the exact gradients.
-    options.SetStringValue("hessian_constant", "yes");
+    // convergence test still uses the exact gradients either way.
+    if (settings.hessian == HessianApproximation::limited_memory)
+      options.SetStringValue("hessian_approximation", "limited-memory");
+    else if (settings.hessian == HessianApproximation::gauss_newton)
+      options.SetStringValue("hessian_constant", "yes");
     // MUMPS's default 1000 % workspace margin costs page faults at every solve of these small
     // systems; Ipopt raises it again if a factorisation needs it.
     options.SetIntegerValue("mumps_mem_percent", 5);
@@ -138,6 +159,76 @@ struct ShootingSolver::Impl final : public Ipopt::TNLP {
   std::size_t xvar(std::size_t j, std::size_t i) const { return M * m + j * n + i; }
   std::size_t move_of(std::size_t interval) const { return std::min(interval, M - 1); }
   double stage_weight(std::size_t j) const { return j + 1 == N ? settings.terminal_weight : 1.0; }
+
+  bool exact_hessian() const { return settings.hessian == HessianApproximation::exact; }
+  // Interval j depends on x_j (a variable from j = 1 on) and u_{move_of(j)}: its Hessian block
+  // is over those, states first.
+  std::size_t interval_states(std::size_t j) const { return j == 0 ? 0 : n; }
+  std::size_t interval_variable(std::size_t j, std::size_t c) const {
+    const std::size_t states = interval_states(j);
+    return c < states ? xvar(j - 1, c) : uvar(move_of(j), c - states);
+  }
+  std::size_t constraint_curvature_entries() const {
+    if (!exact_hessian())
+      return 0;
+    std::size_t entries = 0;
+    for (std::size_t j = 0; j < N; ++j) {
+      const std::size_t p = interval_states(j) + m;
+      entries += p * (p + 1) / 2;
+    }
+    return entries;
+  }
+
+  // g_c = sum_i lambda_i dF_i/dv_c of interval j at its variables v (x_j, u), from the
+  // sensitivities in z.
+  void weighted_sensitivities(std::size_t j, const double* z, const Number* lambda,
+                              double* g) const {
+    const std::size_t states = interval_states(j);
+    for (std::size_t c = 0; c < states + m; ++c) {
+      const double* column = c < states ? z + n + c * n : z + n + n * n + (c - states) * n;
+      double sum = 0.0;
+      for (std::size_t i = 0; i < n; ++i)
+        sum += lambda[j * n + i] * column[i];
+      g[c] = sum;
+    }
+  }
+
+  // The curvature of lambda_j^T F over interval j's variables (symmetrised), into `curvature`:
+  // forward differences of the weighted sensitivities, one integration per variable.
+  void interval_curvature(std::size_t j, const Number* w, const Number* lambda) {
+    const std::size_t states = interval_states(j);
+    const std::size_t p = states + m;
+    const std::size_t nd = plant.disturbance_count();
+    const std::size_t move = move_of(j);
+    weighted_sensitivities(j, intervals.data() + j * system.augmented_size(), lambda,
+                           curvature_base.data());
+    for (std::size_t c = 0; c < p; ++c) {
+      std::copy(w + uvar(move, 0), w + uvar(move, 0) + m, perturbed_inputs.begin());
+      if (states > 0)
+        std::copy(w + xvar(j - 1, 0), w + xvar(j - 1, 0) + n, perturbed_state.begin());
+      else
+        std::copy(x0.begin(), x0.end(), perturbed_state.begin());
+      double& v = c < states ? perturbed_state[c] : perturbed_inputs[c - states];
+      // sqrt(eps) relative: the forward difference's truncation and rounding errors balance.
+      const double h = 1.5e-8 * std::max(1.0, std::abs(v));
+      v += h;
+      system.start(perturbed_state, perturbed_interval);
+      const PlantInputs held{perturbed_inputs,
+                             std::span<const double>(disturbances.data() + j * nd, nd), parameters};
+      integrator->reset();
+      integrator->advance(held, t0 + static_cast<double>(j) * settings.dt, settings.dt,
+                          perturbed_interval);
+      weighted_sensitivities(j, perturbed_interval.data(), lambda, curvature_base.data() + p);
+      for (std::size_t r = 0; r < p; ++r)
+        curvature[r * p + c] = (curvature_base[p + r] - curvature_base[r]) / h;
+    }
+    for (std::size_t r = 0; r < p; ++r) {
+      for (std::size_t c = 0; c < r; ++c) {
+        const double mean = 0.5 * (curvature[r * p + c] + curvature[c * p + r]);
+        curvature[r * p + c] = curvature[c * p + r] = mean;
+      }
+    }
+  }
 
   // Integrates every interval (values and sensitivities) at w unless already done there.
   void integrate(const Number* w) {
@@ -166,7 +257,8 @@ struct ShootingSolver::Impl final : public Ipopt::TNLP {
     nv = static_cast<Index>(M * m + N * n);
     nc = static_cast<Index>(N * n);
     nnz_jac = static_cast<Index>(N * n + (N - 1) * n * n + N * n * m);
-    nnz_h = static_cast<Index>(N * settings.controlled_states.size() + M * m + (M - 1) * m);
+    nnz_h = static_cast<Index>(N * settings.controlled_states.size() + M * m + (M - 1) * m +
+                               constraint_curvature_entries());
     style = C_STYLE;
     return true;
   }
@@ -293,8 +385,8 @@ struct ShootingSolver::Impl final : public Ipopt::TNLP {
     return true;
   }
 
-  bool eval_h(Index, const Number*, bool, Number obj_factor, Index, const Number*, bool, Index,
-              Index* rows, Index* cols, Number* values) override {
+  bool eval_h(Index, const Number* w, bool, Number obj_factor, Index, const Number* lambda, bool,
+              Index, Index* rows, Index* cols, Number* values) override {
     const std::size_t tracked = settings.controlled_states.size();
     std::size_t e = 0;
     for (std::size_t j = 0; j < N; ++j) {
@@ -325,6 +417,36 @@ struct ShootingSolver::Impl final : public Ipopt::TNLP {
           values[e] = -obj_factor * 2.0 * settings.input_change[i];
         }
       }
+    }
+    if (!exact_hessian())
+      return true;
+    // Duplicate positions (intervals sharing the last move) are added by Ipopt.
+    if (values == nullptr) {
+      for (std::size_t j = 0; j < N; ++j) {
+        const std::size_t p = interval_states(j) + m;
+        for (std::size_t r = 0; r < p; ++r) {
+          for (std::size_t c = 0; c <= r; ++c, ++e) {
+            const std::size_t a = interval_variable(j, r);
+            const std::size_t b = interval_variable(j, c);
+            rows[e] = static_cast<Index>(std::max(a, b));
+            cols[e] = static_cast<Index>(std::min(a, b));
+          }
+        }
+      }
+      return true;
+    }
+    try {
+      integrate(w);
+      for (std::size_t j = 0; j < N; ++j) {
+        const std::size_t p = interval_states(j) + m;
+        interval_curvature(j, w, lambda);
+        for (std::size_t r = 0; r < p; ++r) {
+          for (std::size_t c = 0; c <= r; ++c, ++e)
+            values[e] = curvature[r * p + c];
+        }
+      }
+    } catch (const std::exception&) {
+      return false;
     }
     return true;
   }
@@ -357,6 +479,10 @@ struct ShootingSolver::Impl final : public Ipopt::TNLP {
   std::vector<double> guess, solution, candidate;
   std::vector<double> z_lower, z_upper, candidate_z_lower, candidate_z_upper;
   std::vector<double> evaluated_at, intervals;
+  // Work space of interval_curvature(): curvature_base holds the weighted sensitivities at the
+  // point (first half) and at the perturbed one (second half).
+  std::vector<double> perturbed_state, perturbed_inputs, perturbed_interval, curvature_base,
+      curvature;
   bool has_evaluation = false;
   bool solved_once = false;
   bool warm = false;

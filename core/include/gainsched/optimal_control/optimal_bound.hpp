@@ -25,6 +25,7 @@ struct OptimalBoundSettings {
   std::size_t max_iterations = 3000;
   double tolerance = 1e-10;
   bool state_bounds = false;
+  HessianApproximation hessian = HessianApproximation::exact;
 };
 
 struct OptimalBound {

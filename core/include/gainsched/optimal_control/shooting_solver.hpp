@@ -27,6 +27,24 @@
 
 namespace gs {
 
+class ConfigNode;
+
+/// The Hessian of the Lagrangian Ipopt is given (docs/mpc.md#hessian).
+enum class HessianApproximation {
+  /// The objective's alone (constant, positive semi-definite): the constraints' curvature left
+  /// out, a Gauss-Newton step.
+  gauss_newton,
+  /// Ipopt's limited-memory quasi-Newton (L-BFGS) approximation of the whole Lagrangian's.
+  limited_memory,
+  /// The whole Lagrangian's: the objective's plus, for each shooting interval, the curvature of
+  /// lambda^T F(x_j, u_j), by forward differences of the interval's first-order sensitivities
+  /// (n + m extra integrations of the variational equations per interval).
+  exact,
+};
+
+/// `gauss_newton`, `exact` or `limited_memory`; ConfigError at the node otherwise.
+HessianApproximation parse_hessian_approximation(const ConfigNode& node);
+
 struct ShootingSettings {
   std::size_t horizon = 20;                    ///< N, control intervals
   std::size_t control_horizon = 0;             ///< M <= N free moves; 0 means N
@@ -40,6 +58,7 @@ struct ShootingSettings {
   std::size_t max_iterations = 100;  ///< Ipopt's max_iter
   double tolerance = 1e-8;           ///< Ipopt's tol
   double max_solve_seconds = 0.0;    ///< Ipopt's max_cpu_time; 0 for none
+  HessianApproximation hessian = HessianApproximation::exact;
 };
 
 enum class SolveStatus { solved, iteration_limit, time_limit, failed };
