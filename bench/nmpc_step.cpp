@@ -9,14 +9,15 @@
 #include <string>
 
 #include "bench_support.hpp"
+#include "gainsched/controller_statistics.hpp"
 
 namespace gs::bench {
 namespace {
 
 void run_nmpc(benchmark::State& state, const std::string& settings) {
   const auto experiment = Experiment::parse(
-      "name: nmpc_step\npreset: paper\ncontrollers:\n  nmpc: {plugin: nmpc, settings: " +
-          settings + "}\n",
+      "name: nmpc_step\npreset: paper\ncontrollers:\n  nmpc: {plugin: nmpc, settings: " + settings +
+          "}\n",
       "nmpc_step.yaml");
   const Scenario& scenario = experiment->scenario("test");
   nlohmann::json statistics;
@@ -25,7 +26,7 @@ void run_nmpc(benchmark::State& state, const std::string& settings) {
     ClosedLoop loop(experiment->plant(), experiment->loop(), experiment->integrator(),
                     experiment->create_controller("nmpc"));
     benchmark::DoNotOptimize(loop.total_cost(scenario, 0, false));
-    statistics = loop.controller().statistics();
+    statistics = summarize_statistics(loop.controller().statistics());
   }
   const auto& times = statistics["solve_time_ms"];
   state.counters["median_ms"] = times["median"].get<double>();
@@ -36,8 +37,17 @@ void run_nmpc(benchmark::State& state, const std::string& settings) {
   state.counters["failures"] = statistics["failures"].get<double>();
 }
 
-void BM_NmpcStepPaperCstrN20(benchmark::State& state) { run_nmpc(state, "{horizon: 20}"); }
+// The default: the exact Lagrangian Hessian (docs/mpc.md#the-hessian).
+void BM_NmpcStepPaperCstrN20(benchmark::State& state) {
+  run_nmpc(state, "{horizon: 20}");
+}
 BENCHMARK(BM_NmpcStepPaperCstrN20)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// The objective's Hessian alone: no second-order work, where it converges.
+void BM_NmpcStepPaperCstrN20GaussNewton(benchmark::State& state) {
+  run_nmpc(state, "{horizon: 20, hessian: gauss_newton}");
+}
+BENCHMARK(BM_NmpcStepPaperCstrN20GaussNewton)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
 }  // namespace gs::bench

@@ -87,6 +87,18 @@ controllers:
       budgets:
         quick: {settings: {iterations: 10}, evaluations: 330, episodes: 1}
 
+  # Model predictive references (docs/mpc.md), evaluated apart from `run` (docs/results.md):
+  # both pumps on all four tanks, 20 intervals of 10 s, the loop's own cost.
+  nmpc:
+    description: nonlinear MPC over the plant model, 20 intervals, the setpoints held over them
+    plugin: nmpc
+    settings: {horizon: 20}
+
+  nmpc_preview:
+    description: the same NMPC, shown the scenario's future setpoints (docs/mpc.md)
+    plugin: nmpc
+    settings: {horizon: 20, preview: true}
+
 simulate:
   controller: static_pid
   scenario: test
