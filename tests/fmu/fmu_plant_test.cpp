@@ -74,15 +74,18 @@ class FmuPlant : public ::testing::Test {
     return file;
   }
 
-  // A short DE training of the FMU setpoint-tracking experiment's static PID (`maxiter`
-  // generations of 2 x 6 candidates, 1 episode each), with `more` YAML (plant settings, say).
-  fs::path training_with(int maxiter, const std::string& more = "") const {
+  // A short DE training of the static PID of an FMU experiment (by default the setpoint-tracking
+  // one; `maxiter` generations of 2 x 6 candidates, 1 episode each), with `more` YAML (plant
+  // settings, say).
+  fs::path training_with(
+      int maxiter, const std::string& more = "",
+      const std::string& base = "examples/fmu_plant/setpoint_tracking.yaml") const {
     const fs::path file = folder_ / "training.yaml";
     std::ofstream out(file);
-    out << "include: " << (kSource / "examples/fmu_plant/setpoint_tracking.yaml").string() << "\n"
-        << more;
-    out << "controllers:\n  static_pid:\n    training:\n      settings: {popsize: 2, maxiter: "
-        << maxiter << "}\n      episodes: 1\n";
+    out << "include: " << (kSource / base).string() << "\n" << more;
+    out << "controllers:\n  static_pid:\n    training:\n      optimizer: de\n"
+        << "      scenarios: [training]\n      settings: {popsize: 2, maxiter: " << maxiter
+        << "}\n      episodes: 1\n";
     return file;
   }
 
@@ -324,8 +327,11 @@ TEST_F(FmuPlant, CoSimulationRefusesWhatNeedsDerivativesOrASettableState) {
 
 // One FMI Co-Simulation instance per ClosedLoop (per worker): 2 threads train as 1.
 TEST_F(FmuPlant, CoSimulationTrainingOnTwoThreadsIsBitwiseOneThread) {
+  // The static PID experiment: setpoint_tracking.yaml's nmpc controllers refuse a plant without
+  // derivatives.
   const fs::path file = training_with(
-      2, "plant:\n  settings:\n" + kCoSimulation + "loop: {noise: {enters_state: false}}\n");
+      2, "plant:\n  settings:\n" + kCoSimulation + "loop: {noise: {enters_state: false}}\n",
+      "examples/fmu_plant/static_pid.yaml");
   std::string outputs[2];
   for (int threads : {1, 2}) {
     const fs::path out = folder_ / ("threads" + std::to_string(threads));

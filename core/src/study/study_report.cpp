@@ -129,30 +129,29 @@ std::string statistic_cell(const nlohmann::json& value) {
   return value.is_number() ? value.dump() : std::string("n/a");
 }
 
-/// The merged statistics as a table, a row per controller and scenario in the plan's order; the
-/// columns those of the first row (samples as median / p95 / max).
-std::string statistics_table(const StudyPlan& plan, const nlohmann::json& statistics) {
-  if (statistics.empty())
-    return {};
-  const nlohmann::json& first = statistics.begin().value().begin().value();
+/// A table of `values[controller][scenario][column]`: a row per controller and test scenario it
+/// has, in the reward table's order (the plan's controllers, then its test scenarios), not the
+/// JSON's alphabetical one; the columns those of the first entry (every controller has the same
+/// loops, inputs and statistics), headed by heading(name, value) and filled by cell(value).
+template <class Heading, class Cell>
+std::string controller_scenario_table(const StudyPlan& plan, const nlohmann::json& values,
+                                      Heading heading, Cell cell) {
+  const nlohmann::json& first = values.begin().value().begin().value();
   std::string table = "| controller | scenario |";
   std::string rule = "|---|---|";
   for (const auto& [name, value] : first.items()) {
-    table += value.is_object() ? fmt::format(" {} (median / p95 / max) |", name)
-                               : fmt::format(" {} |", name);
+    table += fmt::format(" {} |", heading(name, value));
     rule += "---|";
   }
   table += "\n" + rule + "\n";
   for (const auto& controller : plan.controllers) {
     for (const auto& scenario : plan.test_scenarios) {
-      if (!statistics.contains(controller) || !statistics.at(controller).contains(scenario))
+      if (!values.contains(controller) || !values.at(controller).contains(scenario))
         continue;
-      const nlohmann::json& values = statistics.at(controller).at(scenario);
+      const nlohmann::json& row = values.at(controller).at(scenario);
       table += fmt::format("| {} | {} |", controller, scenario);
-      for (const auto& [name, value] : first.items()) {
-        table += fmt::format(
-            " {} |", values.contains(name) ? statistic_cell(values.at(name)) : std::string("n/a"));
-      }
+      for (const auto& [name, value] : first.items())
+        table += fmt::format(" {} |", row.contains(name) ? cell(row.at(name)) : "n/a");
       table += "\n";
     }
   }
@@ -272,43 +271,28 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
         "reward):\n\n" +
         bound_table + "\n";
   }
-  if (const std::string statistics = statistics_table(plan, controller_statistics);
-      !statistics.empty()) {
+  if (!controller_statistics.empty()) {
     markdown +=
         "Controller statistics over every test rollout of every seed (nmpc: solves, failed "
         "solves by kind, solver iterations, solve times in ms):\n\n" +
-        statistics + "\n";
+        controller_scenario_table(
+            plan, controller_statistics,
+            [](const std::string& name, const nlohmann::json& value) {
+              return value.is_object() ? name + " (median / p95 / max)" : name;
+            },
+            statistic_cell) +
+        "\n";
   }
   if (!metrics.empty()) {
-    // Column names from the first entry: every controller has the same loops and inputs.
-    const auto& first = metrics.begin().value().begin().value();
     markdown +=
         "Control metrics of the first rollout (median over seeds; IAE and ISE per loop, "
-        "total input variation per input; per-step metrics in metrics/):\n\n"
-        "| controller | scenario |";
-    std::string metric_rule = "|---|---|";
-    for (const auto& [name, value] : first.items()) {
-      markdown += fmt::format(" {} |", name);
-      metric_rule += "---|";
-    }
-    markdown += "\n" + metric_rule + "\n";
-    // Rows in the reward table's order (the plan's controllers, then its test scenarios), not
-    // the JSON's alphabetical one.
-    for (const auto& controller : plan.controllers) {
-      for (const auto& scenario : plan.test_scenarios) {
-        if (!metrics.contains(controller) || !metrics.at(controller).contains(scenario))
-          continue;
-        const nlohmann::json& values = metrics.at(controller).at(scenario);
-        markdown += fmt::format("| {} | {} |", controller, scenario);
-        for (const auto& [name, value] : first.items()) {
-          markdown += fmt::format(" {} |", values.contains(name) && values[name].is_number()
-                                               ? number(values[name].get<double>())
-                                               : std::string("n/a"));
-        }
-        markdown += "\n";
-      }
-    }
-    markdown += "\n";
+        "total input variation per input; per-step metrics in metrics/):\n\n" +
+        controller_scenario_table(
+            plan, metrics, [](const std::string& name, const nlohmann::json&) { return name; },
+            [](const nlohmann::json& value) {
+              return value.is_number() ? number(value.get<double>()) : std::string("n/a");
+            }) +
+        "\n";
   }
   markdown +=
       "Training:\n\n| controller | seed | best training cost | evaluations | seconds |\n"
