@@ -15,6 +15,7 @@
 //   max_iterations: 100       Ipopt's max_iter
 //   tolerance: 1e-8           Ipopt's tol
 //   max_solve_time: 0         Ipopt's max_cpu_time, seconds (0: none; a hit is timing-dependent)
+//   hessian: gauss_newton     or exact (differenced sensitivities) or limited_memory (L-BFGS)
 //   integrator: {...}         the model's integrator (default: the experiment's)
 //   disturbances: {name: v}   the model's disturbances (default: their nominal values)
 //   parameters: {name: v}     the model's parameters (default: the experiment's values)
@@ -66,12 +67,17 @@ void override_named(const ConfigNode& settings, std::string_view key, std::vecto
 NmpcOptions read_options(const ControllerArgs& args) {
   const ConfigNode& s = args.settings;
   s.allow_only({"horizon", "control_horizon", "preview", "terminal_weight", "state_bounds",
-                "max_iterations", "tolerance", "max_solve_time", "integrator", "disturbances",
-                "parameters"});
+                "max_iterations", "tolerance", "max_solve_time", "hessian", "integrator",
+                "disturbances", "parameters"});
   if (args.loop_settings == nullptr || args.integrator == nullptr)
     throw ConfigError("nmpc needs the loop's settings and integrator (made outside an experiment)");
   const LoopSettings& loop = *args.loop_settings;
   const Plant& plant = args.plant;
+  try {
+    refuse_without_derivatives(plant);
+  } catch (const ConfigError& e) {
+    s.fail(fmt::format("nmpc cannot predict this plant: {}", e.what()));
+  }
   if (std::any_of(loop.input_delay.begin(), loop.input_delay.end(),
                   [](std::size_t d) { return d > 0; })) {
     s.fail("nmpc does not model loop.input_delay: its predictions would ignore the dead time");
@@ -102,6 +108,8 @@ NmpcOptions read_options(const ControllerArgs& args) {
   sh.max_solve_seconds = s.get_double("max_solve_time", 0.0);
   if (!(sh.max_solve_seconds >= 0.0) || !std::isfinite(sh.max_solve_seconds))
     s["max_solve_time"].fail(fmt::format("expected seconds >= 0, got {}", sh.max_solve_seconds));
+  if (const auto hessian = s.find("hessian"))
+    sh.hessian = parse_hessian_approximation(*hessian);
   sh.integrator =
       s.has("integrator") ? parse_integrator_settings(s["integrator"]) : *args.integrator;
   sh.dt = args.loop.dt;
@@ -175,24 +183,17 @@ class NmpcController final : public Controller {
       throw ConfigError(fmt::format("nmpc has no tunable parameters, got {}", values.size()));
   }
 
+  // Counts, and the solve times as a sample (gainsched/controller_statistics.hpp): the summaries
+  // merge them over rollouts and threads and show the sample's median, 95th percentile and max.
   nlohmann::json statistics() const override {
-    std::vector<double> sorted = solve_seconds_;
-    std::sort(sorted.begin(), sorted.end());
-    const auto quantile = [&](double q) {
-      if (sorted.empty())
-        return 0.0;
-      const auto at = static_cast<std::size_t>(std::ceil(q * static_cast<double>(sorted.size())));
-      return 1e3 * sorted[std::min(sorted.size() - 1, at == 0 ? 0 : at - 1)];
-    };
-    const std::size_t failures = sorted.size() - status_counts_[0];
-    return {{"solves", sorted.size()},
-            {"failures", failures},
-            {"iteration_limit", status_counts_[1]},
-            {"time_limit", status_counts_[2]},
-            {"solver_failed", status_counts_[3]},
-            {"iterations", iterations_},
-            {"solve_time_ms",
-             {{"median", quantile(0.5)}, {"p95", quantile(0.95)}, {"max", quantile(1.0)}}}};
+    std::vector<double> milliseconds(solve_seconds_.size());
+    std::transform(solve_seconds_.begin(), solve_seconds_.end(), milliseconds.begin(),
+                   [](double seconds) { return 1e3 * seconds; });
+    const std::size_t failures = solve_seconds_.size() - status_counts_[0];
+    return {{"solves", solve_seconds_.size()},      {"failures", failures},
+            {"iteration_limit", status_counts_[1]}, {"time_limit", status_counts_[2]},
+            {"solver_failed", status_counts_[3]},   {"iterations", iterations_},
+            {"solve_time_ms", milliseconds}};
   }
 
  private:

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "gainsched/atomic_file.hpp"
+#include "gainsched/controller_statistics.hpp"
 #include "gainsched/csv.hpp"
 #include "gainsched/experiment.hpp"
 #include "gainsched/metrics.hpp"
@@ -103,6 +104,60 @@ nlohmann::json write_metrics(const Experiment& experiment, const StudyResult& re
   return medians;
 }
 
+/// Per controller and test scenario, the statistics of its controllers (nmpc: solves, failures,
+/// solve times) merged over seeds in the evaluations' order, as summaries show them; empty ones
+/// left out.
+nlohmann::json merged_controller_statistics(const StudyResult& result) {
+  nlohmann::json merged = nlohmann::json::object();
+  for (const auto& e : result.evaluations) {
+    if (!e.controller_statistics.empty())
+      merge_statistics(merged[e.controller][e.scenario], e.controller_statistics);
+  }
+  for (auto& [controller, scenarios] : merged.items()) {
+    for (auto& [scenario, statistics] : scenarios.items())
+      statistics = summarize_statistics(statistics);
+  }
+  return merged;
+}
+
+std::string statistic_cell(const nlohmann::json& value) {
+  if (value.is_object()) {
+    return fmt::format("{} / {} / {}", number(value.at("median").get<double>()),
+                       number(value.at("p95").get<double>()),
+                       number(value.at("max").get<double>()));
+  }
+  return value.is_number() ? value.dump() : std::string("n/a");
+}
+
+/// A table of `values[controller][scenario][column]`: a row per controller and test scenario it
+/// has, in the reward table's order (the plan's controllers, then its test scenarios), not the
+/// JSON's alphabetical one; the columns those of the first entry (every controller has the same
+/// loops, inputs and statistics), headed by heading(name, value) and filled by cell(value).
+template <class Heading, class Cell>
+std::string controller_scenario_table(const StudyPlan& plan, const nlohmann::json& values,
+                                      Heading heading, Cell cell) {
+  const nlohmann::json& first = values.begin().value().begin().value();
+  std::string table = "| controller | scenario |";
+  std::string rule = "|---|---|";
+  for (const auto& [name, value] : first.items()) {
+    table += fmt::format(" {} |", heading(name, value));
+    rule += "---|";
+  }
+  table += "\n" + rule + "\n";
+  for (const auto& controller : plan.controllers) {
+    for (const auto& scenario : plan.test_scenarios) {
+      if (!values.contains(controller) || !values.at(controller).contains(scenario))
+        continue;
+      const nlohmann::json& row = values.at(controller).at(scenario);
+      table += fmt::format("| {} | {} |", controller, scenario);
+      for (const auto& [name, value] : first.items())
+        table += fmt::format(" {} |", row.contains(name) ? cell(row.at(name)) : "n/a");
+      table += "\n";
+    }
+  }
+  return table;
+}
+
 }  // namespace
 
 void write_study(const Experiment& experiment, const StudyResult& result, const fs::path& out,
@@ -198,6 +253,8 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
     }
   }
 
+  const nlohmann::json controller_statistics = merged_controller_statistics(result);
+
   std::string problem;
   const auto plots = detail::write_plots(experiment, result, out, problem);
   if (!problem.empty())
@@ -216,36 +273,28 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
         "reward):\n\n" +
         bound_table + "\n";
   }
+  if (!controller_statistics.empty()) {
+    markdown +=
+        "Controller statistics over every test rollout of every seed (nmpc: solves, failed "
+        "solves by kind, solver iterations, solve times in ms):\n\n" +
+        controller_scenario_table(
+            plan, controller_statistics,
+            [](const std::string& name, const nlohmann::json& value) {
+              return value.is_object() ? name + " (median / p95 / max)" : name;
+            },
+            statistic_cell) +
+        "\n";
+  }
   if (!metrics.empty()) {
-    // Column names from the first entry: every controller has the same loops and inputs.
-    const auto& first = metrics.begin().value().begin().value();
     markdown +=
         "Control metrics of the first rollout (median over seeds; IAE and ISE per loop, "
-        "total input variation per input; per-step metrics in metrics/):\n\n"
-        "| controller | scenario |";
-    std::string metric_rule = "|---|---|";
-    for (const auto& [name, value] : first.items()) {
-      markdown += fmt::format(" {} |", name);
-      metric_rule += "---|";
-    }
-    markdown += "\n" + metric_rule + "\n";
-    // Rows in the reward table's order (the plan's controllers, then its test scenarios), not
-    // the JSON's alphabetical one.
-    for (const auto& controller : plan.controllers) {
-      for (const auto& scenario : plan.test_scenarios) {
-        if (!metrics.contains(controller) || !metrics.at(controller).contains(scenario))
-          continue;
-        const nlohmann::json& values = metrics.at(controller).at(scenario);
-        markdown += fmt::format("| {} | {} |", controller, scenario);
-        for (const auto& [name, value] : first.items()) {
-          markdown += fmt::format(" {} |", values.contains(name) && values[name].is_number()
-                                               ? number(values[name].get<double>())
-                                               : std::string("n/a"));
-        }
-        markdown += "\n";
-      }
-    }
-    markdown += "\n";
+        "total input variation per input; per-step metrics in metrics/):\n\n" +
+        controller_scenario_table(
+            plan, metrics, [](const std::string& name, const nlohmann::json&) { return name; },
+            [](const nlohmann::json& value) {
+              return value.is_number() ? number(value.get<double>()) : std::string("n/a");
+            }) +
+        "\n";
   }
   markdown +=
       "Training:\n\n| controller | seed | best training cost | evaluations | seconds |\n"
@@ -298,6 +347,7 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
                          {"test_reward", rewards},
                          {"optimal_bound", bounds},
                          {"metrics_median", metrics},
+                         {"controller_statistics", controller_statistics},
                          {"training", trainings},
                          {"wall_seconds", result.seconds}};
   write_file_atomically(path_inside(out, "summary.json"), summary.dump(2) + "\n");
