@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -63,8 +64,11 @@ TEST_F(DesignCommand, ThePaperCstrTableValidatesAndRunsThroughRun) {
 
   r = cli("validate " + (design / "experiment.yaml").string());
   ASSERT_EQ(r.status, 0) << r.output;
-  r = cli("run " + (design / "experiment.yaml").string() + " --seeds 1 --threads 2 --out " +
-          (out_ / "run").string());
+  // Without the included case study's optimal bound, which has tests of its own (and takes
+  // minutes under the sanitizers).
+  const fs::path table_only = design / "table_only.yaml";
+  std::ofstream(table_only) << "include: experiment.yaml\nrun: {optimal_bound: false}\n";
+  r = cli("run " + table_only.string() + " --seeds 1 --threads 2 --out " + (out_ / "run").string());
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_THAT(read_text(out_ / "run" / "summary.md"), HasSubstr("designed_simc_pi"));
 }

@@ -21,7 +21,10 @@ file(GLOB docs_pages RELATIVE "${PROJECT_SOURCE_DIR}" CONFIGURE_DEPENDS
 foreach(page IN LISTS docs_pages)
   get_filename_component(page_name "${page}" NAME_WE)
   add_test(NAME docs.${page_name} COMMAND Python3::Interpreter "${check_docs}" ${docs_args} "${page}")
-  set_tests_properties(docs.${page_name} PROPERTIES LABELS docs TIMEOUT 600)
+  # COST: `ctest -j` starts the costliest tests first. A page runs whole commands (docs.mpc runs
+  # NMPC over a scenario: minutes under the sanitizers), so the pages start before the unit tests
+  # instead of trailing at the end of a fresh build's run, which has no timings yet.
+  set_tests_properties(docs.${page_name} PROPERTIES LABELS docs TIMEOUT 600 COST 100)
 endforeach()
 
 add_test(NAME docs.settings_tables
