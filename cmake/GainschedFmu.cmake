@@ -48,6 +48,13 @@ function(gainsched_add_fmu name)
     LIBRARY_OUTPUT_DIRECTORY "${binary_dir}"
     C_VISIBILITY_PRESET default)
   target_link_libraries(${library} PRIVATE m)
+  # An FMU's binary is unloaded with its plant, after which libFuzzer would read its coverage
+  # counters from unmapped memory: in gainsched's fuzz build (fuzz/FuzzFlags.cmake instruments
+  # every target) it is built like the foreign model code it stands for, sanitized but without
+  # coverage.
+  if(GAINSCHED_FUZZ)
+    target_compile_options(${library} PRIVATE -fno-sanitize=fuzzer-no-link)
+  endif()
 
   set(fmu "${arg_OUTPUT_DIRECTORY}/${name}.fmu")
   set(contents "binaries")

@@ -23,8 +23,9 @@ foreach(target fuzz_experiment fuzz_policy)
   target_compile_definitions(${target} PRIVATE GAINSCHED_FUZZ_EXPERIMENTS="${fuzz_experiments}"
                                                GAINSCHED_PLUGIN_BUILD_DIR="${GAINSCHED_PLUGIN_BUILD_DIR}")
   target_link_libraries(${target} PRIVATE ${CMAKE_DL_LIBS})
-  # The plugins are loaded at run time from the build tree: build them with the target.
-  add_dependencies(${target} ${gainsched_plugins})
+  # The plugins are loaded at run time from the build tree: build them with the target, and the
+  # shipped FMU that examples/fmu_plant's experiments name.
+  add_dependencies(${target} ${gainsched_plugins} cstr_fmu)
 endforeach()
 
 # Seed corpora: every shipped experiment (and the preset) for the loader, every shipped policy
