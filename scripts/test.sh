@@ -63,10 +63,11 @@ elif ((tsan)); then
   # gcc's ThreadSanitizer (libtsan, from libgcc-12-dev). Only the tests that run threads are
   # worth its 5-15x slowdown: they alone are built and run.
   build_dir=${BUILD_DIR:-${root}/build-tsan}
-  # -O1 -g1 as in the ASan build: line tables are all a report needs, and they compile faster.
+  # -g1: line tables are all a report needs, and they compile faster than -g. -O2, not the ASan
+  # build's -O1: gcc at -O1 warns maybe-uninitialized on std::optional where it is not.
   cmake_args+=(
     -DCMAKE_BUILD_TYPE=RelWithDebInfo
-    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
+    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG"
     "-DCMAKE_CXX_FLAGS=-fsanitize=thread -fno-omit-frame-pointer"
     "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread"
     "-DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=thread"
