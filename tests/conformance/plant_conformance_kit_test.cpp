@@ -356,8 +356,11 @@ TEST(PlantConformanceKit, HiddenStateShowsAsConcurrentEpisodesDiffering) {
   options.methods = {gs::IntegrationMethod::dp45};
   const auto result = conformance::check_concurrent_episodes(Counting{}, options);
   EXPECT_FALSE(result);
-  EXPECT_THAT(message_of(result), HasSubstr("dp45, episode 0 on thread 0 differs from the same "
-                                            "episode run alone"));
+  // Which episodes differ depends on how the threads interleave (one of them may see the same
+  // call counts as the lone run did): some episode must.
+  EXPECT_THAT(message_of(result),
+              ::testing::ContainsRegex("dp45, episode [0-9]+ on thread [0-9]+ differs from the "
+                                       "same episode run alone"));
 }
 
 TEST(PlantConformanceKit, AnEpisodeThatCannotBeIntegratedFails) {
