@@ -11,8 +11,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "gainsched/closed_loop.hpp"
-#include "gainsched/experiment.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/loop/closed_loop.hpp"
 #include "gainsched/integrator.hpp"
 #include "gainsched/plugin_loader.hpp"
 #include "reference_table.hpp"

@@ -10,7 +10,7 @@
 #include <string>
 
 #include "gainsched/config.hpp"
-#include "gainsched/experiment.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/limits.hpp"
 
 namespace {

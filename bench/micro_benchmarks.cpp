@@ -15,9 +15,9 @@
 
 #include "bench_support.hpp"
 #include "gainsched/config.hpp"
+#include "gainsched/engine/training/training.hpp"
 #include "gainsched/network.hpp"
 #include "gainsched/plugin.hpp"
-#include "gainsched/training.hpp"
 
 namespace gs::bench {
 namespace {

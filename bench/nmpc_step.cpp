@@ -9,7 +9,7 @@
 #include <string>
 
 #include "bench_support.hpp"
-#include "gainsched/controller_statistics.hpp"
+#include "gainsched/engine/loop/controller_statistics.hpp"
 
 namespace gs::bench {
 namespace {

@@ -1,90 +1,70 @@
 # libgainsched: the SDK plugins build against (include/gainsched) and the engine behind the CLI.
 configure_file(version.hpp.in "${CMAKE_CURRENT_BINARY_DIR}/include/gainsched/version.hpp" @ONLY)
 
-# Presets are YAML documents compiled into the library, so an installed CLI needs no data files.
+# Presets are YAML documents compiled into the library, so an installed CLI needs no data files:
+# src/experiment/presets.cpp includes the generated table.
 set(GAINSCHED_PRESETS paper)
-set(preset_source "${CMAKE_CURRENT_BINARY_DIR}/generated/presets.cpp")
+set(preset_table "${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_presets.inc")
 set(preset_inputs "")
 foreach(preset IN LISTS GAINSCHED_PRESETS)
   list(APPEND preset_inputs "${CMAKE_CURRENT_SOURCE_DIR}/presets/${preset}.yaml")
 endforeach()
-add_custom_command(OUTPUT "${preset_source}"
-  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${preset_source} "-DPRESETS=${preset_inputs}"
+add_custom_command(OUTPUT "${preset_table}"
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${preset_table} "-DPRESETS=${preset_inputs}"
           -P "${PROJECT_SOURCE_DIR}/cmake/EmbedPresets.cmake"
   DEPENDS ${preset_inputs} "${PROJECT_SOURCE_DIR}/cmake/EmbedPresets.cmake"
   COMMENT "Embedding experiment presets")
 
-add_library(gainsched SHARED
-  src/error.cpp
-  src/config.cpp
-  src/csv.cpp
-  src/regular_file.cpp
-  src/identifier.cpp
-  src/plant.cpp
-  src/plant_variable_names.cpp
-  src/own_solver_plant.cpp
-  src/plant_derivatives.cpp
-  src/controller.cpp
-  src/controller_statistics.cpp
-  src/optimizer.cpp
-  src/history.cpp
-  src/random.cpp
-  src/schedule.cpp
-  src/scenario.cpp
-  src/observation_features.cpp
-  src/pid_law.cpp
-  src/pid_settings.cpp
-  src/closed_loop.cpp
-  src/episode_stepper.cpp
-  src/rollouts.cpp
-  src/trajectory.cpp
-  src/experiment.cpp
-  src/presets.cpp
-  src/atomic_file.cpp
-  src/output_path.cpp
-  src/plugin/plugin_loader.cpp
-  src/plugin/elf_check.cpp
-  src/plugin/plugin_probe.cpp
-  src/crash_report.cpp
-  src/temporary_folders.cpp
-  src/activation.cpp
-  src/network.cpp
-  src/network_gain_policy.cpp
+# One list per room of src/ (docs/architecture.md). The SDK's types first: plugins build on them.
+set(gainsched_sdk_sources
+  src/sdk/error.cpp src/sdk/random.cpp src/sdk/plant.cpp src/sdk/plant_variable_names.cpp
+  src/sdk/plant_derivatives.cpp src/sdk/own_solver_plant.cpp src/sdk/controller.cpp
+  src/sdk/optimizer.cpp)
+set(gainsched_io_sources
+  src/io/csv.cpp src/io/regular_file.cpp src/io/atomic_file.cpp src/io/output_path.cpp
+  src/io/crash_report.cpp src/io/temporary_folders.cpp)
+set(gainsched_policy_sources
+  src/policy/activation.cpp src/policy/network.cpp src/policy/network_gain_policy.cpp
+  src/policy/observation_features.cpp src/policy/pid_law.cpp src/policy/pid_settings.cpp)
+set(gainsched_loop_sources
+  src/loop/history.cpp src/loop/schedule.cpp src/loop/scenario.cpp src/loop/closed_loop.cpp
+  src/loop/episode_stepper.cpp src/loop/rollouts.cpp src/loop/trajectory.cpp
+  src/loop/controller_statistics.cpp)
+set(gainsched_experiment_sources
+  src/experiment/config.cpp src/experiment/identifier.cpp src/experiment/experiment.cpp
+  src/experiment/presets.cpp "${preset_table}")
+set(gainsched_plugin_sources
+  src/plugin/plugin_loader.cpp src/plugin/elf_check.cpp src/plugin/plugin_probe.cpp)
+set(gainsched_integrator_sources
+  src/integrators/integrator.cpp src/integrators/sundials_glue.cpp
+  src/integrators/cvode_integrator.cpp src/integrators/arkode_integrator.cpp
+  src/integrators/dopri5_integrator.cpp)
+set(gainsched_distributed_sources
   src/distributed/distributed.cpp
-  $<IF:$<BOOL:${GAINSCHED_MPI}>,src/distributed/distributed_mpi.cpp,src/distributed/distributed_serial.cpp>
-  src/training/thread_pool.cpp
-  src/training/fitness.cpp
-  src/training/training_spec.cpp
-  src/training/trainer.cpp
-  src/training/checked_optimizer.cpp
-  src/training/training_outcome.cpp
-  src/training/fingerprint.cpp
-  src/training/behaviour_cloning.cpp
-  src/study/study_plan.cpp
-  src/study/study_runner.cpp
-  src/study/study_trainings.cpp
-  src/study/policy_evaluation.cpp
-  src/study/training_record.cpp
-  src/study/policy_file.cpp
-  src/study/study_report.cpp
-  src/study/plots.cpp
-  src/integrators/integrator.cpp
-  src/integrators/cvode_integrator.cpp
-  src/integrators/sundials_glue.cpp
-  src/integrators/arkode_integrator.cpp
-  src/integrators/dopri5_integrator.cpp
-  src/analysis/metrics.cpp
-  src/analysis/steady_state.cpp
-  src/analysis/analysis_settings.cpp
-  src/design/operating_points.cpp
-  src/design/local_model.cpp
-  src/design/tuning_rules.cpp
-  src/design/gain_schedule_design.cpp
-  src/optimal_control/variational_system.cpp
-  src/optimal_control/shooting_solver.cpp
-  src/optimal_control/prescribed_inputs.cpp
-  src/optimal_control/optimal_bound.cpp
-  "${preset_source}")
+  $<IF:$<BOOL:${GAINSCHED_MPI}>,src/distributed/distributed_mpi.cpp,src/distributed/distributed_serial.cpp>)
+set(gainsched_training_sources
+  src/training/thread_pool.cpp src/training/fitness.cpp src/training/training_spec.cpp
+  src/training/trainer.cpp src/training/checked_optimizer.cpp src/training/training_outcome.cpp
+  src/training/fingerprint.cpp src/training/behaviour_cloning.cpp)
+set(gainsched_study_sources
+  src/study/study_plan.cpp src/study/study_runner.cpp src/study/study_trainings.cpp
+  src/study/policy_evaluation.cpp src/study/training_record.cpp src/study/policy_file.cpp
+  src/study/study_report.cpp src/study/plots.cpp)
+set(gainsched_analysis_sources
+  src/analysis/metrics.cpp src/analysis/steady_state.cpp src/analysis/analysis_settings.cpp)
+set(gainsched_design_sources
+  src/design/operating_points.cpp src/design/local_model.cpp src/design/tuning_rules.cpp
+  src/design/gain_schedule_design.cpp)
+set(gainsched_optimal_control_sources
+  src/optimal_control/variational_system.cpp src/optimal_control/shooting_solver.cpp
+  src/optimal_control/prescribed_inputs.cpp src/optimal_control/optimal_bound.cpp)
+
+add_library(gainsched SHARED
+  ${gainsched_sdk_sources} ${gainsched_io_sources} ${gainsched_policy_sources}
+  ${gainsched_loop_sources} ${gainsched_experiment_sources} ${gainsched_plugin_sources}
+  ${gainsched_integrator_sources} ${gainsched_distributed_sources} ${gainsched_training_sources}
+  ${gainsched_study_sources} ${gainsched_analysis_sources} ${gainsched_design_sources}
+  ${gainsched_optimal_control_sources})
 add_library(gainsched::gainsched ALIAS gainsched)
 # Ipopt (optimal control, src/optimal_control/) stays inside the library: no SDK header includes it.
 # Only libipopt itself is linked, not the rest of pkg-config's list: Debian's sequential MUMPS
@@ -104,7 +84,7 @@ target_include_directories(gainsched PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_include_directories(gainsched PRIVATE src)
+target_include_directories(gainsched PRIVATE src "${CMAKE_CURRENT_BINARY_DIR}/generated")
 target_compile_features(gainsched PUBLIC cxx_std_20)
 target_link_libraries(gainsched
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
@@ -122,10 +102,13 @@ if(GAINSCHED_MPI)
   find_package(MPI 3.0 REQUIRED COMPONENTS CXX)
   target_link_libraries(gainsched PRIVATE MPI::MPI_CXX)
 endif()
+# The engine's internals (gs::detail, declared in src/'s own headers) are not exported: only the
+# SDK and the engine API (include/gainsched/) are the library's interface.
+set(engine_symbols "${CMAKE_CURRENT_SOURCE_DIR}/exported_symbols.map")
+target_link_options(gainsched PRIVATE "LINKER:--version-script=${engine_symbols}")
+set_property(TARGET gainsched APPEND PROPERTY LINK_DEPENDS "${engine_symbols}")
 set_target_properties(gainsched PROPERTIES
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
   EXPORT_NAME gainsched)
 
 add_subdirectory(cli)
-# The CLI starts and ends the MPI session and gates its output by rank (src/distributed/).
-target_include_directories(gainsched_cli PRIVATE src)

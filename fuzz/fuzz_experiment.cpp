@@ -9,8 +9,8 @@
 #include <string>
 
 #include "fuzz_support.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
 
 extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
   gs::fuzz::keep_plugins_loaded();

@@ -23,8 +23,8 @@
 
 #include "fuzz_support.hpp"
 #include "gainsched/config.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
 #include "gainsched/network.hpp"
 
 namespace {

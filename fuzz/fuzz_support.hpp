@@ -17,7 +17,7 @@
 #include <typeinfo>
 #include <vector>
 
-#include "gainsched/experiment.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
 
 namespace gs::fuzz {
 

@@ -10,15 +10,15 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "gainsched/atomic_file.hpp"
 #include "gainsched/csv.hpp"
+#include "gainsched/engine/analysis/steady_state.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/io/atomic_file.hpp"
+#include "gainsched/engine/io/output_path.hpp"
+#include "gainsched/engine/study/plots.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
-#include "gainsched/output_path.hpp"
-#include "gainsched/steady_state.hpp"
 #include "gainsched/version.hpp"
 #include "output.hpp"
-#include "study/plots.hpp"
 
 namespace gs::cli {
 
@@ -128,7 +128,7 @@ std::string draw_steady_states(const Plant& plant, const SteadyStateAnalysis& an
     return "gnuplot is not installed (Debian package gnuplot-nox); no plot was drawn";
   }
   std::string problem;
-  detail::run_gnuplot(script_file, script, {png, svg}, false, problem);
+  run_gnuplot(script_file, script, {png, svg}, false, problem);
   return problem;
 }
 

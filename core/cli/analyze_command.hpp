@@ -1,7 +1,7 @@
 #pragma once
 // `gainsched analyze steady-state|rga EXPERIMENT.yaml [--out DIR] [--force]`: the plant's
 // steady states over a grid of inputs, or its gain matrix and relative gain array, as the
-// experiment's `analysis:` section says (see gainsched/steady_state.hpp).
+// experiment's `analysis:` section says (see gainsched/engine/analysis/steady_state.hpp).
 // `gainsched analyze optimal EXPERIMENT.yaml --scenario S`: the scenario's optimal bound
 // (optimal_command.cpp).
 

@@ -14,16 +14,16 @@
 #include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
-#include "gainsched/atomic_file.hpp"
 #include "gainsched/csv.hpp"
-#include "gainsched/design/gain_schedule_design.hpp"
+#include "gainsched/engine/design/gain_schedule_design.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/experiment/identifier.hpp"
+#include "gainsched/engine/io/atomic_file.hpp"
+#include "gainsched/engine/io/output_path.hpp"
+#include "gainsched/engine/study/plots.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
-#include "gainsched/identifier.hpp"
 #include "gainsched/limits.hpp"
-#include "gainsched/output_path.hpp"
 #include "output.hpp"
-#include "study/plots.hpp"
 
 namespace gs::cli {
 
@@ -456,9 +456,9 @@ int analyze_operating_points(const DesignOptions& given) {
   if (found > 0) {
     std::string problem;
     const fs::path figure = path_inside(out, "operating_points.png");
-    if (!detail::run_gnuplot(path_inside(out, "operating_points.gp"),
-                             operating_points_plot(plant, setup, points, figure.string()), {figure},
-                             false, problem)) {
+    if (!run_gnuplot(path_inside(out, "operating_points.gp"),
+                     operating_points_plot(plant, setup, points, figure.string()), {figure}, false,
+                     problem)) {
       std::fprintf(stderr, "warning: %s\n", problem.c_str());
     }
   } else {

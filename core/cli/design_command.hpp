@@ -3,9 +3,9 @@
 //  [--rule R] [--tau-c T] [--response linear|nonlinear] [--optimise OPTIMIZER
 //  [--optimise-settings YAML] [--optimise-evaluations N] [--optimise-seed S]] [--name TABLE]
 //  [--out DIR] [--force]`:
-// a gain_table controller designed from the model (gainsched/design/gain_schedule_design.hpp),
-// and `gainsched analyze operating-points EXPERIMENT` with the same options: the operating points
-// alone.
+// a gain_table controller designed from the model
+// (gainsched/engine/design/gain_schedule_design.hpp), and `gainsched analyze operating-points
+// EXPERIMENT` with the same options: the operating points alone.
 
 #include <cstddef>
 #include <cstdint>

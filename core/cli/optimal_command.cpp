@@ -1,5 +1,5 @@
 // `gainsched analyze optimal EXPERIMENT --scenario S`: the optimal bound of a scenario
-// (gainsched/optimal_control/optimal_bound.hpp): inputs.csv, trajectory.csv (simulate's
+// (gainsched/engine/optimal_control/optimal_bound.hpp): inputs.csv, trajectory.csv (simulate's
 // columns) and summary.json with the cost.
 #include <chrono>
 #include <cstdio>
@@ -9,11 +9,11 @@
 #include <nlohmann/json.hpp>
 
 #include "analyze_command.hpp"
-#include "gainsched/atomic_file.hpp"
 #include "gainsched/csv.hpp"
-#include "gainsched/experiment.hpp"
-#include "gainsched/optimal_control/optimal_bound.hpp"
-#include "gainsched/output_path.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/io/atomic_file.hpp"
+#include "gainsched/engine/io/output_path.hpp"
+#include "gainsched/engine/optimal_control/optimal_bound.hpp"
 #include "gainsched/version.hpp"
 #include "output.hpp"
 

@@ -12,9 +12,9 @@
 
 #include <fmt/format.h>
 
-#include "gainsched/atomic_file.hpp"
+#include "gainsched/engine/io/atomic_file.hpp"
+#include "gainsched/engine/io/output_path.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/output_path.hpp"
 #include "stop_notice.hpp"
 
 namespace gs::cli {

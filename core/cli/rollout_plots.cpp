@@ -4,7 +4,7 @@
 
 #include <fmt/format.h>
 
-#include "study/plots.hpp"
+#include "gainsched/engine/study/plots.hpp"
 
 namespace gs::cli {
 
@@ -12,8 +12,7 @@ int draw_rollout_plots(const char* command, const Experiment& experiment,
                        const std::string& controller, const std::string& scenario,
                        const Trajectory& rollout, const std::filesystem::path& out) {
   std::string problem;
-  const auto figures =
-      detail::write_rollout_plots(experiment, controller, scenario, rollout, out, problem);
+  const auto figures = write_rollout_plots(experiment, controller, scenario, rollout, out, problem);
   for (const auto& figure : figures)
     std::printf("%s\n", fmt::format("plot {}", figure.string()).c_str());
   if (problem.empty())

@@ -4,8 +4,8 @@
 #include <filesystem>
 #include <string>
 
-#include "gainsched/experiment.hpp"
-#include "gainsched/trajectory.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/loop/trajectory.hpp"
 
 namespace gs::cli {
 

@@ -4,13 +4,13 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
-#include "distributed/distributed.hpp"
-#include "gainsched/atomic_file.hpp"
+#include "gainsched/engine/distributed/distributed.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/io/atomic_file.hpp"
+#include "gainsched/engine/io/output_path.hpp"
+#include "gainsched/engine/study/study.hpp"
+#include "gainsched/engine/training/fingerprint.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
-#include "gainsched/fingerprint.hpp"
-#include "gainsched/output_path.hpp"
-#include "gainsched/study.hpp"
 #include "output.hpp"
 #include "stop_notice.hpp"
 

@@ -10,12 +10,12 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "gainsched/atomic_file.hpp"
-#include "gainsched/closed_loop.hpp"
-#include "gainsched/controller_statistics.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/io/atomic_file.hpp"
+#include "gainsched/engine/io/output_path.hpp"
+#include "gainsched/engine/loop/closed_loop.hpp"
+#include "gainsched/engine/loop/controller_statistics.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
-#include "gainsched/output_path.hpp"
 #include "gainsched/version.hpp"
 #include "output.hpp"
 #include "rollout_plots.hpp"

@@ -235,8 +235,9 @@ class NmpcController final : public Controller {
       throw ConfigError(fmt::format("nmpc has no tunable parameters, got {}", values.size()));
   }
 
-  // Counts, and the solve times as a sample (gainsched/controller_statistics.hpp): the summaries
-  // merge them over rollouts and threads and show the sample's median, 95th percentile and max.
+  // Counts, and the solve times as a sample (gainsched/engine/loop/controller_statistics.hpp): the
+  // summaries merge them over rollouts and threads and show the sample's median, 95th percentile
+  // and max.
   nlohmann::json statistics() const override {
     std::vector<double> milliseconds(solve_seconds_.size());
     std::transform(solve_seconds_.begin(), solve_seconds_.end(), milliseconds.begin(),

@@ -7,8 +7,8 @@
 
 #include <pybind11/pybind11.h>
 
-#include "gainsched/experiment.hpp"
-#include "gainsched/thread_pool.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/training/thread_pool.hpp"
 
 namespace gs::python {
 

@@ -6,9 +6,9 @@
 #include <fmt/format.h>
 #include <pybind11/numpy.h>
 
-#include "gainsched/episode_stepper.hpp"
+#include "gainsched/engine/loop/episode_stepper.hpp"
+#include "gainsched/engine/study/policy_file.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/policy_file.hpp"
 
 namespace gs::python {
 

@@ -17,7 +17,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
-#include "gainsched/episode_stepper.hpp"
+#include "gainsched/engine/loop/episode_stepper.hpp"
 #include "gainsched/error.hpp"
 
 namespace gs::python {

@@ -10,11 +10,11 @@
 #include <pybind11/stl/filesystem.h>
 
 #include "bindings.hpp"
-#include "gainsched/atomic_file.hpp"
+#include "gainsched/engine/analysis/steady_state.hpp"
+#include "gainsched/engine/io/atomic_file.hpp"
+#include "gainsched/engine/study/study.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/limits.hpp"
-#include "gainsched/steady_state.hpp"
-#include "gainsched/study.hpp"
 
 namespace gs::python {
 

@@ -4,10 +4,10 @@
 
 #include <cmath>
 
-#include "gainsched/closed_loop.hpp"
+#include "gainsched/engine/analysis/metrics.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/loop/closed_loop.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
-#include "gainsched/metrics.hpp"
 
 namespace gs {
 namespace {

@@ -14,9 +14,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.hpp"
+#include "gainsched/engine/analysis/steady_state.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
-#include "gainsched/steady_state.hpp"
 
 namespace gs {
 namespace {

@@ -20,11 +20,11 @@
 
 #include "base_experiment.hpp"
 #include "cli_runner.hpp"
-#include "gainsched/experiment.hpp"
-#include "gainsched/fingerprint.hpp"
-#include "gainsched/study.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/study/study.hpp"
+#include "gainsched/engine/training/fingerprint.hpp"
+#include "gainsched/engine/training/training.hpp"
 #include "gainsched/testing/sanitizer.hpp"
-#include "gainsched/training.hpp"
 #include "test_folder.hpp"
 
 namespace {

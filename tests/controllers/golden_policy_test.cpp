@@ -9,9 +9,9 @@
 
 #include <fmt/format.h>
 
-#include "gainsched/closed_loop.hpp"
 #include "gainsched/config.hpp"
-#include "gainsched/experiment.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/loop/closed_loop.hpp"
 #include "gainsched/network.hpp"
 #include "recording_controller.hpp"
 #include "reference_data.hpp"

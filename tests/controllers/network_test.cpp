@@ -10,8 +10,8 @@
 
 #include "allocation_counter.hpp"
 #include "gainsched/config.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
 #include "gainsched/network.hpp"
 
 namespace gs {

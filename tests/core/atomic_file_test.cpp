@@ -10,7 +10,7 @@
 #include <fstream>
 #include <string>
 
-#include "gainsched/atomic_file.hpp"
+#include "gainsched/engine/io/atomic_file.hpp"
 #include "gainsched/error.hpp"
 #include "test_folder.hpp"
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <string>
 
-#include "gainsched/closed_loop.hpp"
+#include "gainsched/engine/loop/closed_loop.hpp"
 #include "gainsched/error.hpp"
 
 namespace gs {

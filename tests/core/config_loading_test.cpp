@@ -11,8 +11,8 @@
 
 #include "base_experiment.hpp"
 #include "gainsched/config.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
 #include "gainsched/limits.hpp"
 #include "test_folder.hpp"
 

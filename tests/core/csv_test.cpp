@@ -11,9 +11,9 @@
 #include <fstream>
 
 #include "gainsched/csv.hpp"
+#include "gainsched/engine/experiment/identifier.hpp"
+#include "gainsched/engine/io/regular_file.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/identifier.hpp"
-#include "gainsched/regular_file.hpp"
 #include "test_folder.hpp"
 
 namespace gs {

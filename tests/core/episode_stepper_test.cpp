@@ -7,10 +7,10 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "gainsched/closed_loop.hpp"
-#include "gainsched/episode_stepper.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/loop/closed_loop.hpp"
+#include "gainsched/engine/loop/episode_stepper.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
 
 namespace gs {
 namespace {

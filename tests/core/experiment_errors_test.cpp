@@ -5,8 +5,8 @@
 #include <gtest/gtest.h>
 
 #include "experiment_error.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
 
 namespace gs {
 namespace {

@@ -8,8 +8,8 @@
 
 #include "base_experiment.hpp"
 #include "experiment_error.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
 
 namespace gs {
 namespace {

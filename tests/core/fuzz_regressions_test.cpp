@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "gainsched/config.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
 
 namespace gs {
 namespace {
@@ -49,8 +49,8 @@ TEST(FuzzRegressions, TheValidBaseFileLoads) {
   EXPECT_NO_THROW(Experiment::parse(kPaperPid, "fuzz.yaml"));
 }
 
-// core/src/config.cpp, ConfigNode::keys(): a key that is a sequence or a mapping made yaml-cpp's
-// as<std::string>() throw YAML::TypedBadConversion out of the loader.
+// core/src/experiment/config.cpp, ConfigNode::keys(): a key that is a sequence or a mapping made
+// yaml-cpp's as<std::string>() throw YAML::TypedBadConversion out of the loader.
 TEST(FuzzRegressions, ASequenceAsKeyIsBadInput) {
   const std::string message = error_of(std::string(kPaperPid) + "[a, b]: 1\n");
   EXPECT_THAT(message,

@@ -7,11 +7,11 @@
 
 #include <fmt/format.h>
 
-#include "gainsched/closed_loop.hpp"
 #include "gainsched/config.hpp"
-#include "gainsched/experiment.hpp"
-#include "reference_data.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/loop/closed_loop.hpp"
 #include "recording_controller.hpp"
+#include "reference_data.hpp"
 
 namespace gs {
 namespace {
@@ -81,10 +81,16 @@ void expect_matches_reference(const Rollout& rollout, const ReferenceTable& refe
   ASSERT_EQ(t.rows(), reference.rows());
   ASSERT_EQ(rollout.observations.size(), reference.rows());
   const std::vector<std::string> states{"Tc", "Fin", "Ca", "Cb", "Cc", "T", "V"};
-  const std::vector<std::pair<std::string, std::string>> exact{
-      {"sub_episode", "sub_episode"}, {"Cb_sp", "Cb_sp"}, {"V_sp", "V_sp"},  {"Caf", "Caf"},
-      {"kp_Cb", "K0"},                {"tau_i_Cb", "K1"}, {"tau_d_Cb", "K2"}, {"kp_V", "K3"},
-      {"tau_i_V", "K4"},              {"tau_d_V", "K5"}};
+  const std::vector<std::pair<std::string, std::string>> exact{{"sub_episode", "sub_episode"},
+                                                               {"Cb_sp", "Cb_sp"},
+                                                               {"V_sp", "V_sp"},
+                                                               {"Caf", "Caf"},
+                                                               {"kp_Cb", "K0"},
+                                                               {"tau_i_Cb", "K1"},
+                                                               {"tau_d_Cb", "K2"},
+                                                               {"kp_V", "K3"},
+                                                               {"tau_i_V", "K4"},
+                                                               {"tau_d_V", "K5"}};
   const double low[15] = {0, 350, 90, 0, 350, 90, 0, 350, 90, 0, 99, 0, 99, 0, 99};
   const double high[15] = {1, 390, 102, 1, 390, 102, 1, 390, 102, 1, 101, 1, 101, 1, 101};
   for (std::size_t row = 0; row < t.rows(); ++row) {
@@ -93,8 +99,8 @@ void expect_matches_reference(const Rollout& rollout, const ReferenceTable& refe
           << "step " << row << ", " << name;
     }
     for (const auto& [ours, theirs] : exact) {
-      EXPECT_TRUE(close_to_reference(t.at(row, t.column(ours)), reference.at(row, theirs), 1e-12,
-                                     1e-15))
+      EXPECT_TRUE(
+          close_to_reference(t.at(row, t.column(ours)), reference.at(row, theirs), 1e-12, 1e-15))
           << "step " << row << ", " << ours;
     }
     EXPECT_TRUE(cost_close(t.at(row, t.column("cost")), reference.at(row, "cost")))

@@ -15,15 +15,15 @@
 #include <fmt/format.h>
 
 #include "base_experiment.hpp"
-#include "gainsched/atomic_file.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/io/atomic_file.hpp"
+#include "gainsched/engine/io/output_path.hpp"
+#include "gainsched/engine/study/policy_file.hpp"
+#include "gainsched/engine/study/study.hpp"
+#include "gainsched/engine/training/fingerprint.hpp"
+#include "gainsched/engine/training/thread_pool.hpp"
+#include "gainsched/engine/training/training.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
-#include "gainsched/fingerprint.hpp"
-#include "gainsched/output_path.hpp"
-#include "gainsched/policy_file.hpp"
-#include "gainsched/study.hpp"
-#include "gainsched/thread_pool.hpp"
-#include "gainsched/training.hpp"
 #include "test_folder.hpp"
 
 namespace {

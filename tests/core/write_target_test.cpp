@@ -18,7 +18,7 @@
 #include <functional>
 #include <string>
 
-#include "gainsched/atomic_file.hpp"
+#include "gainsched/engine/io/atomic_file.hpp"
 #include "gainsched/error.hpp"
 #include "test_folder.hpp"
 

@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "gainsched/behaviour_cloning.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/training/behaviour_cloning.hpp"
+#include "gainsched/engine/training/training.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
-#include "gainsched/training.hpp"
 #include "reference_pid.hpp"
 
 namespace gs {

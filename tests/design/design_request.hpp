@@ -5,7 +5,7 @@
 #include <utility>
 #include <vector>
 
-#include "gainsched/design/gain_schedule_design.hpp"
+#include "gainsched/engine/design/gain_schedule_design.hpp"
 
 namespace gs::design {
 

@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "design_request.hpp"
-#include "gainsched/design/gain_schedule_design.hpp"
-#include "gainsched/design/local_model.hpp"
-#include "gainsched/experiment.hpp"
+#include "gainsched/engine/design/gain_schedule_design.hpp"
+#include "gainsched/engine/design/local_model.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
 
 namespace gs::design {
 namespace {

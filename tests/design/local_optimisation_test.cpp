@@ -10,8 +10,8 @@
 #include <fmt/format.h>
 
 #include "design_request.hpp"
-#include "gainsched/design/gain_schedule_design.hpp"
-#include "gainsched/experiment.hpp"
+#include "gainsched/engine/design/gain_schedule_design.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
 
 namespace gs::design {
 namespace {

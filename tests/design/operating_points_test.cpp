@@ -10,11 +10,11 @@
 #include <vector>
 
 #include "design_request.hpp"
-#include "gainsched/design/gain_schedule_design.hpp"
-#include "gainsched/design/operating_points.hpp"
+#include "gainsched/engine/analysis/steady_state.hpp"
+#include "gainsched/engine/design/gain_schedule_design.hpp"
+#include "gainsched/engine/design/operating_points.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
-#include "gainsched/steady_state.hpp"
 #include "reference_pid.hpp"
 
 namespace gs::design {

@@ -4,7 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "gainsched/design/tuning_rules.hpp"
+#include "gainsched/engine/design/tuning_rules.hpp"
 #include "gainsched/error.hpp"
 
 namespace gs::design {

@@ -20,8 +20,8 @@
 #include <fmt/format.h>
 
 #include "gainsched/config.hpp"
-#include "gainsched/experiment.hpp"
-#include "gainsched/study.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/study/study.hpp"
 #include "gainsched/testing/allow_only_observer.hpp"
 
 namespace {

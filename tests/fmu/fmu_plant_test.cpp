@@ -20,9 +20,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.hpp"
-#include "gainsched/closed_loop.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/loop/closed_loop.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
 #include "gainsched/limits.hpp"
 #include "test_folder.hpp"
 

@@ -5,7 +5,9 @@
 # 2. copies examples/custom_plant to <scratch>/custom_plant and builds it there (in build/, as its
 #    README says) against the installed package, with -DCMAKE_PREFIX_PATH=<scratch>/prefix and
 #    no build type, as docs/plugins.md shows: the plugin must still compile with the SDK's
-#    optimisation flags (gainsched_add_plugin's default);
+#    optimisation flags (gainsched_add_plugin's default). The engine's headers
+#    (include/gainsched/engine/) are installed but moved aside first: a plugin and its conformance
+#    test build on the SDK alone;
 # 3. with the installed CLI: `gainsched plugins` lists heated_tank when GAINSCHED_PLUGIN_PATH names
 #    the plugin's folder, and `gainsched simulate experiment.yaml` runs and prints a finite total
 #    cost when the plugin is found (a) through GAINSCHED_PLUGIN_PATH, (b) through the
@@ -50,7 +52,12 @@ cli="${prefix}/bin/gainsched"
   -n "$(find "${prefix}" -name gainschedConfig.cmake -print -quit)" ]] ||
   fail "the install has no gainschedConfig.cmake"
 
-step "building examples/custom_plant against the installed package"
+engine_headers="${prefix}/include/gainsched/engine"
+[[ -f "${engine_headers}/experiment/experiment.hpp" ]] ||
+  fail "the install has no engine API (${engine_headers}/experiment/experiment.hpp)"
+mv "${engine_headers}" "${work}/engine-headers-aside"
+
+step "building examples/custom_plant against the installed package, without the engine's headers"
 mkdir -p "${plant_dir}"
 for file in CMakeLists.txt heated_tank.cpp experiment.yaml README.md; do
   cp "${source_dir}/examples/custom_plant/${file}" "${plant_dir}/"

@@ -10,8 +10,8 @@
 #include <string>
 
 #include "cli_runner.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
 #include "test_folder.hpp"
 
 namespace gs {

@@ -9,11 +9,11 @@
 #include <cmath>
 #include <thread>
 
-#include "gainsched/closed_loop.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/loop/closed_loop.hpp"
+#include "gainsched/engine/loop/trajectory.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
 #include "gainsched/optimal_control/shooting_solver.hpp"
-#include "gainsched/trajectory.hpp"
 
 namespace gs {
 namespace {

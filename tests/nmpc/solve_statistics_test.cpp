@@ -1,6 +1,6 @@
 // The nmpc controller's solve statistics (solves, failures by kind, solve times) in the
 // summaries of `evaluate` and `run`, merged over rollouts, seeds and threads; and the merging
-// rules themselves (gainsched/controller_statistics.hpp).
+// rules themselves (gainsched/engine/loop/controller_statistics.hpp).
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.hpp"
-#include "gainsched/controller_statistics.hpp"
+#include "gainsched/engine/loop/controller_statistics.hpp"
 #include "gainsched/error.hpp"
 #include "test_folder.hpp"
 

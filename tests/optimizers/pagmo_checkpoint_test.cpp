@@ -19,11 +19,11 @@
 
 #include "cli_runner.hpp"
 #include "gainsched/config.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/study/study.hpp"
+#include "gainsched/engine/training/training.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
 #include "gainsched/plugin_loader.hpp"
-#include "gainsched/study.hpp"
-#include "gainsched/training.hpp"
 #include "reference_pid.hpp"
 #include "test_folder.hpp"
 

@@ -9,10 +9,10 @@
 #include <vector>
 
 #include "gainsched/config.hpp"
-#include "gainsched/experiment.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/training/training.hpp"
 #include "gainsched/optimizer.hpp"
 #include "gainsched/plugin_loader.hpp"
-#include "gainsched/training.hpp"
 #include "reference_pid.hpp"
 
 namespace gs {

@@ -7,8 +7,8 @@
 #include <memory>
 #include <vector>
 
-#include "gainsched/closed_loop.hpp"
-#include "gainsched/experiment.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/loop/closed_loop.hpp"
 #include "plant_test_support.hpp"
 
 namespace gs {

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <vector>
 
-#include "gainsched/steady_state.hpp"
+#include "gainsched/engine/analysis/steady_state.hpp"
 #include "plant_test_support.hpp"
 
 namespace gs {

@@ -18,11 +18,11 @@
 
 #include "first_order_experiment.hpp"
 #include "gainsched/config.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/training/training.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
 #include "gainsched/plugin_loader.hpp"
 #include "gainsched/random.hpp"
-#include "gainsched/training.hpp"
 #include "reference_pid.hpp"
 
 namespace gs {

@@ -6,11 +6,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "gainsched/closed_loop.hpp"
 #include "gainsched/crash_report.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/loop/closed_loop.hpp"
+#include "gainsched/engine/training/training.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
-#include "gainsched/training.hpp"
 
 namespace gs {
 namespace {

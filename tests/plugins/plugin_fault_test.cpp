@@ -3,9 +3,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "gainsched/closed_loop.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/loop/closed_loop.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
 
 namespace gs {
 namespace {
@@ -13,7 +13,8 @@ namespace {
 TEST(PluginFault, ThrowingControllerIsReportedWithItsNameAndStep) {
   const std::string yaml = std::string(R"(
 preset: paper
-plugin_paths: [")") + GAINSCHED_TEST_PLUGIN_DIR + R"("]
+plugin_paths: [")") + GAINSCHED_TEST_PLUGIN_DIR +
+                           R"("]
 controllers:
   flaky:
     plugin: throwing_controller

@@ -12,8 +12,8 @@
 #include <gtest/gtest.h>
 
 #include "cli_runner.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
 #include "gainsched/plugin_loader.hpp"
 #include "test_folder.hpp"
 

@@ -5,8 +5,8 @@
 
 #include <gtest/gtest.h>
 
-#include "gainsched/experiment.hpp"
-#include "gainsched/study.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/study/study.hpp"
 
 namespace gs {
 namespace {

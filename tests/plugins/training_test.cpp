@@ -5,9 +5,9 @@
 #include <gtest/gtest.h>
 
 #include "first_order_experiment.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/training/training.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
-#include "gainsched/training.hpp"
 #include "reference_pid.hpp"
 
 namespace gs {

@@ -9,8 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
 
 namespace gs::testing {
 

@@ -84,8 +84,9 @@ class Controller {
   virtual void load(const nlohmann::json& saved);
 
   /// What the controller has to report about every step it computed since it was made or
-  /// cloned (a clone starts from nothing): counts and samples (gainsched/controller_statistics.hpp)
-  /// that simulate, evaluate and run merge into their summaries; the default is an empty object.
+  /// cloned (a clone starts from nothing): counts and samples
+  /// (gainsched/engine/loop/controller_statistics.hpp) that simulate, evaluate and run merge into
+  /// their summaries; the default is an empty object.
   virtual nlohmann::json statistics() const;
 
  protected:

@@ -1,7 +1,7 @@
 #pragma once
 // What a controller whose PID gains come from a policy network (cirl) shows of its output
 // mapping, so that the engine can fit the network to another controller's gains (behavioural
-// cloning, gainsched/behaviour_cloning.hpp) without knowing the plugin:
+// cloning, gainsched/engine/training/behaviour_cloning.hpp) without knowing the plugin:
 //
 //   features = features().compute(observation)
 //   a = clamp(network()(features), -1, 1)

@@ -14,11 +14,11 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "gainsched/engine/analysis/steady_state.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
 #include "gainsched/limits.hpp"
-#include "gainsched/steady_state.hpp"
-#include "plant_variable_names.hpp"
+#include "sdk/plant_variable_names.hpp"
 
 namespace gs {
 

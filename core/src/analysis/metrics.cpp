@@ -1,12 +1,12 @@
-#include "gainsched/metrics.hpp"
+#include "gainsched/engine/analysis/metrics.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
 
-#include "gainsched/atomic_file.hpp"
 #include "gainsched/csv.hpp"
+#include "gainsched/engine/io/atomic_file.hpp"
 #include "gainsched/error.hpp"
 
 namespace gs {

@@ -1,4 +1,4 @@
-#include "gainsched/steady_state.hpp"
+#include "gainsched/engine/analysis/steady_state.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,8 +8,8 @@
 #include <fmt/ranges.h>
 #include <Eigen/LU>
 
+#include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
 #include "gainsched/own_solver_plant.hpp"
 
 namespace gs {

@@ -1,4 +1,4 @@
-#include "gainsched/design/gain_schedule_design.hpp"
+#include "gainsched/engine/design/gain_schedule_design.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,15 +8,15 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include "gainsched/closed_loop.hpp"
 #include "gainsched/config.hpp"
+#include "gainsched/engine/analysis/metrics.hpp"
+#include "gainsched/engine/analysis/steady_state.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/loop/closed_loop.hpp"
+#include "gainsched/engine/loop/trajectory.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
-#include "gainsched/metrics.hpp"
 #include "gainsched/optimizer.hpp"
 #include "gainsched/plugin_loader.hpp"
-#include "gainsched/steady_state.hpp"
-#include "gainsched/trajectory.hpp"
 #include "training/checked_optimizer.hpp"
 
 namespace gs::design {
@@ -267,7 +267,7 @@ void optimise_point(const Experiment& experiment, const GainScheduleDesign& desi
   } catch (const PluginError& e) {
     throw ConfigError(fmt::format("--optimise {}: {}", settings.optimizer, e.what()));
   }
-  CheckedOptimizer optimizer(std::move(plugin), space, settings.evaluations, false, {start});
+  detail::CheckedOptimizer optimizer(std::move(plugin), space, settings.evaluations, false, {start});
   optimizer.start(settings.seed);
   while (!optimizer.finished()) {
     const std::vector<Candidate> batch = optimizer.ask();

@@ -1,4 +1,4 @@
-#include "gainsched/design/local_model.hpp"
+#include "gainsched/engine/design/local_model.hpp"
 
 #include <algorithm>
 #include <cmath>

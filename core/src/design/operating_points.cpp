@@ -1,4 +1,4 @@
-#include "gainsched/design/operating_points.hpp"
+#include "gainsched/engine/design/operating_points.hpp"
 
 #include <algorithm>
 #include <cmath>

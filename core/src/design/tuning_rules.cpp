@@ -1,4 +1,4 @@
-#include "gainsched/design/tuning_rules.hpp"
+#include "gainsched/engine/design/tuning_rules.hpp"
 
 #include <algorithm>
 #include <array>

@@ -1,6 +1,6 @@
 // What a distributed run shares with a single process, whichever implementation is built.
 
-#include "distributed/distributed.hpp"
+#include "gainsched/engine/distributed/distributed.hpp"
 
 namespace gs::distributed {
 

@@ -10,7 +10,7 @@
 
 #include <fmt/format.h>
 
-#include "distributed/distributed.hpp"
+#include "gainsched/engine/distributed/distributed.hpp"
 
 namespace gs::distributed {
 

@@ -5,7 +5,7 @@
 
 #include <fmt/format.h>
 
-#include "distributed/distributed.hpp"
+#include "gainsched/engine/distributed/distributed.hpp"
 
 namespace gs::distributed {
 

@@ -1,12 +1,12 @@
-#include "gainsched/optimal_control/optimal_bound.hpp"
+#include "gainsched/engine/optimal_control/optimal_bound.hpp"
 
 #include <algorithm>
 #include <cstdint>
 
 #include <fmt/format.h>
 
+#include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
 #include "gainsched/limits.hpp"
 
 namespace gs {

@@ -7,11 +7,11 @@
 #include <fmt/format.h>
 
 #include "gainsched/csv.hpp"
+#include "gainsched/engine/io/regular_file.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/limits.hpp"
 #include "gainsched/observation.hpp"
 #include "gainsched/plant.hpp"
-#include "gainsched/regular_file.hpp"
 
 namespace gs {
 

@@ -535,7 +535,7 @@ struct ShootingSolver::Impl final : public Ipopt::TNLP {
 
   ShootingSettings settings;
   const Plant& plant;
-  optimal_control::VariationalSystem system;
+  detail::VariationalSystem system;
   std::unique_ptr<Integrator> integrator;
   std::size_t n, m, N, M;
   double t0 = 0.0;

@@ -9,7 +9,7 @@
 #include "gainsched/error.hpp"
 #include "gainsched/plant_derivatives.hpp"
 
-namespace gs::optimal_control {
+namespace gs::detail {
 
 VariationalSystem::VariationalSystem(const Plant& model)
     : model_(model),
@@ -104,4 +104,4 @@ void VariationalSystem::jacobian(double t, std::span<const double> z, const Plan
   }
 }
 
-}  // namespace gs::optimal_control
+}  // namespace gs::detail

@@ -16,7 +16,7 @@
 
 #include "gainsched/plant.hpp"
 
-namespace gs::optimal_control {
+namespace gs::detail {
 
 class VariationalSystem final : public Plant {
  public:
@@ -54,4 +54,4 @@ class VariationalSystem final : public Plant {
   mutable std::vector<double> scratch_;
 };
 
-}  // namespace gs::optimal_control
+}  // namespace gs::detail

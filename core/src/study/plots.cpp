@@ -1,18 +1,18 @@
-#include "plots.hpp"
+#include "gainsched/engine/study/plots.hpp"
 
 #include <cstdlib>
 #include <map>
 
 #include <fmt/format.h>
 
-#include "gainsched/atomic_file.hpp"
 #include "gainsched/csv.hpp"
-#include "gainsched/experiment.hpp"
-#include "gainsched/output_path.hpp"
-#include "gainsched/trajectory.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/io/atomic_file.hpp"
+#include "gainsched/engine/io/output_path.hpp"
+#include "gainsched/engine/loop/trajectory.hpp"
 #include "statistics.hpp"
 
-namespace gs::detail {
+namespace gs {
 
 namespace fs = std::filesystem;
 
@@ -66,7 +66,7 @@ void write_band(const fs::path& file, const std::vector<const Trajectory*>& runs
       std::vector<double> values;
       for (const auto* r : runs)
         values.push_back(r->at(row, r->column(c)));
-      const Spread s = spread_of(values);
+      const detail::Spread s = detail::spread_of(values);
       text += fmt::format(",{:.10g},{:.10g},{:.10g}", s.median, s.min, s.max);
     }
     text += "\n";
@@ -235,7 +235,7 @@ std::vector<fs::path> write_plots(const Experiment& experiment, const StudyResul
       std::vector<double> best;
       for (const auto* r : runs)
         best.push_back(r->curve[b].best);
-      const Spread s = spread_of(best);
+      const detail::Spread s = detail::spread_of(best);
       text += fmt::format("{},{:.10g},{:.10g},{:.10g}\n", runs.front()->curve[b].evaluations,
                           s.median, s.min, s.max);
     }
@@ -308,4 +308,4 @@ bool run_gnuplot(const fs::path& script_file, const std::string& script,
   return true;
 }
 
-}  // namespace gs::detail
+}  // namespace gs

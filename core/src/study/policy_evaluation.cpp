@@ -11,13 +11,13 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "distributed/distributed.hpp"
-#include "gainsched/closed_loop.hpp"
+#include "gainsched/engine/distributed/distributed.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/loop/closed_loop.hpp"
+#include "gainsched/engine/training/thread_pool.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
 #include "gainsched/optimizer.hpp"
 #include "gainsched/random.hpp"
-#include "gainsched/thread_pool.hpp"
 
 namespace gs::detail {
 

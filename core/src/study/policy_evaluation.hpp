@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "gainsched/study.hpp"
+#include "gainsched/engine/study/study.hpp"
 
 namespace gs::detail {
 

@@ -1,14 +1,14 @@
-#include "gainsched/policy_file.hpp"
+#include "gainsched/engine/study/policy_file.hpp"
 
 #include <cmath>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include "gainsched/atomic_file.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/io/atomic_file.hpp"
+#include "gainsched/engine/training/fingerprint.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
-#include "gainsched/fingerprint.hpp"
 
 namespace gs {
 

@@ -3,11 +3,11 @@
 #include <fmt/format.h>
 
 #include "gainsched/config.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/optimal_control/optimal_bound.hpp"
+#include "gainsched/engine/study/study.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
 #include "gainsched/limits.hpp"
-#include "gainsched/optimal_control/optimal_bound.hpp"
-#include "gainsched/study.hpp"
 
 namespace gs {
 

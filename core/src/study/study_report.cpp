@@ -5,16 +5,16 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "gainsched/atomic_file.hpp"
-#include "gainsched/controller_statistics.hpp"
 #include "gainsched/csv.hpp"
-#include "gainsched/experiment.hpp"
-#include "gainsched/metrics.hpp"
-#include "gainsched/output_path.hpp"
-#include "gainsched/policy_file.hpp"
-#include "gainsched/study.hpp"
+#include "gainsched/engine/analysis/metrics.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/io/atomic_file.hpp"
+#include "gainsched/engine/io/output_path.hpp"
+#include "gainsched/engine/loop/controller_statistics.hpp"
+#include "gainsched/engine/study/plots.hpp"
+#include "gainsched/engine/study/policy_file.hpp"
+#include "gainsched/engine/study/study.hpp"
 #include "gainsched/version.hpp"
-#include "plots.hpp"
 #include "statistics.hpp"
 
 namespace gs {
@@ -256,7 +256,7 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
   const nlohmann::json controller_statistics = merged_controller_statistics(result);
 
   std::string problem;
-  const auto plots = detail::write_plots(experiment, result, out, problem);
+  const auto plots = write_plots(experiment, result, out, problem);
   if (!problem.empty())
     log("plots: " + problem);
 

@@ -2,11 +2,11 @@
 
 #include <fmt/format.h>
 
-#include "gainsched/atomic_file.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/io/atomic_file.hpp"
+#include "gainsched/engine/optimal_control/optimal_bound.hpp"
+#include "gainsched/engine/study/study.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
-#include "gainsched/optimal_control/optimal_bound.hpp"
-#include "gainsched/study.hpp"
 #include "policy_evaluation.hpp"
 #include "study_trainings.hpp"
 

@@ -8,11 +8,11 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "distributed/distributed.hpp"
+#include "gainsched/engine/distributed/distributed.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/io/output_path.hpp"
+#include "gainsched/engine/training/fingerprint.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
-#include "gainsched/fingerprint.hpp"
-#include "gainsched/output_path.hpp"
 #include "training_record.hpp"
 
 namespace gs::detail {

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "gainsched/study.hpp"
-#include "gainsched/training.hpp"
+#include "gainsched/engine/study/study.hpp"
+#include "gainsched/engine/training/training.hpp"
 
 namespace gs::detail {
 

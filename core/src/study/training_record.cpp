@@ -3,9 +3,9 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "gainsched/atomic_file.hpp"
+#include "gainsched/engine/io/atomic_file.hpp"
+#include "gainsched/engine/training/fingerprint.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/fingerprint.hpp"
 
 namespace gs::detail {
 

@@ -6,7 +6,7 @@
 #include <optional>
 #include <string>
 
-#include "gainsched/training.hpp"
+#include "gainsched/engine/training/training.hpp"
 
 namespace gs::detail {
 

@@ -1,4 +1,4 @@
-#include "gainsched/behaviour_cloning.hpp"
+#include "gainsched/engine/training/behaviour_cloning.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,15 +10,15 @@
 #include <fmt/ranges.h>
 #include <Eigen/Core>
 
-#include "gainsched/closed_loop.hpp"
 #include "gainsched/crash_report.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/loop/closed_loop.hpp"
+#include "gainsched/engine/training/training.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
 #include "gainsched/limits.hpp"
 #include "gainsched/network_gain_policy.hpp"
 #include "gainsched/optimizer.hpp"
 #include "gainsched/random.hpp"
-#include "gainsched/training.hpp"
 
 namespace gs {
 

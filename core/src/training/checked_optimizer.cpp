@@ -5,10 +5,10 @@
 #include <fmt/format.h>
 
 #include "gainsched/crash_report.hpp"
+#include "gainsched/engine/training/training.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/training.hpp"
 
-namespace gs {
+namespace gs::detail {
 
 CheckedOptimizer::CheckedOptimizer(PluginPtr<Optimizer> optimizer, const ParameterSpace& space,
                                    std::size_t budget, bool capped,
@@ -148,4 +148,4 @@ void CheckedOptimizer::check_candidate(const Candidate& candidate, const char* s
   }
 }
 
-}  // namespace gs
+}  // namespace gs::detail

@@ -15,7 +15,7 @@
 #include "gainsched/optimizer.hpp"
 #include "gainsched/plugin_loader.hpp"
 
-namespace gs {
+namespace gs::detail {
 
 class CheckedOptimizer {
  public:
@@ -58,4 +58,4 @@ class CheckedOptimizer {
   std::size_t evaluations_ = 0;
 };
 
-}  // namespace gs
+}  // namespace gs::detail

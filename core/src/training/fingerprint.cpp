@@ -1,4 +1,4 @@
-#include "gainsched/fingerprint.hpp"
+#include "gainsched/engine/training/fingerprint.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -8,8 +8,8 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
 #include "gainsched/version.hpp"
 
 namespace gs {

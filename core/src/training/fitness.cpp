@@ -6,11 +6,11 @@
 
 #include <fmt/format.h>
 
-#include "distributed/distributed.hpp"
+#include "gainsched/engine/distributed/distributed.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/training/training.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
 #include "gainsched/random.hpp"
-#include "gainsched/training.hpp"
 
 namespace gs {
 

@@ -1,4 +1,4 @@
-#include "gainsched/thread_pool.hpp"
+#include "gainsched/engine/training/thread_pool.hpp"
 
 #include <algorithm>
 #include <system_error>

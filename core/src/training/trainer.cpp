@@ -6,12 +6,12 @@
 #include <fmt/ranges.h>
 
 #include "checked_optimizer.hpp"
-#include "distributed/distributed.hpp"
-#include "gainsched/atomic_file.hpp"
+#include "gainsched/engine/distributed/distributed.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/io/atomic_file.hpp"
+#include "gainsched/engine/training/fingerprint.hpp"
+#include "gainsched/engine/training/training.hpp"
 #include "gainsched/error.hpp"
-#include "gainsched/experiment.hpp"
-#include "gainsched/fingerprint.hpp"
-#include "gainsched/training.hpp"
 #include "gainsched/version.hpp"
 
 namespace gs {
@@ -247,7 +247,7 @@ TrainingOutcome lead_training(const Experiment& experiment, const std::string& c
     cloned = clone_teacher(experiment, controller, spec);
     starting_points.push_back(cloned->parameters);
   }
-  CheckedOptimizer optimizer(create_optimizer(experiment, spec), space,
+  detail::CheckedOptimizer optimizer(create_optimizer(experiment, spec), space,
                              capped ? kMaxTrainingEvaluations : spec.evaluations, capped,
                              std::move(starting_points));
   const std::string& name = optimizer.name();

@@ -1,5 +1,5 @@
+#include "gainsched/engine/training/training.hpp"
 #include "gainsched/optimizer.hpp"
-#include "gainsched/training.hpp"
 
 namespace gs {
 

@@ -1,0 +1,132 @@
+#pragma once
+// The closed loop: a plant, an integrator and a controller run through a scenario.
+//
+// Per step k of a sub-episode (states x, measurement y, setpoints r, inputs u):
+//   y_k = x_k (+ noise unless it enters the state); the controller sees y_k.. y_{k-depth+1},
+//   r_k, the shown setpoints (r_{k-lag}...) and u_{k-1};
+//   u_k = warm-up inputs for k < warmup_steps, else the controller's, clamped to the input bounds;
+//   cost_k = sum_j w_j (r_j,k - x_j,k)^2 + sum_i q_i (u_i,k - u_i,k-1)^2;
+//   x_{k+1} = x_k integrated over dt with u_k and d_k held (+ noise when it enters the state);
+//   with loop.input_delay, the plant is given u_i,k-N_i instead of u_i,k.
+// A ClosedLoop owns its integrator and controller copy; use one per thread.
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "gainsched/crash_report.hpp"
+#include "gainsched/engine/loop/trajectory.hpp"
+#include "gainsched/history.hpp"
+#include "gainsched/integrator.hpp"
+#include "gainsched/loop_settings.hpp"
+#include "gainsched/observation.hpp"
+#include "gainsched/plugin_loader.hpp"
+#include "gainsched/random.hpp"
+#include "gainsched/scenario.hpp"
+
+namespace gs {
+
+struct EpisodeResult {
+  double total_cost = 0.0;
+  std::vector<double> sub_episode_costs;
+};
+
+class ClosedLoop {
+ public:
+  /// The most steps of history a controller may ask for (Controller::history_depth()).
+  static constexpr std::size_t kMaxHistoryDepth = 1'000'000;
+
+  /// `plant` and `loop` must outlive the ClosedLoop.
+  ClosedLoop(const Plant& plant, const LoopSettings& loop, const IntegratorSettings& integrator,
+             PluginPtr<Controller> controller);
+
+  /// Runs every sub-episode of `scenario` from a reset. Noise (if `with_noise` and the loop has
+  /// any) of sub-episode i is drawn from a stream derived from (seed, i) alone.
+  /// Appends one row per step to `record` when given (see trajectory_columns()).
+  EpisodeResult run(const Scenario& scenario, std::uint64_t seed, bool with_noise,
+                    Trajectory* record = nullptr);
+
+  /// Called before every step of run() and total_cost(), outside the plugin calls, so that what
+  /// it throws ends the run as itself: how a caller stops a long run (the Python module checks
+  /// for Ctrl-C). Empty (the default): nothing is called.
+  void set_interruption_check(std::function<void()> check) {
+    interruption_check_ = std::move(check);
+  }
+
+  /// The total cost of run(), without recording or allocating: what training evaluates.
+  double total_cost(const Scenario& scenario, std::uint64_t seed, bool with_noise);
+
+  /// sub_episode, step, time, setpoints (<name>_sp), inputs, states after the step,
+  /// disturbances, the controller's signals, cost.
+  std::vector<std::string> trajectory_columns() const;
+
+  /// Step by step, what run() does for one sub-episode (an environment's reset and step):
+  /// begin_sub_episode() resets the loop, then for each of the sub-episode's steps observe()
+  /// prepares step k's observation and act() lets the controller choose u_k, integrates over dt
+  /// and returns cost_k (appending a row to `record` when given, as run() does).
+  void begin_sub_episode(const Scenario& scenario, std::size_t index, std::uint64_t seed,
+                         bool with_noise, Trajectory* record = nullptr);
+  Observation observe();
+  double act(const Observation& observation, Trajectory* record = nullptr);
+  /// The step observe() prepares next; the sub-episode is over when it reaches its steps.
+  std::size_t step() const { return step_; }
+  /// The plant state x_k (after the last act()), its last inputs u_{k-1} and the disturbances.
+  std::span<const double> state() const { return state_; }
+  std::span<const double> previous_inputs() const { return previous_inputs_; }
+  std::span<const double> disturbances() const { return disturbances_; }
+  std::span<const double> setpoint() const { return setpoint_; }
+
+  Controller& controller() { return *controller_; }
+  const PluginPtr<Controller>& controller_plugin() const { return controller_; }
+
+ private:
+  double run_sub_episode(const Scenario& scenario, std::size_t index, std::uint64_t seed,
+                         bool with_noise, Trajectory* record);
+  void record_row(double cost, Trajectory& record);
+  void add_noise(std::span<double> values);
+  void check_state_ranges(double time) const;
+  /// "scenario '<name>', sub-episode <i>, step <k>", for messages.
+  static std::string describe(const EpisodePosition& position);
+
+  const Plant& plant_;
+  const LoopSettings& loop_;
+  std::function<void()> interruption_check_;
+  std::unique_ptr<Integrator> integrator_;
+  PluginPtr<Controller> controller_;
+  std::shared_ptr<const PluginSite> plant_site_;
+  // The plant call a step makes, named once for the crash report.
+  const char* plant_step_call_;
+  // Where the episode is, for messages and the crash report (crash_report.hpp).
+  EpisodePosition position_;
+  Random random_;
+  // The sub-episode under way (begin_sub_episode()).
+  const Scenario* scenario_ = nullptr;
+  const SubEpisode* sub_ = nullptr;
+  std::size_t sub_index_ = 0;
+  std::size_t step_ = 0;
+  double time_ = 0.0;
+  bool noise_on_measurement_ = false;
+  bool noise_enters_state_ = false;
+  std::size_t signal_count_ = 0;
+  // Work buffers, sized once.
+  std::vector<double> state_;
+  std::vector<double> measurement_;
+  std::vector<double> previous_measurement_;
+  std::vector<double> setpoint_;
+  std::vector<double> inputs_;
+  std::vector<double> previous_inputs_;
+  std::vector<double> disturbances_;
+  std::vector<double> row_;
+  History measurements_;
+  History shown_setpoints_;
+  // Dead time (LoopSettings::input_delay): the commanded inputs of the last max_input_delay_
+  // steps, and the delayed inputs the plant is given. Sized once; unused without a delay.
+  std::size_t max_input_delay_ = 0;
+  History past_inputs_;
+  std::vector<double> delayed_inputs_;
+};
+
+}  // namespace gs

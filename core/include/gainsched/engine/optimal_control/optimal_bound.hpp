@@ -1,0 +1,54 @@
+#pragma once
+// The optimal bound of a scenario: open-loop optimal control of each of its sub-episodes with
+// full knowledge of the setpoints and disturbances, noise off: the lowest total cost any
+// controller could reach on it (`gainsched analyze optimal`, docs/mpc.md).
+//
+// Each sub-episode is one multiple-shooting problem over all its steps (ShootingSolver, terminal
+// weight 0: the loop never charges the state after the last step), with the loop's warm-up
+// inputs fixed. The cost reported is not Ipopt's objective but the loop's: the optimal inputs
+// replayed through a ClosedLoop with the experiment's own integrator, exactly as `simulate` of an
+// `open_loop` controller replays them.
+
+#include <cstddef>
+#include <vector>
+
+#include "gainsched/engine/loop/closed_loop.hpp"
+#include "gainsched/engine/loop/trajectory.hpp"
+#include "gainsched/optimal_control/prescribed_inputs.hpp"
+#include "gainsched/optimal_control/shooting_solver.hpp"
+
+namespace gs {
+
+class Experiment;
+
+struct OptimalBoundSettings {
+  std::size_t max_iterations = 3000;
+  double tolerance = 1e-10;
+  bool state_bounds = false;
+  HessianApproximation hessian = HessianApproximation::exact;
+};
+
+struct OptimalBound {
+  InputSequence inputs;
+  Trajectory trajectory;             ///< the replay: simulate's columns
+  EpisodeResult cost;                ///< of the replay
+  std::vector<SolveOutcome> solves;  ///< one per sub-episode
+};
+
+/// ConfigError when the experiment's bound cannot be computed at all: the loop has input dead
+/// time (not modelled), the plant has no derivatives (a plant with its own solver) or no input
+/// (nothing to optimise: its one trajectory is `simulate` of an `open_loop` with `inputs: {}`).
+/// What optimal_bound() checks first, for callers that refuse before they start.
+void check_optimal_bound_problem(const Experiment& experiment);
+/// As above, and ConfigError when a sub-episode of `scenario` makes a problem of more than
+/// limits::optimal_bound_variables decision variables (steps x (states + inputs)): checked
+/// before anything is allocated for it.
+void check_optimal_bound_problem(const Experiment& experiment, const Scenario& scenario);
+
+/// ConfigError as check_optimal_bound_problem(experiment, scenario); gs::Error naming the
+/// sub-episode and Ipopt's status (by name, and what made it fail when that is known) when a
+/// sub-episode's problem is not solved.
+OptimalBound optimal_bound(const Experiment& experiment, const Scenario& scenario,
+                           const OptimalBoundSettings& settings = {});
+
+}  // namespace gs

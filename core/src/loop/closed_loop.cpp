@@ -1,0 +1,338 @@
+#include "gainsched/engine/loop/closed_loop.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "gainsched/error.hpp"
+#include "gainsched/own_solver_plant.hpp"
+
+namespace gs {
+
+namespace {
+
+// The plant call a step is inside, for the crash report: a plant with its own solver (a
+// Co-Simulation FMU) is stepped by its integrator, never asked for derivatives.
+const char* plant_step_call(const Plant& plant) {
+  const auto* own = dynamic_cast<const OwnSolverPlant*>(&plant);
+  return own != nullptr && own->has_own_solver()
+             ? "its own solver's step (own_integrator()->advance(), a Co-Simulation FMU's "
+               "fmi2DoStep)"
+             : "derivatives() or jacobian()";
+}
+
+std::size_t max_delay(const LoopSettings& loop, const Plant& plant) {
+  if (loop.input_delay.empty())
+    return 0;
+  if (loop.input_delay.size() != plant.input_count()) {
+    throw ConfigError(fmt::format("loop.input_delay has {} values for the plant's {} inputs",
+                                  loop.input_delay.size(), plant.input_count()));
+  }
+  return *std::max_element(loop.input_delay.begin(), loop.input_delay.end());
+}
+
+// The History buffers are sized from what the controller asks for: a plugin asking for 1e12
+// steps is refused here rather than by an allocation failure.
+std::size_t checked_history_depth(const PluginPtr<Controller>& controller) {
+  const std::size_t depth = controller->history_depth();
+  if (depth > ClosedLoop::kMaxHistoryDepth) {
+    throw PluginFailure(fmt::format(
+        "{}: history_depth() is {}, more than the {} steps the closed loop keeps at most",
+        controller.site().label(), depth, ClosedLoop::kMaxHistoryDepth));
+  }
+  return std::max<std::size_t>(1, depth);
+}
+
+}  // namespace
+
+ClosedLoop::ClosedLoop(const Plant& plant, const LoopSettings& loop,
+                       const IntegratorSettings& integrator, PluginPtr<Controller> controller)
+    : plant_(plant),
+      loop_(loop),
+      integrator_(make_integrator(plant, integrator)),
+      controller_(std::move(controller)),
+      plant_site_(plugin_site_of(plant)),
+      plant_step_call_(plant_step_call(plant)),
+      random_(0),
+      state_(plant.state_count()),
+      measurement_(plant.state_count()),
+      previous_measurement_(plant.state_count()),
+      setpoint_(loop.controlled_states.size()),
+      inputs_(plant.input_count()),
+      previous_inputs_(plant.input_count()),
+      disturbances_(plant.disturbance_count()),
+      measurements_(checked_history_depth(controller_), plant.state_count()),
+      shown_setpoints_(measurements_.depth(), loop.controlled_states.size()),
+      max_input_delay_(max_delay(loop, plant)),
+      past_inputs_(std::max<std::size_t>(1, max_input_delay_), plant.input_count()),
+      delayed_inputs_(plant.input_count()) {}
+
+std::vector<std::string> ClosedLoop::trajectory_columns() const {
+  return closed_loop_columns(plant_, loop_.controlled_names, controller_->signal_names());
+}
+
+std::string ClosedLoop::describe(const EpisodePosition& position) {
+  return fmt::format("scenario '{}', sub-episode {}, step {}", position.scenario,
+                     position.sub_episode, position.step);
+}
+
+EpisodeResult ClosedLoop::run(const Scenario& scenario, std::uint64_t seed, bool with_noise,
+                              Trajectory* record) {
+  EpisodeResult result;
+  result.sub_episode_costs.reserve(scenario.sub_episodes.size());
+  for (std::size_t i = 0; i < scenario.sub_episodes.size(); ++i) {
+    const double cost = run_sub_episode(scenario, i, seed, with_noise, record);
+    result.sub_episode_costs.push_back(cost);
+    result.total_cost += cost;
+  }
+  if (!std::isfinite(result.total_cost)) {
+    throw IntegrationError(
+        fmt::format("scenario '{}': the episode's cost, a sum of finite sub-episode costs, is {}",
+                    scenario.name, result.total_cost));
+  }
+  return result;
+}
+
+void ClosedLoop::check_state_ranges(double time) const {
+  const auto& states = plant_.states();
+  for (std::size_t i = 0; i < state_.size(); ++i) {
+    if (state_[i] < states[i].lower || state_[i] > states[i].upper) {
+      throw IntegrationError(fmt::format(
+          "at t = {}: state {} = {} left its physical range [{}, {}] (loop.check_state_ranges)",
+          time + loop_.dt, states[i].name, state_[i], states[i].lower, states[i].upper));
+    }
+  }
+}
+
+double ClosedLoop::total_cost(const Scenario& scenario, std::uint64_t seed, bool with_noise) {
+  double total = 0.0;
+  for (std::size_t i = 0; i < scenario.sub_episodes.size(); ++i) {
+    total += run_sub_episode(scenario, i, seed, with_noise, nullptr);
+  }
+  if (!std::isfinite(total)) {
+    throw IntegrationError(
+        fmt::format("scenario '{}': the episode's cost, a sum of finite sub-episode costs, is {}",
+                    scenario.name, total));
+  }
+  return total;
+}
+
+void ClosedLoop::add_noise(std::span<double> values) {
+  const auto& scale = loop_.noise.scale;
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (scale[i] == 0.0)
+      continue;
+    values[i] += loop_.noise.distribution == NoiseDistribution::uniform
+                     ? random_.uniform(-scale[i], scale[i])
+                     : scale[i] * random_.normal();
+  }
+}
+
+double ClosedLoop::run_sub_episode(const Scenario& scenario, std::size_t index, std::uint64_t seed,
+                                   bool with_noise, Trajectory* record) {
+  begin_sub_episode(scenario, index, seed, with_noise, record);
+  double total = 0.0;
+  while (step_ < sub_->steps) {
+    if (interruption_check_)
+      interruption_check_();
+    const Observation observation = observe();
+    total += act(observation, record);
+  }
+  if (!std::isfinite(total)) {
+    throw IntegrationError(fmt::format(
+        "scenario '{}', sub-episode {}: the sub-episode's cost, a sum of finite step costs, is {}",
+        scenario.name, index, total));
+  }
+  return total;
+}
+
+void ClosedLoop::begin_sub_episode(const Scenario& scenario, std::size_t index, std::uint64_t seed,
+                                   bool with_noise, Trajectory* record) {
+  scenario_ = &scenario;
+  sub_ = &scenario.sub_episodes[index];
+  sub_index_ = index;
+  const bool noisy = with_noise && loop_.noise.active();
+  noise_enters_state_ = noisy && loop_.noise.enters_state;
+  noise_on_measurement_ = noisy && !loop_.noise.enters_state;
+  random_.reseed(derive_seed(seed, {index}));
+
+  std::copy(sub_->initial_state.begin(), sub_->initial_state.end(), state_.begin());
+  std::copy(loop_.initial_inputs.begin(), loop_.initial_inputs.end(), previous_inputs_.begin());
+  // Before step 0 the plant has been receiving u_-1 for as long as any delay reaches back.
+  if (max_input_delay_ > 0)
+    past_inputs_.fill(loop_.initial_inputs);
+  signal_count_ = record ? controller_->signal_names().size() : 0;
+  if (record)
+    row_.assign(record->columns().size(), 0.0);
+  position_ = EpisodePosition{scenario.name, index, 0};
+  {
+    const PluginCallScope scope(controller_.site(), "reset()", &position_);
+    controller_->reset();
+  }
+  // The integrator may carry a step size from interval to interval; starting each sub-episode
+  // afresh keeps its result independent of what this worker ran before (training's 1 = N
+  // threads guarantee).
+  integrator_->reset();
+  time_ = 0.0;
+  step_ = 0;
+}
+
+Observation ClosedLoop::observe() {
+  const SubEpisode& sub = *sub_;
+  const std::size_t step = step_;
+  const std::size_t controlled = loop_.controlled_states.size();
+  position_.step = step;
+  for (std::size_t j = 0; j < controlled; ++j)
+    setpoint_[j] = sub.setpoints[j].at(step);
+  for (std::size_t j = 0; j < disturbances_.size(); ++j) {
+    disturbances_[j] = sub.disturbances[j].at(step);
+  }
+  std::copy(state_.begin(), state_.end(), measurement_.begin());
+  if (noise_on_measurement_)
+    add_noise(measurement_);
+  if (step == 0) {
+    measurements_.fill(measurement_);
+  } else {
+    if (step - 1 < loop_.warmup_steps && loop_.warmup_repeats_history) {
+      const auto latest = measurements_.age(0);
+      std::copy(latest.begin(), latest.end(), previous_measurement_.begin());
+      measurements_.fill(previous_measurement_);
+    }
+    measurements_.push(measurement_);
+  }
+  for (std::size_t age = 0; age < shown_setpoints_.depth(); ++age) {
+    const std::size_t lag = loop_.shown_setpoint_lag(age);
+    const std::size_t shown_step = step >= lag ? step - lag : 0;
+    auto shown = shown_setpoints_.entry(age);
+    for (std::size_t j = 0; j < controlled; ++j)
+      shown[j] = sub.setpoints[j].at(shown_step);
+  }
+  return Observation(measurements_, shown_setpoints_, setpoint_, previous_inputs_, step, time_,
+                     loop_.dt, &sub, sub_index_);
+}
+
+double ClosedLoop::act(const Observation& observation, Trajectory* record) {
+  const std::size_t step = step_;
+  const std::size_t controlled = loop_.controlled_states.size();
+  const std::size_t inputs = plant_.input_count();
+  const auto& input_info = plant_.inputs();
+  const bool delayed = max_input_delay_ > 0;
+  const PlantInputs held{
+      delayed ? std::span<const double>(delayed_inputs_) : std::span<const double>(inputs_),
+      disturbances_, loop_.parameters};
+  Controller& controller = *controller_;
+  try {
+    std::copy(previous_inputs_.begin(), previous_inputs_.end(), inputs_.begin());
+    try {
+      const PluginCallScope scope(controller_.site(), "compute()", &position_);
+      controller.compute(observation, inputs_);
+    } catch (const std::exception& e) {
+      throw PluginFailure(fmt::format("{} failed in {}: {}", controller_.site().label(),
+                                      describe(position_), e.what()));
+    } catch (...) {
+      throw PluginFailure(
+          fmt::format("{} threw a non-standard exception (not derived from "
+                      "std::exception) in {}",
+                      controller_.site().label(), describe(position_)));
+    }
+    if (step < loop_.warmup_steps) {
+      std::copy(loop_.warmup_inputs.begin(), loop_.warmup_inputs.end(), inputs_.begin());
+    }
+    // A cost that overflows is refused where it happens: an episode scored inf (or nan) would
+    // print as a result, and training would rank candidates by it.
+    double cost = 0.0;
+    for (std::size_t i = 0; i < inputs; ++i) {
+      inputs_[i] = std::clamp(inputs_[i], input_info[i].lower, input_info[i].upper);
+      const double change = inputs_[i] - previous_inputs_[i];
+      const double term = loop_.cost.input_change[i] * change * change;
+      if (!std::isfinite(term)) {
+        throw IntegrationError(fmt::format(
+            "the cost of input {}'s move from {} to {} is {} (weight {}, loop.cost): it is not "
+            "a finite number",
+            input_info[i].name, previous_inputs_[i], inputs_[i], term, loop_.cost.input_change[i]));
+      }
+      cost += term;
+    }
+    for (std::size_t j = 0; j < controlled; ++j) {
+      const double error = setpoint_[j] - state_[loop_.controlled_states[j]];
+      const double term = loop_.cost.setpoint_error[j] * error * error;
+      if (!std::isfinite(term)) {
+        throw IntegrationError(fmt::format(
+            "the cost of {}'s setpoint error {} is {} (weight {}, loop.cost): it is not a finite "
+            "number",
+            plant_.states()[loop_.controlled_states[j]].name, error, term,
+            loop_.cost.setpoint_error[j]));
+      }
+      cost += term;
+    }
+    if (!std::isfinite(cost))
+      throw IntegrationError(fmt::format("the step's cost, a sum of finite terms, is {}", cost));
+
+    if (delayed) {
+      // past_inputs_ holds u_k-1 (age 0) back to u_k-max; u_k joins it after the read.
+      for (std::size_t i = 0; i < inputs; ++i) {
+        const std::size_t delay = loop_.input_delay[i];
+        delayed_inputs_[i] = delay == 0 ? inputs_[i] : past_inputs_.age(delay - 1)[i];
+      }
+      past_inputs_.push(inputs_);
+    }
+    try {
+      const PluginCallScope scope(*plant_site_, plant_step_call_, &position_);
+      integrator_->advance(held, time_, loop_.dt, state_);
+    } catch (const IntegrationError&) {
+      throw;
+    } catch (const std::exception& e) {
+      // Integrators rethrow what the plant threw, after their C frames.
+      throw PluginFailure(
+          fmt::format("{} failed in {}: {}", plant_site_->label(), describe(position_), e.what()));
+    } catch (...) {
+      throw PluginFailure(
+          fmt::format("{} threw a non-standard exception (not derived from "
+                      "std::exception) in {}",
+                      plant_site_->label(), describe(position_)));
+    }
+    if (loop_.check_state_ranges)
+      check_state_ranges(time_);
+    if (noise_enters_state_)
+      add_noise(state_);
+
+    if (record)
+      record_row(cost, *record);
+    std::copy(inputs_.begin(), inputs_.end(), previous_inputs_.begin());
+    time_ += loop_.dt;
+    ++step_;
+    return cost;
+  } catch (const IntegrationError& e) {
+    throw IntegrationError(fmt::format("scenario '{}', sub-episode {}, step {}: {}",
+                                       scenario_->name, sub_index_, step, e.what()));
+  }
+}
+
+void ClosedLoop::record_row(double cost, Trajectory& record) {
+  const std::size_t signal_count = signal_count_;
+  std::size_t c = 0;
+  row_[c++] = static_cast<double>(sub_index_);
+  row_[c++] = static_cast<double>(step_);
+  row_[c++] = time_;
+  for (double v : setpoint_)
+    row_[c++] = v;
+  for (double v : inputs_)
+    row_[c++] = v;
+  for (double v : state_)
+    row_[c++] = v;
+  for (double v : disturbances_)
+    row_[c++] = v;
+  const auto signals = controller_->signals();
+  if (signals.size() != signal_count) {
+    throw PluginFailure(
+        fmt::format("{}: signals() returned {} values in {}, but signal_names() names {}",
+                    controller_.site().label(), signals.size(), describe(position_), signal_count));
+  }
+  for (std::size_t s = 0; s < signal_count; ++s)
+    row_[c++] = signals[s];
+  row_[c++] = cost;
+  record.append(row_);
+}
+
+}  // namespace gs
