@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "gainsched/error.hpp"
 
@@ -36,13 +39,23 @@ const char* to_string(TuningRule rule) {
   return "?";
 }
 
+std::vector<std::string> tuning_rule_names() {
+  std::vector<std::string> names;
+  for (const TuningRule rule : kRules)
+    names.emplace_back(to_string(rule));
+  return names;
+}
+
 TuningRule parse_tuning_rule(std::string_view name) {
   for (const TuningRule rule : kRules) {
     if (name == to_string(rule))
       return rule;
   }
-  throw ConfigError(
-      fmt::format("unknown tuning rule '{}': expected simc-pi, simc-pid, imc-pi or imc-pid", name));
+  auto names = tuning_rule_names();
+  const std::string last = names.back();
+  names.pop_back();
+  throw ConfigError(fmt::format("unknown tuning rule '{}': expected {} or {}", name,
+                                fmt::join(names, ", "), last));
 }
 
 bool has_derivative(TuningRule rule) {

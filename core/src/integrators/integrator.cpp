@@ -1,9 +1,11 @@
 #include "gainsched/integrator.hpp"
 
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -71,6 +73,16 @@ std::vector<std::string> method_names() {
   return names;
 }
 
+namespace {
+
+// The method `node` names, refusing (and listing) any but method_name()'s of kMethods.
+template <std::size_t... I>
+std::string choose_method(const ConfigNode& node, std::index_sequence<I...> /*indices*/) {
+  return node.as_choice({method_name(kMethods[I])...});
+}
+
+}  // namespace
+
 IntegratorSettings parse_integrator_settings(const ConfigNode& node) {
   IntegratorSettings settings;
   // `integrator:` with nothing under it means "all defaults".
@@ -82,7 +94,7 @@ IntegratorSettings parse_integrator_settings(const ConfigNode& node) {
 
   if (const auto method = node.find("method")) {
     const std::string name =
-        method->as_choice({"cvode_bdf", "cvode_adams", "arkode_erk", "dopri5", "dp45"});
+        choose_method(*method, std::make_index_sequence<std::size(kMethods)>());
     for (const auto candidate : kMethods) {
       if (method_name(candidate) == name)
         settings.method = candidate;

@@ -31,6 +31,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "gainsched/engine/design/local_model.hpp"
 #include "gainsched/pid_law.hpp"
@@ -41,6 +42,8 @@ enum class TuningRule { simc_pi, simc_pid, imc_pi, imc_pid };
 
 /// "simc-pi", "simc-pid", "imc-pi", "imc-pid".
 const char* to_string(TuningRule rule);
+/// Every rule's name, in the order above (what `--rule` accepts).
+std::vector<std::string> tuning_rule_names();
 /// The inverse of to_string; ConfigError listing the rules for anything else.
 TuningRule parse_tuning_rule(std::string_view name);
 /// True for the rules with a derivative term.
