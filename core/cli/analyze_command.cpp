@@ -4,12 +4,17 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
+#include "command_options.hpp"
+#include "commands.hpp"
+#include "design_command.hpp"
 #include "gainsched/csv.hpp"
 #include "gainsched/engine/analysis/steady_state.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
@@ -288,9 +293,16 @@ int analyze_rga(const Experiment& experiment, const RgaAnalysis& analysis, const
   return 0;
 }
 
-}  // namespace
+// The analyses, in the order of `analyze --help`.
+const std::vector<std::string> kAnalyses{"steady-state", "rga", "operating-points", "optimal"};
 
-int analyze(const AnalyzeOptions& options) {
+int analyze(const AnalyzeOptions& options, DesignOptions operating_points) {
+  if (options.what == "operating-points") {
+    operating_points.experiment = options.experiment;
+    operating_points.out = options.out;
+    operating_points.force = options.force;
+    return analyze_operating_points(operating_points);
+  }
   if (options.what == "optimal")
     return analyze_optimal(options);
   if (options.what != "steady-state" && options.what != "rga") {
@@ -305,6 +317,34 @@ int analyze(const AnalyzeOptions& options) {
   if (options.what == "rga")
     return analyze_rga(*experiment, settings.rga, out, options.force);
   return analyze_steady_state(*experiment, settings.steady_state, out, options.force);
+}
+
+}  // namespace
+
+void register_analyze(CommandRegistry& commands) {
+  struct Options {
+    AnalyzeOptions analysis;
+    DesignOptions operating_points;
+  };
+  const auto options = std::make_shared<Options>();
+  CLI::App& command = commands.add(
+      "analyze",
+      "Steady states over a grid of inputs, the gain matrix and RGA of the plant, the operating "
+      "points of a gain schedule, or the optimal bound of a scenario",
+      [options] { return analyze(options->analysis, options->operating_points); });
+  const std::vector<std::string> first(kAnalyses.begin(), kAnalyses.end() - 1);
+  command
+      .add_option("analysis", options->analysis.what,
+                  fmt::format("{} or {}", fmt::join(first, ", "), kAnalyses.back()))
+      ->required()
+      ->check(CLI::IsMember(kAnalyses));
+  command.add_option("experiment", options->analysis.experiment, "Experiment file (YAML)")
+      ->required();
+  command.add_option("--out", options->analysis.out, "Output folder")->check(folder());
+  command.add_flag("--force", options->analysis.force, "Overwrite existing results");
+  command.add_option("--scenario", options->analysis.scenario,
+                     "optimal: the scenario (default: the simulate section's)");
+  add_design_request_options(command, options->operating_points, false);
 }
 
 }  // namespace gs::cli

@@ -3,21 +3,21 @@
 // steady states over a grid of inputs, or its gain matrix and relative gain array, as the
 // experiment's `analysis:` section says (see gainsched/engine/analysis/steady_state.hpp).
 // `gainsched analyze optimal EXPERIMENT.yaml --scenario S`: the scenario's optimal bound
-// (optimal_command.cpp).
+// (optimal_command.cpp). `gainsched analyze operating-points`: design_command.hpp.
 
 #include <string>
 
 namespace gs::cli {
 
 struct AnalyzeOptions {
-  std::string what;        // "steady-state", "rga" or "optimal"
+  std::string what;        // "steady-state", "rga", "operating-points" or "optimal"
   std::string experiment;  // the experiment file
   std::string out;         // empty: results/<experiment>/analyze-<what>
   bool force = false;
   std::string scenario;  // optimal: empty for the simulate section's
 };
 
-int analyze(const AnalyzeOptions& options);
+/// `analyze optimal` (optimal_command.cpp).
 int analyze_optimal(const AnalyzeOptions& options);
 
 }  // namespace gs::cli

@@ -5,22 +5,21 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
-#include <nlohmann/json.hpp>
 
-#include "gainsched/csv.hpp"
+#include "command_options.hpp"
+#include "commands.hpp"
+#include "gainsched/engine/design/design_report.hpp"
 #include "gainsched/engine/design/gain_schedule_design.hpp"
+#include "gainsched/engine/design/tuning_rules.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/engine/experiment/identifier.hpp"
-#include "gainsched/engine/io/atomic_file.hpp"
-#include "gainsched/engine/io/output_path.hpp"
-#include "gainsched/engine/study/plots.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/limits.hpp"
 #include "output.hpp"
@@ -135,65 +134,6 @@ design::DesignRequest make_request(const DesignOptions& options) {
   return request;
 }
 
-std::string operating_points_csv(const Plant& plant, const design::OperatingPointProblem& problem,
-                                 const std::vector<design::OperatingPoint>& points) {
-  std::vector<std::string> header;
-  for (const std::size_t c : problem.controlled)
-    header.push_back(plant.states()[c].name + "_sp");
-  for (const auto& u : plant.inputs())
-    header.push_back(u.name);
-  for (const auto& x : plant.states())
-    header.push_back(x.name);
-  for (const char* column : {"status", "residual", "iterations", "rcond", "problem"})
-    header.emplace_back(column);
-  std::string csv = csv_row(header);
-  for (const auto& point : points) {
-    std::vector<std::string> row;
-    for (const double r : point.targets)
-      row.push_back(fmt::format("{:.17g}", r));
-    for (const double u : point.inputs)
-      row.push_back(fmt::format("{:.17g}", u));
-    for (const double x : point.state)
-      row.push_back(fmt::format("{:.17g}", x));
-    row.emplace_back(design::to_string(point.status));
-    row.push_back(fmt::format("{:.3g}", point.residual));
-    row.push_back(fmt::format("{}", point.iterations));
-    row.push_back(fmt::format("{:.3g}", point.reciprocal_condition));
-    row.push_back(point.problem);
-    csv += csv_row(row);
-  }
-  return csv;
-}
-
-/// The manipulated inputs against the scheduled setpoint, one panel each.
-std::string operating_points_plot(const Plant& plant, const design::OperatingPointSetup& setup,
-                                  const std::vector<design::OperatingPoint>& points,
-                                  const std::string& figure) {
-  const std::string x_name = plant.states()[setup.problem.controlled[setup.scheduled]].name;
-  std::string s = "$points << EOD\n";
-  for (const auto& point : points) {
-    s += fmt::format("{:.17g}", point.targets[setup.scheduled]);
-    for (const std::size_t j : setup.problem.manipulated)
-      s += point.found() ? fmt::format(" {:.17g}", point.inputs[j]) : std::string(" NaN");
-    s += "\n";
-  }
-  s += "EOD\n";
-  const std::size_t panels = setup.problem.manipulated.size();
-  s += fmt::format("set terminal pngcairo size 800,{}\nset output \"{}\"\n", 280 * panels + 60,
-                   figure);
-  s += fmt::format("set multiplot layout {},1 title \"operating points of plant '{}'\"\n", panels,
-                   "plant");
-  for (std::size_t k = 0; k < panels; ++k) {
-    const InputInfo& u = plant.inputs()[setup.problem.manipulated[k]];
-    s += fmt::format(
-        "set xlabel \"{} setpoint\"\nset ylabel \"{} [{}]\"\nplot $points using 1:{} with "
-        "linespoints title \"{}\"\n",
-        x_name, u.name, u.unit, k + 2, u.name);
-  }
-  s += "unset multiplot\n";
-  return s;
-}
-
 void report_problem(const Plant& plant, const design::OperatingPointSetup& setup,
                     const design::OperatingPoint& point, const std::string& problem) {
   std::fprintf(stderr, "warning: %s = %s: %s\n",
@@ -254,128 +194,6 @@ void check_table_name(const Experiment& experiment, const std::string& name, boo
     }
   }
 }
-
-nlohmann::json matrix_rows(const Eigen::MatrixXd& m) {
-  std::vector<std::vector<double>> rows(static_cast<std::size_t>(m.rows()));
-  for (Eigen::Index i = 0; i < m.rows(); ++i) {
-    for (Eigen::Index j = 0; j < m.cols(); ++j)
-      rows[static_cast<std::size_t>(i)].push_back(m(i, j));
-  }
-  return rows;  // NaN (integrating pairs) becomes null
-}
-
-nlohmann::json gains_json(const PidGains& g) {
-  return {{"kp", g.kp}, {"tau_i", g.tau_i}, {"tau_d", g.tau_d}};
-}
-
-nlohmann::json design_report(const Experiment& experiment,
-                             const design::GainScheduleDesign& result) {
-  const Plant& plant = experiment.plant();
-  nlohmann::json points = nlohmann::json::array();
-  for (const auto& designed : result.points) {
-    const auto& point = designed.point;
-    nlohmann::json p = {{"setpoints", point.targets},
-                        {"status", design::to_string(point.status)},
-                        {"problem", designed.problem},
-                        {"inputs", point.inputs},
-                        {"state", point.state},
-                        {"residual", point.residual},
-                        {"reciprocal_condition", point.reciprocal_condition}};
-    if (!designed.loops.empty()) {
-      p["A"] = matrix_rows(designed.model.a);
-      p["B"] = matrix_rows(designed.model.b);
-      p["Bd"] = matrix_rows(designed.model.bd);
-      p["steady_state_gain"] = matrix_rows(designed.steady_state_gain);
-      p["integrating_rate"] = matrix_rows(designed.integrating_rate);
-      nlohmann::json loops = nlohmann::json::array();
-      for (const auto& loop : designed.loops) {
-        loops.push_back({{"measured", loop.measured},
-                         {"input", loop.input},
-                         {"model",
-                          {{"kind", design::to_string(loop.model.kind)},
-                           {"gain", loop.model.gain},
-                           {"time_constant", loop.model.time_constant},
-                           {"dead_time", loop.model.dead_time},
-                           {"fit_error", loop.model.fit_error}}},
-                         {"tuning_dead_time", loop.dead_time},
-                         {"designed", gains_json(loop.designed)},
-                         {"written", gains_json(loop.written)},
-                         {"note", loop.note},
-                         {"check",
-                          {{"ran", loop.check.ran},
-                           {"problem", loop.check.problem},
-                           {"step", loop.check.step},
-                           {"overshoot_percent", loop.check.overshoot_percent},
-                           {"settling_time", loop.check.settling_time},
-                           {"final_error", loop.check.final_error}}}});
-      }
-      p["loops"] = loops;
-      p["rule"] = designed.rule;
-      if (result.request.optimise) {
-        p["rule_cost"] = designed.rule_cost;
-        p["optimised_cost"] = designed.optimised_cost;
-      }
-    }
-    points.push_back(p);
-  }
-  std::vector<std::string> states;
-  for (const auto& x : plant.states())
-    states.push_back(x.name);
-  std::vector<std::string> inputs;
-  for (const auto& u : plant.inputs())
-    inputs.push_back(u.name);
-  std::vector<std::string> disturbances;
-  for (const auto& d : plant.disturbances())
-    disturbances.push_back(d.name);
-  std::vector<std::string> controlled;
-  for (const std::size_t c : result.setup.problem.controlled)
-    controlled.push_back(plant.states()[c].name);
-  std::vector<std::string> manipulated;
-  for (const std::size_t j : result.setup.problem.manipulated)
-    manipulated.push_back(plant.inputs()[j].name);
-  return {{"experiment", experiment.name()},
-          {"controller", result.request.controller},
-          {"table", result.request.table_name},
-          {"rule", design::to_string(result.request.rule)},
-          {"schedule_on", result.request.schedule_on},
-          {"response", result.request.nonlinear_response ? "nonlinear" : "linear"},
-          {"time_unit", plant.time_unit()},
-          {"states", states},
-          {"inputs", inputs},
-          {"disturbances", disturbances},
-          {"controlled", controlled},
-          {"manipulated", manipulated},
-          {"breakpoints", result.breakpoints},
-          {"points", points}};
-}
-
-std::string local_designs_csv(const design::GainScheduleDesign& result) {
-  std::string csv =
-      csv_row({"setpoint", "measured", "input", "model", "gain", "time_constant", "dead_time",
-               "fit_error", "tuning_dead_time", "kp", "tau_i", "tau_d", "check_overshoot_percent",
-               "check_settling_time", "check_final_error", "rule", "note"});
-  for (const auto& designed : result.points) {
-    for (const auto& loop : designed.loops) {
-      csv += csv_row(
-          {fmt::format("{:.17g}", designed.point.targets[result.setup.scheduled]), loop.measured,
-           loop.input, design::to_string(loop.model.kind), fmt::format("{:.10g}", loop.model.gain),
-           fmt::format("{:.10g}", loop.model.time_constant),
-           fmt::format("{:.10g}", loop.model.dead_time),
-           fmt::format("{:.3g}", loop.model.fit_error), fmt::format("{:.10g}", loop.dead_time),
-           fmt::format("{:.10g}", loop.written.kp), fmt::format("{:.10g}", loop.written.tau_i),
-           fmt::format("{:.10g}", loop.written.tau_d),
-           loop.check.ran ? fmt::format("{:.4g}", loop.check.overshoot_percent) : "",
-           loop.check.ran ? fmt::format("{:.4g}", loop.check.settling_time) : "",
-           loop.check.ran ? fmt::format("{:.3g}", loop.check.final_error) : "", designed.rule,
-           loop.note + (loop.check.problem.empty() ? "" : " " + loop.check.problem)});
-    }
-  }
-  return csv;
-}
-
-}  // namespace
-
-namespace {
 
 // The controllers whose settings have loops: (the pairing and PID conventions a design uses).
 std::vector<std::string> loop_controllers(const Experiment& experiment) {
@@ -448,24 +266,12 @@ int analyze_operating_points(const DesignOptions& given) {
   const design::OperatingPointSetup setup = design::operating_point_setup(*experiment, request);
   const auto points = design::continue_operating_points(
       plant, setup.problem, setup.base_targets, setup.scheduled, request.grid, setup.start, {});
-  write_file_atomically(path_inside(out, "operating_points.csv"),
-                        operating_points_csv(plant, setup.problem, points));
+  const std::string figure_problem = design::write_operating_points(plant, setup, points, out);
+  if (!figure_problem.empty())
+    std::fprintf(stderr, "warning: %s\n", figure_problem.c_str());
   std::size_t found = 0;
   for (const auto& point : points)
     found += point.found() ? 1 : 0;
-  if (found > 0) {
-    std::string problem;
-    const fs::path figure = path_inside(out, "operating_points.png");
-    if (!run_gnuplot(path_inside(out, "operating_points.gp"),
-                     operating_points_plot(plant, setup, points, figure.string()), {figure}, false,
-                     problem)) {
-      std::fprintf(stderr, "warning: %s\n", problem.c_str());
-    }
-  } else {
-    // Nothing to draw; a figure of an earlier analysis (overwritten with --force) is not this one.
-    for (const char* stale : {"operating_points.gp", "operating_points.png"})
-      fs::remove(path_inside(out, stale));
-  }
   report_unfound(plant, setup, points);
   std::printf("%s\n", fmt::format("{} of {} operating points found on plant '{}'{}", found,
                                   points.size(), experiment->plant_plugin(),
@@ -477,22 +283,6 @@ int analyze_operating_points(const DesignOptions& given) {
 }
 
 namespace {
-
-// operating_points.csv, local_designs.csv and report.json: what was computed, also when no
-// point gave a usable design.
-void write_design_files(const Experiment& experiment, const fs::path& out,
-                        const design::GainScheduleDesign& result) {
-  std::vector<design::OperatingPoint> points;
-  for (const auto& designed : result.points)
-    points.push_back(designed.point);
-  write_file_atomically(path_inside(out, "operating_points.csv"),
-                        operating_points_csv(experiment.plant(), result.setup.problem, points));
-  write_file_atomically(path_inside(out, "local_designs.csv"), local_designs_csv(result));
-  write_file_atomically(path_inside(out, "report.json"),
-                        design_report(experiment, result).dump(2) + "\n");
-}
-
-}  // namespace
 
 int design(const DesignOptions& options) {
   const auto experiment = Experiment::load(options.experiment);
@@ -512,9 +302,8 @@ int design(const DesignOptions& options) {
     } catch (const design::NoUsableDesign& failed) {
       // What was computed says why; a table of an earlier design (overwritten with --force)
       // would not belong to it.
-      write_design_files(*experiment, out, failed.design());
-      for (const char* stale : {"controller.yaml", "experiment.yaml"})
-        fs::remove(path_inside(out, stale));
+      design::write_design_report(*experiment, failed.design(), out);
+      design::remove_designed_table(out);
       throw ConfigError(
           fmt::format("{}\n(what was computed is in {}: local_designs.csv, "
                       "operating_points.csv, report.json)",
@@ -523,25 +312,13 @@ int design(const DesignOptions& options) {
   }();
   const Plant& plant = experiment->plant();
 
-  std::string indented;
-  for (const auto& line : split(result.table_yaml, '\n')) {
-    if (!line.empty())
-      indented += "  " + line + "\n";
-  }
   const std::string header =
       fmt::format("# gainsched design {} --controller {} --schedule-on {} --grid {} --rule {}{}\n",
                   options.experiment, options.controller, options.schedule_on, options.grid,
                   design::to_string(request.rule),
                   request.tau_c ? fmt::format(" --tau-c {}", *request.tau_c) : std::string());
-  write_file_atomically(path_inside(out, "controller.yaml"), header + "controllers:\n" + indented);
-  const fs::path base = fs::relative(fs::absolute(options.experiment), fs::absolute(out));
-  write_file_atomically(
-      path_inside(out, "experiment.yaml"),
-      fmt::format("{}include: {}\nname: {}_{}\ncontrollers:\n{}simulate: {{controller: {}}}\n"
-                  "run: {{controllers: [{}]}}\n",
-                  header, base.generic_string(), experiment->name(), request.table_name, indented,
-                  request.table_name, request.table_name));
-  write_design_files(*experiment, out, result);
+  design::write_designed_table(*experiment, options.experiment, result, header, out);
+  design::write_design_report(*experiment, result, out);
   for (const auto& designed : result.points) {
     if (!designed.usable())
       report_problem(plant, result.setup, designed.point, designed.problem);
@@ -582,6 +359,62 @@ int design(const DesignOptions& options) {
     std::printf("* see the note in local_designs.csv (bounds widened, rule failures)\n");
   std::printf("results in %s\n", out.string().c_str());
   return 0;
+}
+
+}  // namespace
+
+void add_design_request_options(CLI::App& command, DesignOptions& options, bool required) {
+  auto* controller = command.add_option(
+      "--controller", options.controller,
+      "Controller whose loops give the pairing and PID conventions (operating-points, design)");
+  auto* schedule = command.add_option("--schedule-on", options.schedule_on,
+                                      "Controlled variable the table is scheduled on");
+  auto* grid = command.add_option("--grid", options.grid,
+                                  "Values of the scheduled setpoint: LO:HI:N or v1,v2,...");
+  command.add_option("--at", options.at,
+                     "Setpoint of another controlled variable, VAR=VALUE (repeatable)");
+  if (required) {
+    controller->required();
+    schedule->required();
+    grid->required();
+  }
+}
+
+void register_design(CommandRegistry& commands) {
+  const auto options = std::make_shared<DesignOptions>();
+  CLI::App& command = commands.add(
+      "design",
+      "Design a gain_table controller from the model: operating points, local models, tuning "
+      "rule, closed-loop checks",
+      [options] { return design(*options); });
+  command.add_option("experiment", options->experiment, "Experiment file (YAML)")->required();
+  add_design_request_options(command, *options, true);
+  command.add_option("--rule", options->rule, "Tuning rule (default simc-pi)")
+      ->check(CLI::IsMember(design::tuning_rule_names()));
+  command.add_option("--tau-c", options->tau_c,
+                     "Closed-loop time constant (lambda) of every loop (default: its theta)");
+  command
+      .add_option("--response", options->response,
+                  "Fit the models to the linear model's or the nonlinear plant's step response")
+      ->check(CLI::IsMember({"linear", "nonlinear"}));
+  command.add_option("--optimise", options->optimise,
+                     "Then tune each point's gains with this optimizer plugin on the point's "
+                     "closed-loop check, from the rule's gains");
+  command.add_option("--optimise-settings", options->optimise_settings,
+                     "The optimizer's settings, YAML (default {})");
+  command
+      .add_option("--optimise-evaluations", options->optimise_evaluations,
+                  "Evaluations at each point (default 200)")
+      ->check(whole_number(1, limits::training_evaluations,
+                           "a number of evaluations (limits::training_evaluations)"));
+  command
+      .add_option("--optimise-seed", options->optimise_seed,
+                  "Seed of the local optimisation (default 0)")
+      ->check(whole_number(0, kAnySeed, "a seed"));
+  command.add_option("--name", options->name,
+                     "Name of the written controller (default designed_<rule>)");
+  command.add_option("--out", options->out, "Output folder")->check(folder());
+  command.add_flag("--force", options->force, "Overwrite existing results");
 }
 
 }  // namespace gs::cli

@@ -1,16 +1,19 @@
 #pragma once
-// `gainsched design EXPERIMENT --controller NAME --schedule-on VAR --grid LO:HI:N [--at VAR=VALUE]
-//  [--rule R] [--tau-c T] [--response linear|nonlinear] [--optimise OPTIMIZER
-//  [--optimise-settings YAML] [--optimise-evaluations N] [--optimise-seed S]] [--name TABLE]
-//  [--out DIR] [--force]`:
-// a gain_table controller designed from the model
-// (gainsched/engine/design/gain_schedule_design.hpp), and `gainsched analyze operating-points
-// EXPERIMENT` with the same options: the operating points alone.
+// The design request of the command line, shared by `gainsched design EXPERIMENT --controller
+// NAME --schedule-on VAR --grid LO:HI:N [--at VAR=VALUE] [--rule R] [--tau-c T]
+// [--response linear|nonlinear] [--optimise OPTIMIZER [--optimise-settings YAML]
+// [--optimise-evaluations N] [--optimise-seed S]] [--name TABLE] [--out DIR] [--force]`
+// (a gain_table controller designed from the model:
+// gainsched/engine/design/gain_schedule_design.hpp, its files: design_report.hpp) and
+// `gainsched analyze operating-points EXPERIMENT` with the same request options: the operating
+// points alone.
 
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include <CLI/CLI.hpp>
 
 namespace gs::cli {
 
@@ -33,7 +36,11 @@ struct DesignOptions {
   bool force = false;
 };
 
-int design(const DesignOptions& options);
+/// --controller, --schedule-on, --grid and --at: what `design` and `analyze operating-points`
+/// solve for (required by `design`; `analyze` checks them only for operating-points).
+void add_design_request_options(CLI::App& command, DesignOptions& options, bool required);
+
+/// `analyze operating-points` (run by `analyze`, whose --out and --force `options` carries).
 int analyze_operating_points(const DesignOptions& options);
 
 }  // namespace gs::cli

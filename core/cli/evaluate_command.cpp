@@ -1,9 +1,14 @@
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "command_options.hpp"
 #include "commands.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/engine/io/atomic_file.hpp"
@@ -14,6 +19,7 @@
 #include "gainsched/engine/study/policy_file.hpp"
 #include "gainsched/engine/study/study.hpp"
 #include "gainsched/error.hpp"
+#include "gainsched/limits.hpp"
 #include "gainsched/version.hpp"
 #include "output.hpp"
 #include "rollout_plots.hpp"
@@ -21,6 +27,23 @@
 namespace gs::cli {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+struct EvaluateOptions {
+  std::string experiment;
+  std::string controller;
+  std::string policy;                 // empty: the controller as configured
+  bool allow_foreign_policy = false;  // a policy trained for something else: warn, not refuse
+  std::string scenario;               // empty: the experiment's simulate.scenario
+  // Unset: those of `run`'s evaluation rollouts (run.reps, run.noise, run.seed; 10, on, 0).
+  std::optional<std::size_t> reps;
+  std::string noise;  // "", "on" or "off"
+  std::optional<std::uint64_t> seed;
+  std::string out;
+  bool force = false;
+  bool plot = false;  // also draw plots/ of the first rollout (the figures of `run`)
+};
 
 int evaluate(const EvaluateOptions& options) {
   const auto experiment = Experiment::load(options.experiment);
@@ -96,6 +119,39 @@ int evaluate(const EvaluateOptions& options) {
   return options.plot ? draw_rollout_plots("evaluate", *experiment, options.controller,
                                            scenario_name, trajectory, out)
                       : 0;
+}
+
+}  // namespace
+
+void register_evaluate(CommandRegistry& commands) {
+  const auto options = std::make_shared<EvaluateOptions>();
+  CLI::App& command = commands.add(
+      "evaluate", "Reward of a controller (or a trained policy) over repeated noisy rollouts",
+      [options] { return evaluate(*options); });
+  command.add_option("experiment", options->experiment, "Experiment file (YAML)")->required();
+  command.add_option("--controller", options->controller, "Controller to evaluate")->required();
+  command.add_option("--policy", options->policy, "Parameters to load (policy.json)")
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            return text.empty() ? std::string("an empty file name: give a policy.json") : "";
+          },
+          "FILE"));
+  command.add_flag("--allow-foreign-policy", options->allow_foreign_policy,
+                   "Use a policy trained for another controller or experiment (with a "
+                   "warning) instead of refusing it");
+  command.add_option("--scenario", options->scenario, "Scenario to run");
+  command
+      .add_option("--reps", options->reps,
+                  fmt::format("Rollouts (default: run.reps, else 10; at most {})", limits::reps))
+      ->check(whole_number(1, limits::reps, "a number of rollouts (limits::reps)"));
+  command.add_option("--noise", options->noise, "Measurement noise")
+      ->check(CLI::IsMember({"on", "off"}));
+  command.add_option("--seed", options->seed, "Seed of the rollouts (default: run.seed, else 0)")
+      ->check(whole_number(0, kAnySeed, "a seed"));
+  command.add_option("--out", options->out, "Output folder")->check(folder());
+  command.add_flag("--force", options->force, "Overwrite existing results");
+  command.add_flag("--plot", options->plot,
+                   "Also draw plots/ of the first rollout with gnuplot, as run does");
 }
 
 }  // namespace gs::cli

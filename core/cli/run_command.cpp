@@ -1,8 +1,12 @@
 #include <cstdio>
 #include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
 
 #include <fmt/format.h>
 
+#include "command_options.hpp"
 #include "commands.hpp"
 #include "gainsched/engine/distributed/distributed.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
@@ -11,6 +15,7 @@
 #include "gainsched/engine/study/study.hpp"
 #include "gainsched/engine/training/fingerprint.hpp"
 #include "gainsched/error.hpp"
+#include "gainsched/limits.hpp"
 #include "output.hpp"
 #include "stop_notice.hpp"
 
@@ -19,6 +24,16 @@ namespace gs::cli {
 namespace fs = std::filesystem;
 
 namespace {
+
+struct RunOptions {
+  std::string experiment;
+  std::string budget;  // empty: none, or the started study's when resuming
+  std::optional<std::size_t> seeds;
+  std::size_t threads = 0;
+  std::string out;
+  bool force = false;
+  std::string resume;  // a folder holding progress/plan.json: continue that study there
+};
 
 nlohmann::json read_json(const fs::path& file) {
   const std::string text = read_file(file);
@@ -70,8 +85,6 @@ void check_budget(const Experiment& experiment, const StudyPlan& plan) {
       experiment.training(name, plan.budget);
   }
 }
-
-}  // namespace
 
 int run(const RunOptions& options) {
   // Every rank loads the experiment (collectively: one that fails to load on one rank ends them
@@ -205,6 +218,25 @@ int run(const RunOptions& options) {
   std::printf("results in %s (summary.md, summary.json, plots/, trajectories/, policies/)\n",
               out.string().c_str());
   return 0;
+}
+
+}  // namespace
+
+void register_run(CommandRegistry& commands) {
+  const auto options = std::make_shared<RunOptions>();
+  CLI::App& command = commands.add(
+      "run",
+      "Train every controller for every seed, evaluate them on the test scenarios, and "
+      "write the comparison (tables, CSV, plots)",
+      [options] { return run(*options); }, Distribution::ranks);
+  command.add_option("experiment", options->experiment, "Experiment file (YAML)")->required();
+  command.add_option("--budget", options->budget, "Named budget of the training sections");
+  command
+      .add_option("--seeds", options->seeds,
+                  fmt::format("Training seeds per controller (at most {})", limits::seeds))
+      ->check(whole_number(1, limits::seeds, "a number of seeds (limits::seeds)"));
+  add_training_options(command, options->threads, options->out, options->force, options->resume,
+                       "Continue the interrupted study in this folder from its progress/");
 }
 
 }  // namespace gs::cli

@@ -2,14 +2,18 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "command_options.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/engine/io/atomic_file.hpp"
 #include "gainsched/engine/io/output_path.hpp"
@@ -23,6 +27,19 @@
 namespace gs::cli {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+struct SimulateOptions {
+  std::string experiment;
+  std::string controller;  // empty: the experiment's simulate.controller
+  std::string scenario;    // empty: the experiment's simulate.scenario
+  std::string noise;       // "", "on" or "off"
+  std::optional<std::uint64_t> seed;
+  std::string out;  // empty: results/<experiment>/simulate-<controller>-<scenario>
+  bool force = false;
+  bool plot = false;  // also draw plots/ (the figures of `run`)
+};
 
 int simulate(const SimulateOptions& options) {
   const auto experiment = Experiment::load(options.experiment);
@@ -129,6 +146,36 @@ int list_plugins() {
     std::printf(" %s", d.string().c_str());
   std::printf("\n");
   return 0;
+}
+
+}  // namespace
+
+void register_simulate(CommandRegistry& commands) {
+  const auto options = std::make_shared<SimulateOptions>();
+  CLI::App& command = commands.add(
+      "simulate", "Run one controller through one scenario; write trajectory.csv and summary.json",
+      [options] { return simulate(*options); });
+  command.add_option("experiment", options->experiment, "Experiment file (YAML)")->required();
+  command.add_option("--controller", options->controller, "Controller to run");
+  command.add_option("--scenario", options->scenario, "Scenario to run");
+  command.add_option("--noise", options->noise, "Measurement noise")
+      ->check(CLI::IsMember({"on", "off"}));
+  command.add_option("--seed", options->seed, "Seed of the noise")
+      ->check(whole_number(0, kAnySeed, "a seed"));
+  command.add_option("--out", options->out, "Output folder")->check(folder());
+  command.add_flag("--force", options->force, "Overwrite existing results");
+  command.add_flag("--plot", options->plot, "Also draw plots/ with gnuplot, as run does");
+}
+
+void register_validate(CommandRegistry& commands) {
+  const auto experiment = std::make_shared<std::string>();
+  CLI::App& command = commands.add("validate", "Check an experiment file without running it",
+                                   [experiment] { return validate(*experiment); });
+  command.add_option("experiment", *experiment, "Experiment file (YAML)")->required();
+}
+
+void register_plugins(CommandRegistry& commands) {
+  commands.add("plugins", "List every plugin found, and where", [] { return list_plugins(); });
 }
 
 }  // namespace gs::cli

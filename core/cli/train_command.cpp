@@ -1,14 +1,17 @@
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <string>
 #include <system_error>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
+#include "command_options.hpp"
 #include "commands.hpp"
 #include "gainsched/engine/distributed/distributed.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
@@ -27,6 +30,17 @@ namespace gs::cli {
 namespace fs = std::filesystem;
 
 namespace {
+
+struct TrainOptions {
+  std::string experiment;
+  std::string controller;  // empty: the first controller with a training section
+  std::string budget;      // empty: the training section as written
+  std::optional<std::uint64_t> seed;
+  std::size_t threads = 0;  // 0: every core
+  std::string out;
+  bool force = false;
+  std::string resume;  // a folder holding checkpoint.json: continue that run there
+};
 
 std::string default_trainable(const Experiment& experiment) {
   for (const auto& spec : experiment.controllers()) {
@@ -142,8 +156,6 @@ Prepared prepare(const TrainOptions& options) {
   }
   return prepared;
 }
-
-}  // namespace
 
 int train(const TrainOptions& options) {
   // Collective: an experiment, plugin or checkpoint that cannot be read on one rank ends every
@@ -302,6 +314,22 @@ int train(const TrainOptions& options) {
   std::printf("results in %s (policy.json, learning_curve.csv, summary.json)\n",
               out.string().c_str());
   return 0;
+}
+
+}  // namespace
+
+void register_train(CommandRegistry& commands) {
+  const auto options = std::make_shared<TrainOptions>();
+  CLI::App& command = commands.add(
+      "train", "Tune a controller with its optimizer; write policy.json and learning_curve.csv",
+      [options] { return train(*options); }, Distribution::ranks);
+  command.add_option("experiment", options->experiment, "Experiment file (YAML)")->required();
+  command.add_option("--controller", options->controller, "Controller to train");
+  command.add_option("--budget", options->budget, "Named budget of its training section");
+  command.add_option("--seed", options->seed, "Seed of the run")
+      ->check(whole_number(0, kAnySeed, "a seed"));
+  add_training_options(command, options->threads, options->out, options->force, options->resume,
+                       "Continue the interrupted run in this folder from its checkpoint.json");
 }
 
 }  // namespace gs::cli
