@@ -56,7 +56,8 @@ set(gainsched_design_sources
   src/design/operating_points.cpp src/design/local_model.cpp src/design/tuning_rules.cpp
   src/design/gain_schedule_design.cpp)
 set(gainsched_optimal_control_sources
-  src/optimal_control/variational_system.cpp src/optimal_control/shooting_solver.cpp
+  src/optimal_control/variational_system.cpp src/optimal_control/shooting_transcription.cpp
+  src/optimal_control/ipopt_shooting_backend.cpp src/optimal_control/shooting_solver.cpp
   src/optimal_control/prescribed_inputs.cpp src/optimal_control/optimal_bound.cpp)
 
 add_library(gainsched SHARED
@@ -78,7 +79,7 @@ find_library(GAINSCHED_IPOPT_LIBRARY ipopt HINTS ${IPOPT_LIBRARY_DIRS} REQUIRED)
 target_link_libraries(gainsched PRIVATE ${GAINSCHED_IPOPT_LIBRARY})
 # Only the file that talks to Ipopt sees its headers (as system headers: their warnings are not ours).
 list(TRANSFORM IPOPT_INCLUDE_DIRS PREPEND "-isystem" OUTPUT_VARIABLE ipopt_includes)
-set_source_files_properties(src/optimal_control/shooting_solver.cpp PROPERTIES
+set_source_files_properties(src/optimal_control/ipopt_shooting_backend.cpp PROPERTIES
   COMPILE_OPTIONS "${ipopt_includes};${IPOPT_CFLAGS_OTHER}")
 target_include_directories(gainsched PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -1,0 +1,340 @@
+#include "optimal_control/shooting_transcription.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <exception>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "gainsched/error.hpp"
+#include "gainsched/own_solver_plant.hpp"
+
+namespace gs {
+
+void refuse_without_derivatives(const Plant& model) {
+  if (const std::string reason = missing_derivatives_reason(model); !reason.empty()) {
+    throw ConfigError(
+        fmt::format("multiple shooting needs the plant's derivatives (the variational equations "
+                    "of every shooting interval use df/dx and df/du), and this plant has none: {}",
+                    reason));
+  }
+}
+
+}  // namespace gs
+
+namespace gs::detail {
+
+ShootingTranscription::ShootingTranscription(const Plant& model, ShootingSettings settings)
+    : settings_(std::move(settings)),
+      plant_(model),
+      system_(model),
+      n_(model.state_count()),
+      m_(model.input_count()),
+      N_(settings_.horizon),
+      M_(settings_.control_horizon == 0 ? settings_.horizon : settings_.control_horizon) {
+  // Checked before anything asks the plant for a derivative: an own-solver plant answers NaN.
+  refuse_without_derivatives(model);
+  if (N_ == 0)
+    throw ConfigError("the horizon must be at least 1 control interval");
+  if (M_ > N_) {
+    throw ConfigError(
+        fmt::format("the control horizon ({}) is longer than the horizon ({})", M_, N_));
+  }
+  if (!(settings_.dt > 0.0))
+    throw ConfigError(fmt::format("the control interval dt = {} is not positive", settings_.dt));
+  const std::size_t tracked = settings_.controlled_states.size();
+  if (settings_.setpoint_error.size() != tracked || settings_.input_change.size() != m_) {
+    throw ConfigError(
+        fmt::format("expected {} setpoint-error weights and {} input-change weights, got {} and {}",
+                    tracked, m_, settings_.setpoint_error.size(), settings_.input_change.size()));
+  }
+  for (std::size_t s_index : settings_.controlled_states) {
+    if (s_index >= n_)
+      throw ConfigError(fmt::format("tracked state index {} is not below {}", s_index, n_));
+  }
+  integrator_ = make_integrator(system_, settings_.integrator);
+  x0_.assign(n_, 0.0);
+  u_previous_ = model.nominal_inputs();
+  setpoints_.assign(N_ * tracked, 0.0);
+  const std::size_t nd = model.disturbance_count();
+  disturbances_.assign(N_ * nd, 0.0);
+  for (std::size_t j = 0; j < N_; ++j) {
+    for (std::size_t i = 0; i < nd; ++i)
+      disturbances_[j * nd + i] = model.disturbances()[i].nominal;
+  }
+  parameters_ = model.default_parameters();
+  input_lower_.resize(M_ * m_);
+  input_upper_.resize(M_ * m_);
+  for (std::size_t j = 0; j < M_; ++j) {
+    for (std::size_t i = 0; i < m_; ++i) {
+      input_lower_[input_variable(j, i)] = model.inputs()[i].lower;
+      input_upper_[input_variable(j, i)] = model.inputs()[i].upper;
+    }
+  }
+  jacobian_structure_ = make_jacobian_structure();
+  hessian_structure_ = make_hessian_structure();
+  evaluated_at_.assign(variable_count(), 0.0);
+  intervals_.assign(N_ * system_.augmented_size(), 0.0);
+  perturbed_state_.assign(n_, 0.0);
+  perturbed_inputs_.assign(m_, 0.0);
+  perturbed_interval_.assign(system_.augmented_size(), 0.0);
+  curvature_base_.assign(2 * (n_ + m_), 0.0);
+  curvature_.assign((n_ + m_) * (n_ + m_), 0.0);
+}
+
+std::size_t ShootingTranscription::interval_variable(std::size_t j, std::size_t c) const {
+  const std::size_t states = interval_states(j);
+  return c < states ? state_variable(j - 1, c) : input_variable(move_of(j), c - states);
+}
+
+void ShootingTranscription::variable_bounds(std::span<double> lower, std::span<double> upper,
+                                            double no_bound) const {
+  std::copy(input_lower_.begin(), input_lower_.end(), lower.begin());
+  std::copy(input_upper_.begin(), input_upper_.end(), upper.begin());
+  for (std::size_t j = 0; j < N_; ++j) {
+    for (std::size_t i = 0; i < n_; ++i) {
+      const auto& info = plant_.states()[i];
+      lower[state_variable(j, i)] =
+          settings_.state_bounds ? std::max(info.lower, -no_bound) : -no_bound;
+      upper[state_variable(j, i)] =
+          settings_.state_bounds ? std::min(info.upper, no_bound) : no_bound;
+    }
+  }
+}
+
+double ShootingTranscription::objective(std::span<const double> w) const {
+  const std::size_t tracked = settings_.controlled_states.size();
+  double sum = 0.0;
+  for (std::size_t j = 0; j < N_; ++j) {
+    for (std::size_t k = 0; k < tracked; ++k) {
+      const double e =
+          setpoints_[j * tracked + k] - w[state_variable(j, settings_.controlled_states[k])];
+      sum += stage_weight(j) * settings_.setpoint_error[k] * e * e;
+    }
+  }
+  for (std::size_t j = 0; j < M_; ++j) {
+    for (std::size_t i = 0; i < m_; ++i) {
+      const double before = j == 0 ? u_previous_[i] : w[input_variable(j - 1, i)];
+      const double change = w[input_variable(j, i)] - before;
+      sum += settings_.input_change[i] * change * change;
+    }
+  }
+  return sum;
+}
+
+void ShootingTranscription::objective_gradient(std::span<const double> w,
+                                               std::span<double> gradient) const {
+  std::fill(gradient.begin(), gradient.end(), 0.0);
+  const std::size_t tracked = settings_.controlled_states.size();
+  for (std::size_t j = 0; j < N_; ++j) {
+    for (std::size_t k = 0; k < tracked; ++k) {
+      const std::size_t v = state_variable(j, settings_.controlled_states[k]);
+      gradient[v] -= 2.0 * stage_weight(j) * settings_.setpoint_error[k] *
+                     (setpoints_[j * tracked + k] - w[v]);
+    }
+  }
+  for (std::size_t j = 0; j < M_; ++j) {
+    for (std::size_t i = 0; i < m_; ++i) {
+      const double before = j == 0 ? u_previous_[i] : w[input_variable(j - 1, i)];
+      const double change = 2.0 * settings_.input_change[i] * (w[input_variable(j, i)] - before);
+      gradient[input_variable(j, i)] += change;
+      if (j > 0)
+        gradient[input_variable(j - 1, i)] -= change;
+    }
+  }
+}
+
+void ShootingTranscription::integrate(std::span<const double> w) {
+  if (has_evaluation_ && std::memcmp(w.data(), evaluated_at_.data(), w.size_bytes()) == 0)
+    return;
+  has_evaluation_ = false;
+  const std::size_t aug = system_.augmented_size();
+  const std::size_t nd = plant_.disturbance_count();
+  for (std::size_t j = 0; j < N_; ++j) {
+    const std::span<double> z(intervals_.data() + j * aug, aug);
+    system_.start(j == 0 ? std::span<const double>(x0_) : w.subspan(state_variable(j - 1, 0), n_),
+                  z);
+    const PlantInputs held{w.subspan(input_variable(move_of(j), 0), m_),
+                           std::span<const double>(disturbances_.data() + j * nd, nd), parameters_};
+    integrator_->reset();
+    integrator_->advance(held, t0_ + static_cast<double>(j) * settings_.dt, settings_.dt, z);
+  }
+  std::copy(w.begin(), w.end(), evaluated_at_.begin());
+  has_evaluation_ = true;
+}
+
+void ShootingTranscription::constraints(std::span<const double> w, std::span<double> g) {
+  integrate(w);
+  const std::size_t aug = system_.augmented_size();
+  for (std::size_t j = 0; j < N_; ++j) {
+    for (std::size_t i = 0; i < n_; ++i)
+      g[j * n_ + i] = intervals_[j * aug + i] - w[state_variable(j, i)];
+  }
+}
+
+// Row j n + i is F_i of interval j: its entries are d/dx_j (from j = 1 on, column by column),
+// d/du_{move_of(j)} and the -1 of x_{j+1}, in the column-major order of the sensitivities.
+std::vector<SparseEntry> ShootingTranscription::make_jacobian_structure() const {
+  std::vector<SparseEntry> entries;
+  entries.reserve(N_ * n_ + (N_ - 1) * n_ * n_ + N_ * n_ * m_);
+  for (std::size_t j = 0; j < N_; ++j) {
+    for (std::size_t c = 0; c < n_ && j > 0; ++c) {
+      for (std::size_t i = 0; i < n_; ++i)
+        entries.push_back({j * n_ + i, state_variable(j - 1, c)});
+    }
+    for (std::size_t c = 0; c < m_; ++c) {
+      for (std::size_t i = 0; i < n_; ++i)
+        entries.push_back({j * n_ + i, input_variable(move_of(j), c)});
+    }
+    for (std::size_t i = 0; i < n_; ++i)
+      entries.push_back({j * n_ + i, state_variable(j, i)});
+  }
+  return entries;
+}
+
+void ShootingTranscription::jacobian_values(std::span<const double> w, std::span<double> values) {
+  integrate(w);
+  const std::size_t aug = system_.augmented_size();
+  std::size_t e = 0;
+  for (std::size_t j = 0; j < N_; ++j) {
+    const double* z = intervals_.data() + j * aug;
+    if (j > 0) {
+      for (std::size_t k = 0; k < n_ * n_; ++k)
+        values[e++] = z[n_ + k];
+    }
+    for (std::size_t k = 0; k < n_ * m_; ++k)
+      values[e++] = z[n_ + n_ * n_ + k];
+    for (std::size_t i = 0; i < n_; ++i)
+      values[e++] = -1.0;
+  }
+}
+
+std::vector<SparseEntry> ShootingTranscription::make_hessian_structure() const {
+  std::vector<SparseEntry> entries;
+  for (std::size_t j = 0; j < N_; ++j) {
+    for (std::size_t s_index : settings_.controlled_states) {
+      const std::size_t v = state_variable(j, s_index);
+      entries.push_back({v, v});
+    }
+  }
+  for (std::size_t j = 0; j < M_; ++j) {
+    for (std::size_t i = 0; i < m_; ++i)
+      entries.push_back({input_variable(j, i), input_variable(j, i)});
+  }
+  for (std::size_t j = 0; j + 1 < M_; ++j) {
+    for (std::size_t i = 0; i < m_; ++i)
+      entries.push_back({input_variable(j + 1, i), input_variable(j, i)});
+  }
+  if (!exact_hessian())
+    return entries;
+  // Intervals sharing the last move repeat its positions.
+  for (std::size_t j = 0; j < N_; ++j) {
+    const std::size_t p = interval_states(j) + m_;
+    for (std::size_t r = 0; r < p; ++r) {
+      for (std::size_t c = 0; c <= r; ++c) {
+        const std::size_t a = interval_variable(j, r);
+        const std::size_t b = interval_variable(j, c);
+        entries.push_back({std::max(a, b), std::min(a, b)});
+      }
+    }
+  }
+  return entries;
+}
+
+// g_c = sum_i lambda_i dF_i/dv_c of interval j at its variables v (x_j, u), from the
+// sensitivities in z.
+void ShootingTranscription::weighted_sensitivities(std::size_t j, const double* z,
+                                                   std::span<const double> lambda,
+                                                   double* g) const {
+  const std::size_t states = interval_states(j);
+  for (std::size_t c = 0; c < states + m_; ++c) {
+    const double* column = c < states ? z + n_ + c * n_ : z + n_ + n_ * n_ + (c - states) * n_;
+    double sum = 0.0;
+    for (std::size_t i = 0; i < n_; ++i)
+      sum += lambda[j * n_ + i] * column[i];
+    g[c] = sum;
+  }
+}
+
+// The curvature of lambda_j^T F over interval j's variables (symmetrised), into curvature_:
+// forward differences of the weighted sensitivities, one integration per variable.
+void ShootingTranscription::interval_curvature(std::size_t j, std::span<const double> w,
+                                               std::span<const double> lambda) {
+  const std::size_t states = interval_states(j);
+  const std::size_t p = states + m_;
+  const std::size_t nd = plant_.disturbance_count();
+  const std::size_t move = move_of(j);
+  weighted_sensitivities(j, intervals_.data() + j * system_.augmented_size(), lambda,
+                         curvature_base_.data());
+  for (std::size_t c = 0; c < p; ++c) {
+    const auto u = w.subspan(input_variable(move, 0), m_);
+    std::copy(u.begin(), u.end(), perturbed_inputs_.begin());
+    if (states > 0) {
+      const auto x = w.subspan(state_variable(j - 1, 0), n_);
+      std::copy(x.begin(), x.end(), perturbed_state_.begin());
+    } else {
+      std::copy(x0_.begin(), x0_.end(), perturbed_state_.begin());
+    }
+    double& v = c < states ? perturbed_state_[c] : perturbed_inputs_[c - states];
+    // sqrt(eps) relative: the forward difference's truncation and rounding errors balance.
+    const double h = 1.5e-8 * std::max(1.0, std::abs(v));
+    v += h;
+    system_.start(perturbed_state_, perturbed_interval_);
+    const PlantInputs held{perturbed_inputs_,
+                           std::span<const double>(disturbances_.data() + j * nd, nd), parameters_};
+    integrator_->reset();
+    integrator_->advance(held, t0_ + static_cast<double>(j) * settings_.dt, settings_.dt,
+                         perturbed_interval_);
+    weighted_sensitivities(j, perturbed_interval_.data(), lambda, curvature_base_.data() + p);
+    for (std::size_t r = 0; r < p; ++r)
+      curvature_[r * p + c] = (curvature_base_[p + r] - curvature_base_[r]) / h;
+  }
+  for (std::size_t r = 0; r < p; ++r) {
+    for (std::size_t c = 0; c < r; ++c) {
+      const double mean = 0.5 * (curvature_[r * p + c] + curvature_[c * p + r]);
+      curvature_[r * p + c] = curvature_[c * p + r] = mean;
+    }
+  }
+}
+
+void ShootingTranscription::hessian_values(std::span<const double> w, double objective_factor,
+                                           std::span<const double> multipliers,
+                                           std::span<double> values) {
+  std::size_t e = 0;
+  for (std::size_t j = 0; j < N_; ++j) {
+    for (std::size_t k = 0; k < settings_.controlled_states.size(); ++k)
+      values[e++] = objective_factor * 2.0 * stage_weight(j) * settings_.setpoint_error[k];
+  }
+  for (std::size_t j = 0; j < M_; ++j) {
+    for (std::size_t i = 0; i < m_; ++i)
+      values[e++] = objective_factor * 2.0 * settings_.input_change[i] * (j + 1 < M_ ? 2.0 : 1.0);
+  }
+  for (std::size_t j = 0; j + 1 < M_; ++j) {
+    for (std::size_t i = 0; i < m_; ++i)
+      values[e++] = -objective_factor * 2.0 * settings_.input_change[i];
+  }
+  if (!exact_hessian())
+    return;
+  integrate(w);
+  for (std::size_t j = 0; j < N_; ++j) {
+    const std::size_t p = interval_states(j) + m_;
+    // The differenced curvature perturbs the interval's variables: next to a region where the
+    // model is not finite, the perturbed integration can fail where the point itself did not.
+    // A solver cannot back off from a failed Hessian (Ipopt ends with Invalid_Number_Detected),
+    // so that interval's block is left out instead: its Gauss-Newton approximation.
+    bool curved = true;
+    try {
+      interval_curvature(j, w, multipliers);
+    } catch (const std::exception&) {
+      curved = false;
+    }
+    for (std::size_t r = 0; r < p; ++r) {
+      for (std::size_t c = 0; c <= r; ++c)
+        values[e++] = curved ? curvature_[r * p + c] : 0.0;
+    }
+  }
+}
+
+}  // namespace gs::detail
