@@ -37,8 +37,8 @@ set(gainsched_plugin_sources
   src/plugin/plugin_loader.cpp src/plugin/elf_check.cpp src/plugin/plugin_probe.cpp)
 set(gainsched_integrator_sources
   src/integrators/integrator.cpp src/integrators/sundials_glue.cpp
-  src/integrators/cvode_integrator.cpp src/integrators/arkode_integrator.cpp
-  src/integrators/dopri5_integrator.cpp)
+  src/integrators/sundials_integrator.cpp src/integrators/cvode_integrator.cpp
+  src/integrators/arkode_integrator.cpp src/integrators/dopri5_integrator.cpp)
 set(gainsched_distributed_sources
   src/distributed/distributed.cpp
   $<IF:$<BOOL:${GAINSCHED_MPI}>,src/distributed/distributed_mpi.cpp,src/distributed/distributed_serial.cpp>)

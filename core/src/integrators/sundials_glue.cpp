@@ -4,34 +4,17 @@
 
 #include <algorithm>
 #include <climits>
-#include <exception>
 
 #include <fmt/format.h>
 
 #include "gainsched/error.hpp"
-#include "integrators/backends.hpp"
 
 namespace gs::detail {
 
 int plant_rhs(double t, N_Vector y, N_Vector ydot, void* user_data) {
   auto& data = *static_cast<CallbackData*>(user_data);
-  // CVODE 6.4 with Adams and fixed-point iteration was seen to retry after a fatal (-1) return,
-  // calling a throwing plant ~90,000 times; refusing every call after the first throw makes it
-  // give up at once.
-  if (data.error)
-    return -1;
   const auto dxdt = as_span(ydot);
-  try {
-    data.plant->derivatives(t, as_span(y), data.held, dxdt);
-  } catch (...) {
-    data.error = std::current_exception();
-    return -1;
-  }
-  if (!all_finite(dxdt)) {
-    data.nonfinite = true;
-    return 1;
-  }
-  return 0;
+  return call_plant(data, dxdt, [&] { data.plant->derivatives(t, as_span(y), data.held, dxdt); });
 }
 
 void ignore_sundials_error(int, const char*, const char*, char*, void*) {}

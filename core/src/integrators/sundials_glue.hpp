@@ -18,6 +18,7 @@
 
 #include "gainsched/integrator.hpp"
 #include "gainsched/plant.hpp"
+#include "integrators/backends.hpp"
 
 namespace gs::detail {
 
@@ -63,8 +64,30 @@ inline std::span<double> as_span(N_Vector v) {
   return {N_VGetArrayPointer(v), static_cast<std::size_t>(N_VGetLength(v))};
 }
 
-/// The RHS callback of both CVODE and ARKODE: 0 on success, 1 (recoverable, so the solver retries
-/// with a smaller step) when a derivative is not finite, -1 after the plant threw.
+/// A plant call `evaluate` writing `result`, for a C callback: 0 on success, 1 (recoverable, so
+/// the solver retries with a smaller step) when the result is not finite, -1 after the plant
+/// threw (the exception parked in `data`) and at every call after that.
+template <class Evaluate>
+int call_plant(CallbackData& data, std::span<const double> result, Evaluate&& evaluate) {
+  // CVODE 6.4 with Adams and fixed-point iteration was seen to retry after a fatal (-1) return,
+  // calling a throwing plant ~90,000 times; refusing every call after the first throw makes it
+  // give up at once.
+  if (data.error)
+    return -1;
+  try {
+    evaluate();
+  } catch (...) {
+    data.error = std::current_exception();
+    return -1;
+  }
+  if (!all_finite(result)) {
+    data.nonfinite = true;
+    return 1;
+  }
+  return 0;
+}
+
+/// The RHS callback of both CVODE and ARKODE (call_plant() of the plant's derivatives).
 int plant_rhs(double t, N_Vector y, N_Vector ydot, void* user_data);
 
 /// Silences SUNDIALS' own printing to stderr: every failure is reported by an exception instead.
