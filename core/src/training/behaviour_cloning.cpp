@@ -10,6 +10,7 @@
 #include <fmt/ranges.h>
 #include <Eigen/Core>
 
+#include "gainsched/activation.hpp"
 #include "gainsched/crash_report.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/engine/loop/closed_loop.hpp"
