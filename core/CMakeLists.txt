@@ -37,8 +37,8 @@ set(gainsched_plugin_sources
   src/plugin/plugin_loader.cpp src/plugin/elf_check.cpp src/plugin/plugin_probe.cpp)
 set(gainsched_integrator_sources
   src/integrators/integrator.cpp src/integrators/sundials_glue.cpp
-  src/integrators/cvode_integrator.cpp src/integrators/arkode_integrator.cpp
-  src/integrators/dopri5_integrator.cpp)
+  src/integrators/sundials_integrator.cpp src/integrators/cvode_integrator.cpp
+  src/integrators/arkode_integrator.cpp src/integrators/dopri5_integrator.cpp)
 set(gainsched_distributed_sources
   src/distributed/distributed.cpp
   $<IF:$<BOOL:${GAINSCHED_MPI}>,src/distributed/distributed_mpi.cpp,src/distributed/distributed_serial.cpp>)
@@ -56,7 +56,8 @@ set(gainsched_design_sources
   src/design/operating_points.cpp src/design/local_model.cpp src/design/tuning_rules.cpp
   src/design/gain_schedule_design.cpp src/design/design_report.cpp)
 set(gainsched_optimal_control_sources
-  src/optimal_control/variational_system.cpp src/optimal_control/shooting_solver.cpp
+  src/optimal_control/variational_system.cpp src/optimal_control/shooting_transcription.cpp
+  src/optimal_control/ipopt_shooting_backend.cpp src/optimal_control/shooting_solver.cpp
   src/optimal_control/prescribed_inputs.cpp src/optimal_control/optimal_bound.cpp)
 
 add_library(gainsched SHARED
@@ -78,7 +79,7 @@ find_library(GAINSCHED_IPOPT_LIBRARY ipopt HINTS ${IPOPT_LIBRARY_DIRS} REQUIRED)
 target_link_libraries(gainsched PRIVATE ${GAINSCHED_IPOPT_LIBRARY})
 # Only the file that talks to Ipopt sees its headers (as system headers: their warnings are not ours).
 list(TRANSFORM IPOPT_INCLUDE_DIRS PREPEND "-isystem" OUTPUT_VARIABLE ipopt_includes)
-set_source_files_properties(src/optimal_control/shooting_solver.cpp PROPERTIES
+set_source_files_properties(src/optimal_control/ipopt_shooting_backend.cpp PROPERTIES
   COMPILE_OPTIONS "${ipopt_includes};${IPOPT_CFLAGS_OTHER}")
 target_include_directories(gainsched PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
