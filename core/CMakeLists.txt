@@ -32,6 +32,10 @@ set(gainsched_loop_sources
   src/loop/controller_statistics.cpp)
 set(gainsched_experiment_sources
   src/experiment/config.cpp src/experiment/identifier.cpp src/experiment/experiment.cpp
+  src/experiment/plant_section.cpp src/experiment/loop_section.cpp src/experiment/loop_cost.cpp
+  src/experiment/loop_noise.cpp src/experiment/loop_initial_inputs.cpp
+  src/experiment/loop_setpoint_lag.cpp src/experiment/loop_input_delay.cpp
+  src/experiment/scenario_section.cpp src/experiment/controller_section.cpp
   src/experiment/presets.cpp "${preset_table}")
 set(gainsched_plugin_sources
   src/plugin/plugin_loader.cpp src/plugin/elf_check.cpp src/plugin/plugin_probe.cpp)

@@ -78,19 +78,24 @@ class Experiment {
 
  private:
   explicit Experiment(ConfigNode document);
+  // experiment.cpp
   void build();
-  void parse_plant();
-  void parse_loop();
-  void parse_scenarios();
-  void parse_controllers();
   void parse_simulate();
-  void check_training(const ControllerSpec& spec) const;
+  // plant_section.cpp
+  void parse_plant();
   void check_plant_names(const ConfigNode& plugin) const;
   void check_state_ranges(const ConfigNode& where, const std::vector<double>& state) const;
   void check_initial_steady_state();
-  void check_trajectory_columns(const ConfigNode& section, const Controller& controller) const;
+  // loop_section.cpp (its subsections: loop_<subsection>.cpp)
+  void parse_loop();
+  // scenario_section.cpp
+  void parse_scenarios();
   Scenario parse_scenario(const std::string& name, const ConfigNode& node) const;
   SubEpisode parse_sub_episode(const ConfigNode& node) const;
+  // controller_section.cpp
+  void parse_controllers();
+  void check_training(const ControllerSpec& spec) const;
+  void check_trajectory_columns(const ConfigNode& section, const Controller& controller) const;
 
   ConfigNode document_;
   std::string name_;

@@ -1,0 +1,68 @@
+#pragma once
+// What the files that read an experiment's sections share (Experiment is one class over several
+// files: experiment.cpp, plant_section.cpp, loop_section.cpp, scenario_section.cpp,
+// controller_section.cpp), and the readers of the subsections of `loop:`. Internal to the core.
+//
+// A subsection of `loop:` is one reader in its own loop_<subsection>.cpp, declared here with the
+// signature of the others, and one call in Experiment::parse_loop (loop_section.cpp), which also
+// lists its key.
+
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "gainsched/config.hpp"
+#include "gainsched/error.hpp"
+#include "gainsched/loop_settings.hpp"
+#include "gainsched/plant.hpp"
+
+namespace gs::detail {
+
+inline void require_non_negative(const ConfigNode& node, double value) {
+  if (value < 0.0)
+    node.fail(fmt::format("expected a non-negative number, found {}", value));
+}
+
+/// A plugin name as written, or, when it is a path (has a '/' or ends in .so), that path
+/// relative to the file it is written in.
+std::string plugin_reference(const ConfigNode& plugin);
+
+/// Finding or checking a plugin failed because of what the file says: report it there.
+template <class Create>
+auto create_plugin(const ConfigNode& plugin_key, Create&& create) {
+  try {
+    return create();
+  } catch (const PluginFailure&) {
+    throw;  // the plugin's own code failed: not a problem of the file
+  } catch (const PluginError& e) {
+    plugin_key.fail(e.what());
+  }
+}
+
+/// The settings of a section that has none, located at the section.
+ConfigNode empty_settings(const ConfigNode& owner);
+
+/// The entries of `section`, a mapping of named `what` ("scenarios", "controllers"), refused
+/// unless it has at least one.
+std::vector<std::pair<std::string, ConfigNode>> named_entries(const ConfigNode& section,
+                                                              std::string_view what);
+
+// The readers of `loop:`'s subsections, in the order parse_loop calls them (a later one may
+// depend on an earlier one's result). Each gets the whole `loop:` section, finds its own keys
+// and sets its part of `loop`, defaults included.
+
+/// `cost:` the weights of the setpoint errors and of the input changes.
+void read_loop_cost(const ConfigNode& section, const Plant& plant, LoopSettings& loop);
+/// `noise:` the measurement noise of each state.
+void read_loop_noise(const ConfigNode& section, const Plant& plant, LoopSettings& loop);
+/// `warmup:` and `initial_inputs:` what the inputs are before the controller acts.
+void read_loop_initial_inputs(const ConfigNode& section, const Plant& plant, LoopSettings& loop);
+/// `setpoint_lag:` how many steps late the controller sees the setpoints.
+void read_loop_setpoint_lags(const ConfigNode& section, const Plant& plant, LoopSettings& loop);
+/// `input_delay:` the dead time of each input, in steps.
+void read_loop_input_delay(const ConfigNode& section, const Plant& plant, LoopSettings& loop);
+
+}  // namespace gs::detail

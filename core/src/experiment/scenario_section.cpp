@@ -1,0 +1,119 @@
+// The `scenarios:` section: named scenarios, each one episode or a list of sub-episodes, and the
+// lookup of a scenario by name.
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "experiment_sections.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/limits.hpp"
+#include "gainsched/schedule.hpp"
+#include "sdk/plant_variable_names.hpp"
+
+namespace gs {
+
+using detail::index_in;
+using detail::names_of;
+using detail::read_named_values;
+
+SubEpisode Experiment::parse_sub_episode(const ConfigNode& node) const {
+  const Plant& plant = *plant_;
+  SubEpisode sub;
+  const ConfigNode steps = node["steps"];
+  sub.steps = steps.as_size();
+  if (sub.steps == 0)
+    steps.fail("expected a positive number of steps, found 0");
+  if (sub.steps > limits::episode_steps) {
+    steps.fail(
+        fmt::format("{} steps is more than the limit of {} per scenario "
+                    "(limits::episode_steps)",
+                    sub.steps, limits::episode_steps));
+  }
+
+  sub.initial_state = initial_state_;
+  if (auto initial = node.find("initial_state")) {
+    read_named_values(*initial, names_of(plant.states()), "state", sub.initial_state);
+    check_state_ranges(*initial, sub.initial_state);
+  }
+
+  const ConfigNode setpoints = node["setpoints"];
+  if (!setpoints.is_map())
+    setpoints.fail_expected("a mapping from controlled states to schedules");
+  setpoints.allow_only(loop_.controlled_names);
+  for (const auto& name : loop_.controlled_names) {
+    auto schedule = setpoints.find(name);
+    if (!schedule)
+      setpoints.fail(fmt::format("missing the setpoint of controlled state '{}'", name));
+    sub.setpoints.push_back(parse_schedule(*schedule, sub.steps));
+  }
+
+  const auto disturbance_names = names_of(plant.disturbances());
+  for (const auto& d : plant.disturbances())
+    sub.disturbances.emplace_back(d.nominal);
+  if (auto disturbances = node.find("disturbances")) {
+    if (!disturbances->is_map()) {
+      disturbances->fail_expected("a mapping from disturbance names to schedules");
+    }
+    for (const auto& [key, entry] : disturbances->entries()) {
+      sub.disturbances[index_in(disturbance_names, key, entry, "disturbance")] =
+          parse_schedule(entry, sub.steps);
+    }
+  }
+  return sub;
+}
+
+Scenario Experiment::parse_scenario(const std::string& name, const ConfigNode& node) const {
+  node.allow_only(
+      {"description", "steps", "initial_state", "setpoints", "disturbances", "sub_episodes"});
+  Scenario scenario;
+  scenario.name = name;
+  if (auto subs = node.find("sub_episodes")) {
+    if (subs->size() == 0)
+      subs->fail("expected at least one sub-episode");
+    std::size_t total_steps = 0;
+    for (std::size_t i = 0; i < subs->size(); ++i) {
+      const ConfigNode entry = subs->at(i);
+      entry.allow_only({"steps", "initial_state", "setpoints", "disturbances"});
+      scenario.sub_episodes.push_back(parse_sub_episode(entry.layered_over(node)));
+      total_steps += scenario.sub_episodes.back().steps;
+      if (total_steps > limits::episode_steps) {
+        entry.fail(
+            fmt::format("the sub-episodes of scenario '{}' add up to more than the limit "
+                        "of {} steps (limits::episode_steps)",
+                        name, limits::episode_steps));
+      }
+    }
+  } else {
+    scenario.sub_episodes.push_back(parse_sub_episode(node));
+  }
+  return scenario;
+}
+
+void Experiment::parse_scenarios() {
+  const ConfigNode node = document_["scenarios"];
+  const auto entries = detail::named_entries(node, "scenarios");
+  if (entries.size() > limits::scenarios) {
+    node.fail(fmt::format("{} scenarios is more than the limit of {} (limits::scenarios)",
+                          entries.size(), limits::scenarios));
+  }
+  scenarios_.reserve(entries.size());
+  for (const auto& [name, scenario] : entries) {
+    scenario.check_identifier(name, "the scenario name");
+    scenario_index_.emplace(name, scenarios_.size());
+    scenarios_.push_back(parse_scenario(name, scenario));
+  }
+}
+
+const Scenario& Experiment::scenario(const std::string& name) const {
+  if (auto found = scenario_index_.find(name); found != scenario_index_.end())
+    return scenarios_[found->second];
+  std::vector<std::string> names;
+  for (const auto& s : scenarios_)
+    names.push_back(s.name);
+  const std::string nearest = nearest_name(name, names);
+  throw ConfigError(fmt::format("no scenario named '{}'{} (scenarios: {})", name,
+                                nearest.empty() ? "" : fmt::format("; did you mean '{}'?", nearest),
+                                fmt::join(names, ", ")));
+}
+
+}  // namespace gs
