@@ -91,11 +91,7 @@ class DifferentialEvolution final : public Optimizer {
         number_setting(s, "recombination", recombination_, 0.0, 1.0, "a probability in [0, 1]");
     if (auto node = s.find("init"))
       latin_hypercube_ = node->as_choice({"latinhypercube", "random"}) == "latinhypercube";
-    if (auto node = s.find("tol")) {
-      tol_ = node->as_double();
-      if (!(tol_ >= 0.0))
-        node->fail_expected("a non-negative tolerance (0 disables it)");
-    }
+    tol_ = number_setting(s, "tol", tol_, 0.0, kInf, "a non-negative tolerance (0 disables it)");
   }
 
   void start(const SearchBox& box, std::uint64_t seed, std::size_t evaluation_budget) override {
@@ -117,14 +113,11 @@ class DifferentialEvolution final : public Optimizer {
     members_ = std::max<std::size_t>(5, popsize_ * box.dimension());
     population_ = initial_population();
     // A warm start replaces the first members, after the draw, so the others stay as without it.
-    for (std::size_t k = 0; k < box.starting_points.size() && k < members_; ++k)
-      population_[k] = box.starting_points[k];
+    put_starting_points(box, population_);
     energies_.assign(members_, kInf);
     trials_.clear();
     best_cost_ = kInf;
-    best_.assign(box.dimension(), 0.0);
-    for (std::size_t i = 0; i < best_.size(); ++i)
-      best_[i] = 0.5 * (box.lower[i] + box.upper[i]);
+    best_ = box.centre();
   }
 
   bool finished() const override {
@@ -132,10 +125,7 @@ class DifferentialEvolution final : public Optimizer {
   }
 
   std::vector<Candidate> ask() override {
-    if (box_.lower.empty())
-      throw Error("de: ask() before start()");
-    if (asked_ != 0)
-      throw Error("de: ask() twice without tell() in between");
+    check_ask("de", !box_.lower.empty(), asked_);
     if (finished())
       return {};
     asked_ = std::min(members_, budget_ - evaluations_);
@@ -171,10 +161,7 @@ class DifferentialEvolution final : public Optimizer {
   }
 
   void tell(std::span<const Candidate> candidates, std::span<const double> costs) override {
-    if (candidates.size() != costs.size() || costs.size() != asked_) {
-      throw Error(fmt::format("de: told {} costs for {} candidates, the last ask() returned {}",
-                              costs.size(), candidates.size(), asked_));
-    }
+    check_tell("de", candidates.size(), costs.size(), asked_);
     for (std::size_t i = 0; i < costs.size(); ++i) {
       const double cost = rank_value(costs[i]);
       if (cost < best_cost_) {
@@ -201,9 +188,8 @@ class DifferentialEvolution final : public Optimizer {
 
   nlohmann::json save_state() const override {
     nlohmann::json state = saved_state_header("de", 1, settings_json(), box_);
-    state.update({{"budget", budget_},
-                  {"evaluations", evaluations_},
-                  {"generation", generation_},
+    state.update(saved_progress_json({budget_, evaluations_, best_cost_}));
+    state.update({{"generation", generation_},
                   {"converged", converged_},
                   {"members", members_},
                   {"asked", asked_},
@@ -211,7 +197,6 @@ class DifferentialEvolution final : public Optimizer {
                   {"energies", exact_json(std::span<const double>(energies_))},
                   {"trials", exact_json(trials_)},
                   {"best", exact_json(std::span<const double>(best_))},
-                  {"best_cost", exact_json(best_cost_)},
                   {"random", random_state_json(random_)}});
     return state;
   }
@@ -238,13 +223,10 @@ class DifferentialEvolution final : public Optimizer {
         fits = fits && c.size() == n;
       if (!fits)
         throw Error("de: the saved state's sizes do not fit together or the settings");
-      Random random = random_;
-      load_random_state(random, state.at("random"));
-      const auto budget = state.at("budget").get<std::size_t>();
-      const auto evaluations = state.at("evaluations").get<std::size_t>();
+      const Random random = saved_random(state);
+      const SavedProgress progress = saved_progress(state, "de");
       const auto generation = state.at("generation").get<std::size_t>();
       const bool converged = state.at("converged").get<bool>();
-      const double best_cost = exact_double(state.at("best_cost"), "de best_cost");
 
       box_ = std::move(box);
       population_ = std::move(population);
@@ -253,12 +235,12 @@ class DifferentialEvolution final : public Optimizer {
       best_ = std::move(best);
       random_ = random;
       members_ = members;
-      budget_ = budget;
-      evaluations_ = evaluations;
+      budget_ = progress.budget;
+      evaluations_ = progress.evaluations;
       generation_ = generation;
       converged_ = converged;
       asked_ = asked;
-      best_cost_ = best_cost;
+      best_cost_ = progress.best_cost;
     });
   }
 

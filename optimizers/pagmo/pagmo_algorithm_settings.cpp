@@ -103,12 +103,8 @@ AlgorithmSettings::AlgorithmSettings(const ConfigNode& s) {
     for (auto [key, value] : {std::pair{"cc", &cc_}, {"cs", &cs_}, {"c1", &c1_}, {"cmu", &cmu_}}) {
       *value = unit_or_automatic(s, key, *value, true);
     }
-    sigma0_ = 0.5;
-    if (auto node = s.find("sigma0")) {
-      sigma0_ = node->as_double();
-      if (!(sigma0_ > 0.0))
-        node->fail_expected("a positive step size (a fraction of the box width)");
-    }
+    sigma0_ = positive_setting(s, "sigma0", 0.5, std::numeric_limits<double>::infinity(),
+                               "a positive step size (a fraction of the box width)");
   } else if (name_ == "xnes") {
     for (auto [key, value] : {std::pair{"eta_mu", &eta_mu_},
                               {"eta_sigma", &eta_sigma_},
@@ -137,12 +133,7 @@ AlgorithmSettings::AlgorithmSettings(const ConfigNode& s) {
     omega_ = number_setting(s, "omega", 0.7298, 0.0, 1.0, "a number in [0, 1]");
     eta1_ = number_setting(s, "eta1", 2.05, 0.0, 4.0, "a number in [0, 4]");
     eta2_ = number_setting(s, "eta2", 2.05, 0.0, 4.0, "a number in [0, 4]");
-    max_vel_ = 0.5;
-    if (auto node = s.find("max_vel")) {
-      max_vel_ = node->as_double();
-      if (!(max_vel_ > 0.0 && max_vel_ <= 1.0))
-        node->fail_expected("a fraction in (0, 1]");
-    }
+    max_vel_ = positive_setting(s, "max_vel", 0.5, 1.0, "a fraction in (0, 1]");
     variant_ = integer_in(s, "variant", 5, 1, 6);
     neighb_type_ = integer_in(s, "neighb_type", 2, 1, 4);
     neighb_param_ = integer_in(s, "neighb_param", 4, 1, std::numeric_limits<unsigned>::max());

@@ -184,9 +184,7 @@ class PagmoBridge final : public Optimizer {
     asked_ = 0;
     initial_.clear();
     best_cost_ = kInf;
-    best_.assign(box.dimension(), 0.0);
-    for (std::size_t i = 0; i < best_.size(); ++i)
-      best_[i] = 0.5 * (box.lower[i] + box.upper[i]);
+    best_ = box.centre();
     oracle_->generation_size = settings_.population();
     oracle_->stop_after_missing_generation = settings_.replays_from_start();
     guarded([&] {
@@ -210,10 +208,7 @@ class PagmoBridge final : public Optimizer {
   }
 
   std::vector<Candidate> ask() override {
-    if (!started_)
-      throw Error("pagmo: ask() before start()");
-    if (asked_ != 0)
-      throw Error("pagmo: ask() twice without tell() in between");
+    check_ask("pagmo", started_, asked_);
     if (finished())
       return {};
     const std::size_t left = budget_ - evaluations_;
@@ -224,8 +219,7 @@ class PagmoBridge final : public Optimizer {
           x[i] = random_.uniform(box_.lower[i], box_.upper[i]);
       }
       // A warm start replaces the first individuals of the initial population, after the draw.
-      for (std::size_t k = 0; k < box_.starting_points.size() && k < initial_.size(); ++k)
-        initial_[k] = box_.starting_points[k];
+      put_starting_points(box_, initial_);
       asked_ = initial_.size();
       return initial_;
     }
@@ -273,10 +267,7 @@ class PagmoBridge final : public Optimizer {
   }
 
   void tell(std::span<const Candidate> candidates, std::span<const double> costs) override {
-    if (candidates.size() != costs.size() || costs.size() != asked_) {
-      throw Error(fmt::format("pagmo: told {} costs for {} candidates, the last ask() returned {}",
-                              costs.size(), candidates.size(), asked_));
-    }
+    check_tell("pagmo", candidates.size(), costs.size(), asked_);
     for (std::size_t i = 0; i < costs.size(); ++i) {
       const double cost = std::isnan(costs[i]) ? kInf : costs[i];
       if (cost < best_cost_) {
@@ -320,11 +311,8 @@ class PagmoBridge final : public Optimizer {
           {{"digest", told.digest}, {"costs", exact_json(std::span<const double>(told.costs))}});
     }
     nlohmann::json state = saved_state_header("pagmo", 1, settings_.to_json(), box_);
-    state.update({{"seed", seed_},
-                  {"budget", budget_},
-                  {"evaluations", evaluations_},
-                  {"best_cost", exact_json(best_cost_)},
-                  {"batches", std::move(batches)}});
+    state.update(saved_progress_json({budget_, evaluations_, best_cost_}));
+    state.update({{"seed", seed_}, {"batches", std::move(batches)}});
     return state;
   }
 
@@ -336,13 +324,11 @@ class PagmoBridge final : public Optimizer {
       check_saved_state_header(state, "pagmo", 1, settings_.to_json());
       const SearchBox box = saved_search_box(state, "pagmo");
       const auto seed = state.at("seed").get<std::uint64_t>();
-      const auto budget = state.at("budget").get<std::size_t>();
-      const auto evaluations = state.at("evaluations").get<std::size_t>();
-      const double best_cost = exact_double(state.at("best_cost"), "pagmo best_cost");
+      const SavedProgress saved = saved_progress(state, "pagmo");
       const auto& batches = state.at("batches");
       if (!batches.is_array())
         throw Error("pagmo: not a valid saved state: 'batches' is not a list");
-      replay->start(box, seed, budget);
+      replay->start(box, seed, saved.budget);
       for (std::size_t b = 0; b < batches.size(); ++b) {
         const auto digest = batches[b].at("digest").get<std::uint64_t>();
         const std::vector<double> costs = exact_doubles(batches[b].at("costs"), "pagmo costs");
@@ -357,12 +343,13 @@ class PagmoBridge final : public Optimizer {
         }
         replay->tell(candidates, costs);
       }
-      if (replay->evaluations_ != evaluations || std::bit_cast<std::uint64_t>(replay->best_cost_) !=
-                                                     std::bit_cast<std::uint64_t>(best_cost)) {
-        throw Error(
-            fmt::format("pagmo: the saved run does not replay: it ends at {} evaluations "
-                        "and best cost {}, the state says {} and {}",
-                        replay->evaluations_, replay->best_cost_, evaluations, best_cost));
+      if (replay->evaluations_ != saved.evaluations ||
+          std::bit_cast<std::uint64_t>(replay->best_cost_) !=
+              std::bit_cast<std::uint64_t>(saved.best_cost)) {
+        throw Error(fmt::format(
+            "pagmo: the saved run does not replay: it ends at {} evaluations "
+            "and best cost {}, the state says {} and {}",
+            replay->evaluations_, replay->best_cost_, saved.evaluations, saved.best_cost));
       }
     });
     take_run(*replay);

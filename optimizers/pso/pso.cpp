@@ -35,6 +35,8 @@
 #include <limits>
 #include <numeric>
 #include <optional>
+#include <tuple>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -56,6 +58,13 @@ double rank_value(double cost) {
   return std::isnan(cost) ? kInf : cost;
 }
 
+// A setting [lo, hi], its order left to the caller.
+std::pair<double, double> read_pair(const ConfigNode& node) {
+  if (!node.is_sequence() || node.size() != 2)
+    node.fail_expected("a pair [lo, hi]");
+  return {node.at(std::size_t{0}).as_double(), node.at(std::size_t{1}).as_double()};
+}
+
 class ParticleSwarm final : public Optimizer {
  public:
   explicit ParticleSwarm(const OptimizerArgs& args) : random_(0) {
@@ -64,19 +73,16 @@ class ParticleSwarm final : public Optimizer {
                   "initial_range", "initial_velocity", "max_velocity"});
     random_candidates_ =
         count_setting(s, "random_candidates", random_candidates_, limits::optimizer_population,
-                       "limits::optimizer_population");
+                      "limits::optimizer_population");
     particles_ = count_setting(s, "particles", particles_, limits::optimizer_population,
-                                "limits::optimizer_population");
+                               "limits::optimizer_population");
     iterations_ = count_setting(s, "iterations", iterations_, limits::optimizer_iterations,
-                                 "limits::optimizer_iterations");
+                                "limits::optimizer_iterations");
     inertia_ = number_setting(s, "inertia", inertia_, 0.0, 1.5, "a number in [0, 1.5]");
     cognitive_ = number_setting(s, "cognitive", cognitive_, 0.0, kInf, "a non-negative number");
     social_ = number_setting(s, "social", social_, 0.0, kInf, "a non-negative number");
     if (auto range = s.find("initial_range")) {
-      if (!range->is_sequence() || range->size() != 2)
-        range->fail_expected("a pair [lo, hi]");
-      range_low_ = range->at(std::size_t{0}).as_double();
-      range_high_ = range->at(std::size_t{1}).as_double();
+      std::tie(range_low_, range_high_) = read_pair(*range);
       if (!(range_low_ < range_high_)) {
         range->fail(fmt::format("expected lo < hi, found [{}, {}]", range_low_, range_high_));
       }
@@ -84,20 +90,15 @@ class ParticleSwarm final : public Optimizer {
     velocity_low_ = -(range_high_ - range_low_);
     velocity_high_ = range_high_ - range_low_;
     if (auto velocity = s.find("initial_velocity")) {
-      if (!velocity->is_sequence() || velocity->size() != 2)
-        velocity->fail_expected("a pair [lo, hi]");
-      velocity_low_ = velocity->at(std::size_t{0}).as_double();
-      velocity_high_ = velocity->at(std::size_t{1}).as_double();
+      std::tie(velocity_low_, velocity_high_) = read_pair(*velocity);
       if (!(velocity_low_ <= velocity_high_)) {
         velocity->fail(
             fmt::format("expected lo <= hi, found [{}, {}]", velocity_low_, velocity_high_));
       }
     }
-    if (auto velocity = s.find("max_velocity")) {
-      max_velocity_ = velocity->as_double();
-      if (!(*max_velocity_ > 0.0)) {
-        velocity->fail_expected("a positive fraction of the box width");
-      }
+    if (s.has("max_velocity")) {
+      max_velocity_ =
+          positive_setting(s, "max_velocity", 0.0, kInf, "a positive fraction of the box width");
     }
   }
 
@@ -112,9 +113,7 @@ class ParticleSwarm final : public Optimizer {
     in_swarm_phase_ = false;
     asked_ = 0;
     best_cost_ = kInf;
-    best_.assign(n, 0.0);
-    for (std::size_t i = 0; i < n; ++i)
-      best_[i] = 0.5 * (box.lower[i] + box.upper[i]);
+    best_ = box.centre();
     draw_low_.resize(n);
     draw_high_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
@@ -136,10 +135,7 @@ class ParticleSwarm final : public Optimizer {
   }
 
   std::vector<Candidate> ask() override {
-    if (box_.lower.empty())
-      throw Error("pso: ask() before start()");
-    if (asked_ != 0)
-      throw Error("pso: ask() twice without tell() in between");
+    check_ask("pso", !box_.lower.empty(), asked_);
     if (finished())
       return {};
     const std::size_t left = budget_ - evaluations_;
@@ -149,8 +145,7 @@ class ParticleSwarm final : public Optimizer {
         candidate = random_point();
       // A warm start replaces the first random candidates, after the draw, so the others stay
       // as without it; the swarm is seeded from this batch.
-      for (std::size_t k = 0; k < box_.starting_points.size() && k < random_batch_.size(); ++k)
-        random_batch_[k] = box_.starting_points[k];
+      put_starting_points(box_, random_batch_);
       asked_ = random_batch_.size();
       return random_batch_;
     }
@@ -165,10 +160,7 @@ class ParticleSwarm final : public Optimizer {
   }
 
   void tell(std::span<const Candidate> candidates, std::span<const double> costs) override {
-    if (candidates.size() != costs.size() || costs.size() != asked_) {
-      throw Error(fmt::format("pso: told {} costs for {} candidates, the last ask() returned {}",
-                              costs.size(), candidates.size(), asked_));
-    }
+    check_tell("pso", candidates.size(), costs.size(), asked_);
     for (std::size_t i = 0; i < costs.size(); ++i) {
       if (rank_value(costs[i]) < best_cost_) {
         best_cost_ = rank_value(costs[i]);
@@ -207,16 +199,14 @@ class ParticleSwarm final : public Optimizer {
     state.update({{"draw_low", exact_json(std::span<const double>(draw_low_))},
                   {"draw_high", exact_json(std::span<const double>(draw_high_))},
                   {"velocity_limit", exact_json(std::span<const double>(velocity_limit_))},
-                  {"budget", budget_},
-                  {"evaluations", evaluations_},
                   {"iteration", iteration_},
                   {"in_swarm_phase", in_swarm_phase_},
                   {"asked", asked_},
                   {"random_batch", exact_json(random_batch_)},
                   {"swarm", std::move(swarm)},
                   {"best", exact_json(std::span<const double>(best_))},
-                  {"best_cost", exact_json(best_cost_)},
                   {"random", random_state_json(random_)}});
+    state.update(saved_progress_json({budget_, evaluations_, best_cost_}));
     return state;
   }
 
@@ -254,12 +244,9 @@ class ParticleSwarm final : public Optimizer {
       }
       if (!fits)
         throw Error("pso: the saved state's sizes do not fit together or the settings");
-      Random random = random_;
-      load_random_state(random, state.at("random"));
-      const auto budget = state.at("budget").get<std::size_t>();
-      const auto evaluations = state.at("evaluations").get<std::size_t>();
+      const Random random = saved_random(state);
+      const SavedProgress progress = saved_progress(state, "pso");
       const auto iteration = state.at("iteration").get<std::size_t>();
-      const double best_cost = exact_double(state.at("best_cost"), "pso best_cost");
 
       box_ = std::move(box);
       draw_low_ = std::move(draw_low);
@@ -269,12 +256,12 @@ class ParticleSwarm final : public Optimizer {
       swarm_ = std::move(swarm);
       best_ = std::move(best);
       random_ = random;
-      budget_ = budget;
-      evaluations_ = evaluations;
+      budget_ = progress.budget;
+      evaluations_ = progress.evaluations;
       iteration_ = iteration;
       in_swarm_phase_ = in_swarm_phase;
       asked_ = asked;
-      best_cost_ = best_cost;
+      best_cost_ = progress.best_cost;
     });
   }
 

@@ -35,9 +35,7 @@ class RandomSearch final : public Optimizer {
     budget_ = evaluation_budget;
     evaluations_ = 0;
     best_cost_ = std::numeric_limits<double>::infinity();
-    best_.assign(box.lower.size(), 0.0);
-    for (std::size_t i = 0; i < best_.size(); ++i)
-      best_[i] = 0.5 * (box.lower[i] + box.upper[i]);
+    best_ = box.centre();
   }
 
   bool finished() const override { return evaluations_ >= budget_; }
@@ -52,10 +50,8 @@ class RandomSearch final : public Optimizer {
     }
     // A warm start: the first batch begins with the starting points (drawn over, so the other
     // candidates stay as without them).
-    if (evaluations_ == 0) {
-      for (std::size_t k = 0; k < box_.starting_points.size() && k < batch.size(); ++k)
-        batch[k] = box_.starting_points[k];
-    }
+    if (evaluations_ == 0)
+      put_starting_points(box_, batch);
     return batch;
   }
 
@@ -80,10 +76,8 @@ class RandomSearch final : public Optimizer {
 
   nlohmann::json save_state() const override {
     nlohmann::json state = saved_state_header("random_search", 1, settings_json(), box_);
-    state.update({{"budget", budget_},
-                  {"evaluations", evaluations_},
-                  {"best", exact_json(std::span<const double>(best_))},
-                  {"best_cost", exact_json(best_cost_)},
+    state.update(saved_progress_json({budget_, evaluations_, best_cost_}));
+    state.update({{"best", exact_json(std::span<const double>(best_))},
                   {"random", random_state_json(random_)}});
     return state;
   }
@@ -96,17 +90,14 @@ class RandomSearch final : public Optimizer {
       Candidate best = exact_doubles(state.at("best"), "random_search best");
       if (best.size() != box.lower.size())
         throw Error("random_search: the saved box and best candidate do not fit together");
-      Random random = random_;
-      load_random_state(random, state.at("random"));
-      const auto budget = state.at("budget").get<std::size_t>();
-      const auto evaluations = state.at("evaluations").get<std::size_t>();
-      const double best_cost = exact_double(state.at("best_cost"), "random_search best_cost");
+      const Random random = saved_random(state);
+      const SavedProgress progress = saved_progress(state, "random_search");
       box_ = std::move(box);
       best_ = std::move(best);
       random_ = random;
-      budget_ = budget;
-      evaluations_ = evaluations;
-      best_cost_ = best_cost;
+      budget_ = progress.budget;
+      evaluations_ = progress.evaluations;
+      best_cost_ = progress.best_cost;
     });
   }
 

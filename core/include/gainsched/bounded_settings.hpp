@@ -32,4 +32,17 @@ inline double number_setting(const ConfigNode& settings, std::string_view key, d
   return value;
 }
 
+/// settings[key] as a number in (0, high] (refused as "expected <expected>, found ..."), or
+/// `fallback` when the key is absent: a step, a speed or a fraction that cannot be zero.
+inline double positive_setting(const ConfigNode& settings, std::string_view key, double fallback,
+                               double high, const char* expected) {
+  const auto node = settings.find(key);
+  if (!node)
+    return fallback;
+  const double value = node->as_double();
+  if (!(value > 0.0 && value <= high))
+    node->fail_expected(expected);
+  return value;
+}
+
 }  // namespace gs

@@ -29,13 +29,27 @@ struct SearchBox {
   /// DE and PSO put them in their first population, random search and pagmo in their first batch.
   std::vector<std::vector<double>> starting_points = {};
   std::size_t dimension() const { return lower.size(); }
+  /// The middle of the box: an optimizer's best candidate before any cost is told.
+  std::vector<double> centre() const;
 };
 
 using Candidate = std::vector<double>;
 
+/// Replaces the first candidates of `batch` by the box's starting points, as many as fit: a warm
+/// start that leaves the other candidates as they were drawn.
+void put_starting_points(const SearchBox& box, std::vector<Candidate>& batch);
+
 /// Throws gs::Error, prefixed by `optimizer`, unless `box` has as many lower as upper bounds, at
 /// least one, each finite with lower <= upper: what every optimizer's start() must refuse.
 void check_search_box(const SearchBox& box, std::string_view optimizer);
+
+/// Throws Error, prefixed by `optimizer`, for an ask() before start() or a second ask() while
+/// the `asked` candidates of the last one wait for their costs.
+void check_ask(std::string_view optimizer, bool started, std::size_t asked);
+/// Throws Error, prefixed by `optimizer`, unless tell() got one cost per candidate, and as many
+/// as the last ask() returned (`asked`).
+void check_tell(std::string_view optimizer, std::size_t candidates, std::size_t costs,
+                std::size_t asked);
 
 class Optimizer {
  public:
@@ -94,6 +108,18 @@ void check_saved_state_header(const nlohmann::json& state, std::string_view opti
                               const nlohmann::json& settings);
 /// The box a state saved as "lower" and "upper", refused as check_search_box() refuses a box.
 SearchBox saved_search_box(const nlohmann::json& state, std::string_view optimizer);
+/// What every run counts, as save_state() writes it next to the header.
+struct SavedProgress {
+  std::size_t budget = 0;       ///< "budget": the evaluation budget of start()
+  std::size_t evaluations = 0;  ///< "evaluations": the costs told so far
+  double best_cost = 0.0;       ///< "best_cost", exact: the lowest of them
+};
+/// {"budget", "evaluations", "best_cost"}, to update a saved state with.
+nlohmann::json saved_progress_json(const SavedProgress& progress);
+/// The progress `state` saved (a bad best cost reported as "<optimizer> best_cost").
+SavedProgress saved_progress(const nlohmann::json& state, std::string_view optimizer);
+/// The random engine `state` saved as "random" (random_state_json).
+Random saved_random(const nlohmann::json& state);
 /// Runs `read_then_replace`, which reads and checks the whole state before it replaces anything
 /// (so a bad state leaves the optimizer as it was), and turns a missing or mistyped field into
 /// Error("<optimizer>: not a valid saved state: ...").

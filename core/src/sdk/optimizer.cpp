@@ -28,6 +28,33 @@ void check_search_box(const SearchBox& box, std::string_view optimizer) {
   }
 }
 
+std::vector<double> SearchBox::centre() const {
+  std::vector<double> middle(dimension(), 0.0);
+  for (std::size_t i = 0; i < middle.size(); ++i)
+    middle[i] = 0.5 * (lower[i] + upper[i]);
+  return middle;
+}
+
+void put_starting_points(const SearchBox& box, std::vector<Candidate>& batch) {
+  for (std::size_t k = 0; k < box.starting_points.size() && k < batch.size(); ++k)
+    batch[k] = box.starting_points[k];
+}
+
+void check_ask(std::string_view optimizer, bool started, std::size_t asked) {
+  if (!started)
+    throw Error(fmt::format("{}: ask() before start()", optimizer));
+  if (asked != 0)
+    throw Error(fmt::format("{}: ask() twice without tell() in between", optimizer));
+}
+
+void check_tell(std::string_view optimizer, std::size_t candidates, std::size_t costs,
+                std::size_t asked) {
+  if (candidates != costs || costs != asked) {
+    throw Error(fmt::format("{}: told {} costs for {} candidates, the last ask() returned {}",
+                            optimizer, costs, candidates, asked));
+  }
+}
+
 nlohmann::json Optimizer::save_state() const {
   throw Error("this optimizer cannot save its state (it does not implement save_state)");
 }
@@ -150,6 +177,24 @@ SearchBox saved_search_box(const nlohmann::json& state, std::string_view optimiz
                 exact_doubles(state.at("upper"), upper.c_str())};
   check_search_box(box, fmt::format("{}: the saved state", optimizer));
   return box;
+}
+
+nlohmann::json saved_progress_json(const SavedProgress& progress) {
+  return {{"budget", progress.budget},
+          {"evaluations", progress.evaluations},
+          {"best_cost", exact_json(progress.best_cost)}};
+}
+
+SavedProgress saved_progress(const nlohmann::json& state, std::string_view optimizer) {
+  const std::string best_cost = fmt::format("{} best_cost", optimizer);
+  return {state.at("budget").get<std::size_t>(), state.at("evaluations").get<std::size_t>(),
+          exact_double(state.at("best_cost"), best_cost.c_str())};
+}
+
+Random saved_random(const nlohmann::json& state) {
+  Random random(0);
+  load_random_state(random, state.at("random"));
+  return random;
 }
 
 void throw_invalid_saved_state(std::string_view optimizer, const char* reason) {
