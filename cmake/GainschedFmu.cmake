@@ -18,6 +18,8 @@
 if(NOT CMAKE_C_COMPILER_LOADED)
   enable_language(C)
 endif()
+# gainsched_optimise_without_build_type; installed next to this file.
+include("${CMAKE_CURRENT_LIST_DIR}/GainschedPlugin.cmake")
 
 function(gainsched_add_fmu name)
   cmake_parse_arguments(PARSE_ARGV 1 arg "NO_MODEL_DESCRIPTION"
@@ -48,19 +50,7 @@ function(gainsched_add_fmu name)
     LIBRARY_OUTPUT_DIRECTORY "${binary_dir}"
     C_VISIBILITY_PRESET default)
   target_link_libraries(${library} PRIVATE m)
-  # As gainsched_add_plugin: without a build type (single-configuration generator) the model
-  # would be compiled without optimisation, and a simulation spends its time in it; it gets the
-  # C flags of the SDK's build type instead (GAINSCHED_BUILD_TYPE, else Release). An explicit
-  # build type, even Debug, is left alone.
-  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-    set(sdk_build_type "${GAINSCHED_BUILD_TYPE}")
-    if(NOT sdk_build_type)
-      set(sdk_build_type Release)
-    endif()
-    string(TOUPPER "${sdk_build_type}" sdk_build_type)
-    separate_arguments(sdk_flags UNIX_COMMAND "${CMAKE_C_FLAGS_${sdk_build_type}}")
-    target_compile_options(${library} PRIVATE ${sdk_flags})
-  endif()
+  gainsched_optimise_without_build_type(${library} C)
   # An FMU's binary is unloaded with its plant, after which libFuzzer would read its coverage
   # counters from unmapped memory: in gainsched's fuzz build (fuzz/FuzzFlags.cmake instruments
   # every target) it is built like the foreign model code it stands for, sanitized but without

@@ -1,14 +1,33 @@
+# The rules that build gainsched plugins, for this tree and, installed, for projects outside it.
+include_guard(GLOBAL)
+
+# gainsched_optimise_without_build_type(<target> <C|CXX>)
+#
+# A project that sets no build type (no CMAKE_BUILD_TYPE, single-configuration generator) would
+# compile <target> without optimisation, and training and simulation spend their time in plugins
+# and models: such a target gets the <C|CXX> flags of the SDK's own build type instead
+# (GAINSCHED_BUILD_TYPE, set by the installed package; Release otherwise), so
+# `cmake -S . -B build` gives a plugin or an FMU as fast as the shipped ones. An explicit build
+# type, even Debug, is left alone. Used by gainsched_add_plugin and gainsched_add_fmu.
+function(gainsched_optimise_without_build_type target language)
+  if(CMAKE_BUILD_TYPE OR CMAKE_CONFIGURATION_TYPES)
+    return()
+  endif()
+  set(sdk_build_type "${GAINSCHED_BUILD_TYPE}")
+  if(NOT sdk_build_type)
+    set(sdk_build_type Release)
+  endif()
+  string(TOUPPER "${sdk_build_type}" sdk_build_type)
+  separate_arguments(sdk_flags UNIX_COMMAND "${CMAKE_${language}_FLAGS_${sdk_build_type}}")
+  target_compile_options(${target} PRIVATE ${sdk_flags})
+endfunction()
+
 # gainsched_add_plugin(<name> KIND <plant|controller|optimizer> SOURCES <files...>)
 #
 # Builds a gainsched plugin: a MODULE library named gainsched-<kind>-<name>.so, which is the file
 # name the plugin loader looks for when it is asked for <name>. Shipped with the installed package,
 # so plugins written outside this tree are built exactly like the ones inside it.
-#
-# A project that sets no build type (no CMAKE_BUILD_TYPE, single-configuration generator) would
-# compile its plugin without optimisation, and training spends its time in the plugin: such a
-# plugin gets the flags of the SDK's own build type instead (GAINSCHED_BUILD_TYPE, set by the
-# installed package; Release otherwise), so `cmake -S . -B build` gives a plugin as fast as the
-# shipped ones. An explicit build type, even Debug, is left alone.
+# Without a build type the plugin is compiled optimised (gainsched_optimise_without_build_type).
 function(gainsched_add_plugin name)
   cmake_parse_arguments(PARSE_ARGV 1 arg "" "KIND" "SOURCES")
   if(NOT arg_KIND MATCHES "^(plant|controller|optimizer)$")
@@ -25,15 +44,7 @@ function(gainsched_add_plugin name)
   if(TARGET gainsched_warnings)
     target_link_libraries(${target} PRIVATE gainsched::warnings)
   endif()
-  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-    set(sdk_build_type "${GAINSCHED_BUILD_TYPE}")
-    if(NOT sdk_build_type)
-      set(sdk_build_type Release)
-    endif()
-    string(TOUPPER "${sdk_build_type}" sdk_build_type)
-    separate_arguments(sdk_flags UNIX_COMMAND "${CMAKE_CXX_FLAGS_${sdk_build_type}}")
-    target_compile_options(${target} PRIVATE ${sdk_flags})
-  endif()
+  gainsched_optimise_without_build_type(${target} CXX)
   set_target_properties(${target} PROPERTIES
     PREFIX ""
     OUTPUT_NAME "gainsched-${arg_KIND}-${name}"
