@@ -1,7 +1,7 @@
 // Accuracy next to speed, for choosing an integrator: every method and tolerance integrates the
 // reference's open-loop input sequence (tests/reference/cirl-cstr/cstr_open_loop.csv, 119
 // intervals) from x0 and is compared with the reference's states after every step, with the
-// metric of tests/integrators/cstr_plant_test.cpp (relative error, absolute below 1e-3). Prints a
+// metric of tests/plants/cstr/cstr_plant_test.cpp (relative error, absolute below 1e-3). Prints a
 // Markdown table: max relative error, median microseconds per interval over `repeats` runs, and
 // right-hand-side and Jacobian evaluations per interval.
 //

@@ -5,8 +5,8 @@
 #
 # Seed corpora are copied from the shipped examples into <build>/fuzz/seeds/<target>/ at
 # configure time, with the hand-written seeds of fuzz/seeds/ and the inputs that once failed,
-# fuzz/regressions/<kind>/ (each also a test of the suite: tests/core/fuzz_regressions_test.cpp
-# and config_loading_test.cpp).
+# fuzz/regressions/<kind>/ (each also a test of the suite:
+# tests/core/experiment/fuzz_regressions_test.cpp and config_loading_test.cpp).
 
 get_property(gainsched_plugins GLOBAL PROPERTY GAINSCHED_PLUGIN_TARGETS)
 

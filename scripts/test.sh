@@ -98,10 +98,10 @@ if ((tsan)); then
   # The executables holding those tests (their plugins and the CLI come with them).
   mapfile -t tsan_targets < <(grep -lE "TEST(_F|_P)?\((${tsan_tests})[A-Za-z]*," -r "${root}/tests" \
                                 --include='*.cpp' | xargs -n1 basename | sed 's/\.cpp$//')
-  # The conformance kit's typed suite lives in its header; tests/conformance instantiates it for
-  # every shipped plant and tests/fmu for the FMU plant (ConcurrentEpisodesMatchSequentialOnes is
-  # its thread-safety check), and the kit's own test shows that check failing on a plant with
-  # hidden state.
+  # The conformance kit's typed suite lives in its header; tests/plants instantiates it for
+  # every shipped plant and tests/plants/fmu for the FMU plant
+  # (ConcurrentEpisodesMatchSequentialOnes is its thread-safety check), and the kit's own test
+  # (tests/core/testing) shows that check failing on a plant with hidden state.
   if grep -qE "${tsan_tests}" <<<"PlantConformance/0.ConcurrentEpisodesMatchSequentialOnes"; then
     tsan_targets+=(shipped_plants_conformance fmu_plant_conformance plant_conformance_kit_test)
   fi

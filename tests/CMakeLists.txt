@@ -6,9 +6,11 @@ include(GoogleTest)
 set(GAINSCHED_REFERENCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/reference" CACHE PATH
     "Folder holding the reference data (cirl-cstr/...)")
 
-# gainsched_add_test(<name> SOURCES <files...>): one GoogleTest executable run through ctest.
+# gainsched_add_test(<name> SOURCES <files...> [TEST_PLUGINS]): one GoogleTest executable run
+# through ctest. TEST_PLUGINS: the test loads the plugins of tests/support/plugins (built first,
+# their folders in GAINSCHED_TEST_PLUGIN_DIR and GAINSCHED_STATIC_THROW_PLUGIN_DIR).
 function(gainsched_add_test name)
-  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "SOURCES")
+  cmake_parse_arguments(PARSE_ARGV 1 arg "TEST_PLUGINS" "" "SOURCES")
   add_executable(${name} ${arg_SOURCES})
   target_link_libraries(${name} PRIVATE gainsched::gainsched gainsched::warnings fmt::fmt GTest::gtest
                                         GTest::gmock GTest::gtest_main)
@@ -21,25 +23,27 @@ function(gainsched_add_test name)
   # Tests load plugins and run the CLI from the build tree: build those first.
   get_property(plugins GLOBAL PROPERTY GAINSCHED_PLUGIN_TARGETS)
   add_dependencies(${name} gainsched_cli ${plugins})
+  if(arg_TEST_PLUGINS)
+    add_dependencies(${name} ${GAINSCHED_TEST_PLUGINS})
+    target_compile_definitions(${name} PRIVATE
+      GAINSCHED_TEST_PLUGIN_DIR="${GAINSCHED_TEST_PLUGIN_DIR}"
+      GAINSCHED_STATIC_THROW_PLUGIN_DIR="${GAINSCHED_STATIC_THROW_PLUGIN_DIR}")
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30)
 endfunction()
 
-add_subdirectory(integrators)
+# The folders mirror the source: core/<room>/ the engine's rooms (core/src/<room>) and the
+# conformance kit (core/include/gainsched/testing), cli/ the command line (core/cli), plugins/ and
+# plants/ one folder per plugin (plugins/<controller>, plants/<plant>), optimizers/ the optimizer
+# plugins (most tests run all of them); support/ what tests share.
+# First the test plugins and the plants (whose plants/fmu/models builds the test FMUs): later
+# folders read the variables they set.
+add_subdirectory(support/plugins)
+add_subdirectory(plants)
 add_subdirectory(core)
 add_subdirectory(plugins)
-add_subdirectory(cli)
 add_subdirectory(optimizers)
-add_subdirectory(controllers)
-add_subdirectory(plants)
-add_subdirectory(fmu)
-# After fmu: its tests use the test FMUs.
-add_subdirectory(nmpc)
-if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/analysis/CMakeLists.txt")
-  add_subdirectory(analysis)
-endif()
-add_subdirectory(design)
-add_subdirectory(conformance)
-add_subdirectory(distributed)
+add_subdirectory(cli)
 add_subdirectory(install)
 add_subdirectory(python)
 add_subdirectory(architecture)

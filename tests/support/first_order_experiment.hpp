@@ -1,6 +1,6 @@
 #pragma once
 // An experiment around a first-order test plant (x' = -x + u, one input u in [-10, 10]: the
-// fragile and faulty_node plugins of tests/plugins/test_plugins) under one PID loop, stepped from
+// fragile and faulty_node plugins of tests/support/plugins) under one PID loop, stepped from
 // 0 to 4: the small training that tests of failed evaluations share.
 
 #include <string>

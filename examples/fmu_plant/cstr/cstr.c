@@ -2,13 +2,13 @@
  * directional derivatives: the same equations, constants and floating-point operations as the
  * native `cstr` plant (plants/cstr/cstr.cpp), so both give the same closed-loop costs. It also
  * implements Co-Simulation (fmi2DoStep: classical Runge-Kutta, CSTR_FMU_SUBSTEPS steps per
- * communication step), which tests/fmu/models packs with a <CoSimulation> description.
+ * communication step), which tests/plants/fmu/models packs with a <CoSimulation> description.
  *
  * The FMI 2.0 types are declared here from the standard's text (FMI 2.0.4, section 2.1), as a
  * modelling tool's generated code would include them from fmi2Functions.h. Build it into a .fmu
  * with gainsched_add_fmu() (cmake/GainschedFmu.cmake).
  *
- * Compile definitions make the broken variants the tests refuse (tests/fmu/models):
+ * Compile definitions make the broken variants the tests refuse (tests/plants/fmu/models):
  *   CSTR_FMU_GUID="..."        the GUID this binary accepts (default: the shipped XML's)
  *   CSTR_FMU_NULL_INSTANCE     fmi2Instantiate always returns NULL
  *   CSTR_FMU_ERROR_ABOVE_T=x   fmi2GetDerivatives returns fmi2Error when T > x

@@ -1,6 +1,4 @@
 gainsched_add_test(design_operating_points_test SOURCES operating_points_test.cpp)
 gainsched_add_test(design_local_model_test SOURCES local_model_test.cpp)
 gainsched_add_test(design_tuning_rules_test SOURCES tuning_rules_test.cpp)
-gainsched_add_test(design_command_test SOURCES design_command_test.cpp)
-gainsched_add_test(design_behaviour_cloning_test SOURCES behaviour_cloning_test.cpp)
 gainsched_add_test(design_local_optimisation_test SOURCES local_optimisation_test.cpp)

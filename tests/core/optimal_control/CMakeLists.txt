@@ -1,7 +1,6 @@
-gainsched_add_test(nmpc_test SOURCES nmpc_test.cpp)
+# The optimal bound (`gainsched analyze optimal`) and the shooting solver it shares with nmpc.
 gainsched_add_test(optimal_bound_test SOURCES optimal_bound_test.cpp)
-gainsched_add_test(solve_statistics_test SOURCES solve_statistics_test.cpp)
-# The Co-Simulation test FMU comes from tests/fmu/models (added before this folder).
+# The Co-Simulation test FMU comes from tests/plants/fmu/models (added before tests/core).
 gainsched_add_test(derivative_refusal_test SOURCES derivative_refusal_test.cpp)
 target_compile_definitions(derivative_refusal_test PRIVATE
   GAINSCHED_TEST_FMU_DIR="${GAINSCHED_TEST_FMU_DIR}")

@@ -1,6 +1,6 @@
 // A plant without derivatives (the CSTR as an FMI 2.0 Co-Simulation FMU, which brings its own
-// solver, tests/fmu/models) is refused by nmpc and by the optimal bound when they are set up,
-// with the plant's reason: never a solve on NaN sensitivities.
+// solver, tests/plants/fmu/models) is refused by nmpc and by the optimal bound when they are set
+// up, with the plant's reason: never a solve on NaN sensitivities.
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -18,7 +18,7 @@ namespace {
 using ::testing::HasSubstr;
 
 // dx/dt = (u - x) / 0.5 under a proportional controller; `plant_fault`, `controller_fault` and
-// `optimizer_fault` choose what breaks (tests/plugins/test_plugins/misbehaving_*.cpp).
+// `optimizer_fault` choose what breaks (tests/support/plugins/misbehaving_*.cpp).
 std::unique_ptr<Experiment> experiment(const std::string& plant_fault,
                                        const std::string& controller_fault,
                                        const std::string& optimizer_fault,

@@ -10,8 +10,6 @@ target_compile_definitions(fmu_plant_test PRIVATE
   GAINSCHED_CSTR_FMU_CONTENTS="${PROJECT_BINARY_DIR}/plants/fmu/cstr_fmu_contents")
 target_link_libraries(fmu_plant_test PRIVATE ${CMAKE_DL_LIBS})
 
-# The signal-safe registry of temporary folders the FMU plant's unpack folders are in.
-gainsched_add_test(temporary_folders_test SOURCES temporary_folders_test.cpp)
 get_property(test_fmus DIRECTORY models PROPERTY BUILDSYSTEM_TARGETS)
 add_dependencies(fmu_plant_test cstr_fmu ${test_fmus})
 

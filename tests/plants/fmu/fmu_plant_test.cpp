@@ -1,6 +1,6 @@
 // The fmu plant: the shipped CSTR FMU (examples/fmu_plant/cstr) against the native cstr plant,
-// the refusals of broken FMUs (tests/fmu/models), FMU errors as integration failures, training
-// on 1 and 2 threads, and the private unpack folder.
+// the refusals of broken FMUs (tests/plants/fmu/models), FMU errors as integration failures,
+// training on 1 and 2 threads, and the private unpack folder.
 
 #include <dlfcn.h>
 #include <gmock/gmock.h>

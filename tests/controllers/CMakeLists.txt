@@ -1,4 +1,0 @@
-gainsched_add_test(network_test SOURCES network_test.cpp)
-gainsched_add_test(golden_policy_test SOURCES golden_policy_test.cpp)
-gainsched_add_test(policy_controllers_test SOURCES policy_controllers_test.cpp)
-gainsched_add_test(gain_table_controller_test SOURCES gain_table_controller_test.cpp)

@@ -1,0 +1,4 @@
+gainsched_add_test(schedule_test SOURCES schedule_test.cpp)
+gainsched_add_test(closed_loop_test SOURCES closed_loop_test.cpp)
+gainsched_add_test(episode_stepper_test SOURCES episode_stepper_test.cpp)
+gainsched_add_test(input_delay_test SOURCES input_delay_test.cpp)

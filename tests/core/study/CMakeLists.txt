@@ -1,0 +1,1 @@
+gainsched_add_test(policy_evaluation_test SOURCES policy_evaluation_test.cpp)

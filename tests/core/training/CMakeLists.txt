@@ -1,0 +1,3 @@
+gainsched_add_test(training_test SOURCES training_test.cpp TEST_PLUGINS)
+gainsched_add_test(checkpoint_test SOURCES checkpoint_test.cpp TEST_PLUGINS)
+gainsched_add_test(design_behaviour_cloning_test SOURCES behaviour_cloning_test.cpp)

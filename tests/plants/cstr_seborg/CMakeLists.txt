@@ -1,0 +1,1 @@
+gainsched_add_test(cstr_seborg_test SOURCES cstr_seborg_test.cpp)

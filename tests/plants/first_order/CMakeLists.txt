@@ -1,0 +1,1 @@
+gainsched_add_test(first_order_test SOURCES first_order_test.cpp)

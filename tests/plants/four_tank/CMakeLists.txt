@@ -1,0 +1,1 @@
+gainsched_add_test(four_tank_test SOURCES four_tank_test.cpp)

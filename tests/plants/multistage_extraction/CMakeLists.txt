@@ -1,0 +1,1 @@
+gainsched_add_test(multistage_extraction_test SOURCES multistage_extraction_test.cpp)

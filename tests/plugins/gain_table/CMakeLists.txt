@@ -1,0 +1,1 @@
+gainsched_add_test(gain_table_controller_test SOURCES gain_table_controller_test.cpp)

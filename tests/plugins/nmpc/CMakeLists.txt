@@ -1,0 +1,4 @@
+# The controller and the shooting solver behind it (core/src/optimal_control, tested on its own
+# with the optimal bound in tests/core/optimal_control), and its solve statistics in summaries.
+gainsched_add_test(nmpc_test SOURCES nmpc_test.cpp)
+gainsched_add_test(solve_statistics_test SOURCES solve_statistics_test.cpp)
