@@ -1,0 +1,1 @@
+gainsched_add_test(integrator_test SOURCES integrator_test.cpp)
