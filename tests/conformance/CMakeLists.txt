@@ -14,4 +14,5 @@ gainsched_add_plant_conformance_test(shipped_plants_conformance PLUGIN
   cstr_seborg
   four_tank
   multistage_extraction
+  van_de_vusse
 )
