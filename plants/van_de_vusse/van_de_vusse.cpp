@@ -14,21 +14,23 @@
 //   k_i(T)  = k_i0 exp(-E_i/R / (T + 273.15))
 //   dcA/dt  = F/V (cA0 - cA) - k1 cA - k3 cA^2
 //   dcB/dt  = -F/V cB + k1 cA - k2 cB
-//   dT/dt   = F/V (T_in - T) - (k1 cA dH_AB + k2 cB dH_BC + k3 cA^2 dH_AD) / (rho Cp)
+//   dT/dt   = F/V (Tin - T) - (k1 cA dH_AB + k2 cB dH_BC + k3 cA^2 dH_AD) / (rho Cp)
 //             + k_w A_R / (rho Cp V_R) (TK - T)
-//   dTK/dt  = (Q_K + k_w A_R (T - TK)) / (m_K Cp_K)
+//   dTK/dt  = (QK + k_w A_R (T - TK)) / (m_K Cp_K)
 //
+// The inputs are FV = F/V, the dilution rate, and QK, the heat added to the jacket (negative:
+// removed); the disturbances are cA0 and Tin, the feed's concentration and temperature.
 // k3 cA^2 is the rate at which A is consumed by 2A -> D (D forms at half of it), as the paper
 // writes the balance. C and D are not states: nothing else depends on them, and at steady state
 // the A atoms close as cA + cB + cC + 2 cD = cA0 with cC = k2 cB / (F/V), cD = k3 cA^2 / (2 F/V).
 // The dH are reaction enthalpies (negative: exothermic; A -> B is slightly endothermic).
 //
-// The operating point of Chen et al. is F/V = 14.19 1/h, Q_K = -1113.5 kJ/h, cA0 = 5.1 mol/L,
-// T_in = 104.9 degC, with the steady state printed as (cA, cB, T, TK) = (2.14, 1.09, 114.2,
-// 112.9). Newton on the four balances gives (2.140211, 1.090304, 114.19108, 112.90659), which
-// rounds to the printed point and is the default x0 here; the printed point itself is off by
-// dTK/dt = 1.34 K/h and dT/dt = -0.56 K/h (TK and T rounded to 0.1 K). At the nominal Q_K the
-// steady cB has an interior maximum in the dilution rate, 1.090650 mol/L at F/V = 14.7434 1/h,
+// The operating point of Chen et al. is F/V = 14.19 1/h, QK = -1113.5 kJ/h, cA0 = 5.1 mol/L,
+// Tin = 104.9 degC, with the steady state printed as (cA, cB, T, TK) = (2.14, 1.09, 114.2,
+// 112.9). Newton on the four balances gives (2.1402105, 1.0903044, 114.191084, 112.906593),
+// the default x0 here (dx/dt below 5e-5 there); it rounds to the printed point, which itself is
+// off by dTK/dt = 1.34 K/h and dT/dt = -0.56 K/h (T and TK rounded to 0.1 K). At the nominal QK
+// the steady cB has an interior maximum in the dilution rate, 1.090650 mol/L at F/V = 14.7434 1/h,
 // just above the nominal 14.19: there the steady-state gain dcB/d(F/V) changes sign, which is
 // what makes the plant a benchmark (docs/plants.md, tests/plants/van_de_vusse_test.cpp).
 
@@ -62,8 +64,8 @@ Arrhenius arrhenius(double k0, double e_over_r, double temperature_celsius) {
 class VanDeVusse final : public Plant {
  public:
   enum State : std::size_t { cA, cB, T, TK, kStates };
-  enum Input : std::size_t { F_over_V, Q_K };
-  enum Disturbance : std::size_t { cA0, T_in };
+  enum Input : std::size_t { FV, QK };
+  enum Disturbance : std::size_t { cA0, Tin };
   enum Parameter : std::size_t {
     k10,
     k20,
@@ -93,43 +95,43 @@ class VanDeVusse final : public Plant {
     expect(declare_state({.name = "cA",
                           .unit = "mol/L",
                           .description = "concentration of A (cyclopentadiene) in the reactor",
-                          .initial = 2.140211,
+                          .initial = 2.1402105,
                           .lower = 0.0}),
            cA);
     expect(declare_state({.name = "cB",
                           .unit = "mol/L",
                           .description = "concentration of B (cyclopentenol, the product)",
-                          .initial = 1.090304,
+                          .initial = 1.0903044,
                           .lower = 0.0}),
            cB);
     expect(declare_state({.name = "T",
                           .unit = "degC",
                           .description = "reactor temperature",
-                          .initial = 114.19108,
+                          .initial = 114.191084,
                           .lower = absolute_zero}),
            T);
     expect(declare_state({.name = "TK",
                           .unit = "degC",
                           .description = "cooling jacket temperature",
-                          .initial = 112.90659,
+                          .initial = 112.906593,
                           .lower = absolute_zero}),
            TK);
 
     // The input bounds of Chen et al. 1995.
-    expect(declare_input({.name = "F_over_V",
+    expect(declare_input({.name = "FV",
                           .unit = "1/h",
                           .description = "dilution rate, feed flow over reactor volume",
                           .lower = 3.0,
                           .upper = 35.0,
                           .nominal = 14.19}),
-           F_over_V);
-    expect(declare_input({.name = "Q_K",
+           FV);
+    expect(declare_input({.name = "QK",
                           .unit = "kJ/h",
                           .description = "heat added to the jacket (negative: removed)",
                           .lower = -9000.0,
                           .upper = 0.0,
                           .nominal = -1113.5}),
-           Q_K);
+           QK);
 
     expect(declare_disturbance({.name = "cA0",
                                 .unit = "mol/L",
@@ -138,8 +140,8 @@ class VanDeVusse final : public Plant {
            cA0);
     expect(
         declare_disturbance(
-            {.name = "T_in", .unit = "degC", .description = "feed temperature", .nominal = 104.9}),
-        T_in);
+            {.name = "Tin", .unit = "degC", .description = "feed temperature", .nominal = 104.9}),
+        Tin);
 
     // Chen et al. 1995.
     expect(declare_parameter({.name = "k10",
@@ -224,7 +226,7 @@ class VanDeVusse final : public Plant {
   }
 
   // Hours: the rate constants of Chen et al. are per hour and its inputs are F/V in 1/h and
-  // Q_K in kJ/h. The reactor's time constants are minutes (1/(F/V + k1) = 2 min at the
+  // QK in kJ/h. The reactor's time constants are minutes (1/(F/V + k1) = 2 min at the
   // operating point), the jacket's 42 s (m_K Cp_K / (k_w A_R)): a control interval of about
   // 0.005 h (18 s; TuneMPC's NMPC of it samples every 20 s).
   std::string_view time_unit() const override { return "h"; }
@@ -232,7 +234,7 @@ class VanDeVusse final : public Plant {
   void derivatives(double, std::span<const double> x, const PlantInputs& held,
                    std::span<double> dxdt) const override {
     const auto& p = held.parameters;
-    const double dilution = held.inputs[F_over_V];
+    const double dilution = held.inputs[FV];
     const double k1 = arrhenius(p[k10], p[E1_over_R], x[T]).k;
     const double k2 = arrhenius(p[k20], p[E2_over_R], x[T]).k;
     const double k3 = arrhenius(p[k30], p[E3_over_R], x[T]).k;
@@ -244,10 +246,10 @@ class VanDeVusse final : public Plant {
 
     dxdt[cA] = dilution * (held.disturbances[cA0] - x[cA]) - r1 - r3;
     dxdt[cB] = -dilution * x[cB] + r1 - r2;
-    dxdt[T] = dilution * (held.disturbances[T_in] - x[T]) -
+    dxdt[T] = dilution * (held.disturbances[Tin] - x[T]) -
               (r1 * p[dH_AB] + r2 * p[dH_BC] + r3 * p[dH_AD]) / rho_cp +
               exchange / (rho_cp * p[V_R]);
-    dxdt[TK] = (held.inputs[Q_K] - exchange) / (p[m_K] * p[Cp_K]);
+    dxdt[TK] = (held.inputs[QK] - exchange) / (p[m_K] * p[Cp_K]);
   }
 
   bool has_jacobian() const override { return true; }
@@ -255,7 +257,7 @@ class VanDeVusse final : public Plant {
   void jacobian(double, std::span<const double> x, const PlantInputs& held,
                 std::span<double> j) const override {
     const auto& p = held.parameters;
-    const double dilution = held.inputs[F_over_V];
+    const double dilution = held.inputs[FV];
     const Arrhenius a1 = arrhenius(p[k10], p[E1_over_R], x[T]);
     const Arrhenius a2 = arrhenius(p[k20], p[E2_over_R], x[T]);
     const Arrhenius a3 = arrhenius(p[k30], p[E3_over_R], x[T]);
@@ -302,10 +304,10 @@ class VanDeVusse final : public Plant {
     };
     for (double& entry : j)
       entry = 0.0;
-    at(cA, F_over_V) = held.disturbances[cA0] - x[cA];
-    at(cB, F_over_V) = -x[cB];
-    at(T, F_over_V) = held.disturbances[T_in] - x[T];
-    at(TK, Q_K) = 1.0 / (p[m_K] * p[Cp_K]);
+    at(cA, FV) = held.disturbances[cA0] - x[cA];
+    at(cB, FV) = -x[cB];
+    at(T, FV) = held.disturbances[Tin] - x[T];
+    at(TK, QK) = 1.0 / (p[m_K] * p[Cp_K]);
   }
 };
 

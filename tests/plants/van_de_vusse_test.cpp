@@ -1,6 +1,6 @@
 // The van_de_vusse plant: Chen et al.'s operating point is its steady state, the A atoms and the
 // energy close, and, the property the benchmark is about, the steady cB has an interior maximum
-// in the dilution rate (found here by the project's steady-state sweep, with the nominal Q_K).
+// in the dilution rate (found here by the project's steady-state sweep, with the nominal QK).
 
 #include <gtest/gtest.h>
 
@@ -26,7 +26,7 @@ namespace {
 constexpr double k10 = 1.287e12, k20 = 1.287e12, k30 = 9.043e9, E1 = 9758.3, E2 = 9758.3,
                  E3 = 8560.0, dH_AB = 4.2, dH_BC = -11.0, dH_AD = -41.85, rho = 0.9342, Cp = 3.01,
                  Cp_K = 2.0, A_R = 0.215, V_R = 10.0, m_K = 5.0, k_w = 4032.0, cA0 = 5.1,
-                 T_in = 104.9, nominal_F_over_V = 14.19, nominal_Q_K = -1113.5;
+                 Tin = 104.9, nominal_FV = 14.19, nominal_QK = -1113.5;
 
 enum : std::size_t { cA, cB, T, TK };
 
@@ -69,17 +69,17 @@ TEST_F(VanDeVusseTest, DeclaresItsVariables) {
   EXPECT_EQ(plant().default_initial_state(),
             (std::vector<double>{2.1402105, 1.0903044, 114.191084, 112.906593}));
   ASSERT_EQ(plant().input_count(), 2u);
-  EXPECT_EQ(plant().inputs()[0].name, "F_over_V");
+  EXPECT_EQ(plant().inputs()[0].name, "FV");
   EXPECT_EQ(plant().inputs()[0].unit, "1/h");
   EXPECT_EQ(plant().inputs()[0].lower, 3.0);
   EXPECT_EQ(plant().inputs()[0].upper, 35.0);
-  EXPECT_EQ(plant().inputs()[1].name, "Q_K");
+  EXPECT_EQ(plant().inputs()[1].name, "QK");
   EXPECT_EQ(plant().inputs()[1].unit, "kJ/h");
   EXPECT_EQ(plant().inputs()[1].lower, -9000.0);
   EXPECT_EQ(plant().inputs()[1].upper, 0.0);
   EXPECT_EQ(plant().nominal_inputs(), (std::vector<double>{14.19, -1113.5}));
   EXPECT_EQ(plant().disturbance_index("cA0"), 0u);
-  EXPECT_EQ(plant().disturbance_index("T_in"), 1u);
+  EXPECT_EQ(plant().disturbance_index("Tin"), 1u);
   EXPECT_EQ(plant().nominal_disturbances(), (std::vector<double>{5.1, 104.9}));
   const char* const parameter_names[] = {
       "k10",   "k20", "k30", "E1_over_R", "E2_over_R", "E3_over_R", "dH_AB", "dH_BC",
@@ -146,7 +146,7 @@ TEST_F(VanDeVusseTest, TheAAtomsAndTheEnergyClose) {
       const double a_and_b = dilution * (cA0 - x[cA] - x[cB]) - r2 - r3;
       EXPECT_NEAR(dxdt[cA] + dxdt[cB], a_and_b, 1e-10 * std::max(1.0, std::abs(a_and_b)));
       const double reactor_capacity = rho * Cp * V_R;  // kJ/K
-      const double energy = reactor_capacity * dilution * (T_in - x[T]) + heat -
+      const double energy = reactor_capacity * dilution * (Tin - x[T]) + heat -
                             V_R * (r1 * dH_AB + r2 * dH_BC + r3 * dH_AD);
       EXPECT_NEAR(reactor_capacity * dxdt[T] + m_K * Cp_K * dxdt[TK], energy,
                   1e-10 * std::max(1.0, std::abs(energy)));
@@ -157,8 +157,8 @@ TEST_F(VanDeVusseTest, TheAAtomsAndTheEnergyClose) {
   // with C and D, which the plant does not carry, from their own balances.
   const auto x = plant().default_initial_state();
   const Rates k = rates_at(x[T]);
-  const double cC = k.k2 * x[cB] / nominal_F_over_V;
-  const double cD = 0.5 * k.k3 * x[cA] * x[cA] / nominal_F_over_V;
+  const double cC = k.k2 * x[cB] / nominal_FV;
+  const double cD = 0.5 * k.k3 * x[cA] * x[cA] / nominal_FV;
   EXPECT_NEAR(x[cA] + x[cB] + cC + 2.0 * cD, cA0, 1e-6);
 }
 
@@ -166,18 +166,18 @@ TEST_F(VanDeVusseTest, WithoutReactionsTheReactorOnlyDilutesAndExchangesHeat) {
   for (const char* name : {"k10", "k20", "k30"})
     parameters_[plant().parameter_index(name)] = 0.0;
   const std::vector<double> x0 = plant().default_initial_state();
-  const double dilution = nominal_F_over_V;
+  const double dilution = nominal_FV;
   integrate(x0, 0.01, 50, [&](std::size_t step, const std::vector<double>& x) {
     const double t = 0.01 * static_cast<double>(step + 1);
     EXPECT_NEAR(x[cA], cA0 + (x0[cA] - cA0) * std::exp(-dilution * t), 1e-8);
     EXPECT_NEAR(x[cB], x0[cB] * std::exp(-dilution * t), 1e-8);
   });
   // The temperatures settle where the feed takes up the jacket's duty and the wall carries it:
-  // T = T_in + Q_K / (rho Cp V_R F/V), TK = T + Q_K / (k_w A_R).
+  // T = Tin + QK / (rho Cp V_R F/V), TK = T + QK / (k_w A_R).
   const auto x = integrate(x0, 0.1, 20);
-  const double t_inf = T_in + nominal_Q_K / (rho * Cp * V_R * dilution);
+  const double t_inf = Tin + nominal_QK / (rho * Cp * V_R * dilution);
   EXPECT_NEAR(x[T], t_inf, 1e-6);
-  EXPECT_NEAR(x[TK], t_inf + nominal_Q_K / (k_w * A_R), 1e-6);
+  EXPECT_NEAR(x[TK], t_inf + nominal_QK / (k_w * A_R), 1e-6);
   EXPECT_NEAR(t_inf, 102.109375, 1e-6);
 }
 
@@ -192,8 +192,8 @@ TEST_F(VanDeVusseTest, IntegrationFromTheOperatingPointStaysThere) {
 }
 
 TEST_F(VanDeVusseTest, SteadyCbHasAnInteriorMaximumInTheDilutionRate) {
-  // Q_K held at its nominal -1113.5 kJ/h; F/V over its whole range in steps of 0.1 1/h.
-  const std::size_t dilution = plant().input_index("F_over_V");
+  // QK held at its nominal -1113.5 kJ/h; F/V over its whole range in steps of 0.1 1/h.
+  const std::size_t dilution = plant().input_index("FV");
   SweepAxis axis{.input = dilution, .values = {}};
   for (int i = 0; i <= 320; ++i)
     axis.values.push_back(3.0 + 0.1 * i);
@@ -233,14 +233,14 @@ TEST_F(VanDeVusseTest, SteadyCbHasAnInteriorMaximumInTheDilutionRate) {
 }
 
 TEST_F(VanDeVusseTest, HeldAtTheOperatingTemperatureCbPeaksAtTheSameDilutionRate) {
-  // T held at 114.2 degC by Q_K (the operating-point solver) instead of Q_K held: the isothermal
+  // T held at 114.2 degC by QK (the operating-point solver) instead of QK held: the isothermal
   // benchmark of the literature, whose cB(F/V) follows from the rate constants at 114.2 degC
   // alone. The peak is at F/V = 14.7445, where cB = 1.090654 mol/L.
   const design::OperatingPointProblem problem{
-      .controlled = {T}, .manipulated = {plant().input_index("Q_K")}, .held = conditions()};
+      .controlled = {T}, .manipulated = {plant().input_index("QK")}, .held = conditions()};
   const auto cb_at = [&](double dilution) {
     design::OperatingPointProblem at = problem;
-    at.held.inputs[plant().input_index("F_over_V")] = dilution;
+    at.held.inputs[plant().input_index("FV")] = dilution;
     const std::vector<double> target{114.2};
     const auto point = design::solve_operating_point(
         plant(), at, target, plant().default_initial_state(), at.held.inputs, {});
