@@ -227,12 +227,12 @@ TEST_F(VanDeVusseTest, SteadyCbHasAnInteriorMaximumInTheDilutionRate) {
   EXPECT_NEAR(cb.front(), 0.8634154, 1e-7);
   EXPECT_NEAR(cb.back(), 0.8914334, 1e-7);
   EXPECT_NEAR(cb[112], 1.0903169, 1e-7);  // F/V = 14.2, next to the nominal 14.19
-  // Where cB peaks the reactor is 0.006 K warmer than at the operating point: the maximum is a
-  // property of the kinetics at almost constant temperature, not of a thermal effect.
+  // Where cB peaks the reactor is only 0.006 K warmer than at the operating point: the maximum
+  // is that of the kinetics at an almost constant temperature (the next test holds T).
   EXPECT_NEAR(sweep[top].result.state[T], 114.197, 1e-3);
 }
 
-TEST_F(VanDeVusseTest, HeldAtTheOperatingTemperatureCbPeaksAtTheSameDilutionRate) {
+TEST_F(VanDeVusseTest, HeldAtTheOperatingTemperatureCbPeaksAtAlmostTheSameDilutionRate) {
   // T held at 114.2 degC by QK (the operating-point solver) instead of QK held: the isothermal
   // benchmark of the literature, whose cB(F/V) follows from the rate constants at 114.2 degC
   // alone. The peak is at F/V = 14.7445, where cB = 1.090654 mol/L.
