@@ -6,6 +6,7 @@ add_subdirectory(first_order)
 add_subdirectory(cstr_seborg)
 add_subdirectory(four_tank)
 add_subdirectory(multistage_extraction)
+add_subdirectory(van_de_vusse)
 add_subdirectory(fmu)
 
 # examples/custom_plant is not built in this tree; tests/install runs the installed kit over it,
@@ -20,4 +21,5 @@ gainsched_add_plant_conformance_test(shipped_plants_conformance PLUGIN
   cstr_seborg
   four_tank
   multistage_extraction
+  van_de_vusse
 )
