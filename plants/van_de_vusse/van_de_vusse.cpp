@@ -32,7 +32,7 @@
 // off by dTK/dt = 1.34 K/h and dT/dt = -0.56 K/h (T and TK rounded to 0.1 K). At the nominal QK
 // the steady cB has an interior maximum in the dilution rate, 1.090650 mol/L at F/V = 14.7434 1/h,
 // just above the nominal 14.19: there the steady-state gain dcB/d(F/V) changes sign, which is
-// what makes the plant a benchmark (docs/plants.md, tests/plants/van_de_vusse_test.cpp).
+// what makes the plant a benchmark (docs/plants.md, tests/plants/van_de_vusse/van_de_vusse_test.cpp).
 
 #include <cmath>
 #include <cstddef>
