@@ -127,12 +127,11 @@ TEST_F(PluginLoaderTest, APlantWithAnUnknownTimeUnitIsRefusedNamingTheUnitsItMay
 
 TEST_F(PluginLoaderTest, EveryShippedPlantDeclaresItsTimeUnit) {
   // From each model's constants: the paper's CSTR (k0 = 7.2e10 1/min) and Seborg's in minutes,
-  // the four tanks in seconds, the extraction cascade in hours, the generic lag in seconds.
-  const std::pair<const char*, const char*> expected[] = {{"cstr", "min"},
-                                                          {"cstr_seborg", "min"},
-                                                          {"first_order", "s"},
-                                                          {"four_tank", "s"},
-                                                          {"multistage_extraction", "h"}};
+  // the four tanks in seconds, the extraction cascade and the Van de Vusse reactor in hours, the
+  // generic lag in seconds.
+  const std::pair<const char*, const char*> expected[] = {
+      {"cstr", "min"},    {"cstr_seborg", "min"},         {"first_order", "s"},
+      {"four_tank", "s"}, {"multistage_extraction", "h"}, {"van_de_vusse", "h"}};
   for (const auto& [plant, unit] : expected)
     EXPECT_EQ(loader_.create_plant(plant, PlantArgs{empty_})->time_unit(), unit) << plant;
 }
