@@ -1,7 +1,7 @@
 #pragma once
 // How a command joins the CLI: its register_* function (commands.hpp) adds a subcommand with its
 // options and the function that runs it once the command line is parsed. main() adds them in the
-// order of `gainsched --help`, then runs the one the line chose.
+// order of commands.hpp's kCommands (that of `gainsched --help`), then runs the one the line chose.
 
 #include <functional>
 #include <string>

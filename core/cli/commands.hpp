@@ -1,7 +1,8 @@
 #pragma once
 // The CLI's commands. Each register_* function, in its command's file, adds the subcommand, its
-// options and what runs it (command_registry.hpp); main() calls them in the order of
-// `gainsched --help`.
+// options and what runs it (command_registry.hpp). kCommands is the one list of them, in the order
+// of `gainsched --help`: besides its own file (and core/cli/CMakeLists.txt), a new command adds
+// only its two lines here.
 
 #include "command_registry.hpp"
 
@@ -15,5 +16,9 @@ void register_analyze(CommandRegistry& commands);   // analyze_command.cpp
 void register_design(CommandRegistry& commands);    // design_command.cpp
 void register_validate(CommandRegistry& commands);  // simulate_command.cpp
 void register_plugins(CommandRegistry& commands);   // simulate_command.cpp
+
+inline constexpr void (*kCommands[])(CommandRegistry&) = {
+    register_simulate, register_train,  register_evaluate, register_run,
+    register_analyze,  register_design, register_validate, register_plugins};
 
 }  // namespace gs::cli

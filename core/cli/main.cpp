@@ -79,10 +79,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   gs::cli::CommandRegistry commands(app);
-  for (const auto register_command :
-       {gs::cli::register_simulate, gs::cli::register_train, gs::cli::register_evaluate,
-        gs::cli::register_run, gs::cli::register_analyze, gs::cli::register_design,
-        gs::cli::register_validate, gs::cli::register_plugins})
+  for (const auto register_command : gs::cli::kCommands)
     register_command(commands);
 
   if (const std::string mistake = unknown_command(argc, argv, app); !mistake.empty()) {
