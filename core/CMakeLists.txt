@@ -57,7 +57,8 @@ set(gainsched_design_sources
   src/design/gain_schedule_design.cpp)
 set(gainsched_optimal_control_sources
   src/optimal_control/variational_system.cpp src/optimal_control/shooting_solver.cpp
-  src/optimal_control/prescribed_inputs.cpp src/optimal_control/optimal_bound.cpp)
+  src/optimal_control/prescribed_inputs.cpp src/optimal_control/optimal_bound.cpp
+  src/optimal_control/stagewise_qp.cpp)
 
 add_library(gainsched SHARED
   ${gainsched_sdk_sources} ${gainsched_io_sources} ${gainsched_policy_sources}

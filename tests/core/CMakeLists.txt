@@ -18,3 +18,4 @@ target_compile_definitions(experiment_limits_test PRIVATE
 gainsched_add_test(config_loading_test SOURCES config_loading_test.cpp)
 gainsched_add_test(csv_test SOURCES csv_test.cpp)
 gainsched_add_test(output_integrity_test SOURCES output_integrity_test.cpp)
+add_subdirectory(optimal_control)
