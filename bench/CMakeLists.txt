@@ -33,3 +33,5 @@ gainsched_add_benchmark(gainsched_integrator_accuracy SOURCES integrator_accurac
 gainsched_add_benchmark(gainsched_loading SOURCES loading.cpp)
 # One NMPC step on the paper's CSTR (docs/performance.md#nmpc).
 gainsched_add_benchmark(gainsched_nmpc_step SOURCES nmpc_step.cpp LIBRARIES benchmark::benchmark)
+# The stage-wise QP solver at N = 20, n = 4, m = 2 (docs/mpc.md#the-stage-wise-qp-solver).
+gainsched_add_benchmark(gainsched_stagewise_qp SOURCES stagewise_qp.cpp LIBRARIES benchmark::benchmark)
