@@ -458,6 +458,26 @@ TEST(StagewiseQpTest, WarmStartTakesNoMoreIterations) {
   EXPECT_EQ(qp.solve().iterations, cold.iterations);
 }
 
+TEST(StagewiseQpTest, SolveAfterPrepareUsesTheNewInitialState) {
+  // The real-time split: factorised for the last active set, then dx_0 moves (a little, so the
+  // active set stays, and a lot, so it changes).
+  for (const double move : {0.01, 1.0}) {
+    SCOPED_TRACE(testing::Message() << "dx_0 moved by " << move);
+    Problem problem = bounded_problem();
+    StagewiseQp qp = make_solver(problem);
+    ASSERT_EQ(qp.solve().status, StagewiseQpStatus::solved);
+    qp.prepare();
+    problem.initial_state.array() += move;
+    qp.initial_state() = problem.initial_state;
+    const StagewiseQpOutcome outcome = qp.solve();
+    ASSERT_EQ(outcome.status, StagewiseQpStatus::solved);
+    StagewiseQp fresh = make_solver(problem);
+    ASSERT_EQ(fresh.solve().status, StagewiseQpStatus::solved);
+    EXPECT_LT(relative_difference(solver_z(qp, problem), solver_z(fresh, problem)), 1e-10);
+    expect_kkt(qp, problem, 1e-9);
+  }
+}
+
 TEST(StagewiseQpTest, ShiftMovesTheWorkingSetOneStageForward) {
   StagewiseQp qp({3, 1, 2});
   const auto set = qp.active_set();

@@ -27,9 +27,9 @@
 //   stopped by the iteration limit still returns applicable inputs;
 // - it terminates: on a strictly convex problem a working set's solution, once left, is not
 //   visited again, and max_iterations bounds the count whatever the degeneracy.
-// The first iterate is the clipped rollout of the initial working set's feedback law, which
-// already has the right active set on most problems. A cold start costs about one iteration per
-// few bounds that become active (docs/mpc.md#the-stage-wise-qp-solver has measurements).
+// The first iterate is the clipped rollout of the initial working set's feedback law, usually
+// close to the right active set. A cold start costs about one iteration per few bounds that
+// become active (docs/mpc.md#the-stage-wise-qp-solver has measurements).
 //
 // The split for real time: prepare() validates the data and factorises (the backward sweep, which
 // does not depend on dx_0); solve() then needs only the forward rollout when the working set was
