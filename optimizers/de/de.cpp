@@ -61,7 +61,7 @@ std::size_t below(Random& random, std::size_t n) {
 
 class DifferentialEvolution final : public Optimizer {
  public:
-  explicit DifferentialEvolution(const OptimizerArgs& args) : random_(0) {
+  explicit DifferentialEvolution(const OptimizerArgs& args) {
     const ConfigNode& s = args.settings;
     s.allow_only({"popsize", "mutation", "recombination", "maxiter", "init", "tol"});
     popsize_ = count_setting(s, "popsize", popsize_, limits::optimizer_population,
@@ -96,13 +96,10 @@ class DifferentialEvolution final : public Optimizer {
 
   void start(const SearchBox& box, std::uint64_t seed, std::size_t evaluation_budget) override {
     check_search_box(box, "de");
-    box_ = box;
-    random_.reseed(seed);
-    budget_ = evaluation_budget;
-    evaluations_ = 0;
-    generation_ = 0;
-    converged_ = false;
-    asked_ = 0;
+    search_.begin(box, seed, evaluation_budget);
+    search_.generation = 0;
+    search_.converged = false;
+    search_.asked = 0;
     // popsize counts members per dimension, so the population is known only here.
     if (popsize_ > limits::optimizer_population / std::max<std::size_t>(1, box.dimension())) {
       throw ConfigError(
@@ -110,137 +107,127 @@ class DifferentialEvolution final : public Optimizer {
                       "(limits::optimizer_population)",
                       popsize_, box.dimension(), limits::optimizer_population));
     }
-    members_ = std::max<std::size_t>(5, popsize_ * box.dimension());
-    population_ = initial_population();
+    search_.members = std::max<std::size_t>(5, popsize_ * box.dimension());
+    search_.population = initial_population();
     // A warm start replaces the first members, after the draw, so the others stay as without it.
-    put_starting_points(box, population_);
-    energies_.assign(members_, kInf);
-    trials_.clear();
-    best_cost_ = kInf;
-    best_ = box.centre();
+    put_starting_points(box, search_.population);
+    search_.energies.assign(search_.members, kInf);
+    search_.trials.clear();
   }
 
   bool finished() const override {
-    return evaluations_ >= budget_ || generation_ > maxiter_ || converged_;
+    return search_.progress.evaluations >= search_.progress.budget ||
+           search_.generation > maxiter_ || search_.converged;
   }
 
   std::vector<Candidate> ask() override {
-    check_ask("de", !box_.lower.empty(), asked_);
+    check_ask("de", !search_.box.lower.empty(), search_.asked);
     if (finished())
       return {};
-    asked_ = std::min(members_, budget_ - evaluations_);
-    if (generation_ == 0) {
-      return std::vector<Candidate>(population_.begin(), population_.begin() + asked_);
+    search_.asked =
+        std::min(search_.members, search_.progress.budget - search_.progress.evaluations);
+    if (search_.generation == 0) {
+      return std::vector<Candidate>(search_.population.begin(),
+                                    search_.population.begin() + search_.asked);
     }
-    const double scale = dither_ ? random_.uniform(mutation_low_, mutation_high_) : mutation_low_;
+    const double scale =
+        dither_ ? search_.random.uniform(mutation_low_, mutation_high_) : mutation_low_;
     const std::size_t best = best_member();
-    const std::size_t n = box_.dimension();
-    trials_.assign(asked_, Candidate(n));
-    for (std::size_t target = 0; target < asked_; ++target) {
+    const std::size_t n = search_.box.dimension();
+    search_.trials.assign(search_.asked, Candidate(n));
+    for (std::size_t target = 0; target < search_.asked; ++target) {
       // Two distinct members other than the target, drawn without replacement.
-      std::size_t r0 = below(random_, members_ - 1);
+      std::size_t r0 = below(search_.random, search_.members - 1);
       if (r0 >= target)
         ++r0;
-      std::size_t r1 = below(random_, members_ - 2);
+      std::size_t r1 = below(search_.random, search_.members - 2);
       const std::size_t skip_low = std::min(target, r0), skip_high = std::max(target, r0);
       if (r1 >= skip_low)
         ++r1;
       if (r1 >= skip_high)
         ++r1;
-      const std::size_t fill_point = below(random_, n);
-      Candidate& trial = trials_[target];
+      const std::size_t fill_point = below(search_.random, n);
+      Candidate& trial = search_.trials[target];
       for (std::size_t j = 0; j < n; ++j) {
-        const bool cross = random_.uniform() < recombination_ || j == fill_point;
-        const double mutant =
-            population_[best][j] + scale * (population_[r0][j] - population_[r1][j]);
-        trial[j] =
-            std::clamp(cross ? mutant : population_[target][j], box_.lower[j], box_.upper[j]);
+        const bool cross = search_.random.uniform() < recombination_ || j == fill_point;
+        const double mutant = search_.population[best][j] +
+                              scale * (search_.population[r0][j] - search_.population[r1][j]);
+        trial[j] = std::clamp(cross ? mutant : search_.population[target][j], search_.box.lower[j],
+                              search_.box.upper[j]);
       }
     }
-    return trials_;
+    return search_.trials;
   }
 
   void tell(std::span<const Candidate> candidates, std::span<const double> costs) override {
-    check_tell("de", candidates.size(), costs.size(), asked_);
+    check_tell("de", candidates.size(), costs.size(), search_.asked);
     for (std::size_t i = 0; i < costs.size(); ++i) {
       const double cost = rank_value(costs[i]);
-      if (cost < best_cost_) {
-        best_cost_ = cost;
-        best_ = candidates[i];
+      if (cost < search_.progress.best_cost) {
+        search_.progress.best_cost = cost;
+        search_.best = candidates[i];
       }
-      if (generation_ == 0) {
-        energies_[i] = cost;
-      } else if (cost <= energies_[i]) {
-        energies_[i] = cost;
-        population_[i] = trials_[i];
+      if (search_.generation == 0) {
+        search_.energies[i] = cost;
+      } else if (cost <= search_.energies[i]) {
+        search_.energies[i] = cost;
+        search_.population[i] = search_.trials[i];
       }
     }
-    evaluations_ += costs.size();
-    asked_ = 0;
-    if (generation_ > 0 && tol_ > 0.0)
-      converged_ = population_converged();
-    ++generation_;
+    search_.progress.evaluations += costs.size();
+    search_.asked = 0;
+    if (search_.generation > 0 && tol_ > 0.0)
+      search_.converged = population_converged();
+    ++search_.generation;
   }
 
-  const Candidate& best_candidate() const override { return best_; }
-  double best_cost() const override { return best_cost_; }
-  std::size_t evaluations() const override { return evaluations_; }
+  const Candidate& best_candidate() const override { return search_.best; }
+  double best_cost() const override { return search_.progress.best_cost; }
+  std::size_t evaluations() const override { return search_.progress.evaluations; }
 
   nlohmann::json save_state() const override {
-    nlohmann::json state = saved_state_header("de", 1, settings_json(), box_);
-    state.update(saved_progress_json({budget_, evaluations_, best_cost_}));
-    state.update({{"generation", generation_},
-                  {"converged", converged_},
-                  {"members", members_},
-                  {"asked", asked_},
-                  {"population", exact_json(population_)},
-                  {"energies", exact_json(std::span<const double>(energies_))},
-                  {"trials", exact_json(trials_)},
-                  {"best", exact_json(std::span<const double>(best_))},
-                  {"random", random_state_json(random_)}});
+    nlohmann::json state = saved_state_header("de", 1, settings_json(), search_.box);
+    state.update(saved_progress_json(search_.progress));
+    state.update({{"generation", search_.generation},
+                  {"converged", search_.converged},
+                  {"members", search_.members},
+                  {"asked", search_.asked},
+                  {"population", exact_json(search_.population)},
+                  {"energies", exact_json(std::span<const double>(search_.energies))},
+                  {"trials", exact_json(search_.trials)},
+                  {"best", exact_json(std::span<const double>(search_.best))},
+                  {"random", random_state_json(search_.random)}});
     return state;
   }
 
   void load_state(const nlohmann::json& state) override {
     load_saved_state("de", [&] {
       check_saved_state_header(state, "de", 1, settings_json());
-      // Everything is read and checked before anything is replaced, so a bad state leaves this
-      // optimizer as it was.
-      SearchBox box = saved_search_box(state, "de");
-      const std::size_t n = box.dimension();
-      const auto members = state.at("members").get<std::size_t>();
-      std::vector<Candidate> population = exact_candidates(state.at("population"), "de population");
-      std::vector<double> energies = exact_doubles(state.at("energies"), "de energies");
-      std::vector<Candidate> trials = exact_candidates(state.at("trials"), "de trials");
-      Candidate best = exact_doubles(state.at("best"), "de best");
-      const auto asked = state.at("asked").get<std::size_t>();
+      Search loaded;
+      loaded.box = saved_search_box(state, "de");
+      const std::size_t n = loaded.box.dimension();
+      loaded.members = state.at("members").get<std::size_t>();
+      loaded.population = exact_candidates(state.at("population"), "de population");
+      loaded.energies = exact_doubles(state.at("energies"), "de energies");
+      loaded.trials = exact_candidates(state.at("trials"), "de trials");
+      loaded.best = exact_doubles(state.at("best"), "de best");
+      loaded.asked = state.at("asked").get<std::size_t>();
+      const std::size_t members = loaded.members;
       bool fits = members == std::max<std::size_t>(5, popsize_ * n) &&
-                  population.size() == members && energies.size() == members &&
-                  trials.size() <= members && best.size() == n && asked <= members;
-      for (const auto& c : population)
+                  loaded.population.size() == members && loaded.energies.size() == members &&
+                  loaded.trials.size() <= members && loaded.best.size() == n &&
+                  loaded.asked <= members;
+      for (const auto& c : loaded.population)
         fits = fits && c.size() == n;
-      for (const auto& c : trials)
+      for (const auto& c : loaded.trials)
         fits = fits && c.size() == n;
       if (!fits)
         throw Error("de: the saved state's sizes do not fit together or the settings");
-      const Random random = saved_random(state);
-      const SavedProgress progress = saved_progress(state, "de");
-      const auto generation = state.at("generation").get<std::size_t>();
-      const bool converged = state.at("converged").get<bool>();
-
-      box_ = std::move(box);
-      population_ = std::move(population);
-      energies_ = std::move(energies);
-      trials_ = std::move(trials);
-      best_ = std::move(best);
-      random_ = random;
-      members_ = members;
-      budget_ = progress.budget;
-      evaluations_ = progress.evaluations;
-      generation_ = generation;
-      converged_ = converged;
-      asked_ = asked;
-      best_cost_ = progress.best_cost;
+      loaded.random = saved_random(state);
+      loaded.progress = saved_progress(state, "de");
+      loaded.generation = state.at("generation").get<std::size_t>();
+      loaded.converged = state.at("converged").get<bool>();
+      search_ = std::move(loaded);
     });
   }
 
@@ -257,49 +244,52 @@ class DifferentialEvolution final : public Optimizer {
   }
 
   std::vector<Candidate> initial_population() {
-    const std::size_t n = box_.dimension();
-    std::vector<Candidate> population(members_, Candidate(n));
+    const std::size_t n = search_.box.dimension();
+    std::vector<Candidate> population(search_.members, Candidate(n));
     if (latin_hypercube_) {
-      // SciPy's scheme: one point in each of `members_` equal strata per coordinate, the strata
-      // shuffled independently per coordinate.
-      const double segment = 1.0 / static_cast<double>(members_);
-      std::vector<double> samples(members_);
+      // SciPy's scheme: one point in each of `search_.members` equal strata per coordinate, the
+      // strata shuffled independently per coordinate.
+      const double segment = 1.0 / static_cast<double>(search_.members);
+      std::vector<double> samples(search_.members);
       for (std::size_t j = 0; j < n; ++j) {
-        for (std::size_t k = 0; k < members_; ++k) {
-          samples[k] = segment * random_.uniform() + segment * static_cast<double>(k);
+        for (std::size_t k = 0; k < search_.members; ++k) {
+          samples[k] = segment * search_.random.uniform() + segment * static_cast<double>(k);
         }
-        for (std::size_t k = members_ - 1; k > 0; --k)
-          std::swap(samples[k], samples[below(random_, k + 1)]);
-        for (std::size_t k = 0; k < members_; ++k) {
-          population[k][j] = box_.lower[j] + samples[k] * (box_.upper[j] - box_.lower[j]);
+        for (std::size_t k = search_.members - 1; k > 0; --k)
+          std::swap(samples[k], samples[below(search_.random, k + 1)]);
+        for (std::size_t k = 0; k < search_.members; ++k) {
+          population[k][j] =
+              search_.box.lower[j] + samples[k] * (search_.box.upper[j] - search_.box.lower[j]);
         }
       }
     } else {
       for (auto& member : population) {
         for (std::size_t j = 0; j < n; ++j)
-          member[j] = random_.uniform(box_.lower[j], box_.upper[j]);
+          member[j] = search_.random.uniform(search_.box.lower[j], search_.box.upper[j]);
       }
     }
     return population;
   }
 
   std::size_t best_member() const {
-    return static_cast<std::size_t>(std::min_element(energies_.begin(), energies_.end()) -
-                                    energies_.begin());
+    return static_cast<std::size_t>(
+        std::min_element(search_.energies.begin(), search_.energies.end()) -
+        search_.energies.begin());
   }
 
   bool population_converged() const {
     double sum = 0.0;
-    for (double e : energies_) {
+    for (double e : search_.energies) {
       if (!std::isfinite(e))
         return false;
       sum += e;
     }
-    const double mean = sum / static_cast<double>(energies_.size());
+    const double mean = sum / static_cast<double>(search_.energies.size());
     double squares = 0.0;
-    for (double e : energies_)
+    for (double e : search_.energies)
       squares += (e - mean) * (e - mean);
-    return std::sqrt(squares / static_cast<double>(energies_.size())) <= tol_ * std::abs(mean);
+    return std::sqrt(squares / static_cast<double>(search_.energies.size())) <=
+           tol_ * std::abs(mean);
   }
 
   std::size_t popsize_ = 15;
@@ -311,19 +301,18 @@ class DifferentialEvolution final : public Optimizer {
   bool latin_hypercube_ = true;
   double tol_ = 0.01;
 
-  SearchBox box_;
-  Random random_;
-  std::size_t budget_ = 0;
-  std::size_t evaluations_ = 0;
-  std::size_t generation_ = 0;  // 0: the initial population is being evaluated
-  bool converged_ = false;
-  std::size_t members_ = 0;
-  std::size_t asked_ = 0;
-  std::vector<Candidate> population_;
-  std::vector<double> energies_;
-  std::vector<Candidate> trials_;
-  Candidate best_;
-  double best_cost_ = kInf;
+  // What a run has done so far: start() sets it, save_state() writes it, load_state() reads a
+  // whole new one before it replaces this, so a bad state leaves the optimizer as it was.
+  struct Search : SearchRun {
+    std::size_t generation = 0;  // 0: the initial population is being evaluated
+    bool converged = false;
+    std::size_t members = 0;
+    std::size_t asked = 0;
+    std::vector<Candidate> population;
+    std::vector<double> energies;
+    std::vector<Candidate> trials;
+  };
+  Search search_;
 };
 
 }  // namespace

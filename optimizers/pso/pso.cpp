@@ -67,7 +67,7 @@ std::pair<double, double> read_pair(const ConfigNode& node) {
 
 class ParticleSwarm final : public Optimizer {
  public:
-  explicit ParticleSwarm(const OptimizerArgs& args) : random_(0) {
+  explicit ParticleSwarm(const OptimizerArgs& args) {
     const ConfigNode& s = args.settings;
     s.allow_only({"random_candidates", "particles", "iterations", "inertia", "cognitive", "social",
                   "initial_range", "initial_velocity", "max_velocity"});
@@ -104,164 +104,144 @@ class ParticleSwarm final : public Optimizer {
 
   void start(const SearchBox& box, std::uint64_t seed, std::size_t evaluation_budget) override {
     check_search_box(box, "pso");
-    box_ = box;
+    search_.begin(box, seed, evaluation_budget);
     const std::size_t n = box.dimension();
-    random_.reseed(seed);
-    budget_ = evaluation_budget;
-    evaluations_ = 0;
-    iteration_ = 0;
-    in_swarm_phase_ = false;
-    asked_ = 0;
-    best_cost_ = kInf;
-    best_ = box.centre();
-    draw_low_.resize(n);
-    draw_high_.resize(n);
+    search_.iteration = 0;
+    search_.in_swarm_phase = false;
+    search_.asked = 0;
+    search_.draw_low.resize(n);
+    search_.draw_high.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
-      draw_low_[i] = std::clamp(range_low_, box.lower[i], box.upper[i]);
-      draw_high_[i] = std::clamp(range_high_, box.lower[i], box.upper[i]);
+      search_.draw_low[i] = std::clamp(range_low_, box.lower[i], box.upper[i]);
+      search_.draw_high[i] = std::clamp(range_high_, box.lower[i], box.upper[i]);
     }
     if (max_velocity_) {
-      velocity_limit_.resize(n);
+      search_.velocity_limit.resize(n);
       for (std::size_t i = 0; i < n; ++i) {
-        velocity_limit_[i] = *max_velocity_ * (box.upper[i] - box.lower[i]);
+        search_.velocity_limit[i] = *max_velocity_ * (box.upper[i] - box.lower[i]);
       }
     }
-    swarm_.clear();
-    random_batch_.clear();
+    search_.swarm.clear();
+    search_.random_batch.clear();
   }
 
   bool finished() const override {
-    return evaluations_ >= budget_ || (in_swarm_phase_ && iteration_ >= iterations_);
+    return search_.progress.evaluations >= search_.progress.budget ||
+           (search_.in_swarm_phase && search_.iteration >= iterations_);
   }
 
   std::vector<Candidate> ask() override {
-    check_ask("pso", !box_.lower.empty(), asked_);
+    check_ask("pso", !search_.box.lower.empty(), search_.asked);
     if (finished())
       return {};
-    const std::size_t left = budget_ - evaluations_;
-    if (!in_swarm_phase_) {
-      random_batch_.assign(std::min(random_candidates_, left), Candidate());
-      for (auto& candidate : random_batch_)
+    const std::size_t left = search_.progress.budget - search_.progress.evaluations;
+    if (!search_.in_swarm_phase) {
+      search_.random_batch.assign(std::min(random_candidates_, left), Candidate());
+      for (auto& candidate : search_.random_batch)
         candidate = random_point();
       // A warm start replaces the first random candidates, after the draw, so the others stay
       // as without it; the swarm is seeded from this batch.
-      put_starting_points(box_, random_batch_);
-      asked_ = random_batch_.size();
-      return random_batch_;
+      put_starting_points(search_.box, search_.random_batch);
+      search_.asked = search_.random_batch.size();
+      return search_.random_batch;
     }
-    asked_ = std::min(particles_, left);
+    search_.asked = std::min(particles_, left);
     std::vector<Candidate> batch;
-    batch.reserve(asked_);
-    for (std::size_t p = 0; p < asked_; ++p) {
-      move(swarm_[p]);
-      batch.push_back(swarm_[p].x);
+    batch.reserve(search_.asked);
+    for (std::size_t p = 0; p < search_.asked; ++p) {
+      move(search_.swarm[p]);
+      batch.push_back(search_.swarm[p].x);
     }
     return batch;
   }
 
   void tell(std::span<const Candidate> candidates, std::span<const double> costs) override {
-    check_tell("pso", candidates.size(), costs.size(), asked_);
+    check_tell("pso", candidates.size(), costs.size(), search_.asked);
     for (std::size_t i = 0; i < costs.size(); ++i) {
-      if (rank_value(costs[i]) < best_cost_) {
-        best_cost_ = rank_value(costs[i]);
-        best_ = candidates[i];
+      if (rank_value(costs[i]) < search_.progress.best_cost) {
+        search_.progress.best_cost = rank_value(costs[i]);
+        search_.best = candidates[i];
       }
     }
-    evaluations_ += costs.size();
-    asked_ = 0;
-    if (!in_swarm_phase_) {
+    search_.progress.evaluations += costs.size();
+    search_.asked = 0;
+    if (!search_.in_swarm_phase) {
       seed_swarm(costs);
       return;
     }
     for (std::size_t p = 0; p < costs.size(); ++p) {
-      Particle& particle = swarm_[p];
+      Particle& particle = search_.swarm[p];
       if (rank_value(costs[p]) < particle.best_cost) {
         particle.best_cost = rank_value(costs[p]);
         particle.best_x = particle.x;
       }
     }
-    ++iteration_;
+    ++search_.iteration;
   }
 
-  const Candidate& best_candidate() const override { return best_; }
-  double best_cost() const override { return best_cost_; }
-  std::size_t evaluations() const override { return evaluations_; }
+  const Candidate& best_candidate() const override { return search_.best; }
+  double best_cost() const override { return search_.progress.best_cost; }
+  std::size_t evaluations() const override { return search_.progress.evaluations; }
 
   nlohmann::json save_state() const override {
     nlohmann::json swarm = nlohmann::json::array();
-    for (const Particle& p : swarm_) {
+    for (const Particle& p : search_.swarm) {
       swarm.push_back({{"x", exact_json(std::span<const double>(p.x))},
                        {"v", exact_json(std::span<const double>(p.v))},
                        {"best_x", exact_json(std::span<const double>(p.best_x))},
                        {"best_cost", exact_json(p.best_cost)}});
     }
-    nlohmann::json state = saved_state_header("pso", 2, settings_json(), box_);
-    state.update({{"draw_low", exact_json(std::span<const double>(draw_low_))},
-                  {"draw_high", exact_json(std::span<const double>(draw_high_))},
-                  {"velocity_limit", exact_json(std::span<const double>(velocity_limit_))},
-                  {"iteration", iteration_},
-                  {"in_swarm_phase", in_swarm_phase_},
-                  {"asked", asked_},
-                  {"random_batch", exact_json(random_batch_)},
+    nlohmann::json state = saved_state_header("pso", 2, settings_json(), search_.box);
+    state.update({{"draw_low", exact_json(std::span<const double>(search_.draw_low))},
+                  {"draw_high", exact_json(std::span<const double>(search_.draw_high))},
+                  {"velocity_limit", exact_json(std::span<const double>(search_.velocity_limit))},
+                  {"iteration", search_.iteration},
+                  {"in_swarm_phase", search_.in_swarm_phase},
+                  {"asked", search_.asked},
+                  {"random_batch", exact_json(search_.random_batch)},
                   {"swarm", std::move(swarm)},
-                  {"best", exact_json(std::span<const double>(best_))},
-                  {"random", random_state_json(random_)}});
-    state.update(saved_progress_json({budget_, evaluations_, best_cost_}));
+                  {"best", exact_json(std::span<const double>(search_.best))},
+                  {"random", random_state_json(search_.random)}});
+    state.update(saved_progress_json(search_.progress));
     return state;
   }
 
   void load_state(const nlohmann::json& state) override {
     load_saved_state("pso", [&] {
       check_saved_state_header(state, "pso", 2, settings_json());
-      // Everything is read and checked before anything is replaced, so a bad state leaves this
-      // optimizer as it was.
-      SearchBox box = saved_search_box(state, "pso");
-      const std::size_t n = box.dimension();
-      std::vector<double> draw_low = exact_doubles(state.at("draw_low"), "pso draw_low");
-      std::vector<double> draw_high = exact_doubles(state.at("draw_high"), "pso draw_high");
-      std::vector<double> velocity_limit =
-          exact_doubles(state.at("velocity_limit"), "pso velocity_limit");
-      std::vector<Candidate> random_batch =
-          exact_candidates(state.at("random_batch"), "pso random_batch");
-      std::vector<Particle> swarm;
+      Search loaded;
+      loaded.box = saved_search_box(state, "pso");
+      const std::size_t n = loaded.box.dimension();
+      loaded.draw_low = exact_doubles(state.at("draw_low"), "pso draw_low");
+      loaded.draw_high = exact_doubles(state.at("draw_high"), "pso draw_high");
+      loaded.velocity_limit = exact_doubles(state.at("velocity_limit"), "pso velocity_limit");
+      loaded.random_batch = exact_candidates(state.at("random_batch"), "pso random_batch");
       for (const auto& p : state.at("swarm")) {
-        swarm.push_back(Particle{exact_doubles(p.at("x"), "pso particle x"),
-                                 exact_doubles(p.at("v"), "pso particle v"),
-                                 exact_doubles(p.at("best_x"), "pso particle best_x"),
-                                 exact_double(p.at("best_cost"), "pso particle best_cost")});
+        loaded.swarm.push_back(Particle{exact_doubles(p.at("x"), "pso particle x"),
+                                        exact_doubles(p.at("v"), "pso particle v"),
+                                        exact_doubles(p.at("best_x"), "pso particle best_x"),
+                                        exact_double(p.at("best_cost"), "pso particle best_cost")});
       }
-      Candidate best = exact_doubles(state.at("best"), "pso best");
-      const bool in_swarm_phase = state.at("in_swarm_phase").get<bool>();
-      const auto asked = state.at("asked").get<std::size_t>();
-      bool fits = draw_low.size() == n && draw_high.size() == n && best.size() == n &&
-                  velocity_limit.size() == (max_velocity_ ? n : 0) &&
-                  swarm.size() == (in_swarm_phase ? particles_ : 0) &&
-                  asked <= (in_swarm_phase ? particles_ : random_batch.size());
-      for (const auto& c : random_batch)
+      loaded.best = exact_doubles(state.at("best"), "pso best");
+      loaded.in_swarm_phase = state.at("in_swarm_phase").get<bool>();
+      loaded.asked = state.at("asked").get<std::size_t>();
+      const bool swarming = loaded.in_swarm_phase;
+      bool fits = loaded.draw_low.size() == n && loaded.draw_high.size() == n &&
+                  loaded.best.size() == n &&
+                  loaded.velocity_limit.size() == (max_velocity_ ? n : 0) &&
+                  loaded.swarm.size() == (swarming ? particles_ : 0) &&
+                  loaded.asked <= (swarming ? particles_ : loaded.random_batch.size());
+      for (const auto& c : loaded.random_batch)
         fits = fits && c.size() == n;
-      for (const auto& p : swarm) {
+      for (const auto& p : loaded.swarm) {
         fits = fits && p.x.size() == n && p.v.size() == n && p.best_x.size() == n;
       }
       if (!fits)
         throw Error("pso: the saved state's sizes do not fit together or the settings");
-      const Random random = saved_random(state);
-      const SavedProgress progress = saved_progress(state, "pso");
-      const auto iteration = state.at("iteration").get<std::size_t>();
-
-      box_ = std::move(box);
-      draw_low_ = std::move(draw_low);
-      draw_high_ = std::move(draw_high);
-      velocity_limit_ = std::move(velocity_limit);
-      random_batch_ = std::move(random_batch);
-      swarm_ = std::move(swarm);
-      best_ = std::move(best);
-      random_ = random;
-      budget_ = progress.budget;
-      evaluations_ = progress.evaluations;
-      iteration_ = iteration;
-      in_swarm_phase_ = in_swarm_phase;
-      asked_ = asked;
-      best_cost_ = progress.best_cost;
+      loaded.random = saved_random(state);
+      loaded.progress = saved_progress(state, "pso");
+      loaded.iteration = state.at("iteration").get<std::size_t>();
+      search_ = std::move(loaded);
     });
   }
 
@@ -288,9 +268,9 @@ class ParticleSwarm final : public Optimizer {
   }
 
   Candidate random_point() {
-    Candidate x(box_.dimension());
+    Candidate x(search_.box.dimension());
     for (std::size_t i = 0; i < x.size(); ++i)
-      x[i] = random_.uniform(draw_low_[i], draw_high_[i]);
+      x[i] = search_.random.uniform(search_.draw_low[i], search_.draw_high[i]);
     return x;
   }
 
@@ -301,35 +281,35 @@ class ParticleSwarm final : public Optimizer {
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
       return rank_value(costs[a]) < rank_value(costs[b]);
     });
-    swarm_.assign(particles_, Particle());
+    search_.swarm.assign(particles_, Particle());
     for (std::size_t p = 0; p < particles_; ++p) {
-      Particle& particle = swarm_[p];
+      Particle& particle = search_.swarm[p];
       if (p < order.size()) {
-        particle.x = random_batch_[order[p]];
+        particle.x = search_.random_batch[order[p]];
         particle.best_x = particle.x;
         particle.best_cost = rank_value(costs[order[p]]);
       } else {
         particle.x = random_point();
         particle.best_x = particle.x;  // attracts nothing: pbest - x is zero until evaluated
       }
-      particle.v.resize(box_.dimension());
+      particle.v.resize(search_.box.dimension());
       for (double& v : particle.v)
-        v = random_.uniform(velocity_low_, velocity_high_);
+        v = search_.random.uniform(velocity_low_, velocity_high_);
     }
-    random_batch_.clear();
-    in_swarm_phase_ = true;
+    search_.random_batch.clear();
+    search_.in_swarm_phase = true;
   }
 
   void move(Particle& particle) {
     for (std::size_t i = 0; i < particle.x.size(); ++i) {
-      const double r1 = random_.uniform();
-      const double r2 = random_.uniform();
+      const double r1 = search_.random.uniform();
+      const double r2 = search_.random.uniform();
       double v = inertia_ * particle.v[i] + cognitive_ * r1 * (particle.best_x[i] - particle.x[i]) +
-                 social_ * r2 * (best_[i] - particle.x[i]);
+                 social_ * r2 * (search_.best[i] - particle.x[i]);
       if (max_velocity_)
-        v = std::clamp(v, -velocity_limit_[i], velocity_limit_[i]);
+        v = std::clamp(v, -search_.velocity_limit[i], search_.velocity_limit[i]);
       particle.v[i] = v;
-      particle.x[i] = std::clamp(particle.x[i] + v, box_.lower[i], box_.upper[i]);
+      particle.x[i] = std::clamp(particle.x[i] + v, search_.box.lower[i], search_.box.upper[i]);
     }
   }
 
@@ -345,18 +325,17 @@ class ParticleSwarm final : public Optimizer {
   double velocity_high_ = 0.2;
   std::optional<double> max_velocity_;
 
-  SearchBox box_;
-  Random random_;
-  std::vector<double> draw_low_, draw_high_, velocity_limit_;
-  std::size_t budget_ = 0;
-  std::size_t evaluations_ = 0;
-  std::size_t iteration_ = 0;
-  bool in_swarm_phase_ = false;
-  std::size_t asked_ = 0;
-  std::vector<Candidate> random_batch_;
-  std::vector<Particle> swarm_;
-  Candidate best_;
-  double best_cost_ = kInf;
+  // What a run has done so far: start() sets it, save_state() writes it, load_state() reads a
+  // whole new one before it replaces this, so a bad state leaves the optimizer as it was.
+  struct Search : SearchRun {
+    std::vector<double> draw_low, draw_high, velocity_limit;
+    std::size_t iteration = 0;
+    bool in_swarm_phase = false;
+    std::size_t asked = 0;
+    std::vector<Candidate> random_batch;
+    std::vector<Particle> swarm;
+  };
+  Search search_;
 };
 
 }  // namespace

@@ -22,7 +22,7 @@ namespace {
 
 class RandomSearch final : public Optimizer {
  public:
-  explicit RandomSearch(const OptimizerArgs& args) : random_(0) {
+  explicit RandomSearch(const OptimizerArgs& args) {
     args.settings.allow_only({"batch_size"});
     batch_size_ = count_setting(args.settings, "batch_size", batch_size_,
                                 limits::optimizer_population, "limits::optimizer_population");
@@ -30,28 +30,24 @@ class RandomSearch final : public Optimizer {
 
   void start(const SearchBox& box, std::uint64_t seed, std::size_t evaluation_budget) override {
     check_search_box(box, "random_search");
-    box_ = box;
-    random_.reseed(seed);
-    budget_ = evaluation_budget;
-    evaluations_ = 0;
-    best_cost_ = std::numeric_limits<double>::infinity();
-    best_ = box.centre();
+    search_.begin(box, seed, evaluation_budget);
   }
 
-  bool finished() const override { return evaluations_ >= budget_; }
+  bool finished() const override { return search_.progress.evaluations >= search_.progress.budget; }
 
   std::vector<Candidate> ask() override {
-    const std::size_t count = std::min(batch_size_, budget_ - evaluations_);
-    std::vector<Candidate> batch(count, Candidate(box_.dimension()));
+    const std::size_t count =
+        std::min(batch_size_, search_.progress.budget - search_.progress.evaluations);
+    std::vector<Candidate> batch(count, Candidate(search_.box.dimension()));
     for (auto& candidate : batch) {
       for (std::size_t i = 0; i < candidate.size(); ++i) {
-        candidate[i] = random_.uniform(box_.lower[i], box_.upper[i]);
+        candidate[i] = search_.random.uniform(search_.box.lower[i], search_.box.upper[i]);
       }
     }
     // A warm start: the first batch begins with the starting points (drawn over, so the other
     // candidates stay as without them).
-    if (evaluations_ == 0)
-      put_starting_points(box_, batch);
+    if (search_.progress.evaluations == 0)
+      put_starting_points(search_.box, batch);
     return batch;
   }
 
@@ -62,42 +58,39 @@ class RandomSearch final : public Optimizer {
     }
     for (std::size_t i = 0; i < candidates.size(); ++i) {
       // NaN costs (failed evaluations) never become the best.
-      if (costs[i] < best_cost_) {
-        best_cost_ = costs[i];
-        best_ = candidates[i];
+      if (costs[i] < search_.progress.best_cost) {
+        search_.progress.best_cost = costs[i];
+        search_.best = candidates[i];
       }
     }
-    evaluations_ += candidates.size();
+    search_.progress.evaluations += candidates.size();
   }
 
-  const Candidate& best_candidate() const override { return best_; }
-  double best_cost() const override { return best_cost_; }
-  std::size_t evaluations() const override { return evaluations_; }
+  const Candidate& best_candidate() const override { return search_.best; }
+  double best_cost() const override { return search_.progress.best_cost; }
+  std::size_t evaluations() const override { return search_.progress.evaluations; }
 
   nlohmann::json save_state() const override {
-    nlohmann::json state = saved_state_header("random_search", 1, settings_json(), box_);
-    state.update(saved_progress_json({budget_, evaluations_, best_cost_}));
-    state.update({{"best", exact_json(std::span<const double>(best_))},
-                  {"random", random_state_json(random_)}});
+    nlohmann::json state = saved_state_header("random_search", 1, settings_json(), search_.box);
+    state.update(saved_progress_json(search_.progress));
+    state.update({{"best", exact_json(std::span<const double>(search_.best))},
+                  {"random", random_state_json(search_.random)}});
     return state;
   }
 
   void load_state(const nlohmann::json& state) override {
     load_saved_state("random_search", [&] {
       check_saved_state_header(state, "random_search", 1, settings_json());
-      // Everything is read before anything is replaced, so a bad state leaves this one intact.
-      SearchBox box = saved_search_box(state, "random_search");
-      Candidate best = exact_doubles(state.at("best"), "random_search best");
-      if (best.size() != box.lower.size())
+      // Everything is read into `loaded` before it replaces the search, so a bad state leaves
+      // this one intact.
+      SearchRun loaded;
+      loaded.box = saved_search_box(state, "random_search");
+      loaded.best = exact_doubles(state.at("best"), "random_search best");
+      if (loaded.best.size() != loaded.box.lower.size())
         throw Error("random_search: the saved box and best candidate do not fit together");
-      const Random random = saved_random(state);
-      const SavedProgress progress = saved_progress(state, "random_search");
-      box_ = std::move(box);
-      best_ = std::move(best);
-      random_ = random;
-      budget_ = progress.budget;
-      evaluations_ = progress.evaluations;
-      best_cost_ = progress.best_cost;
+      loaded.random = saved_random(state);
+      loaded.progress = saved_progress(state, "random_search");
+      search_ = std::move(loaded);
     });
   }
 
@@ -105,12 +98,7 @@ class RandomSearch final : public Optimizer {
   nlohmann::json settings_json() const { return {{"batch_size", batch_size_}}; }
 
   std::size_t batch_size_ = 30;
-  SearchBox box_;
-  Random random_;
-  std::size_t budget_ = 0;
-  std::size_t evaluations_ = 0;
-  Candidate best_;
-  double best_cost_ = std::numeric_limits<double>::infinity();
+  SearchRun search_;
 };
 
 }  // namespace

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <string_view>
@@ -12,10 +13,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "gainsched/random.hpp"
+
 namespace gs {
 
 class ConfigNode;
-class Random;
 
 /// What an optimizer plugin's constructor receives.
 struct OptimizerArgs {
@@ -120,6 +122,20 @@ nlohmann::json saved_progress_json(const SavedProgress& progress);
 SavedProgress saved_progress(const nlohmann::json& state, std::string_view optimizer);
 /// The random engine `state` saved as "random" (random_state_json).
 Random saved_random(const nlohmann::json& state);
+
+/// What every search run holds: its box, its random stream, its progress and its best candidate.
+/// An optimizer derives its run state from this, sets it in start() with begin(), and lets
+/// load_state() read a whole new one before it replaces the old, so a bad state leaves the
+/// optimizer as it was.
+struct SearchRun {
+  SearchBox box;
+  Random random{0};
+  SavedProgress progress{.best_cost = std::numeric_limits<double>::infinity()};
+  Candidate best;
+  /// A new run over `search_box`: the stream reseeded with `seed`, `budget` evaluations to go,
+  /// none done, the best candidate the box's centre (at an infinite cost).
+  void begin(const SearchBox& search_box, std::uint64_t seed, std::size_t budget);
+};
 /// Runs `read_then_replace`, which reads and checks the whole state before it replaces anything
 /// (so a bad state leaves the optimizer as it was), and turns a missing or mistyped field into
 /// Error("<optimizer>: not a valid saved state: ...").

@@ -3,6 +3,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <utility>
 
 #include <fmt/format.h>
@@ -33,6 +34,14 @@ std::vector<double> SearchBox::centre() const {
   for (std::size_t i = 0; i < middle.size(); ++i)
     middle[i] = 0.5 * (lower[i] + upper[i]);
   return middle;
+}
+
+void SearchRun::begin(const SearchBox& search_box, std::uint64_t seed, std::size_t budget) {
+  box = search_box;
+  random.reseed(seed);
+  progress = {
+      .budget = budget, .evaluations = 0, .best_cost = std::numeric_limits<double>::infinity()};
+  best = search_box.centre();
 }
 
 void put_starting_points(const SearchBox& box, std::vector<Candidate>& batch) {
