@@ -29,7 +29,7 @@ set(gainsched_policy_sources
 set(gainsched_loop_sources
   src/loop/history.cpp src/loop/schedule.cpp src/loop/scenario.cpp src/loop/closed_loop.cpp
   src/loop/episode_stepper.cpp src/loop/rollouts.cpp src/loop/trajectory.cpp
-  src/loop/controller_statistics.cpp)
+  src/loop/controller_statistics.cpp src/loop/constraints.cpp)
 set(gainsched_experiment_sources
   src/experiment/config.cpp src/experiment/identifier.cpp src/experiment/experiment.cpp
   src/experiment/plant_section.cpp src/experiment/loop_section.cpp src/experiment/loop_cost.cpp

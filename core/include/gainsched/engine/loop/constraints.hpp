@@ -1,0 +1,131 @@
+#pragma once
+// Limits a plant must respect, and how far a rollout broke them (issue 25; docs/constraints.md).
+//
+// The loop samples at control instants, so violations are measured there: the sample of step k,
+// taken at t_k, stands for the whole control interval [t_k, t_k + dt), as the loop's cost does.
+// Per limit of a constraint, with v_k >= 0 the violation at step k (in the variable's units):
+//   steps_violated        the number of steps with v_k > 0 (a value on the limit is inside);
+//   largest_violation     max_k v_k (0 when none);
+//   integrated_violation  sum_k v_k dt, magnitude x time in the plant's units and time unit;
+//   first_violation_time  t_k of the first step with v_k > 0 (none when there is none).
+// The level limits (min, max) and the rate limit (max_rate) are measured apart: a move per
+// control interval and a level are not the same quantity, and a controller may break one only.
+
+#include <cstddef>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace gs {
+
+/// What a constraint limits.
+enum class ConstrainedKind {
+  state,   ///< one of the plant's states
+  input,   ///< one of the plant's inputs
+  output,  ///< a named output (today a controller's signal, Controller::signal_names())
+};
+
+/// "state", "input" or "output".
+std::string_view to_string(ConstrainedKind kind);
+
+struct Constraint {
+  ConstrainedKind kind = ConstrainedKind::state;
+  /// Into the plant's states or inputs, or the outputs; the monitor only keeps it for the loop.
+  std::size_t index = 0;
+  std::string name = {};  ///< of the variable, for messages and summaries
+  std::optional<double> min = std::nullopt;
+  std::optional<double> max = std::nullopt;
+  /// Inputs only: the largest move |u_k - u_{k-1}| per control interval.
+  std::optional<double> max_rate = std::nullopt;
+  /// Soft constraints are measured like hard ones; what differs is how a controller treats them.
+  bool hard = true;
+
+  /// gs::ConfigError, naming the variable and the value, for a non-finite limit, a constraint
+  /// without any limit, a max_rate on anything but an input, a negative max_rate, min > max.
+  void check() const;
+
+  bool limits_level() const { return min.has_value() || max.has_value(); }
+  bool limits_rate() const { return max_rate.has_value(); }
+
+  /// The signed margin of `value` to the level limits: positive inside, negative outside, zero
+  /// on a limit. With both limits, the distance to the nearer one: min(value - min, max - value)
+  /// (outside, minus the distance to the limit crossed). +inf without level limits.
+  double margin(double value) const;
+  /// max_rate - |move|, likewise signed; +inf without a rate limit.
+  double rate_margin(double move) const;
+  /// How far `value` is outside the level limits: max(0, -margin(value)).
+  double violation(double value) const;
+  /// How far |move| exceeds max_rate: max(0, -rate_margin(move)).
+  double rate_violation(double move) const;
+
+  /// "state 'T'", for messages.
+  std::string describe() const;
+};
+
+/// The four metrics of one limit over the steps observed (header comment).
+struct ViolationMetrics {
+  std::size_t steps_violated = 0;
+  double largest_violation = 0.0;
+  double integrated_violation = 0.0;
+  std::optional<double> first_violation_time = std::nullopt;
+
+  /// Accounts for step k's violation `violation` (>= 0) sampled at `time`, held over `dt`.
+  void add(double time, double dt, double violation);
+  bool operator==(const ViolationMetrics&) const = default;
+};
+
+/// A constraint's metrics: its level limits' and its rate limit's (each all zero when the
+/// constraint has no such limit).
+struct ViolationSummary {
+  ViolationMetrics level;
+  ViolationMetrics rate;
+  bool operator==(const ViolationSummary&) const = default;
+};
+
+/// {"steps_violated", "largest_violation", "integrated_violation", "first_violation_time"},
+/// the time null when there was no violation.
+nlohmann::json to_json(const ViolationMetrics& metrics);
+/// {"variable", "kind", "hard", the limits given ("min", "max", "max_rate"), "level" (with a
+/// min or max) and "rate" (with a max_rate), each as to_json(ViolationMetrics)}.
+nlohmann::json to_json(const Constraint& constraint, const ViolationSummary& summary);
+
+/// Measures a rollout's violations of a list of constraints, step by step. Sized once:
+/// observe() neither allocates nor throws, unless it refuses its arguments.
+class ConstraintMonitor {
+ public:
+  ConstraintMonitor() = default;
+  /// check()s every constraint (gs::ConfigError).
+  explicit ConstraintMonitor(std::vector<Constraint> constraints);
+
+  const std::vector<Constraint>& constraints() const { return constraints_; }
+  /// Whether observe() needs moves: some constraint has a max_rate.
+  bool needs_moves() const { return needs_moves_; }
+
+  /// Forgets every step observed, for the next rollout.
+  void reset();
+
+  /// Step k, at `time`, held over `dt` (> 0). values[i] is constraint i's variable at `time`:
+  /// the state x_k the loop charges step k for, or for an input what the loop measures (the
+  /// applied input, or the controller's request where the loop enforces the limit).
+  /// moves[i], read only for a constraint with a max_rate, is the move measured against it: the
+  /// controller's request u_k minus the input u_{k-1} applied before, so that a request beyond
+  /// max_rate is a violation even when the loop applies only max_rate. `moves` may be empty
+  /// when no constraint has a max_rate. gs::Error for wrong sizes, a dt that is not positive
+  /// and finite, and a non-finite value or move.
+  void observe(double time, double dt, std::span<const double> values,
+               std::span<const double> moves = {});
+
+  /// One per constraint, in the constraints' order.
+  const std::vector<ViolationSummary>& summaries() const { return summaries_; }
+
+ private:
+  std::vector<Constraint> constraints_;
+  std::vector<ViolationSummary> summaries_;
+  bool needs_moves_ = false;
+};
+
+}  // namespace gs
