@@ -75,6 +75,14 @@ Expected expected_metrics() {
   return e;
 }
 
+void expect_metrics(const ViolationMetrics& m, const Expected& e, double tolerance) {
+  EXPECT_EQ(m.steps_violated, e.count);
+  EXPECT_NEAR(m.largest_violation, e.largest, tolerance);
+  EXPECT_NEAR(m.integrated_violation, e.integrated, tolerance);
+  ASSERT_TRUE(m.first_violation_time.has_value());
+  EXPECT_NEAR(*m.first_violation_time, e.first_time, 1e-9);
+}
+
 TEST(ConstraintMetrics, TheStepResponseMatchesTheHandComputedMetrics) {
   const Expected e = expected_metrics();
   ASSERT_EQ(e.first, 9u);  // t* = 0.896: the sample at 0.9 is the first one above
@@ -84,13 +92,8 @@ TEST(ConstraintMetrics, TheStepResponseMatchesTheHandComputedMetrics) {
     times.push_back(static_cast<double>(k) * kDt);
     samples.push_back(step_response(times.back()));
   }
-  const ViolationMetrics m = monitored(samples, times);
-  EXPECT_EQ(m.steps_violated, e.count);
-  EXPECT_NEAR(m.largest_violation, e.largest, 1e-9);
-  EXPECT_NEAR(m.integrated_violation, e.integrated, 1e-9);
-  ASSERT_TRUE(m.first_violation_time.has_value());
-  EXPECT_NEAR(*m.first_violation_time, e.first_time, 1e-9);
-  // The one before the crossing is inside, by less than the sample after is outside.
+  expect_metrics(monitored(samples, times), e, 1e-9);
+  // The sample before the crossing is inside, the one after outside.
   EXPECT_GT(upper_limit_on_x().margin(samples[e.first - 1]), 0.0);
   EXPECT_LT(upper_limit_on_x().margin(samples[e.first]), 0.0);
 }
@@ -122,12 +125,7 @@ controllers: {hold: {plugin: open_loop, settings: {inputs: {u: [1.5]}}}}
   }
   ASSERT_EQ(samples.size(), kSteps);
   const Expected e = expected_metrics();
-  const ViolationMetrics m = monitored(samples, times);
-  EXPECT_EQ(m.steps_violated, e.count);
-  EXPECT_NEAR(m.largest_violation, e.largest, 1e-8);
-  EXPECT_NEAR(m.integrated_violation, e.integrated, 1e-8);
-  ASSERT_TRUE(m.first_violation_time.has_value());
-  EXPECT_NEAR(*m.first_violation_time, e.first_time, 1e-9);
+  expect_metrics(monitored(samples, times), e, 1e-8);
 }
 
 TEST(ConstraintMetrics, AConstraintThatNeverBindsMeasuresNothing) {

@@ -108,9 +108,10 @@ class ConstraintMonitor {
   /// Forgets every step observed, for the next rollout.
   void reset();
 
-  /// Step k, at `time`, held over `dt` (> 0). values[i] is constraint i's variable at `time`:
-  /// the state x_k the loop charges step k for, or for an input what the loop measures (the
-  /// applied input, or the controller's request where the loop enforces the limit).
+  /// Step k, at `time`, held over `dt` (> 0). values[i], read only for a constraint with a min
+  /// or max, is constraint i's variable at `time`: the state x_k the loop charges step k for,
+  /// or for an input what the loop measures (the applied input, or the controller's request
+  /// where the loop enforces the limit).
   /// moves[i], read only for a constraint with a max_rate, is the move measured against it: the
   /// controller's request u_k minus the input u_{k-1} applied before, so that a request beyond
   /// max_rate is a violation even when the loop applies only max_rate. `moves` may be empty
