@@ -208,8 +208,10 @@ EpisodeStepper::StepResult EpisodeStepper::step(std::span<const double> action) 
   ++steps_taken_;
   if (loop_.step() == scenario_.sub_episodes[sub_episode_].steps) {
     if (sub_episode_ + 1 == scenario_.sub_episodes.size()) {
+      // The loop observes the state the last action led to as it would before one more step;
+      // only the noise stream of this, the last, sub-episode moves on, and reset() reseeds it.
+      observe();
       running_ = false;
-      current_.reset();
       result.terminated = true;
       return result;
     }

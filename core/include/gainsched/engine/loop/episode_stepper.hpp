@@ -12,6 +12,10 @@
 //       the cirl controller maps its network's output (control-informed RL).
 // An episode is a scenario: its sub-episodes one after the other, each from its reset, with the
 // noise of ClosedLoop::run(scenario, seed): the same seed gives the same episode as a run.
+// After the last step the observation is that of the final state, built as for a step beyond
+// the scenario (what Gymnasium returns with terminated): its measurements (with their noise),
+// the setpoints in force at the last step (a schedule holds its last value) and the last
+// inputs. Building it changes nothing a run computes: costs and trajectory stay a run's.
 
 #include <cstdint>
 #include <functional>
@@ -120,7 +124,8 @@ class EpisodeStepper {
 
   /// Starts an episode whose noise is that of ClosedLoop::run(scenario, seed, noise).
   void reset(std::uint64_t seed);
-  /// The observation the next step's action answers.
+  /// The observation the next step's action answers; after the last step, that of the final
+  /// state, which no action answers.
   std::span<const double> observation() const { return observation_; }
 
   struct StepResult {
