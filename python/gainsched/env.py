@@ -76,6 +76,14 @@ def _spaces(stepper):
     return observation_space, action_space
 
 
+def _per_env(observations, present):
+    """Row i of `observations` where present[i], None elsewhere: Gymnasium 1.x's final_obs."""
+    rows = np.full(len(observations), None, dtype=object)
+    for i in np.flatnonzero(present):
+        rows[i] = observations[i].copy()
+    return rows
+
+
 class Env(_EnvBase):
     """One scenario of an experiment as an environment.
 
@@ -92,8 +100,11 @@ class Env(_EnvBase):
     record:     keep the episode's trajectory (trajectory()).
 
     reward = -(the step's cost); an episode ends (terminated) after the scenario's last step and
-    is never truncated. reset(seed=s) gives the episode of ``simulate(seed=s)``; reset() without
-    a seed draws the episode's seed from np_random.
+    is never truncated. The observation returned with terminated is that of the final state (the
+    one the last action led to), as a controller would see it before one more step: its
+    measurements, the setpoints in force at the last step (the schedules hold their last value)
+    and the last inputs. reset(seed=s) gives the episode of ``simulate(seed=s)``; reset()
+    without a seed draws the episode's seed from np_random.
     """
 
     metadata = {"render_modes": []}
@@ -156,8 +167,13 @@ class VectorEnv:
     """`num_envs` copies of Env(experiment, scenario, action, like, noise) stepped in one C++
     call, as a Gymnasium vector environment: observations (num_envs, n), rewards, terminated
     and truncated (num_envs,). reset(seed=s) seeds environment i with s + i. All copies run the
-    same scenario, so they end together; step() then resets them all (autoreset) and returns the
-    new first observations, the last ones being in info["final_observation"]."""
+    same scenario, so they end together; step() then resets them all (same-step autoreset) and
+    returns the new first observations. The final observations (what Env.step returns with
+    terminated) are in info["final_obs"], Gymnasium 1.x's layout: an object array of num_envs
+    entries, the observation of each copy that ended and None for the others, with the boolean
+    mask info["_final_obs"] marking the copies that ended; both keys are present only on a step
+    where some copy ended. info["final_observation"] (the 0.29 name) holds them as one
+    (num_envs, n) array."""
 
     metadata = {"render_modes": [], "autoreset_mode": "same-step"}
     render_mode = None
@@ -203,8 +219,11 @@ class VectorEnv:
             observations, costs, terminated = self._stepper.step(actions)
             truncated = np.zeros(self.num_envs, dtype=bool)
             info = {"cost": costs}
-            if terminated.all():
+            ended = terminated | truncated
+            if ended.all():
                 info["final_observation"] = observations
+                info["final_obs"] = _per_env(observations, ended)
+                info["_final_obs"] = ended
                 observations, reset_info = self.reset()
                 info.update(reset_info)
         return observations, -costs, terminated, truncated, info

@@ -164,7 +164,8 @@ class VectorStepper {
   }
 
  private:
-  /// Every environment's observation, row by row (zeros after the last step); under mutex_.
+  /// Every environment's observation, row by row (after the last step, the final state's);
+  /// under mutex_.
   std::vector<double> observations() const {
     const std::size_t width = agent().observation_size();
     std::vector<double> out(steppers_.size() * width, 0.0);
@@ -234,10 +235,8 @@ void bind_environment(py::module_& m) {
              std::vector<double> observation;
              const EpisodeStepper::StepResult result = serialised(s.mutex(), [&] {
                const auto stepped = s.stepper().step(chosen);
-               // After the last step there is no next observation: zeros stand for it.
-               observation = stepped.terminated
-                                 ? std::vector<double>(s.agent().observation_size(), 0.0)
-                                 : copy_of(s.stepper().observation());
+               // After the last step: the final state's observation (EpisodeStepper).
+               observation = copy_of(s.stepper().observation());
                return stepped;
              });
              return py::make_tuple(to_array(observation), result.cost, result.terminated);

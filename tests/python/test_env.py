@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from conftest import PAPER
 
 
 def cirl_env(gainsched, cirl, **options):
@@ -175,3 +176,118 @@ def test_vector_env_steps_like_separate_envs(gainsched, cirl):
         np.testing.assert_array_equal(rewards[:, i], separate)
     with pytest.raises(ValueError, match=r"the actions have shape \(3, 6\), not \(6,\)"):
         vector.step(np.zeros(6))
+
+
+# The paper's disturbance test with one step more: what a controller sees at step 119 of it is
+# what the 119-step scenario's terminal observation must be (the same schedules, the same noise).
+LONGER = """\
+name: longer
+preset: paper
+scenarios:
+  longer:
+    steps: 120
+    setpoints: {Cb: 0.4, V: 100}
+    disturbances: {Caf: {steps: [0, 71], values: [1.0, 1.75]}}
+controllers:
+  cirl_dist:
+    plugin: cirl
+    settings: {policy: policies/cirl_dist0.json}
+"""
+
+MODES = [
+    ("pid_gains", "cirl_dist", [f"a{i}" for i in range(6)]),
+    ("inputs", "cirl_dist", ["Tc", "Fin"]),
+    ("inputs", "", ["Tc", "Fin"]),
+]
+
+
+@pytest.fixture(scope="module")
+def longer(gainsched):
+    return gainsched.Experiment.parse(LONGER, source=str(PAPER / "longer.yaml"))
+
+
+def cirl_actions(cirl, columns, seed):
+    trajectory = cirl.simulate("cirl_dist", scenario="test_disturbance", seed=seed,
+                               noise=True)["trajectory"]
+    return np.column_stack([trajectory[name] for name in columns])
+
+
+@pytest.mark.parametrize("action, like, columns", MODES)
+def test_terminal_observation_is_the_final_states(gainsched, cirl, longer, action, like, columns):
+    seed = 3
+    actions = cirl_actions(cirl, columns, seed)
+    env = gainsched.Env(cirl, scenario="test_disturbance", action=action, like=like)
+    twin = gainsched.Env(longer, scenario="longer", action=action, like=like)
+    rewards, observations, terminated, _ = rollout(env, actions, seed)
+    twin_rewards, twin_observations, twin_terminated, _ = rollout(twin, actions, seed)
+    assert terminated and not twin_terminated
+    np.testing.assert_array_equal(rewards, twin_rewards)
+    np.testing.assert_array_equal(observations, twin_observations)
+    # Neither zeros nor the observation the last action answered.
+    assert np.any(observations[-1] != 0.0)
+    assert np.any(observations[-1] != observations[-2])
+    assert env.observation_space.contains(observations[-1])
+
+
+def test_terminal_observation_without_features_is_the_last_rows_states_and_setpoints(
+        gainsched, cirl):
+    seed = 8
+    env = gainsched.Env(cirl, scenario="test_disturbance", record=True)
+    _, observations, terminated, _ = rollout(env, cirl_actions(cirl, ["Tc", "Fin"], seed), seed)
+    assert terminated
+    trajectory = env.trajectory()
+    # The paper's noise enters the state, so the measurement is the recorded state.
+    last_row = [trajectory[name][-1] for name in env.observation_names]
+    np.testing.assert_array_equal(observations[-1], last_row)
+    assert env.observation_names[-2:] == ["Cb_sp", "V_sp"]
+
+
+@pytest.mark.parametrize("action, like, columns", MODES[:2])
+def test_vector_env_final_obs_is_what_separate_envs_end_with(gainsched, cirl, action, like,
+                                                             columns):
+    count = 3
+    vector = gainsched.VectorEnv(cirl, count, scenario="test_disturbance", action=action,
+                                 like=like)
+    envs = [gainsched.Env(cirl, scenario="test_disturbance", action=action, like=like)
+            for _ in range(count)]
+    steps = envs[0].steps_per_episode
+    if action == "pid_gains":
+        rng = np.random.default_rng(2)
+        actions = rng.uniform(-1, 1, size=(2 * steps + 5, count, 6))
+    else:
+        taken = cirl_actions(cirl, columns, 1)
+        actions = np.stack([np.tile(taken[k % steps], (count, 1)) for k in range(2 * steps + 5)])
+    observations, info = vector.reset(seed=30)
+    expected = [env.reset(seed=30 + i)[0] for i, env in enumerate(envs)]
+    np.testing.assert_array_equal(observations, expected)
+    ends = 0
+    for k, step_actions in enumerate(actions):
+        observations, rewards, terminated, truncated, info = vector.step(step_actions)
+        ended = np.zeros(count, dtype=bool)
+        finals = [None] * count
+        for i, env in enumerate(envs):
+            observation, reward, env_terminated, env_truncated, _ = env.step(step_actions[i])
+            assert reward == rewards[i] and env_terminated == terminated[i], (k, i)
+            assert env_truncated == truncated[i]
+            ended[i] = env_terminated or env_truncated
+            if ended[i]:
+                finals[i] = observation
+                observation, _ = env.reset(seed=int(info["seed"][i]))
+            np.testing.assert_array_equal(observations[i], observation, err_msg=f"step {k}")
+        if not ended.any():
+            assert "final_obs" not in info and "_final_obs" not in info, k
+            assert "final_observation" not in info, k
+            continue
+        ends += 1
+        mask = info["_final_obs"]
+        assert mask.dtype == np.bool_ and mask.shape == (count,)
+        np.testing.assert_array_equal(mask, ended)
+        final = info["final_obs"]
+        assert final.dtype == object and final.shape == (count,)
+        for i in range(count):
+            if ended[i]:
+                np.testing.assert_array_equal(final[i], finals[i], err_msg=f"step {k}")
+                np.testing.assert_array_equal(info["final_observation"][i], finals[i])
+            else:
+                assert final[i] is None
+    assert ends == 2
