@@ -17,7 +17,7 @@ add_custom_command(OUTPUT "${preset_table}"
 
 # One list per room of src/ (docs/architecture.md). The SDK's types first: plugins build on them.
 set(gainsched_sdk_sources
-  src/sdk/error.cpp src/sdk/random.cpp src/sdk/plant.cpp src/sdk/plant_variable_names.cpp
+  src/sdk/constraint.cpp src/sdk/error.cpp src/sdk/random.cpp src/sdk/plant.cpp src/sdk/plant_variable_names.cpp
   src/sdk/plant_derivatives.cpp src/sdk/own_solver_plant.cpp src/sdk/controller.cpp
   src/sdk/optimizer.cpp)
 set(gainsched_io_sources

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "gainsched/constraint.hpp"
+
 namespace gs {
 
 /// Cost of step k: sum_j w_j (r_j - x_j)^2 + sum_i q_i (u_i,k - u_i,k-1)^2. The error uses the
@@ -66,6 +68,10 @@ struct LoopSettings {
   /// u_i,k-input_delay[i] (before step 0, `initial_inputs`). The controller, the input-change cost
   /// and the trajectory see the commanded u_k. Empty (or all zero) means no dead time.
   std::vector<std::size_t> input_delay;
+  /// The experiment's `constraints:` (docs/constraints.md), with the indices of their variables
+  /// resolved: what the loop measures every rollout against, and what a model-based controller
+  /// (nmpc) plans within. Empty when none is declared.
+  std::vector<Constraint> constraints;
 };
 
 }  // namespace gs
