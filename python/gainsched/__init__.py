@@ -10,7 +10,8 @@ step-by-step environments (docs/python.md).
 
 from ._gainsched import Experiment
 from ._gainsched import Plant, __version__, derive_seed
-from .env import Env, VectorEnv
+from .env import AutoresetMode, Env, VectorEnv
+from .registration import env_ids, register_envs
 from .exceptions import *  # noqa: F401,F403 (the engine's exception types)
 from .exceptions import __all__ as _exception_names
 from . import spaces
@@ -24,12 +25,15 @@ def trajectory_frame(trajectory):
 
 
 __all__ = _exception_names + [
+    "AutoresetMode",
     "Env",
     "Experiment",
     "Plant",
     "VectorEnv",
     "__version__",
     "derive_seed",
+    "env_ids",
+    "register_envs",
     "spaces",
     "trajectory_frame",
 ]

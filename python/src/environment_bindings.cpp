@@ -74,6 +74,7 @@ class Stepper {
                  record) {}
 
   const AgentInterface& agent() const { return *agent_; }
+  const Experiment& experiment() const { return *experiment_; }
   EpisodeStepper& stepper() { return stepper_; }
   const EpisodeStepper& stepper() const { return stepper_; }
   /// What serialises this environment's calls (see the top of this file).
@@ -99,6 +100,7 @@ class VectorStepper {
   }
   std::size_t size() const { return steppers_.size(); }
   const AgentInterface& agent() const { return steppers_.front()->agent(); }
+  const Experiment& experiment() const { return steppers_.front()->experiment(); }
 
   py::array_t<double> reset(const std::vector<std::uint64_t>& seeds) {
     if (seeds.size() != steppers_.size()) {
@@ -207,8 +209,14 @@ void bind_agent_properties(Class& c, Get&& agent_of) {
                              [agent_of](const typename Class::type& s) {
                                return to_array(agent_of(s).action_lower());
                              })
-      .def_property_readonly("action_upper", [agent_of](const typename Class::type& s) {
-        return to_array(agent_of(s).action_upper());
+      .def_property_readonly("action_upper",
+                             [agent_of](const typename Class::type& s) {
+                               return to_array(agent_of(s).action_upper());
+                             })
+      // The loop's warm-up: steps k < warmup_steps of each sub-episode apply loop.warmup's
+      // inputs, whatever the action (info["warmup"] in gainsched.Env).
+      .def_property_readonly("warmup_steps", [](const typename Class::type& s) {
+        return s.experiment().loop().warmup_steps;
       });
 }
 

@@ -229,6 +229,45 @@ py::dict train(const SharedExperiment& experiment, const std::string& controller
   return result;
 }
 
+// Pickling (issue 30): an experiment travels as where it came from, and is loaded again there.
+// The origin rides in the shared_ptr's deleter, so no table outlives the experiment.
+struct ExperimentOrigin {
+  std::string file;         ///< the file loaded (absolute), or else
+  std::string text;         ///< the YAML text parsed, with
+  std::string source_name;  ///< the name standing for its file
+  void operator()(Experiment* experiment) const { delete experiment; }
+};
+
+SharedExperiment remembering(std::unique_ptr<Experiment> experiment, ExperimentOrigin origin) {
+  return SharedExperiment(experiment.release(), std::move(origin));
+}
+
+SharedExperiment load_file(const fs::path& file) {
+  ExperimentOrigin origin{fs::absolute(file).string(), "", ""};
+  return remembering(Experiment::load(file), std::move(origin));
+}
+
+SharedExperiment parse_text(const std::string& text, const std::string& source_name) {
+  return remembering(Experiment::parse(text, source_name), ExperimentOrigin{"", text, source_name});
+}
+
+py::tuple experiment_state(const SharedExperiment& experiment) {
+  const auto* origin = std::get_deleter<ExperimentOrigin>(experiment);
+  if (origin == nullptr)
+    throw py::type_error("this Experiment does not know the file or text it came from");
+  return py::make_tuple(1, origin->file, origin->text, origin->source_name);
+}
+
+SharedExperiment experiment_from_state(const py::tuple& state) {
+  if (state.size() != 4 || state[0].cast<int>() != 1)
+    throw py::value_error("not the pickled state of a gainsched.Experiment (format 1)");
+  const auto file = state[1].cast<std::string>();
+  const auto text = state[2].cast<std::string>();
+  const auto source_name = state[3].cast<std::string>();
+  py::gil_scoped_release release;
+  return file.empty() ? parse_text(text, source_name) : load_file(file);
+}
+
 SharedExperiment from_source(const py::object& source, const std::string& name) {
   const auto os = py::module_::import("os");
   const std::string here = os.attr("getcwd")().cast<std::string>();
@@ -247,14 +286,14 @@ SharedExperiment from_source(const py::object& source, const std::string& name) 
   } else if (py::isinstance<py::str>(source) || py::isinstance(source, os.attr("PathLike"))) {
     const fs::path file = os.attr("fspath")(source).cast<std::string>();
     py::gil_scoped_release release;
-    return SharedExperiment(Experiment::load(file));
+    return load_file(file);
   } else {
     throw py::type_error(
         fmt::format("Experiment(source): expected a file name, YAML text or a dict, not {}",
                     py::type::of(source).attr("__name__").cast<std::string>()));
   }
   py::gil_scoped_release release;
-  return SharedExperiment(Experiment::parse(text, source_name));
+  return parse_text(text, source_name);
 }
 
 }  // namespace
@@ -268,13 +307,13 @@ void bind_experiment(py::module_& m) {
            "document (`name` then stands for the file in messages; relative paths start from "
            "the current directory).")
       .def_static(
-          "load", [](const fs::path& file) { return SharedExperiment(Experiment::load(file)); },
-          py::arg("file"), py::call_guard<py::gil_scoped_release>(),
+          "load", [](const fs::path& file) { return load_file(file); }, py::arg("file"),
+          py::call_guard<py::gil_scoped_release>(),
           "Loads and validates an experiment file (as `gainsched validate`).")
       .def_static(
           "parse",
           [](const std::string& text, const std::string& source) {
-            return SharedExperiment(Experiment::parse(text, source));
+            return parse_text(text, source);
           },
           py::arg("text"), py::arg("source") = "<string>", py::call_guard<py::gil_scoped_release>(),
           "An experiment from YAML text; `source` names it in messages and is the folder "
@@ -332,6 +371,8 @@ void bind_experiment(py::module_& m) {
            py::arg("callback") = py::none(), py::arg("checkpoint") = py::none(),
            py::arg("resume") = false);
   add_study_methods(experiment);
+  // pickle and copy.deepcopy: the file again (absolute path), or the text and its source name.
+  experiment.def(py::pickle(&experiment_state, &experiment_from_state));
 }
 
 }  // namespace gs::python
