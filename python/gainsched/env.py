@@ -225,14 +225,6 @@ class _Interface:
             return self.action_center + self.action_half * action.astype(np.float64)
         return action
 
-    def outside(self, action):
-        """Per row: whether `action` leaves the action Box (clipped by the loop)."""
-        action = np.asarray(action)
-        if action.dtype.kind not in "fiu":
-            return False
-        out = (action < self.action_low) | (action > self.action_high)
-        return out.any(axis=-1)
-
     def warmup_mask(self, sub_episode_steps):
         """For each step of an episode: whether the loop's warm-up overrides the action."""
         mask = []
@@ -300,7 +292,7 @@ class Env(_EnvBase):
     led to), as a controller would see it before one more step. reset(seed=s) gives the episode
     of ``simulate(seed=s)``; reset() without a seed draws the episode's seed from np_random.
     Actions outside the Box are clipped, as every controller's: inputs to their bounds by the
-    loop, gains' a to [-1, 1]; info["clipped"] flags such a step. During the loop's warm-up
+    loop, gains' a to [-1, 1]; info["clipped"] flags a step whose action the engine clipped. During the loop's warm-up
     (loop.warmup, the first steps of each sub-episode) the loop applies the warm-up inputs
     whatever the action; info["warmup"] flags those steps. Env pickles and deep-copies: the
     copy replays the episode so far and continues exactly as the original would.
@@ -359,6 +351,8 @@ class Env(_EnvBase):
         return np.array(self._interface.physical(action), dtype=np.float64)
 
     def reset(self, *, seed=None, options=None):
+        """Starts an episode: that of simulate(seed=seed), or with a seed drawn from np_random;
+        returns (observation, info). `options` is accepted and unused."""
         with self._lock:
             super().reset(seed=seed)
             if seed is None:
@@ -369,6 +363,9 @@ class Env(_EnvBase):
             return self._observation, self._info()
 
     def step(self, action):
+        """Applies `action` for one control step; returns (observation, reward, terminated,
+        truncated, info). ValueError for an action of the wrong shape or not finite;
+        RuntimeError before reset() or after the episode's end."""
         with self._lock:
             chosen = self._interface.physical(action)
             raw, cost, terminated = self._stepper.step(chosen)
@@ -380,7 +377,7 @@ class Env(_EnvBase):
             previous, self._observation = self._observation, observation
         info["cost"] = cost
         info["warmup"] = bool(self._warmup[step])
-        info["clipped"] = bool(self._interface.outside(action))
+        info["clipped"] = self._stepper.clipped
         if self.reward_function is None:
             reward = -cost
         else:
@@ -518,6 +515,9 @@ class VectorEnv(_VectorBase):
         self._lock = threading.RLock()
 
     def reset(self, *, seed=None, options=None):
+        """Starts every copy's episode: seed=s seeds copy i with s + i, seed=[...] each copy
+        (None: from its generator), None all from their generators; returns (observations,
+        info) with info["seed"]. `options` is accepted and unused."""
         with self._lock:
             if seed is None or isinstance(seed, (int, np.integer)):
                 super().reset(seed=None if seed is None else int(seed))
@@ -545,6 +545,9 @@ class VectorEnv(_VectorBase):
             return self._observations, {"seed": np.array(seeds), "_seed": self._all.copy()}
 
     def step(self, actions):
+        """Applies row i of `actions` to copy i; returns (observations, rewards, terminated,
+        truncated, info), resetting every copy on the step they end (same-step autoreset).
+        ValueError naming a bad row before any copy steps."""
         with self._lock:
             chosen = self._interface.physical(actions)
             raw, costs, terminated = self._stepper.step(chosen)
@@ -556,8 +559,7 @@ class VectorEnv(_VectorBase):
             warmup = np.full(self.num_envs, self._warmup[step])
             info = {"cost": costs, "_cost": self._all.copy(),
                     "warmup": warmup, "_warmup": self._all.copy(),
-                    "clipped": np.broadcast_to(self._interface.outside(actions),
-                                               (self.num_envs,)).copy(),
+                    "clipped": self._stepper.clipped,
                     "_clipped": self._all.copy()}
             if self.reward_function is None:
                 rewards = -costs
@@ -591,6 +593,7 @@ class VectorEnv(_VectorBase):
     # Gymnasium 1.x's call / get_attr / set_attr: the copies share their settings, so an
     # attribute is the vector environment's, given once per copy; "episode_seed" is each copy's.
     def call(self, name, *args, **kwargs):
+        """The attribute `name` (called with the arguments when it is a method), once per copy."""
         if name == "episode_seed":
             return tuple(self.seeds or [None] * self.num_envs)
         value = getattr(self, name)
@@ -599,9 +602,12 @@ class VectorEnv(_VectorBase):
         return (value,) * self.num_envs
 
     def get_attr(self, name):
+        """The attribute `name`, once per copy."""
         return self.call(name)
 
     def set_attr(self, name, values):
+        """Sets attribute `name`: one value, or one per copy, all the same (the copies share
+        their settings; ValueError otherwise)."""
         if not isinstance(values, (list, tuple)):
             values = [values] * self.num_envs
         if len(values) != self.num_envs:

@@ -61,6 +61,18 @@ std::vector<double> copy_of(std::span<const double> values) {
   return {values.begin(), values.end()};
 }
 
+/// Whether the engine clips `action`: an input beyond its bounds, a gain's a beyond [-1, 1].
+bool clipped(const AgentInterface& agent, std::span<const double> action) {
+  const bool gains = agent.mode() == ActionMode::pid_gains;
+  for (std::size_t i = 0; i < action.size(); ++i) {
+    const double low = gains ? -1.0 : agent.action_lower()[i];
+    const double high = gains ? 1.0 : agent.action_upper()[i];
+    if (action[i] < low || action[i] > high)
+      return true;
+  }
+  return false;
+}
+
 /// One environment: the experiment it steps and its stepper.
 class Stepper {
  public:
@@ -79,6 +91,8 @@ class Stepper {
   const EpisodeStepper& stepper() const { return stepper_; }
   /// What serialises this environment's calls (see the top of this file).
   std::mutex& mutex() const { return mutex_; }
+  /// Whether the last step's action was clipped (set by step(), under mutex()).
+  bool last_clipped = false;
 
  private:
   mutable std::mutex mutex_;
@@ -97,6 +111,15 @@ class VectorStepper {
     for (std::size_t i = 0; i < count; ++i)
       steppers_.push_back(
           std::make_unique<Stepper>(experiment, scenario, action, like, noise, false));
+    clipped_.assign(count, 0);
+  }
+  /// Row by row: whether the last step's action was clipped.
+  py::array_t<bool> clipped_rows() {
+    const std::vector<char> rows_clipped = serialised(mutex_, [&] { return clipped_; });
+    py::array_t<bool> rows(static_cast<py::ssize_t>(rows_clipped.size()));
+    for (std::size_t i = 0; i < rows_clipped.size(); ++i)
+      rows.mutable_data()[i] = rows_clipped[i] != 0;
+    return rows;
   }
   std::size_t size() const { return steppers_.size(); }
   const AgentInterface& agent() const { return steppers_.front()->agent(); }
@@ -138,6 +161,8 @@ class VectorStepper {
     const std::vector<double> seen = serialised(mutex_, [&] {
       if (!broken_.empty())
         throw std::logic_error(broken_);
+      for (std::size_t i = 0; i < count; ++i)
+        clipped_[i] = clipped(agent(), std::span<const double>(data + i * width, width)) ? 1 : 0;
       for (std::size_t i = 0; i < count; ++i) {
         try {
           const auto result =
@@ -188,6 +213,7 @@ class VectorStepper {
 
   std::mutex mutex_;
   std::vector<std::unique_ptr<Stepper>> steppers_;
+  std::vector<char> clipped_;
   /// Why step() is refused until reset(): a step that failed part-way through the copies.
   std::string broken_;
 };
@@ -196,28 +222,36 @@ template <typename Class, typename Get>
 void bind_agent_properties(Class& c, Get&& agent_of) {
   c.def_property_readonly(
        "observation_names",
-       [agent_of](const typename Class::type& s) { return agent_of(s).observation_names(); })
+       [agent_of](const typename Class::type& s) { return agent_of(s).observation_names(); },
+       "The observation's entries, e.g. 'Cb[k-1]' (a feature) or 'Cb_sp' (a setpoint).")
       .def_property_readonly(
           "action_names",
-          [agent_of](const typename Class::type& s) { return agent_of(s).action_names(); })
-      .def_property_readonly("action_mode",
-                             [agent_of](const typename Class::type& s) {
-                               return agent_of(s).mode() == ActionMode::inputs ? "inputs"
-                                                                               : "pid_gains";
-                             })
-      .def_property_readonly("action_lower",
-                             [agent_of](const typename Class::type& s) {
-                               return to_array(agent_of(s).action_lower());
-                             })
-      .def_property_readonly("action_upper",
-                             [agent_of](const typename Class::type& s) {
-                               return to_array(agent_of(s).action_upper());
-                             })
+          [agent_of](const typename Class::type& s) { return agent_of(s).action_names(); },
+          "The action's entries: the inputs, or the gains ('kp_Cb', 'tau_i_Cb', ...).")
+      .def_property_readonly(
+          "action_mode",
+          [agent_of](const typename Class::type& s) {
+            return agent_of(s).mode() == ActionMode::inputs ? "inputs" : "pid_gains";
+          },
+          "'inputs' or 'pid_gains'.")
+      .def_property_readonly(
+          "action_lower",
+          [agent_of](const typename Class::type& s) {
+            return to_array(agent_of(s).action_lower());
+          },
+          "Lower bounds: of the inputs, or of the gains the a map onto.")
+      .def_property_readonly(
+          "action_upper",
+          [agent_of](const typename Class::type& s) {
+            return to_array(agent_of(s).action_upper());
+          },
+          "Upper bounds: of the inputs, or of the gains the a map onto.")
       // The loop's warm-up: steps k < warmup_steps of each sub-episode apply loop.warmup's
       // inputs, whatever the action (info["warmup"] in gainsched.Env).
-      .def_property_readonly("warmup_steps", [](const typename Class::type& s) {
-        return s.experiment().loop().warmup_steps;
-      });
+      .def_property_readonly(
+          "warmup_steps",
+          [](const typename Class::type& s) { return s.experiment().loop().warmup_steps; },
+          "Steps k < warmup_steps of each sub-episode apply the warm-up inputs.");
 }
 
 }  // namespace
@@ -228,71 +262,100 @@ void bind_environment(py::module_& m) {
       .def(py::init<SharedExperiment, const std::string&, const std::string&, const std::string&,
                     bool, bool>(),
            py::arg("experiment"), py::arg("scenario") = "", py::arg("action") = "inputs",
-           py::arg("like") = "", py::arg("noise") = true, py::arg("record") = false)
-      .def("reset",
-           [](Stepper& s, std::uint64_t seed) {
-             return to_array(serialised(s.mutex(), [&] {
-               s.stepper().reset(seed);
-               return copy_of(s.stepper().observation());
-             }));
-           })
-      .def("step",
-           [](Stepper& s, const py::object& action) {
-             const Array array = action_array(action, 0, s.agent().action_size());
-             const std::span<const double> chosen(array.data(), s.agent().action_size());
-             std::vector<double> observation;
-             const EpisodeStepper::StepResult result = serialised(s.mutex(), [&] {
-               const auto stepped = s.stepper().step(chosen);
-               // After the last step: the final state's observation (EpisodeStepper).
-               observation = copy_of(s.stepper().observation());
-               return stepped;
-             });
-             return py::make_tuple(to_array(observation), result.cost, result.terminated);
-           })
-      .def_property_readonly("sub_episode",
-                             [](const Stepper& s) {
-                               return serialised(s.mutex(),
-                                                 [&] { return s.stepper().sub_episode(); });
-                             })
-      .def_property_readonly("steps_taken",
-                             [](const Stepper& s) {
-                               return serialised(s.mutex(),
-                                                 [&] { return s.stepper().steps_taken(); });
-                             })
-      .def_property_readonly("total_steps",
-                             [](const Stepper& s) { return s.stepper().scenario().total_steps(); })
-      .def_property_readonly("scenario",
-                             [](const Stepper& s) { return s.stepper().scenario().name; })
-      .def_property_readonly("noise", [](const Stepper& s) { return s.stepper().noise(); })
+           py::arg("like") = "", py::arg("noise") = true, py::arg("record") = false,
+           "The stepper behind gainsched.Env (use that): one scenario of `experiment`, stepped "
+           "from Python. Raises ConfigError for an unknown scenario, action mode or controller.")
+      .def(
+          "reset",
+          [](Stepper& s, std::uint64_t seed) {
+            return to_array(serialised(s.mutex(), [&] {
+              s.stepper().reset(seed);
+              return copy_of(s.stepper().observation());
+            }));
+          },
+          py::arg("seed"),
+          "Starts the episode of simulate(seed=seed); returns its first observation (float64).")
+      .def(
+          "step",
+          [](Stepper& s, const py::object& action) {
+            const Array array = action_array(action, 0, s.agent().action_size());
+            const std::span<const double> chosen(array.data(), s.agent().action_size());
+            std::vector<double> observation;
+            const EpisodeStepper::StepResult result = serialised(s.mutex(), [&] {
+              const auto stepped = s.stepper().step(chosen);
+              s.last_clipped = clipped(s.agent(), chosen);
+              // After the last step: the final state's observation (EpisodeStepper).
+              observation = copy_of(s.stepper().observation());
+              return stepped;
+            });
+            return py::make_tuple(to_array(observation), result.cost, result.terminated);
+          },
+          py::arg("action"),
+          "Applies `action` for one step; returns (observation, cost, terminated), the "
+          "observation after the last step being the final state's. ValueError for an action "
+          "of the wrong shape or not finite; RuntimeError before reset() or after the end.")
+      .def_property_readonly(
+          "clipped",
+          [](const Stepper& s) { return serialised(s.mutex(), [&] { return s.last_clipped; }); },
+          "Whether the last step's action was clipped: an input beyond its bounds, a gain's a "
+          "beyond [-1, 1].")
+      .def_property_readonly(
+          "sub_episode",
+          [](const Stepper& s) {
+            return serialised(s.mutex(), [&] { return s.stepper().sub_episode(); });
+          },
+          "The sub-episode under way (from 0).")
+      .def_property_readonly(
+          "steps_taken",
+          [](const Stepper& s) {
+            return serialised(s.mutex(), [&] { return s.stepper().steps_taken(); });
+          },
+          "The episode's steps so far.")
+      .def_property_readonly(
+          "total_steps", [](const Stepper& s) { return s.stepper().scenario().total_steps(); },
+          "The steps of an episode (all sub-episodes).")
+      .def_property_readonly(
+          "scenario", [](const Stepper& s) { return s.stepper().scenario().name; },
+          "The scenario's name.")
+      .def_property_readonly(
+          "noise", [](const Stepper& s) { return s.stepper().noise(); },
+          "Whether the loop's noise is on.")
       .def_property_readonly(
           "state",
           [](const Stepper& s) {
             return to_array(serialised(s.mutex(), [&] { return copy_of(s.stepper().state()); }));
-          })
-      .def_property_readonly("last_inputs",
-                             [](const Stepper& s) {
-                               return to_array(serialised(
-                                   s.mutex(), [&] { return copy_of(s.stepper().last_inputs()); }));
-                             })
-      .def_property_readonly("trajectory_columns",
-                             [](const Stepper& s) {
-                               return serialised(
-                                   s.mutex(), [&] { return s.stepper().trajectory().columns(); });
-                             })
-      .def_property_readonly("trajectory_values", [](const Stepper& s) {
-        std::size_t rows = 0;
-        std::size_t columns = 0;
-        const std::vector<double> copied = serialised(s.mutex(), [&] {
-          const Trajectory& t = s.stepper().trajectory();
-          rows = t.rows();
-          columns = t.columns().size();
-          return copy_of(t.values());
-        });
-        py::array_t<double> values(
-            {static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(columns)});
-        std::copy(copied.begin(), copied.end(), values.mutable_data());
-        return values;
-      });
+          },
+          "The plant's state now (a copy).")
+      .def_property_readonly(
+          "last_inputs",
+          [](const Stepper& s) {
+            return to_array(
+                serialised(s.mutex(), [&] { return copy_of(s.stepper().last_inputs()); }));
+          },
+          "The inputs of the last step (a copy).")
+      .def_property_readonly(
+          "trajectory_columns",
+          [](const Stepper& s) {
+            return serialised(s.mutex(), [&] { return s.stepper().trajectory().columns(); });
+          },
+          "The recorded trajectory's column names (simulate's).")
+      .def_property_readonly(
+          "trajectory_values",
+          [](const Stepper& s) {
+            std::size_t rows = 0;
+            std::size_t columns = 0;
+            const std::vector<double> copied = serialised(s.mutex(), [&] {
+              const Trajectory& t = s.stepper().trajectory();
+              rows = t.rows();
+              columns = t.columns().size();
+              return copy_of(t.values());
+            });
+            py::array_t<double> values(
+                {static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(columns)});
+            std::copy(copied.begin(), copied.end(), values.mutable_data());
+            return values;
+          },
+          "The recorded trajectory so far, (rows, columns), with record=True.");
   bind_agent_properties(stepper,
                         [](const Stepper& s) -> const AgentInterface& { return s.agent(); });
 
@@ -301,10 +364,19 @@ void bind_environment(py::module_& m) {
       .def(py::init<const SharedExperiment&, std::size_t, const std::string&, const std::string&,
                     const std::string&, bool>(),
            py::arg("experiment"), py::arg("count"), py::arg("scenario") = "",
-           py::arg("action") = "inputs", py::arg("like") = "", py::arg("noise") = true)
-      .def("reset", &VectorStepper::reset)
-      .def("step", &VectorStepper::step)
-      .def("__len__", &VectorStepper::size);
+           py::arg("action") = "inputs", py::arg("like") = "", py::arg("noise") = true,
+           "The stepper behind gainsched.VectorEnv (use that): `count` copies of one scenario. "
+           "ValueError for count 0; ConfigError as _Stepper.")
+      .def("reset", &VectorStepper::reset, py::arg("seeds"),
+           "Starts copy i's episode of simulate(seed=seeds[i]); returns the (count, n) first "
+           "observations. ValueError unless there is one seed per copy.")
+      .def("step", &VectorStepper::step, py::arg("actions"),
+           "Applies row i of the (count, m) `actions` to copy i; returns (observations, costs, "
+           "terminated). All or nothing: ValueError naming a bad row before any copy steps; "
+           "RuntimeError until reset() after a copy failed part-way through a step.")
+      .def_property_readonly("clipped", &VectorStepper::clipped_rows,
+                             "Per copy: whether the last step's action was clipped.")
+      .def("__len__", &VectorStepper::size, "The number of copies.");
   bind_agent_properties(vector,
                         [](const VectorStepper& s) -> const AgentInterface& { return s.agent(); });
 }

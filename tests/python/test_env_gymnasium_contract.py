@@ -153,7 +153,8 @@ def test_out_of_box_actions_are_clipped_and_flagged(gainsched, static_pid, cirl)
     gains.reset(seed=3)
     gains_twin.reset(seed=3)
     for _ in range(4):
-        assert gains.step(np.full(6, 3.0))[1] == gains_twin.step(np.full(6, 1.0))[1]
+        beyond, bounds = gains.step(np.full(6, 3.0)), gains_twin.step(np.full(6, 1.0))
+        assert beyond[1] == bounds[1] and beyond[4]["clipped"] and not bounds[4]["clipped"]
 
 
 def test_float32_observations_are_the_float64_ones_rounded(gainsched, cirl):
