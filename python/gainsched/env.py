@@ -170,7 +170,8 @@ class _Interface:
     def __init__(self, experiment, stepper, dtype, normalize_actions, normalize_observations):
         self.dtype = np.dtype(dtype)
         if self.dtype.kind != "f":
-            raise ValueError(f"dtype={self.dtype}: expected a floating-point type (float32, float64)")
+            raise ValueError(
+                f"dtype={self.dtype}: expected a floating-point type (float32, float64)")
         self.observation_names = list(stepper.observation_names)
         self.action_names = list(stepper.action_names)
         size = len(self.action_names)
@@ -195,7 +196,8 @@ class _Interface:
             lower, upper = _declared_ranges(experiment, self.observation_names, given)
             declared = np.isfinite(lower) & np.isfinite(upper) & (upper > lower)
             # x -> 2 (x - lower) / (upper - lower) - 1: the declared range onto [-1, 1].
-            self.observation_scale = np.where(declared, 2.0 / np.where(declared, upper - lower, 1), 1)
+            width = np.where(declared, upper - lower, 1.0)
+            self.observation_scale = np.where(declared, 2.0 / width, 1.0)
             self.observation_offset = np.where(declared, -1.0 - lower * self.observation_scale, 0)
             self.observation_low = np.where(declared, -1.0, -np.inf)
             self.observation_high = np.where(declared, 1.0, np.inf)
@@ -292,10 +294,11 @@ class Env(_EnvBase):
     led to), as a controller would see it before one more step. reset(seed=s) gives the episode
     of ``simulate(seed=s)``; reset() without a seed draws the episode's seed from np_random.
     Actions outside the Box are clipped, as every controller's: inputs to their bounds by the
-    loop, gains' a to [-1, 1]; info["clipped"] flags a step whose action the engine clipped. During the loop's warm-up
-    (loop.warmup, the first steps of each sub-episode) the loop applies the warm-up inputs
-    whatever the action; info["warmup"] flags those steps. Env pickles and deep-copies: the
-    copy replays the episode so far and continues exactly as the original would.
+    loop, gains' a to [-1, 1]; info["clipped"] flags a step whose action the engine clipped.
+    During the loop's warm-up (loop.warmup, the first steps of each sub-episode) the loop
+    applies the warm-up inputs whatever the action; info["warmup"] flags those steps. Env
+    pickles and deep-copies: the copy replays the episode so far and continues exactly as the
+    original would.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
@@ -403,7 +406,8 @@ class Env(_EnvBase):
         ``simulate``'s trajectory."""
         with self._lock:
             values = self._stepper.trajectory_values
-        return {name: values[:, i].copy() for i, name in enumerate(self._stepper.trajectory_columns)}
+        columns = self._stepper.trajectory_columns
+        return {name: values[:, i].copy() for i, name in enumerate(columns)}
 
     def render(self, mode=None, render_mode=None):
         """The episode so far drawn as an RGB image (H, W, 3) of uint8: each controlled state with
