@@ -1,11 +1,17 @@
-// One NMPC step on the paper's CSTR (issue 16): the nmpc controller (horizon 20) run through the
-// paper's 119-step test scenario, noise off, warm-started from step to step as in a real run.
-// Each benchmark iteration is one episode; the counters are the per-step solve times the
-// controller itself measured (median, 95th percentile, worst), in milliseconds. Run it alone on
-// a quiet machine, on one core:
+// One NMPC step on the paper's CSTR (issues 16 and 29): the nmpc controller (horizon 20) run
+// through the paper's 119-step test scenario, noise off, warm-started from step to step as in a
+// real run, every variant in the same run: converged (Ipopt) with the exact Hessian (the
+// default) and with Gauss-Newton, and the real-time iteration. Each benchmark iteration is one
+// episode. The counters, per step: the solve times the controller itself measured (median, 95th
+// percentile, worst, ms), the iterations, the CPU time (the episode's thread CPU time over its
+// steps, ms), and that CPU time as a number of closed-loop plant steps (BM_PlantStepPaperCstr,
+// the same loop with a constant-input controller, measured first in the same run); and the
+// episode's cost. The real-time variant adds its feedback, preparation and integration medians.
+// Run it alone, on one core:
 //   taskset -c 0 build/bin/gainsched_nmpc_step
 #include <benchmark/benchmark.h>
 
+#include <ctime>
 #include <string>
 
 #include "bench_support.hpp"
@@ -14,40 +20,95 @@
 namespace gs::bench {
 namespace {
 
+double thread_cpu_seconds() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+}
+
+std::unique_ptr<Experiment> paper_experiment(const std::string& plugin,
+                                             const std::string& settings) {
+  return Experiment::parse("name: nmpc_step\npreset: paper\ncontrollers:\n  c: {plugin: " + plugin +
+                               ", settings: " + settings + "}\n",
+                           "nmpc_step.yaml");
+}
+
+// The CPU time of one closed-loop step of the plant, ms: set by BM_PlantStepPaperCstr.
+double g_plant_step_cpu_ms = 0.0;
+
+void BM_PlantStepPaperCstr(benchmark::State& state) {
+  const auto experiment = paper_experiment("open_loop", "{inputs: {Tc: [302], Fin: [100]}}");
+  const Scenario& scenario = experiment->scenario("test");
+  ClosedLoop loop(experiment->plant(), experiment->loop(), experiment->integrator(),
+                  experiment->create_controller("c"));
+  std::size_t steps = 0;
+  const double cpu = thread_cpu_seconds();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(loop.total_cost(scenario, 0, false));
+    steps += scenario.total_steps();
+  }
+  g_plant_step_cpu_ms = 1e3 * (thread_cpu_seconds() - cpu) / static_cast<double>(steps);
+  state.counters["cpu_per_step_us"] = 1e3 * g_plant_step_cpu_ms;
+}
+BENCHMARK(BM_PlantStepPaperCstr)->Unit(benchmark::kMillisecond)->Iterations(200);
+
 void run_nmpc(benchmark::State& state, const std::string& settings) {
-  const auto experiment = Experiment::parse(
-      "name: nmpc_step\npreset: paper\ncontrollers:\n  nmpc: {plugin: nmpc, settings: " + settings +
-          "}\n",
-      "nmpc_step.yaml");
+  const auto experiment = paper_experiment("nmpc", settings);
   const Scenario& scenario = experiment->scenario("test");
   nlohmann::json statistics;
+  double cost = 0.0;
+  double cpu = 0.0;
+  std::size_t steps = 0;
   for (auto _ : state) {
     // A fresh clone each episode: its statistics cover this episode alone.
     ClosedLoop loop(experiment->plant(), experiment->loop(), experiment->integrator(),
-                    experiment->create_controller("nmpc"));
-    benchmark::DoNotOptimize(loop.total_cost(scenario, 0, false));
+                    experiment->create_controller("c"));
+    const double started = thread_cpu_seconds();
+    cost = loop.total_cost(scenario, 0, false);
+    cpu += thread_cpu_seconds() - started;
+    benchmark::DoNotOptimize(cost);
     statistics = summarize_statistics(loop.controller().statistics());
+    steps += statistics["solves"].get<std::size_t>();
   }
+  const auto median = [&](const char* key) { return statistics[key]["median"].get<double>(); };
   const auto& times = statistics["solve_time_ms"];
   state.counters["median_ms"] = times["median"].get<double>();
   state.counters["p95_ms"] = times["p95"].get<double>();
   state.counters["max_ms"] = times["max"].get<double>();
   state.counters["iterations_per_step"] =
       statistics["iterations"].get<double>() / statistics["solves"].get<double>();
+  const double cpu_per_step_ms = 1e3 * cpu / static_cast<double>(steps);
+  state.counters["cpu_per_step_ms"] = cpu_per_step_ms;
+  if (g_plant_step_cpu_ms > 0.0)
+    state.counters["plant_steps"] = cpu_per_step_ms / g_plant_step_cpu_ms;
   state.counters["failures"] = statistics["failures"].get<double>();
+  state.counters["cost"] = cost;
+  if (statistics.contains("feedback_time_ms")) {
+    state.counters["feedback_median_ms"] = median("feedback_time_ms");
+    state.counters["preparation_median_ms"] = median("preparation_time_ms");
+    state.counters["integration_median_ms"] = median("integration_time_ms");
+    state.counters["qp_iterations_per_step"] =
+        statistics["qp_iterations"].get<double>() / statistics["solves"].get<double>();
+  }
 }
 
-// The default: the exact Lagrangian Hessian (docs/mpc.md#the-hessian).
+// The default: converged, the exact Lagrangian Hessian (docs/mpc.md#the-hessian).
 void BM_NmpcStepPaperCstrN20(benchmark::State& state) {
   run_nmpc(state, "{horizon: 20}");
 }
 BENCHMARK(BM_NmpcStepPaperCstrN20)->Unit(benchmark::kMillisecond)->Iterations(3);
 
-// The objective's Hessian alone: no second-order work, where it converges.
+// Converged, the objective's Hessian alone: no second-order work, where it converges.
 void BM_NmpcStepPaperCstrN20GaussNewton(benchmark::State& state) {
   run_nmpc(state, "{horizon: 20, hessian: gauss_newton}");
 }
 BENCHMARK(BM_NmpcStepPaperCstrN20GaussNewton)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// The real-time iteration (docs/mpc.md#modes): one Gauss-Newton step per interval.
+void BM_NmpcStepPaperCstrN20RealTime(benchmark::State& state) {
+  run_nmpc(state, "{horizon: 20, mode: real_time}");
+}
+BENCHMARK(BM_NmpcStepPaperCstrN20RealTime)->Unit(benchmark::kMillisecond)->Iterations(10);
 
 }  // namespace
 }  // namespace gs::bench

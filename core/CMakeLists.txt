@@ -63,7 +63,7 @@ set(gainsched_optimal_control_sources
   src/optimal_control/variational_system.cpp src/optimal_control/shooting_transcription.cpp
   src/optimal_control/ipopt_shooting_backend.cpp src/optimal_control/shooting_solver.cpp
   src/optimal_control/prescribed_inputs.cpp src/optimal_control/optimal_bound.cpp
-  src/optimal_control/stagewise_qp.cpp)
+  src/optimal_control/stagewise_qp.cpp src/optimal_control/real_time_iteration.cpp)
 
 add_library(gainsched SHARED
   ${gainsched_sdk_sources} ${gainsched_io_sources} ${gainsched_policy_sources}

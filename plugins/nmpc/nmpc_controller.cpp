@@ -15,10 +15,16 @@
 //   max_iterations: 100       Ipopt's max_iter
 //   tolerance: 1e-8           Ipopt's tol
 //   max_solve_time: 0         Ipopt's max_cpu_time, seconds (0: none; a hit is timing-dependent)
-//   hessian: gauss_newton     or exact (differenced sensitivities) or limited_memory (L-BFGS)
+//   hessian: exact            or gauss_newton, limited_memory (L-BFGS), or auto (Gauss-Newton,
+//                             the exact Hessian for a solve where it does not converge)
 //   integrator: {...}         the model's integrator (default: the experiment's)
 //   disturbances: {name: v}   the model's disturbances (default: their nominal values)
 //   parameters: {name: v}     the model's parameters (default: the experiment's values)
+//   mode: converged           or real_time (alias rti): one Gauss-Newton SQP step per interval
+//                             by the stage-wise QP (real_time_mode.hpp), Ipopt not used
+//   initial_iterations: 10    real_time: SQP steps at most at a sub-episode's first step
+//   extra_iterations: 4       real_time: more SQP steps at most in a step whose first moved an
+//   step_threshold: 0.01      input by more than this fraction of its range (0: pure RTI)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -38,6 +44,7 @@
 #include "gainsched/plant_derivatives.hpp"
 #include "gainsched/plugin.hpp"
 #include "gainsched/scenario.hpp"
+#include "real_time_mode.hpp"
 
 namespace gs::plugins {
 namespace {
@@ -45,6 +52,8 @@ namespace {
 struct NmpcOptions {
   ShootingSettings shooting;
   bool preview = false;
+  bool real_time = false;
+  RealTimeModeSettings real_time_settings;
   std::vector<double> disturbances;
   std::vector<double> parameters;
 };
@@ -115,11 +124,62 @@ void check_model(const ConfigNode& s, const Plant& plant, const LoopSettings& lo
   s.fail(message);
 }
 
+// `mode` and what only one of the modes reads.
+void read_mode(const ConfigNode& s, NmpcOptions& o) {
+  const std::string mode = s.get_string("mode", "converged");
+  if (mode == "real_time" || mode == "rti") {
+    o.real_time = true;
+  } else if (mode != "converged") {
+    s["mode"].fail(fmt::format("expected converged, real_time or rti, got '{}'", mode));
+  }
+  if (!o.real_time) {
+    for (const std::string_view key :
+         {"initial_iterations", "extra_iterations", "step_threshold"}) {
+      if (s.has(key))
+        s[key].fail("a setting of mode: real_time (the converged mode iterates with Ipopt)");
+    }
+    return;
+  }
+  RealTimeModeSettings& rt = o.real_time_settings;
+  rt.initial_iterations = s.get_size("initial_iterations", rt.initial_iterations);
+  if (rt.initial_iterations == 0 || rt.initial_iterations > 1000) {
+    s["initial_iterations"].fail(
+        fmt::format("expected 1 to 1000 iterations, got {}", rt.initial_iterations));
+  }
+  rt.extra_iterations = s.get_size("extra_iterations", rt.extra_iterations);
+  if (rt.extra_iterations > 1000) {
+    s["extra_iterations"].fail(
+        fmt::format("expected 0 to 1000 iterations, got {}", rt.extra_iterations));
+  }
+  rt.step_threshold = s.get_double("step_threshold", rt.step_threshold);
+  if (!(rt.step_threshold > 0.0) || !std::isfinite(rt.step_threshold)) {
+    s["step_threshold"].fail(
+        fmt::format("expected a fraction of the input range > 0, got {}", rt.step_threshold));
+  }
+  for (const std::string_view key : {"hessian", "max_iterations", "max_solve_time"}) {
+    if (s.has(key)) {
+      s[key].fail(
+          "mode: real_time takes one Gauss-Newton step per interval without Ipopt; this "
+          "setting is Ipopt's (mode: converged)");
+    }
+  }
+  if (s.has("control_horizon") && o.shooting.control_horizon != o.shooting.horizon) {
+    s["control_horizon"].fail(
+        "mode: real_time needs the control horizon equal to the horizon (its stage-wise QP has a "
+        "free move per interval)");
+  }
+  if (o.shooting.state_bounds) {
+    s["state_bounds"].fail(
+        "mode: real_time bounds the inputs only (its stage-wise QP has no state bounds yet)");
+  }
+}
+
 NmpcOptions read_options(const ControllerArgs& args) {
   const ConfigNode& s = args.settings;
   s.allow_only({"horizon", "control_horizon", "preview", "terminal_weight", "state_bounds",
                 "max_iterations", "tolerance", "max_solve_time", "hessian", "integrator",
-                "disturbances", "parameters"});
+                "disturbances", "parameters", "mode", "initial_iterations", "extra_iterations",
+                "step_threshold"});
   if (args.loop_settings == nullptr || args.integrator == nullptr)
     throw ConfigError("nmpc needs the loop's settings and integrator (made outside an experiment)");
   const LoopSettings& loop = *args.loop_settings;
@@ -175,6 +235,7 @@ NmpcOptions read_options(const ControllerArgs& args) {
   override_named(s, "parameters", o.parameters,
                  [&](const std::string& name) { return plant.parameter_index(name); });
   check_model(s, plant, loop, o);
+  read_mode(s, o);
   return o;
 }
 
@@ -192,16 +253,26 @@ class NmpcController final : public Controller {
   std::unique_ptr<Controller> clone() const override {
     return std::make_unique<NmpcController>(*this);
   }
-  void reset() override { has_plan_ = false; }
+  void reset() override {
+    has_plan_ = false;
+    if (real_time_)
+      real_time_->reset();
+  }
 
   void compute(const Observation& observation, std::span<double> inputs) override {
+    if (real_time_) {
+      real_time_->compute(observation, inputs, [&](std::span<double> rows, std::size_t ahead) {
+        write_setpoints(observation, rows, ahead);
+      });
+      return;
+    }
     ShootingSolver& solver = *solver_;
     const auto x = observation.measurement();
     std::copy(x.begin(), x.end(), solver.initial_state().begin());
     const auto before = observation.previous_inputs();
     std::copy(before.begin(), before.end(), solver.previous_inputs().begin());
     solver.start_time() = observation.time();
-    write_setpoints(observation);
+    write_setpoints(observation, solver.setpoints(), 0);
     if (has_plan_) {
       solver.guess_shifted(1);
     } else {
@@ -213,6 +284,8 @@ class NmpcController final : public Controller {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
     ++status_counts_[static_cast<std::size_t>(outcome.status)];
     iterations_ += outcome.iterations;
+    if (outcome.exact_fallback)
+      ++exact_fallbacks_;
     if (outcome.status == SolveStatus::solved)
       has_plan_ = true;
     // Solved: the new plan's first move. Otherwise the guess, which is the previous plan shifted
@@ -226,7 +299,9 @@ class NmpcController final : public Controller {
   std::vector<std::string> signal_names() const override {
     return {"nmpc_status", "nmpc_iterations"};
   }
-  std::span<const double> signals() const override { return signals_; }
+  std::span<const double> signals() const override {
+    return real_time_ ? real_time_->signals() : std::span<const double>(signals_);
+  }
 
   ParameterSpace parameter_space() const override { return {}; }
   std::vector<double> parameters() const override { return {}; }
@@ -239,18 +314,30 @@ class NmpcController final : public Controller {
   // summaries merge them over rollouts and threads and show the sample's median, 95th percentile
   // and max.
   nlohmann::json statistics() const override {
+    if (real_time_)
+      return real_time_->statistics();
     std::vector<double> milliseconds(solve_seconds_.size());
     std::transform(solve_seconds_.begin(), solve_seconds_.end(), milliseconds.begin(),
                    [](double seconds) { return 1e3 * seconds; });
     const std::size_t failures = solve_seconds_.size() - status_counts_[0];
-    return {{"solves", solve_seconds_.size()},      {"failures", failures},
-            {"iteration_limit", status_counts_[1]}, {"time_limit", status_counts_[2]},
-            {"solver_failed", status_counts_[3]},   {"iterations", iterations_},
-            {"solve_time_ms", milliseconds}};
+    nlohmann::json counts = {
+        {"solves", solve_seconds_.size()},      {"failures", failures},
+        {"iteration_limit", status_counts_[1]}, {"time_limit", status_counts_[2]},
+        {"solver_failed", status_counts_[3]},   {"iterations", iterations_},
+        {"solve_time_ms", milliseconds}};
+    // Only `hessian: auto` falls back; the other settings' statistics stay as they were.
+    if (options_.shooting.hessian == HessianApproximation::automatic)
+      counts["exact_fallbacks"] = exact_fallbacks_;
+    return counts;
   }
 
  private:
   void make_solver() {
+    if (options_.real_time) {
+      real_time_ = std::make_unique<RealTimeMode>(plant_, options_.shooting, options_.disturbances,
+                                                  options_.parameters, options_.real_time_settings);
+      return;
+    }
     solver_ = std::make_unique<ShootingSolver>(plant_, options_.shooting);
     std::copy(options_.parameters.begin(), options_.parameters.end(),
               solver_->parameters().begin());
@@ -263,18 +350,18 @@ class NmpcController final : public Controller {
     solve_seconds_.reserve(4096);
   }
 
-  // Row j is the setpoint of x_{k+j+1}: r_k held, or with preview the sub-episode's own
+  // Row j is the setpoint of x_{k+ahead+j+1}: r_k held, or with preview the sub-episode's own
   // (its last value past its end).
-  void write_setpoints(const Observation& observation) {
+  void write_setpoints(const Observation& observation, std::span<double> rows,
+                       std::size_t ahead) const {
     const auto r = observation.setpoint();
-    const std::span<double> rows = solver_->setpoints();
     const SubEpisode* sub = options_.preview ? observation.sub_episode() : nullptr;
-    for (std::size_t j = 0; j < solver_->horizon(); ++j) {
+    for (std::size_t j = 0; j < options_.shooting.horizon; ++j) {
       for (std::size_t k = 0; k < r.size(); ++k) {
         if (sub == nullptr) {
           rows[j * r.size() + k] = r[k];
         } else {
-          const std::size_t step = std::min(observation.step() + j + 1, sub->steps - 1);
+          const std::size_t step = std::min(observation.step() + ahead + j + 1, sub->steps - 1);
           rows[j * r.size() + k] = sub->setpoints[k].at(step);
         }
       }
@@ -284,10 +371,12 @@ class NmpcController final : public Controller {
   const Plant& plant_;
   NmpcOptions options_;
   std::unique_ptr<ShootingSolver> solver_;
+  std::unique_ptr<RealTimeMode> real_time_;  // mode: real_time, instead of solver_
   bool has_plan_ = false;
   std::vector<double> solve_seconds_;
   std::size_t status_counts_[4] = {0, 0, 0, 0};
   std::size_t iterations_ = 0;
+  std::size_t exact_fallbacks_ = 0;
   double signals_[2] = {0.0, 0.0};
 };
 
@@ -295,4 +384,5 @@ class NmpcController final : public Controller {
 }  // namespace gs::plugins
 
 GAINSCHED_EXPORT_CONTROLLER(gs::plugins::NmpcController, "nmpc", "1.0.0",
-                            "nonlinear MPC: multiple shooting over the plant model, Ipopt")
+                            "nonlinear MPC: multiple shooting over the plant model, Ipopt or "
+                            "real-time iteration")

@@ -35,17 +35,67 @@ HessianApproximation parse_hessian_approximation(const ConfigNode& node) {
     return HessianApproximation::exact;
   if (name == "limited_memory")
     return HessianApproximation::limited_memory;
-  node.fail(fmt::format("expected gauss_newton, exact or limited_memory, got '{}'", name));
+  if (name == "auto")
+    return HessianApproximation::automatic;
+  node.fail(fmt::format("expected gauss_newton, exact, limited_memory or auto, got '{}'", name));
 }
+
+namespace {
+
+// The settings of the problem solved first: under `auto`, Gauss-Newton with a short limit.
+ShootingSettings first_attempt(ShootingSettings settings) {
+  if (settings.hessian == HessianApproximation::automatic) {
+    settings.hessian = HessianApproximation::gauss_newton;
+    settings.max_iterations = std::min(settings.max_iterations, kAutoGaussNewtonIterations);
+  }
+  return settings;
+}
+
+ShootingSettings exact_attempt(ShootingSettings settings) {
+  settings.hessian = HessianApproximation::exact;
+  return settings;
+}
+
+}  // namespace
 
 // The transcribed problem, the backend that solves it, and the plan it solves from and into.
 struct ShootingSolver::Impl {
   Impl(const Plant& model, ShootingSettings settings)
-      : problem(model, std::move(settings)),
+      : requested(std::move(settings)),
+        problem(model, first_attempt(requested)),
         backend(detail::make_ipopt_shooting_backend(problem)),
         plan(problem.variable_count(), 0.0),
         z_lower(problem.control_horizon() * problem.input_count(), 0.0),
-        z_upper(z_lower.size(), 0.0) {}
+        z_upper(z_lower.size(), 0.0) {
+    if (requested.hessian == HessianApproximation::automatic) {
+      exact_problem =
+          std::make_unique<detail::ShootingTranscription>(model, exact_attempt(requested));
+      exact_backend = detail::make_ipopt_shooting_backend(*exact_problem);
+      start.assign(plan.size(), 0.0);
+    }
+  }
+
+  // The exact problem takes the first one's data, then solves from the plan both started from.
+  SolveOutcome solve_exactly(const SolveOutcome& first) {
+    detail::ShootingTranscription& e = *exact_problem;
+    e.start_time() = problem.start_time();
+    const auto copy = [](std::span<double> from, std::span<double> to) {
+      std::copy(from.begin(), from.end(), to.begin());
+    };
+    copy(problem.initial_state(), e.initial_state());
+    copy(problem.previous_inputs(), e.previous_inputs());
+    copy(problem.setpoints(), e.setpoints());
+    copy(problem.disturbances(), e.disturbances());
+    copy(problem.parameters(), e.parameters());
+    copy(problem.input_lower(), e.input_lower());
+    copy(problem.input_upper(), e.input_upper());
+    e.forget_evaluation();
+    std::copy(start.begin(), start.end(), plan.begin());
+    SolveOutcome outcome = exact_backend->solve(plan, z_lower, z_upper, warm);
+    outcome.iterations += first.iterations;
+    outcome.exact_fallback = true;
+    return outcome;
+  }
 
   std::span<double> inputs() {
     return std::span<double>(plan).first(problem.control_horizon() * problem.input_count());
@@ -54,12 +104,18 @@ struct ShootingSolver::Impl {
     return std::span<double>(plan).subspan(problem.control_horizon() * problem.input_count());
   }
 
+  ShootingSettings requested;
   // Declared first, destroyed last: the backend refers to it.
   detail::ShootingTranscription problem;
   std::unique_ptr<detail::ShootingBackend> backend;
   std::vector<double> plan;
   std::vector<double> z_lower, z_upper;
   bool warm = false;
+  // HessianApproximation::automatic: the exact Hessian's problem and solver, and the plan the
+  // Gauss-Newton attempt started from.
+  std::unique_ptr<detail::ShootingTranscription> exact_problem;
+  std::unique_ptr<detail::ShootingBackend> exact_backend;
+  std::vector<double> start;
 };
 
 ShootingSolver::ShootingSolver(const Plant& model, ShootingSettings settings)
@@ -68,7 +124,7 @@ ShootingSolver::ShootingSolver(const Plant& model, ShootingSettings settings)
 ShootingSolver::~ShootingSolver() = default;
 
 const ShootingSettings& ShootingSolver::settings() const {
-  return impl_->problem.settings();
+  return impl_->requested;
 }
 std::size_t ShootingSolver::horizon() const {
   return impl_->problem.horizon();
@@ -141,7 +197,11 @@ SolveOutcome ShootingSolver::solve() {
   Impl& p = *impl_;
   // The caller may have changed the problem's data since the intervals were last integrated.
   p.problem.forget_evaluation();
-  return p.backend->solve(p.plan, p.z_lower, p.z_upper, p.warm);
+  if (!p.exact_backend)
+    return p.backend->solve(p.plan, p.z_lower, p.z_upper, p.warm);
+  std::copy(p.plan.begin(), p.plan.end(), p.start.begin());
+  const SolveOutcome first = p.backend->solve(p.plan, p.z_lower, p.z_upper, p.warm);
+  return first.status == SolveStatus::solved ? first : p.solve_exactly(first);
 }
 
 }  // namespace gs

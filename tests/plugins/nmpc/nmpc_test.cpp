@@ -171,14 +171,14 @@ TEST(NmpcSettings, RefusesAnUnknownHessian) {
   } catch (const ConfigError& e) {
     EXPECT_THAT(e.what(), HasSubstr("controllers.mpc.settings.hessian"));
     EXPECT_THAT(e.what(),
-                HasSubstr("expected gauss_newton, exact or limited_memory, got 'newton'"));
+                HasSubstr("expected gauss_newton, exact, limited_memory or auto, got 'newton'"));
   }
 }
 
 // The three Hessians are three ways to the same optimum: on the linear plant, the same first
 // move (the Riccati one) from each.
 TEST(NmpcHessian, EveryApproximationReachesTheRiccatiFirstMove) {
-  for (const std::string hessian : {"gauss_newton", "exact", "limited_memory"}) {
+  for (const std::string hessian : {"gauss_newton", "exact", "limited_memory", "auto"}) {
     SCOPED_TRACE(hessian);
     const auto experiment = Experiment::parse(
         experiment_text("{horizon: 5, tolerance: 1.0e-12, hessian: " + hessian + "}", 1.5),

@@ -40,9 +40,17 @@ enum class HessianApproximation {
   /// lambda^T F(x_j, u_j), by forward differences of the interval's first-order sensitivities
   /// (n + m extra integrations of the variational equations per interval).
   exact,
+  /// `auto`: Gauss-Newton first; a solve that does not converge with it within
+  /// kAutoGaussNewtonIterations iterations (or fails) is solved again from the same start with
+  /// the exact Hessian and the settings' max_iterations (docs/mpc.md#the-hessian).
+  automatic,
 };
 
-/// `gauss_newton`, `exact` or `limited_memory`; ConfigError at the node otherwise.
+/// The Gauss-Newton attempt's iteration limit under HessianApproximation::automatic: a converging
+/// Gauss-Newton solve of the paper's CSTR takes 3 or 4, a stalled one runs to any limit.
+inline constexpr std::size_t kAutoGaussNewtonIterations = 15;
+
+/// `gauss_newton`, `exact`, `limited_memory` or `auto`; ConfigError at the node otherwise.
 HessianApproximation parse_hessian_approximation(const ConfigNode& node);
 
 struct ShootingSettings {
@@ -83,6 +91,9 @@ struct SolveOutcome {
   /// evaluation failed ("the plant's derivatives were not finite at t = ..."); or the
   /// exception that ended the solve.
   std::string message;
+  /// HessianApproximation::automatic: the Gauss-Newton attempt failed and the exact Hessian
+  /// solved (or tried to); iterations counts both attempts.
+  bool exact_fallback = false;
 };
 
 /// ConfigError, with the plant's reason, when `model` has no derivatives (a plant with its own
