@@ -5,7 +5,7 @@
 // episode. The counters, per step: the solve times the controller itself measured (median, 95th
 // percentile, worst, ms), the iterations, the CPU time (the episode's thread CPU time over its
 // steps, ms), and that CPU time as a number of closed-loop plant steps (BM_PlantStepPaperCstr,
-// the same loop with a constant-input controller, measured first in the same run); and the
+// the CIRL closed-loop step of the micro-benchmarks, measured first in the same run); and the
 // episode's cost. The real-time variant adds its feedback, preparation and integration medians.
 // Run it alone, on one core:
 //   taskset -c 0 build/bin/gainsched_nmpc_step
@@ -36,21 +36,22 @@ std::unique_ptr<Experiment> paper_experiment(const std::string& plugin,
 // The CPU time of one closed-loop step of the plant, ms: set by BM_PlantStepPaperCstr.
 double g_plant_step_cpu_ms = 0.0;
 
+// The closed-loop plant step of docs/performance.md (`CIRL closed-loop step`): the paper's
+// training scenario with noise under the reference's CIRL policy, the experiment's integrator.
 void BM_PlantStepPaperCstr(benchmark::State& state) {
-  const auto experiment = paper_experiment("open_loop", "{inputs: {Tc: [302], Fin: [100]}}");
-  const Scenario& scenario = experiment->scenario("test");
-  ClosedLoop loop(experiment->plant(), experiment->loop(), experiment->integrator(),
-                  experiment->create_controller("c"));
+  const CirlSetup setup;
+  const auto loop = setup.closed_loop(setup.experiment->integrator());
+  const Scenario& scenario = setup.experiment->scenario("training");
   std::size_t steps = 0;
   const double cpu = thread_cpu_seconds();
   for (auto _ : state) {
-    benchmark::DoNotOptimize(loop.total_cost(scenario, 0, false));
+    benchmark::DoNotOptimize(loop->total_cost(scenario, 0, true));
     steps += scenario.total_steps();
   }
   g_plant_step_cpu_ms = 1e3 * (thread_cpu_seconds() - cpu) / static_cast<double>(steps);
   state.counters["cpu_per_step_us"] = 1e3 * g_plant_step_cpu_ms;
 }
-BENCHMARK(BM_PlantStepPaperCstr)->Unit(benchmark::kMillisecond)->Iterations(200);
+BENCHMARK(BM_PlantStepPaperCstr)->Unit(benchmark::kMillisecond)->Iterations(100);
 
 void run_nmpc(benchmark::State& state, const std::string& settings) {
   const auto experiment = paper_experiment("nmpc", settings);

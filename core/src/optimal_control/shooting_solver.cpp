@@ -76,7 +76,7 @@ struct ShootingSolver::Impl {
   }
 
   // The exact problem takes the first one's data, then solves from the plan both started from.
-  SolveOutcome solve_exactly(const SolveOutcome& first) {
+  SolveOutcome solve_exactly(const SolveOutcome* first) {
     detail::ShootingTranscription& e = *exact_problem;
     e.start_time() = problem.start_time();
     const auto copy = [](std::span<double> from, std::span<double> to) {
@@ -90,10 +90,16 @@ struct ShootingSolver::Impl {
     copy(problem.input_lower(), e.input_lower());
     copy(problem.input_upper(), e.input_upper());
     e.forget_evaluation();
-    std::copy(start.begin(), start.end(), plan.begin());
+    if (first != nullptr)
+      std::copy(start.begin(), start.end(), plan.begin());
     SolveOutcome outcome = exact_backend->solve(plan, z_lower, z_upper, warm);
-    outcome.iterations += first.iterations;
-    outcome.exact_fallback = true;
+    if (first != nullptr) {
+      outcome.iterations += first->iterations;
+      outcome.exact_fallback = true;
+      // Where Gauss-Newton has just failed, the next solves (from nearby plans) would mostly fail
+      // too: they go to the exact Hessian at once, and Gauss-Newton is tried again after them.
+      exact_solves_left = kAutoExactSolves;
+    }
     return outcome;
   }
 
@@ -116,6 +122,7 @@ struct ShootingSolver::Impl {
   std::unique_ptr<detail::ShootingTranscription> exact_problem;
   std::unique_ptr<detail::ShootingBackend> exact_backend;
   std::vector<double> start;
+  std::size_t exact_solves_left = 0;
 };
 
 ShootingSolver::ShootingSolver(const Plant& model, ShootingSettings settings)
@@ -172,6 +179,7 @@ std::span<const double> ShootingSolver::input_upper_multipliers() const {
 void ShootingSolver::guess_constant() {
   Impl& p = *impl_;
   p.warm = false;
+  p.exact_solves_left = 0;
   detail::ShootingTranscription& problem = p.problem;
   for (std::size_t j = 0; j < problem.control_horizon(); ++j)
     std::ranges::copy(problem.previous_inputs(), p.plan.begin() + problem.input_variable(j, 0));
@@ -199,9 +207,13 @@ SolveOutcome ShootingSolver::solve() {
   p.problem.forget_evaluation();
   if (!p.exact_backend)
     return p.backend->solve(p.plan, p.z_lower, p.z_upper, p.warm);
+  if (p.exact_solves_left > 0) {
+    --p.exact_solves_left;
+    return p.solve_exactly(nullptr);
+  }
   std::copy(p.plan.begin(), p.plan.end(), p.start.begin());
   const SolveOutcome first = p.backend->solve(p.plan, p.z_lower, p.z_upper, p.warm);
-  return first.status == SolveStatus::solved ? first : p.solve_exactly(first);
+  return first.status == SolveStatus::solved ? first : p.solve_exactly(&first);
 }
 
 }  // namespace gs

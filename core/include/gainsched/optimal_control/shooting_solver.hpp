@@ -42,13 +42,17 @@ enum class HessianApproximation {
   exact,
   /// `auto`: Gauss-Newton first; a solve that does not converge with it within
   /// kAutoGaussNewtonIterations iterations (or fails) is solved again from the same start with
-  /// the exact Hessian and the settings' max_iterations (docs/mpc.md#the-hessian).
+  /// the exact Hessian and the settings' max_iterations, and so are the kAutoExactSolves solves
+  /// after it (until guess_constant()), before Gauss-Newton is tried again
+  /// (docs/mpc.md#the-hessian).
   automatic,
 };
 
 /// The Gauss-Newton attempt's iteration limit under HessianApproximation::automatic: a converging
 /// Gauss-Newton solve of the paper's CSTR takes 3 or 4, a stalled one runs to any limit.
 inline constexpr std::size_t kAutoGaussNewtonIterations = 15;
+/// Under HessianApproximation::automatic, the solves after a fallback that use the exact Hessian.
+inline constexpr std::size_t kAutoExactSolves = 10;
 
 /// `gauss_newton`, `exact`, `limited_memory` or `auto`; ConfigError at the node otherwise.
 HessianApproximation parse_hessian_approximation(const ConfigNode& node);
@@ -92,7 +96,8 @@ struct SolveOutcome {
   /// exception that ended the solve.
   std::string message;
   /// HessianApproximation::automatic: the Gauss-Newton attempt failed and the exact Hessian
-  /// solved (or tried to); iterations counts both attempts.
+  /// solved (or tried to); iterations counts both attempts. (A solve of the kAutoExactSolves
+  /// after it, exact at once, is not a fallback.)
   bool exact_fallback = false;
 };
 
