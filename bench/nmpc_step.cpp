@@ -1,7 +1,8 @@
 // One NMPC step on the paper's CSTR (issues 16 and 29): the nmpc controller (horizon 20) run
 // through the paper's 119-step test scenario, noise off, warm-started from step to step as in a
 // real run, every variant in the same run: converged (Ipopt) with the exact Hessian (the
-// default) and with Gauss-Newton, and the real-time iteration. Each benchmark iteration is one
+// default), with Gauss-Newton and with `hessian: auto`, and the real-time iteration (with and
+// without its extra iterations). Each benchmark iteration is one
 // episode. The counters, per step: the solve times the controller itself measured (median, 95th
 // percentile, worst, ms), the iterations, the CPU time (the episode's thread CPU time over its
 // steps, ms), and that CPU time as a number of closed-loop plant steps (BM_PlantStepPaperCstr,
@@ -88,6 +89,7 @@ void run_nmpc(benchmark::State& state, const std::string& settings) {
     state.counters["feedback_median_ms"] = median("feedback_time_ms");
     state.counters["preparation_median_ms"] = median("preparation_time_ms");
     state.counters["integration_median_ms"] = median("integration_time_ms");
+    state.counters["qp_preparation_median_ms"] = median("qp_preparation_time_ms");
     state.counters["qp_iterations_per_step"] =
         statistics["qp_iterations"].get<double>() / statistics["solves"].get<double>();
   }
@@ -105,11 +107,24 @@ void BM_NmpcStepPaperCstrN20GaussNewton(benchmark::State& state) {
 }
 BENCHMARK(BM_NmpcStepPaperCstrN20GaussNewton)->Unit(benchmark::kMillisecond)->Iterations(3);
 
-// The real-time iteration (docs/mpc.md#modes): one Gauss-Newton step per interval.
+// Converged, Gauss-Newton with the exact Hessian where it does not converge.
+void BM_NmpcStepPaperCstrN20Auto(benchmark::State& state) {
+  run_nmpc(state, "{horizon: 20, hessian: auto}");
+}
+BENCHMARK(BM_NmpcStepPaperCstrN20Auto)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// The real-time iteration (docs/mpc.md#converged-or-real-time): one Gauss-Newton step per
+// interval, more where the first moved an input far.
 void BM_NmpcStepPaperCstrN20RealTime(benchmark::State& state) {
   run_nmpc(state, "{horizon: 20, mode: real_time}");
 }
 BENCHMARK(BM_NmpcStepPaperCstrN20RealTime)->Unit(benchmark::kMillisecond)->Iterations(10);
+
+// The pure real-time iteration: one Gauss-Newton step per interval whatever happens.
+void BM_NmpcStepPaperCstrN20RealTimePure(benchmark::State& state) {
+  run_nmpc(state, "{horizon: 20, mode: real_time, extra_iterations: 0}");
+}
+BENCHMARK(BM_NmpcStepPaperCstrN20RealTimePure)->Unit(benchmark::kMillisecond)->Iterations(10);
 
 }  // namespace
 }  // namespace gs::bench

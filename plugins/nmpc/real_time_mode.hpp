@@ -58,7 +58,8 @@ class RealTimeMode {
       std::copy(disturbances.begin(), disturbances.end(),
                 rti_.disturbances().begin() + static_cast<std::ptrdiff_t>(j * nd));
     }
-    for (auto* sample : {&solve_ms_, &feedback_ms_, &preparation_ms_, &integration_ms_})
+    for (auto* sample :
+         {&solve_ms_, &feedback_ms_, &preparation_ms_, &integration_ms_, &qp_preparation_ms_})
       sample->reserve(4096);
   }
 
@@ -133,6 +134,7 @@ class RealTimeMode {
         rti_.prepare();
         has_plan_ = true;
         integration_ms_.push_back(1e3 * rti_.timings().integration);
+        qp_preparation_ms_.push_back(1e3 * rti_.timings().qp_preparation);
       } catch (const std::exception&) {
         ++preparation_failures_;
         has_plan_ = false;
@@ -159,7 +161,8 @@ class RealTimeMode {
             {"solve_time_ms", solve_ms_},
             {"feedback_time_ms", feedback_ms_},
             {"preparation_time_ms", preparation_ms_},
-            {"integration_time_ms", integration_ms_}};
+            {"integration_time_ms", integration_ms_},
+            {"qp_preparation_time_ms", qp_preparation_ms_}};
   }
 
  private:
@@ -183,7 +186,7 @@ class RealTimeMode {
   int status_ = 0;
   std::size_t failures_ = 0, preparation_failures_ = 0, iterations_ = 0, qp_iterations_ = 0,
               qp_iteration_limit_ = 0, refactorisations_ = 0;
-  std::vector<double> solve_ms_, feedback_ms_, preparation_ms_, integration_ms_;
+  std::vector<double> solve_ms_, feedback_ms_, preparation_ms_, integration_ms_, qp_preparation_ms_;
   double signals_[2] = {0.0, 0.0};
 };
 
