@@ -21,7 +21,10 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// What ShootingTranscription checks, and the two things the QP does not model yet.
+// What ShootingTranscription checks, and the two things the QP does not model yet. The hook for
+// the constraints work (issue 25's ShootingSettings::constraints): until the stage-wise QP has
+// soft state bounds, declared state limits must be refused here as state_bounds is, input level
+// limits enter as the input bounds (input_lower/input_upper) and rate limits have no place yet.
 ShootingSettings checked(const Plant& model, ShootingSettings s) {
   refuse_without_derivatives(model);
   if (s.horizon == 0)
