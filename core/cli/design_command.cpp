@@ -20,6 +20,8 @@
 #include "gainsched/engine/design/tuning_rules.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/engine/experiment/identifier.hpp"
+#include "gainsched/engine/io/atomic_file.hpp"
+#include "gainsched/engine/io/output_path.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/limits.hpp"
 #include "output.hpp"
@@ -116,12 +118,24 @@ design::DesignRequest make_request(const DesignOptions& options) {
   }
   request.nonlinear_response = options.response == "nonlinear";
   if (!options.optimise.empty()) {
-    if (options.optimise_evaluations == 0) {
-      throw ConfigError("--optimise-evaluations 0: expected at least 1 evaluation at each point");
+    if (!(options.optimise_smoothness >= 0.0) || !std::isfinite(options.optimise_smoothness)) {
+      throw ConfigError(fmt::format("--optimise-smoothness {}: expected a finite weight >= 0",
+                                    options.optimise_smoothness));
     }
-    request.optimise =
-        design::LocalOptimisation{options.optimise, options.optimise_settings,
-                                  options.optimise_evaluations, options.optimise_seed};
+    request.optimise = design::LocalOptimisation{
+        options.optimise, options.optimise_settings, options.optimise_evaluations,
+        options.optimise_seed, options.optimise_smoothness};
+  }
+  for (const auto& entry : options.thresholds) {
+    const std::size_t equals = entry.find('=');
+    const auto value =
+        equals == std::string::npos ? std::nullopt : parse_number(entry.substr(equals + 1));
+    if (!value || equals == 0) {
+      throw ConfigError(fmt::format(
+          "--threshold '{}': expected KEY=VALUE, e.g. --threshold overshoot_failed=150 (keys: {})",
+          entry, fmt::join(design::verdict_threshold_names(), ", ")));
+    }
+    design::set_verdict_threshold(request.thresholds, entry.substr(0, equals), *value);
   }
   request.table_name = options.name;
   if (request.table_name.empty()) {
@@ -284,6 +298,49 @@ int analyze_operating_points(const DesignOptions& given) {
 
 namespace {
 
+// --into EXP --as NAME: NAME becomes the written experiment's name and file name, next to the
+// design's own files, and EXP must not have a controller of the table's name (the comparison
+// includes EXP's controllers and the table).
+void check_comparison(const Experiment& into, const std::string& as, const std::string& table) {
+  if (const std::string problem = identifier_problem(as); !problem.empty()) {
+    throw ConfigError(fmt::format("--as '{}': the experiment name {}", printable(as), problem));
+  }
+  if (as == "controller" || as == "experiment") {
+    throw ConfigError(fmt::format(
+        "--as {}: {}.yaml is a file of the design itself; give the comparison another name", as,
+        as));
+  }
+  for (const auto& controller : into.controllers()) {
+    if (controller.name == table) {
+      throw ConfigError(fmt::format(
+          "--into: experiment '{}' already has a controller named '{}'; give the designed table "
+          "another name (--name)",
+          into.name(), table));
+    }
+  }
+}
+
+// An experiment that includes `into` and the design's controller.yaml (the table as a fragment)
+// and, when `into` says which controllers `run` compares, adds the table to them.
+std::string comparison_experiment(const Experiment& into, const std::string& into_file,
+                                  const std::string& as, const std::string& table,
+                                  const std::string& header, const fs::path& out) {
+  const fs::path base = fs::relative(fs::absolute(into_file), fs::absolute(out));
+  std::string text = fmt::format("{}include: [{}, controller.yaml]\nname: {}\n", header,
+                                 base.generic_string(), as);
+  std::vector<std::string> compared;
+  if (const auto run = into.document().find("run"); run && run->is_map()) {
+    if (const auto controllers = run->find("controllers");
+        controllers && controllers->is_sequence()) {
+      for (std::size_t i = 0; i < controllers->size(); ++i)
+        compared.push_back(controllers->at(i).as_string());
+      compared.push_back(table);
+      text += fmt::format("run: {{controllers: [{}]}}\n", fmt::join(compared, ", "));
+    }
+  }
+  return text;
+}
+
 int design(const DesignOptions& options) {
   const auto experiment = Experiment::load(options.experiment);
   const design::DesignRequest request = make_request(options);
@@ -291,11 +348,19 @@ int design(const DesignOptions& options) {
   const fs::path out = options.out.empty() ? default_output_folder(experiment->name(),
                                                                    "design-" + request.table_name)
                                            : fs::path(options.out);
+  std::unique_ptr<Experiment> into;
+  if (!options.into.empty()) {
+    into = Experiment::load(options.into);
+    check_comparison(*into, options.as, request.table_name);
+  }
   const OutputClaim claim =
       prepare_output(out,
                      {"controller.yaml", "experiment.yaml", "operating_points.csv",
                       "local_designs.csv", "report.json"},
                      options.force);
+  const std::string comparison_file = options.as + ".yaml";
+  if (into)
+    refuse_existing_outputs(out, {comparison_file.c_str()}, options.force);
   const design::GainScheduleDesign result = [&] {
     try {
       return design::design_gain_schedule(*experiment, request);
@@ -319,6 +384,11 @@ int design(const DesignOptions& options) {
                   request.tau_c ? fmt::format(" --tau-c {}", *request.tau_c) : std::string());
   design::write_designed_table(*experiment, options.experiment, result, header, out);
   design::write_design_report(*experiment, result, out);
+  if (into) {
+    write_file_atomically(
+        path_inside(out, comparison_file),
+        comparison_experiment(*into, options.into, options.as, request.table_name, header, out));
+  }
   for (const auto& designed : result.points) {
     if (!designed.usable())
       report_problem(plant, result.setup, designed.point, designed.problem);
@@ -357,8 +427,24 @@ int design(const DesignOptions& options) {
   }
   if (noted)
     std::printf("* see the note in local_designs.csv (bounds widened, rule failures)\n");
+  for (const auto& designed : result.points) {
+    if (designed.usable() && designed.verdict != design::Verdict::passed) {
+      std::printf("%s\n", fmt::format("  {} = {:<6g} {}: {}", request.schedule_on,
+                                      designed.point.targets[result.setup.scheduled],
+                                      design::to_string(designed.verdict),
+                                      fmt::join(designed.reasons, "; "))
+                              .c_str());
+    }
+  }
+  const auto& v = result.verdicts;
+  std::printf("%s\n", fmt::format("verdicts: {} passed, {} warning, {} failed{}", v[0], v[1], v[2],
+                                  options.strict && v[2] > 0 ? " (--strict: exit 1)" : "")
+                          .c_str());
+  if (into)
+    std::printf("comparison in %s\n", path_inside(out, comparison_file).string().c_str());
   std::printf("results in %s\n", out.string().c_str());
-  return 0;
+  // Like a failed check of `evaluate --check`: the design ran, and a breakpoint failed its own.
+  return options.strict && v[2] > 0 ? 1 : 0;
 }
 
 }  // namespace
@@ -404,13 +490,26 @@ void register_design(CommandRegistry& commands) {
                      "The optimizer's settings, YAML (default {})");
   command
       .add_option("--optimise-evaluations", options->optimise_evaluations,
-                  "Evaluations at each point (default 200)")
+                  "Evaluations at each point (default 100 per gain searched)")
       ->check(whole_number(1, limits::training_evaluations,
                            "a number of evaluations (limits::training_evaluations)"));
   command
       .add_option("--optimise-seed", options->optimise_seed,
                   "Seed of the local optimisation (default 0)")
       ->check(whole_number(0, kAnySeed, "a seed"));
+  command.add_option("--optimise-smoothness", options->optimise_smoothness,
+                     "Weight of the penalty on gain jumps between neighbouring breakpoints "
+                     "(default 0: none)");
+  command.add_option("--threshold", options->thresholds,
+                     "A verdict threshold, KEY=VALUE (repeatable; keys in "
+                     "docs/gain-scheduling.md#verdicts)");
+  command.add_flag("--strict", options->strict, "Exit 1 when a breakpoint's verdict is failed");
+  auto* into = command.add_option("--into", options->into,
+                                  "Also write an experiment that includes this one and the table, "
+                                  "for `run` to compare (needs --as)");
+  auto* as = command.add_option("--as", options->as, "Name of the experiment --into writes");
+  into->needs(as);
+  as->needs(into);
   command.add_option("--name", options->name,
                      "Name of the written controller (default designed_<rule>)");
   command.add_option("--out", options->out, "Output folder")->check(folder());

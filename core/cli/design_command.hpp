@@ -2,7 +2,8 @@
 // The design request of the command line, shared by `gainsched design EXPERIMENT --controller
 // NAME --schedule-on VAR --grid LO:HI:N [--at VAR=VALUE] [--rule R] [--tau-c T]
 // [--response linear|nonlinear] [--optimise OPTIMIZER [--optimise-settings YAML]
-// [--optimise-evaluations N] [--optimise-seed S]] [--name TABLE] [--out DIR] [--force]`
+// [--optimise-evaluations N] [--optimise-seed S] [--optimise-smoothness W]] [--threshold K=V]
+// [--strict] [--into EXP --as NAME] [--name TABLE] [--out DIR] [--force]`
 // (a gain_table controller designed from the model:
 // gainsched/engine/design/gain_schedule_design.hpp, its files: design_report.hpp) and
 // `gainsched analyze operating-points EXPERIMENT` with the same request options: the operating
@@ -28,11 +29,16 @@ struct DesignOptions {
   std::string response = "linear";
   std::string optimise;  // empty: the rule's gains; else an optimizer plugin ("optimise locally")
   std::string optimise_settings = "{}";
-  std::size_t optimise_evaluations = 200;
+  std::size_t optimise_evaluations = 0;  // 0: design::kEvaluationsPerGain per gain
   std::uint64_t optimise_seed = 0;
-  std::string name;  // empty: designed_<rule>, dashes as underscores
-  std::string out;   // empty: results/<experiment>/design-<name> (operating-points:
-                     // analyze-operating-points)
+  double optimise_smoothness = 0.0;
+  std::vector<std::string> thresholds;  // "KEY=VALUE" (design::verdict_threshold_names())
+  bool strict = false;                  // exit 1 when a breakpoint's verdict is failed
+  std::string into;                     // an experiment to compare the table in (--into)
+  std::string as;                       // the name of the experiment --into writes
+  std::string name;                     // empty: designed_<rule>, dashes as underscores
+  std::string out;  // empty: results/<experiment>/design-<name> (operating-points:
+                    // analyze-operating-points)
   bool force = false;
 };
 

@@ -36,6 +36,37 @@ nlohmann::json gains_json(const PidGains& g) {
   return {{"kp", g.kp}, {"tau_i", g.tau_i}, {"tau_d", g.tau_d}};
 }
 
+nlohmann::json verdicts_json(const GainScheduleDesign& result) {
+  const VerdictThresholds& t = result.request.thresholds;
+  const double values[] = {t.overshoot_warning,    t.overshoot_failed,  t.final_error_warning,
+                           t.final_error_failed,   t.fit_error_warning, t.fit_error_failed,
+                           t.gain_fraction_warning};
+  nlohmann::json thresholds = nlohmann::json::object();
+  for (std::size_t i = 0; i < verdict_threshold_names().size(); ++i)
+    thresholds[verdict_threshold_names()[i]] = values[i];
+  return {{"passed", result.verdicts[0]},
+          {"warning", result.verdicts[1]},
+          {"failed", result.verdicts[2]},
+          {"thresholds", thresholds}};
+}
+
+// The verdicts as comment lines: the table's YAML has no place for them, and whoever pastes or
+// includes it should see them.
+std::string verdict_comments(const GainScheduleDesign& result) {
+  std::string s = fmt::format("# verdicts: {} passed, {} warning, {} failed\n", result.verdicts[0],
+                              result.verdicts[1], result.verdicts[2]);
+  for (const auto& designed : result.points) {
+    if (!designed.usable())
+      continue;
+    s += fmt::format("#   {} = {:g}: {}", result.request.schedule_on,
+                     designed.point.targets[result.setup.scheduled], to_string(designed.verdict));
+    for (std::size_t i = 0; i < designed.reasons.size(); ++i)
+      s += fmt::format("{}{}", i == 0 ? ": " : "; ", designed.reasons[i]);
+    s += "\n";
+  }
+  return s;
+}
+
 nlohmann::json report(const Experiment& experiment, const GainScheduleDesign& result) {
   const Plant& plant = experiment.plant();
   nlohmann::json points = nlohmann::json::array();
@@ -74,13 +105,19 @@ nlohmann::json report(const Experiment& experiment, const GainScheduleDesign& re
                            {"step", loop.check.step},
                            {"overshoot_percent", loop.check.overshoot_percent},
                            {"settling_time", loop.check.settling_time},
-                           {"final_error", loop.check.final_error}}}});
+                           {"final_error", loop.check.final_error},
+                           {"steps", loop.check.steps}}}});
       }
       p["loops"] = loops;
       p["rule"] = designed.rule;
       if (result.request.optimise) {
         p["rule_cost"] = designed.rule_cost;
         p["optimised_cost"] = designed.optimised_cost;
+        p["optimise_seed"] = designed.optimise_seed;
+      }
+      if (designed.usable()) {
+        p["verdict"] = to_string(designed.verdict);
+        p["verdict_reasons"] = designed.reasons;
       }
     }
     points.push_back(p);
@@ -113,6 +150,7 @@ nlohmann::json report(const Experiment& experiment, const GainScheduleDesign& re
           {"controlled", controlled},
           {"manipulated", manipulated},
           {"breakpoints", result.breakpoints},
+          {"verdicts", verdicts_json(result)},
           {"points", points}};
 }
 
@@ -251,7 +289,8 @@ void write_designed_table(const Experiment& experiment, const fs::path& experime
       indented += fmt::format("  {}\n", result.table_yaml.substr(begin, end - begin));
     begin = end + 1;
   }
-  write_file_atomically(path_inside(out, "controller.yaml"), header + "controllers:\n" + indented);
+  write_file_atomically(path_inside(out, "controller.yaml"),
+                        header + verdict_comments(result) + "controllers:\n" + indented);
   const fs::path base = fs::relative(fs::absolute(experiment_file), fs::absolute(out));
   const std::string& table = result.request.table_name;
   write_file_atomically(

@@ -17,6 +17,7 @@
 #include "gainsched/error.hpp"
 #include "gainsched/optimizer.hpp"
 #include "gainsched/plugin_loader.hpp"
+#include "gainsched/random.hpp"
 #include "training/checked_optimizer.hpp"
 
 namespace gs::design {
@@ -132,7 +133,7 @@ struct PointCheck {
 };
 
 PointCheck point_check(const Experiment& experiment, const GainScheduleDesign& design,
-                       const DesignedPoint& designed, double step) {
+                       const DesignedPoint& designed, double step, std::size_t window) {
   const OperatingPointSetup& setup = design.setup;
   PointCheck check{experiment.loop(), {}};
   check.loop.warmup_steps = 0;
@@ -140,7 +141,7 @@ PointCheck point_check(const Experiment& experiment, const GainScheduleDesign& d
   check.loop.check_state_ranges = true;
   check.scenario.name = "design check";
   SubEpisode sub;
-  sub.steps = kCheckLeadSteps + design.request.check_steps;
+  sub.steps = kCheckLeadSteps + window;
   sub.initial_state = designed.point.state;
   const double value = designed.point.targets[setup.scheduled];
   const auto& controlled = experiment.control_loop().controlled_states;
@@ -188,11 +189,12 @@ PluginPtr<Controller> point_table(const Experiment& experiment, const GainSchedu
 }
 
 LoopCheck check_point(const Experiment& experiment, const GainScheduleDesign& design,
-                      const DesignedPoint& designed, double step) {
+                      const DesignedPoint& designed, double step, std::size_t window) {
   LoopCheck check;
   check.step = step;
+  check.steps = window;
   try {
-    const PointCheck setup = point_check(experiment, design, designed, step);
+    const PointCheck setup = point_check(experiment, design, designed, step, window);
     const Plant& plant = experiment.plant();
     ClosedLoop closed(plant, setup.loop, experiment.integrator(),
                       point_table(experiment, design, designed, written_gains(designed)));
@@ -219,12 +221,30 @@ LoopCheck check_point(const Experiment& experiment, const GainScheduleDesign& de
 // The cost of an integration that fails: far above any loop's, and finite for the optimizer.
 constexpr double kFailedCheckCost = 1e6;
 
+// The optimizer's settings: the request's, or, when it gives none, a population scaled with the
+// number of gains for the plugins that have one (DE's popsize already counts per parameter).
+std::string optimiser_settings(const LocalOptimisation& settings, std::size_t gains) {
+  const bool given = settings.settings.find_first_not_of(" {}\t\n") != std::string::npos;
+  if (given)
+    return settings.settings;
+  if (settings.optimizer == "de")
+    return fmt::format("{{popsize: {}}}", kPopulationPerGain);
+  if (settings.optimizer == "pso") {
+    const std::size_t members = kPopulationPerGain * gains;
+    return fmt::format("{{random_candidates: {}, particles: {}}}", members, members);
+  }
+  return settings.settings;
+}
+
 // "Optimise locally": the point's gains tuned on its check by the request's optimizer, from the
-// rule's gains; the optimised gains replace the written ones when they cost less.
+// rule's gains, with its own seed; the optimised gains replace the written ones when their check
+// costs less. `previous` (the neighbouring breakpoint's final gains, empty for the first) is what
+// the smoothness term pulls towards.
 void optimise_point(const Experiment& experiment, const GainScheduleDesign& design,
-                    DesignedPoint& designed, double step) {
+                    DesignedPoint& designed, double step, std::size_t window, std::size_t index,
+                    const std::vector<PidGains>& previous) {
   const LocalOptimisation& settings = *design.request.optimise;
-  const PointCheck check = point_check(experiment, design, designed, step);
+  const PointCheck check = point_check(experiment, design, designed, step, window);
   const std::size_t loops = designed.loops.size();
   ParameterSpace space;
   for (std::size_t l = 0; l < loops; ++l) {
@@ -257,26 +277,57 @@ void optimise_point(const Experiment& experiment, const GainScheduleDesign& desi
     }
   };
   designed.rule_cost = cost(start);
+  // Squared relative jumps from the previous breakpoint's gains (relative to the previous gain,
+  // at least 1 % of its bound's width), in units of the rule's cost at this point: weight 1
+  // makes doubling one gain cost as much as the rule's check.
+  const auto roughness = [&](const Candidate& candidate) {
+    double sum = 0.0;
+    for (std::size_t l = 0; l < previous.size() && l < loops; ++l) {
+      const double before[3] = {previous[l].kp, previous[l].tau_i, previous[l].tau_d};
+      for (std::size_t g = 0; g < 3; ++g) {
+        const double scale =
+            std::max(std::abs(before[g]), 0.01 * (design.bounds[l][g][1] - design.bounds[l][g][0]));
+        if (scale > 0.0) {
+          const double jump = (candidate[3 * l + g] - before[g]) / scale;
+          sum += jump * jump;
+        }
+      }
+    }
+    return sum;
+  };
+  const auto search_cost = [&](const Candidate& candidate) {
+    const double c = cost(candidate);
+    return settings.smoothness > 0.0
+               ? c + settings.smoothness * designed.rule_cost * roughness(candidate)
+               : c;
+  };
+  const std::size_t evaluations =
+      settings.evaluations > 0 ? settings.evaluations : kEvaluationsPerGain * space.names.size();
+  designed.optimise_seed = derive_seed(settings.seed, {static_cast<std::uint64_t>(index)});
   PluginPtr<Optimizer> plugin;
   try {
     plugin = experiment.loader().create_optimizer(
         settings.optimizer,
-        OptimizerArgs{ConfigNode::parse(settings.settings, "--optimise-settings")});
+        OptimizerArgs{ConfigNode::parse(optimiser_settings(settings, space.names.size()),
+                                        "--optimise-settings")});
   } catch (const PluginFailure&) {
     throw;
   } catch (const PluginError& e) {
     throw ConfigError(fmt::format("--optimise {}: {}", settings.optimizer, e.what()));
   }
-  detail::CheckedOptimizer optimizer(std::move(plugin), space, settings.evaluations, false, {start});
-  optimizer.start(settings.seed);
+  detail::CheckedOptimizer optimizer(std::move(plugin), space, evaluations, false, {start});
+  optimizer.start(designed.optimise_seed);
   while (!optimizer.finished()) {
     const std::vector<Candidate> batch = optimizer.ask();
     std::vector<double> costs;
     for (const auto& candidate : batch)
-      costs.push_back(cost(candidate));
+      costs.push_back(search_cost(candidate));
     optimizer.tell(batch, costs);
   }
-  designed.optimised_cost = optimizer.best_cost();
+  // With the smoothness term the best candidate is judged again on the check alone: the table
+  // never gets gains whose check costs more than the rule's.
+  designed.optimised_cost =
+      settings.smoothness > 0.0 ? cost(optimizer.best_candidate()) : optimizer.best_cost();
   designed.rule =
       fmt::format("{}, optimised by {}", to_string(design.request.rule), optimizer.name());
   if (designed.optimised_cost < designed.rule_cost) {
@@ -288,7 +339,122 @@ void optimise_point(const Experiment& experiment, const GainScheduleDesign& desi
   }
 }
 
+// The scheduled loop's local gain (the integrating rate when it integrates).
+double scheduled_gain(const GainScheduleDesign& design, const DesignedPoint& designed) {
+  return designed.loops[design.setup.scheduled].model.gain;
+}
+
+std::string threshold_text(double value) {
+  return fmt::format("{:g}", value);
+}
+
+// Each usable point's verdict: the worst of its check's, its loops' fits' and its local gain's.
+void judge_points(GainScheduleDesign& design) {
+  const VerdictThresholds& t = design.request.thresholds;
+  const std::string& on = design.request.schedule_on;
+  double largest_gain = 0.0;
+  for (const auto& designed : design.points) {
+    if (designed.usable())
+      largest_gain = std::max(largest_gain, std::abs(scheduled_gain(design, designed)));
+  }
+  const DesignedPoint* before = nullptr;
+  for (std::size_t p = 0; p < design.points.size(); ++p) {
+    DesignedPoint& designed = design.points[p];
+    if (!designed.usable())
+      continue;
+    const auto flag = [&designed](Verdict verdict, std::string reason) {
+      designed.verdict = std::max(designed.verdict, verdict);
+      designed.reasons.push_back(std::move(reason));
+    };
+    const auto judge = [&](double value, double warning, double failed, const std::string& what,
+                           const std::string& unit) {
+      if (value > failed)
+        flag(Verdict::failed,
+             fmt::format("{} {:.3g}{} > {}{}", what, value, unit, threshold_text(failed), unit));
+      else if (value > warning)
+        flag(Verdict::warning,
+             fmt::format("{} {:.3g}{} > {}{}", what, value, unit, threshold_text(warning), unit));
+    };
+    for (const auto& loop : designed.loops) {
+      judge(loop.model.fit_error, t.fit_error_warning, t.fit_error_failed,
+            fmt::format("loop {} <- {}: model fit error", loop.measured, loop.input), "");
+    }
+    const LoopDesign& scheduled = designed.loops[design.setup.scheduled];
+    const LoopCheck& check = scheduled.check;
+    if (!check.ran) {
+      flag(Verdict::failed, fmt::format("the check did not run: {}", check.problem));
+    } else {
+      judge(check.overshoot_percent, t.overshoot_warning, t.overshoot_failed, "check overshoot",
+            " %");
+      judge(std::abs(check.final_error), t.final_error_warning, t.final_error_failed,
+            "check |final error|", "");
+      if (std::isnan(check.settling_time) && std::abs(check.final_error) <= t.final_error_warning)
+        flag(Verdict::warning,
+             fmt::format("the check does not settle (2 % band) in its {} steps", check.steps));
+    }
+    const double gain = scheduled_gain(design, designed);
+    if (largest_gain > 0.0 && std::abs(gain) < t.gain_fraction_warning * largest_gain) {
+      flag(Verdict::warning,
+           fmt::format("local gain d{}/d{} = {:.4g} is {:.2g} % of the grid's largest: near a "
+                       "fold, where it changes sign",
+                       on, scheduled.input, gain, 100.0 * std::abs(gain) / largest_gain));
+    }
+    if (before != nullptr && scheduled_gain(design, *before) * gain < 0.0) {
+      flag(Verdict::warning,
+           fmt::format("local gain d{}/d{} changes sign from {} = {:g}: a fold lies between", on,
+                       scheduled.input, on, before->point.targets[design.setup.scheduled]));
+    }
+    ++design.verdicts[static_cast<std::size_t>(designed.verdict)];
+    before = &designed;
+  }
+}
+
 }  // namespace
+
+const char* to_string(Verdict verdict) {
+  switch (verdict) {
+    case Verdict::passed:
+      return "passed";
+    case Verdict::warning:
+      return "warning";
+    case Verdict::failed:
+      return "failed";
+  }
+  return "failed";
+}
+
+const std::vector<std::string>& verdict_threshold_names() {
+  static const std::vector<std::string> names = {
+      "overshoot_warning", "overshoot_failed", "final_error_warning",  "final_error_failed",
+      "fit_error_warning", "fit_error_failed", "gain_fraction_warning"};
+  return names;
+}
+
+void set_verdict_threshold(VerdictThresholds& thresholds, const std::string& name, double value) {
+  double* const fields[] = {&thresholds.overshoot_warning,    &thresholds.overshoot_failed,
+                            &thresholds.final_error_warning,  &thresholds.final_error_failed,
+                            &thresholds.fit_error_warning,    &thresholds.fit_error_failed,
+                            &thresholds.gain_fraction_warning};
+  const auto& names = verdict_threshold_names();
+  const auto it = std::find(names.begin(), names.end(), name);
+  if (it == names.end()) {
+    throw ConfigError(fmt::format("--threshold {}={:g}: unknown threshold '{}'; expected one of {}",
+                                  name, value, name, fmt::join(names, ", ")));
+  }
+  if (!(value >= 0.0) || !std::isfinite(value)) {
+    throw ConfigError(
+        fmt::format("--threshold {}={:g}: expected a finite value >= 0", name, value));
+  }
+  *fields[it - names.begin()] = value;
+}
+
+std::size_t check_window_steps(double time_constant, double dead_time, double dt) {
+  const double steps = std::ceil(kCheckWindowTimeConstants * (time_constant + dead_time) / dt);
+  if (!(steps > static_cast<double>(kMinCheckSteps)))  // NaN too
+    return kMinCheckSteps;
+  return steps >= static_cast<double>(kMaxCheckSteps) ? kMaxCheckSteps
+                                                      : static_cast<std::size_t>(steps);
+}
 
 OperatingPointSetup operating_point_setup(const Experiment& experiment,
                                           const DesignRequest& request) {
@@ -477,6 +643,7 @@ GainScheduleDesign design_gain_schedule(const Experiment& experiment,
   }
   // Each check steps the setpoint halfway (check_step) towards the next grid point, the last one
   // towards the previous point.
+  std::vector<PidGains> previous;  // the last breakpoint's final gains (the smoothness term's)
   for (std::size_t p = 0; p < design.points.size(); ++p) {
     DesignedPoint& designed = design.points[p];
     if (!designed.usable())
@@ -487,16 +654,28 @@ GainScheduleDesign design_gain_schedule(const Experiment& experiment,
       spacing = std::max(1.0, std::abs(grid[0])) * 0.1;
     else
       spacing = p + 1 < grid.size() ? grid[p + 1] - grid[p] : grid[p - 1] - grid[p];
-    if (request.optimise)
-      optimise_point(experiment, design, designed, request.check_step * spacing);
+    const LoopDesign& scheduled = designed.loops[setup.scheduled];
+    const std::size_t window =
+        request.check_steps > 0
+            ? request.check_steps
+            : check_window_steps(scheduled.model.kind == ResponseKind::self_regulating
+                                     ? scheduled.model.time_constant
+                                     : 0.0,
+                                 scheduled.dead_time, dt);
+    if (request.optimise) {
+      optimise_point(experiment, design, designed, request.check_step * spacing, window, p,
+                     previous);
+    }
     designed.loops[setup.scheduled].check =
-        check_point(experiment, design, designed, request.check_step * spacing);
+        check_point(experiment, design, designed, request.check_step * spacing, window);
+    previous = written_gains(designed);
     for (std::size_t l = 0; l < loops; ++l) {
       columns[l][0].push_back(designed.loops[l].written.kp);
       columns[l][1].push_back(designed.loops[l].written.tau_i);
       columns[l][2].push_back(designed.loops[l].written.tau_d);
     }
   }
+  judge_points(design);
   const std::string table =
       table_settings(setup, request.schedule_on, design.breakpoints, columns, design.bounds,
                      table_derivative_sign(setup, request.rule), "    ");

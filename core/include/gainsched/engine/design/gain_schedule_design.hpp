@@ -40,11 +40,53 @@ namespace gs::design {
 /// without noise, costed by the loop's own cost), starting from the rule's gains, within the
 /// table's bounds.
 struct LocalOptimisation {
-  std::string optimizer;          ///< plugin name or path
-  std::string settings = "{}";    ///< its settings, YAML
-  std::size_t evaluations = 200;  ///< the budget at each point
+  std::string optimizer;        ///< plugin name or path
+  std::string settings = "{}";  ///< its settings, YAML
+  /// The budget at each point; 0: evaluations_per_gain per gain searched.
+  std::size_t evaluations = 0;
+  /// The design seed: point p searches with derive_seed(seed, {p}), so that no two points draw
+  /// the same samples.
   std::uint64_t seed = 0;
+  /// Weight w of the smoothness term added to each candidate's check cost: w times the rule's
+  /// check cost at the point times the sum over the gains of ((g - g_prev) / s)^2, g_prev the
+  /// previous breakpoint's final gain and s = max(|g_prev|, 1 % of the gain's bound width).
+  /// 0: none.
+  double smoothness = 0.0;
 };
+
+/// Per gain searched, the default budget of each point's search, and DE's and PSO's default
+/// population per gain when their settings give none.
+inline constexpr std::size_t kEvaluationsPerGain = 100;
+inline constexpr std::size_t kPopulationPerGain = 5;
+
+enum class Verdict { passed, warning, failed };
+const char* to_string(Verdict verdict);
+
+/// What makes a breakpoint's verdict a warning or a failure (docs/gain-scheduling.md#verdicts).
+struct VerdictThresholds {
+  double overshoot_warning = 25.0;  ///< percent of the check's step
+  double overshoot_failed = 100.0;
+  double final_error_warning = 0.02;  ///< |final error| / step (the 2 % settling band)
+  double final_error_failed = 0.1;
+  double fit_error_warning = 0.1;  ///< the model fit's max |y - model| / max |y|
+  double fit_error_failed = 0.5;
+  /// The scheduled loop's |K| (or integrating rate) below this fraction of the largest on the
+  /// grid: near a fold, where the gain changes sign.
+  double gain_fraction_warning = 0.25;
+};
+
+/// The keys of --threshold KEY=VALUE, in VerdictThresholds' order.
+const std::vector<std::string>& verdict_threshold_names();
+/// Sets the threshold `name` (ConfigError naming the valid keys for another).
+void set_verdict_threshold(VerdictThresholds& thresholds, const std::string& name, double value);
+
+/// The check window: 10 (tau + theta) / dt control steps after the setpoint step, tau and theta
+/// the scheduled loop's fitted time constant (0 when integrating) and the rule's dead time,
+/// bounded to [kMinCheckSteps, kMaxCheckSteps].
+inline constexpr double kCheckWindowTimeConstants = 10.0;
+inline constexpr std::size_t kMinCheckSteps = 20;
+inline constexpr std::size_t kMaxCheckSteps = 2000;
+std::size_t check_window_steps(double time_constant, double dead_time, double dt);
 
 struct DesignRequest {
   std::string controller;    ///< the experiment's controller giving the pairing and conventions
@@ -58,8 +100,10 @@ struct DesignRequest {
   /// Setpoint step of each closed-loop check, as a fraction of the grid spacing (of the grid's
   /// span for a one-point grid, of max(1, |value|) then).
   double check_step = 0.5;
-  std::size_t check_steps = 80;  ///< control steps of each check after the setpoint step
+  /// Control steps of each check after the setpoint step; 0: check_window_steps().
+  std::size_t check_steps = 0;
   std::optional<LocalOptimisation> optimise;
+  VerdictThresholds thresholds;
 };
 
 /// Everything the operating-point search needs, resolved against the experiment.
@@ -89,6 +133,7 @@ struct LoopCheck {
   double overshoot_percent = 0.0;
   double settling_time = 0.0;  ///< NaN when it does not settle
   double final_error = 0.0;    ///< relative to the step
+  std::size_t steps = 0;       ///< the window: control steps after the setpoint step
 };
 
 struct LoopDesign {
@@ -121,6 +166,11 @@ struct DesignedPoint {
   /// With `optimise`: the check's cost with the rule's gains and with the optimised ones.
   double rule_cost = std::numeric_limits<double>::quiet_NaN();
   double optimised_cost = std::numeric_limits<double>::quiet_NaN();
+  std::uint64_t optimise_seed = 0;  ///< the point's search seed (with `optimise`)
+  /// From the check, the fit errors and the local gain (judge_points); a point that is not
+  /// usable has none.
+  Verdict verdict = Verdict::passed;
+  std::vector<std::string> reasons;  ///< why it is not passed, one phrase each
 };
 
 struct GainScheduleDesign {
@@ -133,6 +183,8 @@ struct GainScheduleDesign {
   std::vector<std::array<std::array<double, 2>, 3>> bounds;
   std::string
       table_yaml;  ///< `<table_name>: {plugin: gain_table, settings: ...}`, two-space indented
+  /// The usable points' verdicts counted: passed, warning, failed.
+  std::array<std::size_t, 3> verdicts{};
 };
 
 /// Thrown by design_gain_schedule when no grid point gives a usable local design: the message
