@@ -11,4 +11,7 @@ run:
   test_scenarios: [test, test_high_op]
   seeds: 10
   reps: 10
-  optimal_bound: false  # the high operating point has none (docs/results.md)
+  # The lowest cost any controller can reach on each test scenario (docs/mpc.md): it converges on
+  # both, test_high_op included (`gainsched analyze optimal examples/cstr_paper/cloned_cirl.yaml
+  # --scenario test_high_op`: 1.735735117, 2 s).
+  optimal_bound: true
