@@ -449,7 +449,9 @@ void set_verdict_threshold(VerdictThresholds& thresholds, const std::string& nam
 }
 
 std::size_t check_window_steps(double time_constant, double dead_time, double dt) {
-  const double steps = std::ceil(kCheckWindowTimeConstants * (time_constant + dead_time) / dt);
+  // Less a rounding's worth, so that 10 x 0.85 / 0.1 is 85 steps, not 86.
+  const double steps =
+      std::ceil(kCheckWindowTimeConstants * (time_constant + dead_time) / dt * (1.0 - 1e-12));
   if (!(steps > static_cast<double>(kMinCheckSteps)))  // NaN too
     return kMinCheckSteps;
   return steps >= static_cast<double>(kMaxCheckSteps) ? kMaxCheckSteps

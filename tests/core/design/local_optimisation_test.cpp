@@ -49,5 +49,59 @@ TEST(LocalOptimisation, BeatsSimcOnItsOwnCheckAndDependsOnTheSeedAlone) {
   EXPECT_EQ(again.points[0].loops[0].written.tau_d, point.loops[0].written.tau_d);
 }
 
+// The paper's CSTR over three breakpoints with --optimise de's defaults (DE's population and the
+// budget scaled with the six gains, each point its own seed).
+GainScheduleDesign cstr_design(double smoothness) {
+  const auto experiment =
+      Experiment::load(GAINSCHED_SOURCE_DIR "/examples/cstr_paper/setpoint_tracking.yaml");
+  DesignRequest request = make_request("static_pid", "Cb", {0.25, 0.55, 0.85});
+  request.at["V"] = 100.0;
+  request.optimise = LocalOptimisation{"de", "{}", 0, 3, smoothness};
+  return design_gain_schedule(*experiment, request);
+}
+
+// Without the smoothness term, computed once for the two tests below.
+const GainScheduleDesign& unsmoothed_cstr_design() {
+  static const GainScheduleDesign design = cstr_design(0.0);
+  return design;
+}
+
+TEST(LocalOptimisation, DefaultsSearchEachPointApartAndNeverLoseToTheRule) {
+  const GainScheduleDesign& design = unsmoothed_cstr_design();
+  ASSERT_EQ(design.points.size(), 3u);
+  for (std::size_t p = 0; p < 3; ++p) {
+    const DesignedPoint& point = design.points[p];
+    ASSERT_TRUE(std::isfinite(point.rule_cost)) << p;
+    EXPECT_LE(point.optimised_cost, point.rule_cost) << p;
+    for (std::size_t q = 0; q < p; ++q) {
+      EXPECT_NE(point.optimise_seed, design.points[q].optimise_seed);
+      // The local models differ, and so do the gains found.
+      ASSERT_NE(point.loops[0].model.gain, design.points[q].loops[0].model.gain);
+      EXPECT_NE(point.loops[0].written.kp, design.points[q].loops[0].written.kp) << p << q;
+      EXPECT_NE(point.loops[0].written.tau_i, design.points[q].loops[0].written.tau_i) << p << q;
+    }
+  }
+  // Near the fold the rule's check runs away; the search's does not.
+  EXPECT_GT(design.points[2].rule_cost, 10.0);
+  EXPECT_LT(design.points[2].optimised_cost, 0.01 * design.points[2].rule_cost);
+}
+
+TEST(LocalOptimisation, TheSmoothnessTermShrinksTheJumpsBetweenBreakpoints) {
+  const auto jumps = [](const GainScheduleDesign& design) {
+    double sum = 0.0;
+    for (std::size_t p = 1; p < design.points.size(); ++p) {
+      const double before = design.points[p - 1].loops[0].written.kp;
+      const double jump = (design.points[p].loops[0].written.kp - before) / before;
+      sum += jump * jump;
+    }
+    return sum;
+  };
+  const GainScheduleDesign& rough = unsmoothed_cstr_design();
+  const GainScheduleDesign smooth = cstr_design(1.0);
+  EXPECT_LT(jumps(smooth), 0.5 * jumps(rough)) << jumps(smooth) << " " << jumps(rough);
+  for (const auto& point : smooth.points)
+    EXPECT_LE(point.optimised_cost, point.rule_cost);
+}
+
 }  // namespace
 }  // namespace gs::design
