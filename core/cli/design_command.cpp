@@ -377,11 +377,15 @@ int design(const DesignOptions& options) {
   }();
   const Plant& plant = experiment->plant();
 
-  const std::string header =
-      fmt::format("# gainsched design {} --controller {} --schedule-on {} --grid {} --rule {}{}\n",
-                  options.experiment, options.controller, options.schedule_on, options.grid,
-                  design::to_string(request.rule),
-                  request.tau_c ? fmt::format(" --tau-c {}", *request.tau_c) : std::string());
+  std::string at;  // the held setpoints belong to the command that made the files
+  for (const auto& entry : options.at)
+    at += " --at " + entry;
+  const std::string header = fmt::format(
+      "# gainsched design {} --controller {} --schedule-on {} --grid {}{} --rule {}{}{}\n",
+      options.experiment, options.controller, options.schedule_on, options.grid, at,
+      design::to_string(request.rule),
+      request.tau_c ? fmt::format(" --tau-c {}", *request.tau_c) : std::string(),
+      request.optimise ? " --optimise " + options.optimise : std::string());
   design::write_designed_table(*experiment, options.experiment, result, header, out);
   design::write_design_report(*experiment, result, out);
   if (into) {
