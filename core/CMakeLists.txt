@@ -58,11 +58,13 @@ set(gainsched_analysis_sources
   src/analysis/metrics.cpp src/analysis/steady_state.cpp src/analysis/analysis_settings.cpp)
 set(gainsched_design_sources
   src/design/operating_points.cpp src/design/local_model.cpp src/design/tuning_rules.cpp
-  src/design/gain_schedule_design.cpp src/design/design_report.cpp)
+  src/design/gain_schedule_design.cpp src/design/design_report.cpp
+  src/design/design_arguments.cpp)
 set(gainsched_optimal_control_sources
   src/optimal_control/variational_system.cpp src/optimal_control/shooting_transcription.cpp
   src/optimal_control/ipopt_shooting_backend.cpp src/optimal_control/shooting_solver.cpp
   src/optimal_control/prescribed_inputs.cpp src/optimal_control/optimal_bound.cpp
+  src/optimal_control/optimal_bound_report.cpp
   src/optimal_control/stagewise_qp.cpp)
 
 add_library(gainsched SHARED

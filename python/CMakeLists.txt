@@ -10,6 +10,7 @@ set(python_sources
   src/controllers.cpp
   src/experiment_bindings.cpp
   src/study_bindings.cpp
+  src/design_bindings.cpp
   src/environment_bindings.cpp)
 pybind11_add_module(gainsched_python MODULE NO_EXTRAS ${python_sources})
 set(python_package_dir "${PROJECT_BINARY_DIR}/python/gainsched")

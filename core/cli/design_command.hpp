@@ -8,31 +8,19 @@
 // `gainsched analyze operating-points EXPERIMENT` with the same request options: the operating
 // points alone.
 
-#include <cstddef>
-#include <cstdint>
 #include <string>
-#include <vector>
 
 #include <CLI/CLI.hpp>
 
+#include "gainsched/engine/design/design_arguments.hpp"
+
 namespace gs::cli {
 
-struct DesignOptions {
+/// The request's options (design_arguments.hpp, shared with Python), and the command's own.
+struct DesignOptions : design::DesignArguments {
   std::string experiment;
-  std::string controller;
-  std::string schedule_on;
-  std::string grid;             // "LO:HI:N" or "v1,v2,..."
-  std::vector<std::string> at;  // "VAR=VALUE"
-  std::string rule = "simc-pi";
-  std::string tau_c;  // empty: each loop's theta
-  std::string response = "linear";
-  std::string optimise;  // empty: the rule's gains; else an optimizer plugin ("optimise locally")
-  std::string optimise_settings = "{}";
-  std::size_t optimise_evaluations = 200;
-  std::uint64_t optimise_seed = 0;
-  std::string name;  // empty: designed_<rule>, dashes as underscores
-  std::string out;   // empty: results/<experiment>/design-<name> (operating-points:
-                     // analyze-operating-points)
+  std::string out;  // empty: results/<experiment>/design-<name> (operating-points:
+                    // analyze-operating-points)
   bool force = false;
 };
 

@@ -332,6 +332,7 @@ void bind_experiment(py::module_& m) {
            py::arg("callback") = py::none(), py::arg("checkpoint") = py::none(),
            py::arg("resume") = false);
   add_study_methods(experiment);
+  add_design_methods(experiment);
 }
 
 }  // namespace gs::python

@@ -1,0 +1,70 @@
+#include "gainsched/engine/optimal_control/optimal_bound_report.hpp"
+
+#include <fmt/format.h>
+
+#include "gainsched/csv.hpp"
+#include "gainsched/engine/experiment/experiment.hpp"
+#include "gainsched/engine/io/atomic_file.hpp"
+#include "gainsched/engine/io/output_path.hpp"
+#include "gainsched/version.hpp"
+
+namespace gs {
+
+namespace fs = std::filesystem;
+
+std::string optimal_inputs_csv(const Plant& plant, const InputSequence& inputs) {
+  std::vector<std::string> header{"sub_episode", "step"};
+  for (const auto& input : plant.inputs())
+    header.push_back(input.name);
+  std::string text = csv_row(header);
+  const std::size_t m = inputs.input_count;
+  for (std::size_t i = 0; i < inputs.sub_episodes.size(); ++i) {
+    const auto& rows = inputs.sub_episodes[i];
+    for (std::size_t k = 0; k < rows.size() / m; ++k) {
+      text += fmt::format("{},{}", i, k);
+      for (std::size_t j = 0; j < m; ++j)
+        text += fmt::format(",{:.17g}", rows[k * m + j]);
+      text += "\n";
+    }
+  }
+  return text;
+}
+
+nlohmann::json optimal_bound_summary(const Experiment& experiment, const fs::path& experiment_file,
+                                     const std::string& scenario, const OptimalBound& bound,
+                                     double wall_seconds) {
+  nlohmann::json solves = nlohmann::json::array();
+  for (const auto& s : bound.solves) {
+    solves.push_back({{"status", std::string(status_name(s.status))},
+                      {"iterations", s.iterations},
+                      {"objective", s.objective},
+                      {"dual_infeasibility", s.dual_infeasibility},
+                      {"constraint_violation", s.constraint_violation},
+                      {"complementarity", s.complementarity}});
+  }
+  return {{"gainsched_version", kVersion},
+          {"experiment", experiment.name()},
+          {"experiment_file", fs::absolute(experiment_file).string()},
+          {"analysis", "optimal"},
+          {"scenario", scenario},
+          {"noise", false},
+          {"integrator", std::string(method_name(experiment.integrator().method))},
+          {"steps", experiment.scenario(scenario).total_steps()},
+          {"time_unit", std::string(experiment.plant().time_unit())},
+          {"dt", experiment.loop().dt},
+          {"total_cost", bound.cost.total_cost},
+          {"reward", -bound.cost.total_cost},
+          {"sub_episode_costs", bound.cost.sub_episode_costs},
+          {"solves", solves},
+          {"wall_seconds", wall_seconds}};
+}
+
+void write_optimal_bound(const Experiment& experiment, const OptimalBound& bound,
+                         const nlohmann::json& summary, const fs::path& out) {
+  write_file_atomically(path_inside(out, "inputs.csv"),
+                        optimal_inputs_csv(experiment.plant(), bound.inputs));
+  bound.trajectory.write_csv(path_inside(out, "trajectory.csv"));
+  write_file_atomically(path_inside(out, "summary.json"), summary.dump(2) + "\n");
+}
+
+}  // namespace gs
