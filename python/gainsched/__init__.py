@@ -6,6 +6,10 @@ step-by-step environments (docs/python.md).
     result = experiment.simulate()               # dict: total_cost, reward, trajectory, ...
     env = gainsched.Env(experiment, action="inputs")
     observation, info = env.reset(seed=0)
+
+Every command of the CLI has its method on Experiment (simulate, evaluate, train, run,
+steady_states, rga, design, operating_points, optimal_bound), with the command's options as
+keyword arguments; help(gainsched.Experiment) lists them.
 """
 
 from ._gainsched import Experiment
@@ -17,7 +21,18 @@ from . import spaces
 
 
 def trajectory_frame(trajectory):
-    """A trajectory dict (``simulate(...)["trajectory"]``) as a pandas DataFrame (needs pandas)."""
+    """A trajectory dict as a pandas DataFrame, one column per key.
+
+    Args:
+        trajectory (dict): columns of NumPy arrays, e.g. ``simulate(...)["trajectory"]`` or
+            ``optimal_bound(...)["inputs"]``.
+
+    Returns:
+        pandas.DataFrame: the same columns, in the same order.
+
+    Raises:
+        ImportError: pandas is not installed.
+    """
     import pandas
 
     return pandas.DataFrame(trajectory)

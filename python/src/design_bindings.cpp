@@ -202,8 +202,18 @@ py::dict operating_points(const SharedExperiment& experiment, const std::string&
     if (folder)
       figure_problem = design::write_operating_points(plant, setup, points, *folder);
   }
-  if (!figure_problem.empty())
-    PyErr_WarnEx(PyExc_UserWarning, figure_problem.c_str(), 1);
+  // The command's warnings: each point not found, then the figure's problem.
+  for (const auto& point : points) {
+    if (point.found())
+      continue;
+    const std::string text =
+        fmt::format("{} = {:g}: {}", plant.states()[setup.problem.controlled[setup.scheduled]].name,
+                    point.targets[setup.scheduled], point.problem);
+    if (PyErr_WarnEx(PyExc_UserWarning, text.c_str(), 1) != 0)
+      throw py::error_already_set();
+  }
+  if (!figure_problem.empty() && PyErr_WarnEx(PyExc_UserWarning, figure_problem.c_str(), 1) != 0)
+    throw py::error_already_set();
   return operating_point_columns(plant, setup.problem, points);
 }
 
@@ -343,7 +353,8 @@ Raises:
         without force=True.
 
 Warns:
-    UserWarning: the figure could not be drawn (no gnuplot).
+    UserWarning: per point not found, as the command's warnings ("Cb = 0.9: no operating point
+        ..."), and when the figure could not be drawn (no gnuplot).
 )doc")
       .def("optimal_bound", &optimal_bound_of, py::arg("scenario") = "",
            py::arg("out") = py::none(), py::arg("force") = false,

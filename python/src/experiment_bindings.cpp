@@ -260,38 +260,88 @@ SharedExperiment from_source(const py::object& source, const std::string& name) 
 }  // namespace
 
 void bind_experiment(py::module_& m) {
-  py::class_<Experiment, SharedExperiment> experiment(m, "Experiment");
+  py::class_<Experiment, SharedExperiment> experiment(
+      m, "Experiment", R"doc(A loaded and validated experiment file (docs/experiment-files.md).
+
+The plant, loop, integrator, scenarios, controllers and simulate defaults of one experiment, and
+the commands of the CLI as methods returning NumPy arrays and dicts: simulate, evaluate, train,
+run, steady_states, rga, design, operating_points and optimal_bound. Environments (gainsched.Env)
+and plants (Experiment.plant) made from it keep it alive.
+
+Example:
+    >>> experiment = gainsched.Experiment("examples/cstr_paper/static_pid.yaml")
+    >>> experiment.simulate()["total_cost"]
+)doc");
   experiment
       .def(py::init(&from_source), py::arg("source"), py::arg("name") = "<dict>",
-           "Loads and validates an experiment, as `gainsched validate` does, from a file name "
-           "(str or os.PathLike), YAML text (a str with a newline) or a dict of the same "
-           "document (`name` then stands for the file in messages; relative paths start from "
-           "the current directory).")
+           R"doc(Loads and validates an experiment, as `gainsched validate` does.
+
+Args:
+    source (str, os.PathLike or dict): a file name, YAML text (a str with a newline) or a dict
+        of the same document.
+    name (str): for a dict, the file name messages use (relative paths in the document start
+        from the current directory, as they do for YAML text).
+
+Raises:
+    ConfigError: the document is invalid (the message starts file:line:col: key.path:).
+    PluginError: a plugin it names could not be loaded.
+    TypeError: `source` is none of the above.
+)doc")
       .def_static(
           "load", [](const fs::path& file) { return SharedExperiment(Experiment::load(file)); },
           py::arg("file"), py::call_guard<py::gil_scoped_release>(),
-          "Loads and validates an experiment file (as `gainsched validate`).")
+          R"doc(Loads and validates an experiment file, as `gainsched validate`.
+
+Args:
+    file (str or os.PathLike): the experiment file (YAML).
+
+Returns:
+    Experiment: the loaded experiment.
+
+Raises:
+    ConfigError: the file cannot be read or is invalid (file:line:col: key.path: ...).
+    PluginError: a plugin it names could not be loaded.
+)doc")
       .def_static(
           "parse",
           [](const std::string& text, const std::string& source) {
             return SharedExperiment(Experiment::parse(text, source));
           },
           py::arg("text"), py::arg("source") = "<string>", py::call_guard<py::gil_scoped_release>(),
-          "An experiment from YAML text; `source` names it in messages and is the folder "
-          "relative paths start from.")
-      .def_property_readonly("name", &Experiment::name)
-      .def_property_readonly("preset", &Experiment::preset)
-      .def_property_readonly("plant", [](const SharedExperiment& e) { return PythonPlant(e); })
-      .def_property_readonly("dt", [](const Experiment& e) { return e.loop().dt; })
-      .def_property_readonly("controlled",
-                             [](const Experiment& e) { return e.loop().controlled_names; })
-      .def_property_readonly("scenarios",
-                             [](const Experiment& e) {
-                               std::vector<std::string> names;
-                               for (const auto& s : e.scenarios())
-                                 names.push_back(s.name);
-                               return names;
-                             })
+          R"doc(An experiment from YAML text.
+
+Args:
+    text (str): the document.
+    source (str): the name messages give it; relative paths start from its folder.
+
+Returns:
+    Experiment: the loaded experiment.
+
+Raises:
+    ConfigError: the document is invalid (source:line:col: key.path: ...).
+    PluginError: a plugin it names could not be loaded.
+)doc")
+      .def_property_readonly("name", &Experiment::name, "str: the experiment's name (name:).")
+      .def_property_readonly("preset", &Experiment::preset,
+                             "str: the preset it builds on (preset:), \"\" for none.")
+      .def_property_readonly(
+          "plant", [](const SharedExperiment& e) { return PythonPlant(e); },
+          "Plant: the experiment's plant (it keeps the experiment alive).")
+      .def_property_readonly(
+          "dt", [](const Experiment& e) { return e.loop().dt; },
+          "float: the control interval (loop.dt), in the plant's time unit.")
+      .def_property_readonly(
+          "controlled", [](const Experiment& e) { return e.loop().controlled_names; },
+          "list of str: the controlled states (loop.controlled), in order.")
+      .def_property_readonly(
+          "scenarios",
+          [](const Experiment& e) {
+            std::vector<std::string> names;
+            for (const auto& s : e.scenarios())
+              names.push_back(s.name);
+            return names;
+          },
+          "list of str: the scenarios' names, in the file's order.")
       .def(
           "scenario_steps",
           [](const Experiment& e, const std::string& name) {
@@ -300,37 +350,139 @@ void bind_experiment(py::module_& m) {
               steps.push_back(sub.steps);
             return steps;
           },
-          py::arg("scenario"), "The steps of each sub-episode of a scenario.")
-      .def_property_readonly("controllers",
-                             [](const Experiment& e) {
-                               py::dict controllers;
-                               for (const auto& c : e.controllers())
-                                 controllers[py::str(c.name)] = c.plugin;
-                               return controllers;
-                             })
-      .def_property_readonly("simulate_defaults",
-                             [](const Experiment& e) {
-                               const auto& d = e.simulate_defaults();
-                               py::dict dict;
-                               dict["controller"] = d.controller;
-                               dict["scenario"] = d.scenario;
-                               dict["noise"] = d.noise;
-                               dict["seed"] = d.seed;
-                               return dict;
-                             })
-      .def_property_readonly("warnings", &Experiment::warnings)
+          py::arg("scenario"), R"doc(The steps of each sub-episode of a scenario.
+
+Args:
+    scenario (str): the scenario's name.
+
+Returns:
+    list of int: one count per sub-episode.
+
+Raises:
+    ConfigError: no scenario has that name (the message lists them).
+)doc")
+      .def_property_readonly(
+          "controllers",
+          [](const Experiment& e) {
+            py::dict controllers;
+            for (const auto& c : e.controllers())
+              controllers[py::str(c.name)] = c.plugin;
+            return controllers;
+          },
+          "dict: each controller's name and its plugin, in the file's order.")
+      .def_property_readonly(
+          "simulate_defaults",
+          [](const Experiment& e) {
+            const auto& d = e.simulate_defaults();
+            py::dict dict;
+            dict["controller"] = d.controller;
+            dict["scenario"] = d.scenario;
+            dict["noise"] = d.noise;
+            dict["seed"] = d.seed;
+            return dict;
+          },
+          "dict: the simulate: section's controller, scenario, noise and seed "
+          "(the defaults of simulate()).")
+      .def_property_readonly("warnings", &Experiment::warnings,
+                             "list of str: what validation warned about (`gainsched validate`'s "
+                             "warnings).")
       .def("simulate", &simulate, py::arg("controller") = py::none(), py::arg("scenario") = "",
            py::arg("seed") = py::none(), py::arg("noise") = py::none(), py::arg("policy") = "",
            py::arg("out") = py::none(), py::arg("force") = false, py::arg("action") = "inputs",
-           py::arg("like") = "")
+           py::arg("like") = "",
+           R"doc(One episode of a scenario, as `gainsched simulate`.
+
+Args:
+    controller (str, callable or None): one of the experiment's controllers, or a Python policy
+        observation -> action (a NumPy array in, an array of numbers out; see `action`); None:
+        the simulate: section's (--controller).
+    scenario (str): the scenario; "": the simulate: section's (--scenario).
+    seed (int or None): the noise seed; None: the simulate: section's (--seed).
+    noise (bool or None): measurement noise on or off; None: the simulate: section's (--noise).
+    policy (str): a policy.json to load into the controller (--policy).
+    out (str, os.PathLike or None): a folder for trajectory.csv and summary.json; None writes
+        nothing (--out).
+    force (bool): replace those files when they exist.
+    action (str): for a Python policy, what it returns: "inputs" (the plant's inputs) or
+        "pid_gains" (PID gains in [-1, 1] through the PID layer of controller `like`).
+    like (str): the controller whose observation and PID layer a Python policy gets.
+
+Returns:
+    dict: summary.json's keys (total_cost, reward, sub_episode_costs, seed, steps, dt, ...) and
+    "trajectory", simulate's columns as NumPy arrays.
+
+Raises:
+    ConfigError: an unknown controller or scenario, a bad policy file, an existing file without
+        force=True.
+    IntegrationError: the integration failed (the message names scenario, sub-episode, step).
+    PluginFailure: a plugin broke its contract.
+    ConfigError: also an unknown action mode, or pid_gains without a `like` with loops:.
+    ValueError: a Python policy returned the wrong number of values.
+)doc")
       .def("evaluate", &evaluate, py::arg("controller"), py::arg("scenario") = "",
            py::arg("policy") = "", py::arg("reps") = py::none(), py::arg("seed") = py::none(),
            py::arg("noise") = py::none(), py::arg("allow_foreign_policy") = false,
            py::arg("out") = py::none(), py::arg("force") = false, py::arg("action") = "inputs",
-           py::arg("like") = "")
+           py::arg("like") = "",
+           R"doc(Noisy test rollouts of one controller, as `gainsched evaluate`.
+
+Rollout r uses the seed derive_seed(seed, [r]): every controller sees the same noise.
+
+Args:
+    controller (str or callable): one of the experiment's controllers, or a Python policy (see
+        simulate).
+    scenario (str): the scenario; "": the simulate: section's (--scenario).
+    policy (str): a policy.json to load into the controller (--policy).
+    reps (int or None): rollouts; None: the run: section's (--reps).
+    seed (int or None): the seed of the rollouts' noise; None: the run: section's (--seed).
+    noise (bool or None): noise on or off; None: the run: section's (--noise).
+    allow_foreign_policy (bool): load a policy trained on another experiment.
+    out (str, os.PathLike or None): a folder for trajectory.csv (the first rollout) and
+        summary.json; None writes nothing.
+    force (bool): replace those files when they exist.
+    action (str): for a Python policy, "inputs" or "pid_gains" (see simulate).
+    like (str): the controller whose observation and PID layer a Python policy gets.
+
+Returns:
+    dict: summary.json's keys (rewards, reward_mean, reward_std, reward_min, reward_max, seed,
+    reps, ...) and "trajectory", the first rollout's columns as NumPy arrays.
+
+Raises:
+    ConfigError: an unknown controller or scenario, reps of 0 or above limits::reps, a policy of
+        another experiment without allow_foreign_policy, an existing file without force=True.
+    IntegrationError: the integration failed.
+    PluginFailure: a plugin broke its contract.
+    ConfigError: also an unknown action mode, or pid_gains without a `like` with loops:.
+    ValueError: a Python policy returned the wrong number of values.
+)doc")
       .def("train", &train, py::arg("controller"), py::arg("budget") = "", py::arg("threads") = 0,
            py::arg("callback") = py::none(), py::arg("checkpoint") = py::none(),
-           py::arg("resume") = false);
+           py::arg("resume") = false,
+           R"doc(Trains a controller by its training: section, as `gainsched train`.
+
+Args:
+    controller (str): the controller to train.
+    budget (str): one of its training.budgets (--budget); "" for the full training.
+    threads (int): evaluation threads; 0: every core (--threads). The result does not depend
+        on it.
+    callback (callable or None): called after every batch with a dict (batch, evaluations,
+        best, batch_best, batch_median, seconds, budget); an exception it raises ends training
+        there.
+    checkpoint (str, os.PathLike or None): a checkpoint file written every checkpoint_every
+        batches (--checkpoint).
+    resume (bool): continue from `checkpoint` when it exists, bit for bit (--resume).
+
+Returns:
+    dict: controller, best_cost, parameters (NumPy array), policy (policy.json's document),
+    curve (one dict per batch), evaluations, failures, seconds, threads, resumed_at_batch
+    (None when not resumed) and warnings (list of str).
+
+Raises:
+    ConfigError: no training: section, an unknown budget, threads above the limit, a checkpoint
+        of another experiment, controller or training.
+    PluginError: the optimizer plugin could not be loaded or misbehaved.
+    KeyboardInterrupt: Ctrl-C, after the batch in progress (the last checkpoint stays).
+)doc");
   add_study_methods(experiment);
   add_design_methods(experiment);
 }

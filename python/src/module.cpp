@@ -32,6 +32,19 @@ PYBIND11_MODULE(_gainsched, m) {
         }
       },
       pybind11::arg("seed"), pybind11::arg("coordinates"),
-      "The engine's seed of the stream at `coordinates` under `seed` (evaluate's rollout r has "
-      "derive_seed(seed, [r])).");
+      R"doc(The engine's seed of the random stream at `coordinates` under `seed`.
+
+evaluate's rollout r has derive_seed(seed, [r]): with it a Python loop reproduces the engine's
+noise.
+
+Args:
+    seed (int): the base seed (0 to 2**64 - 1).
+    coordinates (list of int): at most 4 coordinates.
+
+Returns:
+    int: the derived seed.
+
+Raises:
+    ValueError: more than 4 coordinates.
+)doc");
 }

@@ -179,48 +179,65 @@ py::list describe(const std::vector<Info>& infos, Fill&& fill) {
 }  // namespace
 
 void bind_plant(py::module_& m) {
-  py::class_<PythonPlant>(m, "Plant", "An experiment's plant: dx/dt = f(t, x, u, d; p), stateless.")
-      .def_property_readonly("plugin", &PythonPlant::plugin)
+  py::class_<PythonPlant>(m, "Plant",
+                          R"doc(An experiment's plant: dx/dt = f(t, x, u, d; p), stateless.
+
+Obtained as Experiment.plant (it cannot be constructed); it keeps its experiment alive. Its
+states, inputs, disturbances and parameters describe the plant plugin's declarations.
+)doc")
+      .def_property_readonly("plugin", &PythonPlant::plugin,
+                             "str: the plant plugin's name or path (plant.plugin).")
       .def_property_readonly(
-          "time_unit", [](const PythonPlant& p) { return std::string(p.plant().time_unit()); })
-      .def_property_readonly("has_jacobian",
-                             [](const PythonPlant& p) { return p.plant().has_jacobian(); })
-      .def_property_readonly("states",
-                             [](const PythonPlant& p) {
-                               return describe(p.plant().states(),
-                                               [](const StateInfo& s, py::dict& e) {
-                                                 e["initial"] = s.initial;
-                                                 e["lower"] = s.lower;
-                                                 e["upper"] = s.upper;
-                                               });
-                             })
-      .def_property_readonly("inputs",
-                             [](const PythonPlant& p) {
-                               return describe(p.plant().inputs(),
-                                               [](const InputInfo& s, py::dict& e) {
-                                                 e["lower"] = s.lower;
-                                                 e["upper"] = s.upper;
-                                                 e["nominal"] = s.nominal;
-                                               });
-                             })
-      .def_property_readonly("disturbances",
-                             [](const PythonPlant& p) {
-                               return describe(p.plant().disturbances(),
-                                               [](const DisturbanceInfo& s, py::dict& e) {
-                                                 e["nominal"] = s.nominal;
-                                               });
-                             })
-      .def_property_readonly("parameters",
-                             [](const PythonPlant& p) {
-                               const auto& values = p.experiment_parameters();
-                               py::list list = describe(p.plant().parameters(),
-                                                        [](const ParameterInfo& s, py::dict& e) {
-                                                          e["default"] = s.default_value;
-                                                        });
-                               for (std::size_t i = 0; i < values.size(); ++i)
-                                 list[i].cast<py::dict>()["value"] = values[i];
-                               return list;
-                             })
+          "time_unit", [](const PythonPlant& p) { return std::string(p.plant().time_unit()); },
+          "str: the unit of t and dt (\"s\", \"min\", ...).")
+      .def_property_readonly(
+          "has_jacobian", [](const PythonPlant& p) { return p.plant().has_jacobian(); },
+          "bool: whether the plant has an analytic Jacobian (jacobian() uses differences "
+          "otherwise).")
+      .def_property_readonly(
+          "states",
+          [](const PythonPlant& p) {
+            return describe(p.plant().states(), [](const StateInfo& s, py::dict& e) {
+              e["initial"] = s.initial;
+              e["lower"] = s.lower;
+              e["upper"] = s.upper;
+            });
+          },
+          "list of dict: per state, name, unit, description, initial, lower "
+          "and upper.")
+      .def_property_readonly(
+          "inputs",
+          [](const PythonPlant& p) {
+            return describe(p.plant().inputs(), [](const InputInfo& s, py::dict& e) {
+              e["lower"] = s.lower;
+              e["upper"] = s.upper;
+              e["nominal"] = s.nominal;
+            });
+          },
+          "list of dict: per input, name, unit, description, lower, upper "
+          "and nominal.")
+      .def_property_readonly(
+          "disturbances",
+          [](const PythonPlant& p) {
+            return describe(p.plant().disturbances(), [](const DisturbanceInfo& s, py::dict& e) {
+              e["nominal"] = s.nominal;
+            });
+          },
+          "list of dict: per disturbance, name, unit, description and "
+          "nominal.")
+      .def_property_readonly(
+          "parameters",
+          [](const PythonPlant& p) {
+            const auto& values = p.experiment_parameters();
+            py::list list = describe(
+                p.plant().parameters(),
+                [](const ParameterInfo& s, py::dict& e) { e["default"] = s.default_value; });
+            for (std::size_t i = 0; i < values.size(); ++i)
+              list[i].cast<py::dict>()["value"] = values[i];
+            return list;
+          },
+          "list of dict: per parameter, name, unit, description, default and "
+          "value (the experiment's).")
       .def(
           "derivatives",
           [](const PythonPlant& p, double t, const py::object& x, const py::object& u,
@@ -229,9 +246,24 @@ void bind_plant(py::module_& m) {
           },
           py::arg("t"), py::arg("x"), py::arg("u") = py::none(), py::arg("d") = py::none(),
           py::arg("p") = py::none(),
-          "dx/dt at (t, x) with inputs u, disturbances d and parameters p (defaults: the "
-          "nominal inputs and disturbances and the experiment's parameters). Any argument may "
-          "be a batch of rows; the result is then a batch.")
+          R"doc(dx/dt = f(t, x, u, d; p).
+
+Args:
+    t (float): the time.
+    x (array_like): the state, or a batch of states (one per row).
+    u (array_like or None): the inputs; None: the nominal ones.
+    d (array_like or None): the disturbances; None: the nominal ones.
+    p (array_like or None): the parameters; None: the experiment's.
+    Any array may be a batch of rows (the others are then repeated).
+
+Returns:
+    numpy.ndarray: dx/dt, shape (states,), or (rows, states) for a batch.
+
+Raises:
+    ValueError: an argument is not an array of numbers, has the wrong length, or batches of
+        different rows.
+    PluginFailure: the plant threw or returned non-finite values.
+)doc")
       .def(
           "jacobian",
           [](const PythonPlant& p, double t, const py::object& x, const py::object& u,
@@ -239,9 +271,22 @@ void bind_plant(py::module_& m) {
              const std::string& wrt) { return evaluate(p, t, x, u, d, params, jacobian_of(wrt)); },
           py::arg("t"), py::arg("x"), py::arg("u") = py::none(), py::arg("d") = py::none(),
           py::arg("p") = py::none(), py::arg("wrt") = "x",
-          "df/dx (wrt='x'), df/du ('u') or df/dd ('d'): J[i, j] = d f_i / d v_j, a batch of them "
-          "for rows. The plant's analytic Jacobian where it has one, differences otherwise "
-          "(gainsched/plant_derivatives.hpp).");
+          R"doc(The Jacobian of f: J[i, j] = d f_i / d v_j.
+
+The plant's analytic Jacobian where it has one (has_jacobian), differences otherwise
+(gainsched/plant_derivatives.hpp).
+
+Args:
+    t, x, u, d, p: as for derivatives().
+    wrt (str): "x" (df/dx), "u" (df/du) or "d" (df/dd).
+
+Returns:
+    numpy.ndarray: shape (states, len(v)), or (rows, states, len(v)) for a batch.
+
+Raises:
+    ValueError: a bad array (as for derivatives()) or wrt not one of "x", "u", "d".
+    PluginFailure: the plant threw or returned non-finite values.
+)doc");
 }
 
 }  // namespace gs::python

@@ -47,6 +47,7 @@ py::dict run(const SharedExperiment& experiment, std::optional<std::size_t> seed
   if (folder)
     check_write_target(*folder, WriteTarget::folder);  // before the study's work
   StudyResult result;
+  StudyReport report;
   {
     py::gil_scoped_release release;
     result = run_study(*experiment, plan, threads, say);
@@ -54,6 +55,7 @@ py::dict run(const SharedExperiment& experiment, std::optional<std::size_t> seed
       create_folder(*folder);
       write_study(*experiment, result, *folder, say);
     }
+    report = study_report(*experiment, result);
   }
   py::list policies;
   for (const auto& p : result.policies) {
@@ -82,6 +84,8 @@ py::dict run(const SharedExperiment& experiment, std::optional<std::size_t> seed
   dict["policies"] = policies;
   dict["evaluations"] = evaluations;
   dict["seconds"] = result.seconds;
+  dict["summary"] = py::module_::import("json").attr("loads")(report.summary.dump());
+  dict["summary_md"] = report.markdown;
   return dict;
 }
 
@@ -150,15 +154,58 @@ void add_study_methods(py::class_<Experiment, SharedExperiment>& experiment) {
   experiment
       .def("run", &run, py::arg("seeds") = py::none(), py::arg("budget") = "",
            py::arg("threads") = 0, py::arg("log") = py::none(), py::arg("out") = py::none(),
-           "The run: section's study, as `gainsched run`: every controller trained for every "
-           "seed, every policy tested. Returns its policies and evaluations; writes the "
-           "command's files into `out` when given.")
+           R"doc(The run: section's study, as `gainsched run`.
+
+Every controller of run.controllers trained for every seed (one without training: evaluated
+as configured, once), every policy tested on every test scenario with common random numbers.
+
+Args:
+    seeds (int or None): training seeds per controller; None: run.seeds (--seeds).
+    budget (str): the training budget of every trained controller; "" for the full one
+        (--budget).
+    threads (int): evaluation threads; 0: every core (--threads).
+    log (callable or None): called with each progress line (str).
+    out (str, os.PathLike or None): a folder for the command's files (summary.json, summary.md,
+        metrics/, learning_curves.csv, trajectories/, policies/, plots/); None writes nothing.
+
+Returns:
+    dict: "policies" (per controller and seed: controller, seed_index, training_seed, trained,
+    parameters as a NumPy array, best_cost or None), "evaluations" (per policy and scenario:
+    controller, seed_index, scenario, rewards, mean_reward, failed_reps), "seconds", and the
+    report the command writes: "summary" (summary.json's document: test_reward per controller
+    and scenario with median, mean, min, max and per_seed, optimal_bound, metrics_median,
+    controller_statistics, training, ...) and "summary_md" (summary.md's text, without its list
+    of plots).
+
+Raises:
+    ConfigError: no run: section, seeds of 0 or above the limits, threads above the limit.
+    IntegrationError: an integration failed outside what failure_cost absorbs.
+    PluginError: a plugin could not be loaded or misbehaved.
+    KeyboardInterrupt: Ctrl-C, between trainings and evaluations.
+)doc")
       .def("steady_states", &steady_states,
-           "The analysis: section's steady-state sweep, as `gainsched analyze steady-state`: a "
-           "dict of columns (every input, every state, converged).")
-      .def("rga", &rga,
-           "The analysis: section's gain matrix, RGA and suggested pairing, as `gainsched "
-           "analyze rga`.");
+           R"doc(The analysis: section's steady-state sweep, as `gainsched analyze steady-state`.
+
+Returns:
+    dict: steady_states.csv's columns: every input and every state (NumPy arrays of float) and
+    "converged" (a NumPy array of bool), one row per sweep point.
+
+Raises:
+    ConfigError: the analysis: section is invalid, or the plant has no derivatives (a plant with
+        its own solver).
+)doc")
+      .def(
+          "rga", &rga,
+          R"doc(The analysis: section's gain matrix, RGA and suggested pairing, as `gainsched analyze rga`.
+
+Returns:
+    dict: "outputs" and "inputs" (names), "gain" (the steady-state gain matrix, outputs x
+    inputs, NumPy), "rga" (the relative gain array), "pairing" (per output, the suggested
+    input's name) and "operating_point" (the steady state the gains are taken at).
+
+Raises:
+    ConfigError: the analysis: section is invalid, or the plant has no derivatives.
+)doc");
 }
 
 }  // namespace gs::python

@@ -64,12 +64,17 @@ void write_trajectories(const StudyResult& result, const fs::path& folder) {
     write_file_atomically(path_inside(folder, name), text);
 }
 
+struct MetricsTables {
+  std::string steps;   ///< step_metrics.csv
+  std::string inputs;  ///< input_variation.csv
+  /// Per controller and scenario, the medians over seeds of each loop's IAE and ISE and of each
+  /// input's total variation.
+  nlohmann::json medians;
+};
+
 /// step_metrics.csv and input_variation.csv of every first rollout, labelled by controller, seed
-/// and scenario; returns, per controller and scenario, the medians over seeds of each loop's IAE
-/// and ISE and of each input's total variation.
-nlohmann::json write_metrics(const Experiment& experiment, const StudyResult& result,
-                             const fs::path& folder) {
-  create_folder(folder);
+/// and scenario, and their medians.
+MetricsTables metrics_tables(const Experiment& experiment, const StudyResult& result) {
   std::string steps;
   std::string inputs;
   std::map<std::string, std::map<std::string, std::map<std::string, std::vector<double>>>> totals;
@@ -91,8 +96,6 @@ nlohmann::json write_metrics(const Experiment& experiment, const StudyResult& re
     for (const auto& input : m.inputs)
       t[input.input + ".total_variation"].push_back(input.total_variation);
   }
-  write_file_atomically(path_inside(folder, "step_metrics.csv"), steps);
-  write_file_atomically(path_inside(folder, "input_variation.csv"), inputs);
   nlohmann::json medians = nlohmann::json::object();
   for (const auto& [controller, scenarios] : totals) {
     for (const auto& [scenario, values] : scenarios) {
@@ -101,7 +104,7 @@ nlohmann::json write_metrics(const Experiment& experiment, const StudyResult& re
       }
     }
   }
-  return medians;
+  return {std::move(steps), std::move(inputs), std::move(medians)};
 }
 
 /// Per controller and test scenario, the statistics of its controllers (nmpc: solves, failures,
@@ -158,28 +161,20 @@ std::string controller_scenario_table(const StudyPlan& plan, const nlohmann::jso
   return table;
 }
 
-}  // namespace
+/// What write_study writes that is computed from the result: the tables and both summaries.
+struct ReportParts {
+  std::string curves;  ///< learning_curves.csv
+  MetricsTables metrics;
+  StudyReport report;  ///< summary.md without its list of plots
+};
 
-void write_study(const Experiment& experiment, const StudyResult& result, const fs::path& out,
-                 const StudyLog& log) {
+ReportParts report_parts(const Experiment& experiment, const StudyResult& result) {
   const StudyPlan& plan = result.plan;
 
-  // Policies and learning curves, one folder per controller and seed.
   // No wall-clock column, as in `train`'s learning_curve.csv: the timing is in summary.json.
   std::string curves = "controller,seed,batch,evaluations,best,batch_best,batch_median\n";
   nlohmann::json trainings = nlohmann::json::array();
   for (const auto& policy : result.policies) {
-    const fs::path file =
-        path_inside(out, fs::path("policies") / policy.controller /
-                             fmt::format("seed{}", policy.seed_index) / "policy.json");
-    auto controller = experiment.create_controller(policy.controller);
-    controller->set_parameters(policy.parameters);
-    nlohmann::json saved = controller->save();
-    saved["gainsched"] = policy_record(experiment, policy.controller, *controller);
-    saved["gainsched"].update(nlohmann::json{{"trained", policy.trained},
-                                             {"seed", policy.training_seed},
-                                             {"best_cost", policy.training.best_cost}});
-    write_file_atomically(file, saved.dump(1) + "\n");
     for (const auto& p : policy.training.curve) {
       curves += fmt::format("{},{},{},{},{:.17g},{:.17g},{:.17g}\n", csv_field(policy.controller),
                             policy.seed_index, p.batch, p.evaluations, p.best, p.batch_best,
@@ -197,9 +192,8 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
         trainings.back()["cloning"] = to_json(*policy.training.cloning);
     }
   }
-  write_file_atomically(path_inside(out, "learning_curves.csv"), curves);
-  write_trajectories(result, path_inside(out, "trajectories"));
-  const nlohmann::json metrics = write_metrics(experiment, result, path_inside(out, "metrics"));
+  MetricsTables tables = metrics_tables(experiment, result);
+  const nlohmann::json& metrics = tables.medians;
 
   // The table of test rewards, as in the paper: one row per controller, one column per scenario.
   nlohmann::json rewards = nlohmann::json::object();
@@ -254,11 +248,6 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
   }
 
   const nlohmann::json controller_statistics = merged_controller_statistics(result);
-
-  std::string problem;
-  const auto plots = write_plots(experiment, result, out, problem);
-  if (!problem.empty())
-    log("plots: " + problem);
 
   std::string markdown = fmt::format(
       "# {}\n\nTest reward (minus the total cost of a rollout), the mean over {} {} rollout(s) "
@@ -321,16 +310,6 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
         "| controller | seed | teacher | steps | rms | max |\n|---|---|---|---|---|---|\n" +
         cloned;
   }
-  if (!plots.empty()) {
-    markdown += "\nPlots:\n\n";
-    for (const auto& p : plots) {
-      if (p.extension() == ".png") {
-        markdown += fmt::format("![{}]({})\n", p.stem().string(), fs::relative(p, out).string());
-      }
-    }
-  }
-  write_file_atomically(path_inside(out, "summary.md"), markdown);
-
   nlohmann::json summary{{"gainsched_version", kVersion},
                          {"experiment", experiment.name()},
                          {"experiment_file", fs::absolute(experiment.document().file()).string()},
@@ -350,7 +329,55 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
                          {"controller_statistics", controller_statistics},
                          {"training", trainings},
                          {"wall_seconds", result.seconds}};
-  write_file_atomically(path_inside(out, "summary.json"), summary.dump(2) + "\n");
+  return {std::move(curves), std::move(tables), {std::move(summary), std::move(markdown)}};
+}
+
+}  // namespace
+
+StudyReport study_report(const Experiment& experiment, const StudyResult& result) {
+  return report_parts(experiment, result).report;
+}
+
+void write_study(const Experiment& experiment, const StudyResult& result, const fs::path& out,
+                 const StudyLog& log) {
+  const ReportParts parts = report_parts(experiment, result);
+
+  // Policies, one folder per controller and seed.
+  for (const auto& policy : result.policies) {
+    const fs::path file =
+        path_inside(out, fs::path("policies") / policy.controller /
+                             fmt::format("seed{}", policy.seed_index) / "policy.json");
+    auto controller = experiment.create_controller(policy.controller);
+    controller->set_parameters(policy.parameters);
+    nlohmann::json saved = controller->save();
+    saved["gainsched"] = policy_record(experiment, policy.controller, *controller);
+    saved["gainsched"].update(nlohmann::json{{"trained", policy.trained},
+                                             {"seed", policy.training_seed},
+                                             {"best_cost", policy.training.best_cost}});
+    write_file_atomically(file, saved.dump(1) + "\n");
+  }
+  write_file_atomically(path_inside(out, "learning_curves.csv"), parts.curves);
+  write_trajectories(result, path_inside(out, "trajectories"));
+  const fs::path metrics = path_inside(out, "metrics");
+  create_folder(metrics);
+  write_file_atomically(path_inside(metrics, "step_metrics.csv"), parts.metrics.steps);
+  write_file_atomically(path_inside(metrics, "input_variation.csv"), parts.metrics.inputs);
+
+  std::string problem;
+  const auto plots = write_plots(experiment, result, out, problem);
+  if (!problem.empty())
+    log("plots: " + problem);
+  std::string markdown = parts.report.markdown;
+  if (!plots.empty()) {
+    markdown += "\nPlots:\n\n";
+    for (const auto& p : plots) {
+      if (p.extension() == ".png") {
+        markdown += fmt::format("![{}]({})\n", p.stem().string(), fs::relative(p, out).string());
+      }
+    }
+  }
+  write_file_atomically(path_inside(out, "summary.md"), markdown);
+  write_file_atomically(path_inside(out, "summary.json"), parts.report.summary.dump(2) + "\n");
 
   // The experiment as it was run: the file itself, next to its results.
   std::ifstream original(experiment.document().file(), std::ios::binary);

@@ -116,6 +116,16 @@ StudyResult run_study(const Experiment& experiment, const StudyPlan& plan, std::
 /// The plan as JSON, to check that a resumed study is the one that was started.
 nlohmann::json to_json(const StudyPlan& plan);
 
+/// The study's report as write_study() writes it: summary.json's document (test rewards per
+/// controller and scenario, the gap to the optimal bound, control-metric medians, controller
+/// statistics, trainings) and summary.md's text without its list of plots (drawn only by
+/// write_study), for the CLI and Python alike.
+struct StudyReport {
+  nlohmann::json summary;
+  std::string markdown;
+};
+StudyReport study_report(const Experiment& experiment, const StudyResult& result);
+
 /// Writes summary.json, summary.md, metrics.csv, learning_curves.csv, trajectories/, policies
 /// and plots/ into `out` (which must exist).
 void write_study(const Experiment& experiment, const StudyResult& result,
