@@ -41,16 +41,19 @@ def public_names(gainsched):
     defining class in gainsched has them; what a base from another library brings is its own)."""
     objects = {}
     modules = {"gainsched": gainsched}
-    for module_name in ["env", "exceptions", "spaces"]:
+    for module_name in ["spaces", "env", "exceptions"]:
         modules[f"gainsched.{module_name}"] = getattr(gainsched, module_name)
     modules["gainsched._gainsched"] = gainsched._gainsched
     for module_name, module in modules.items():
         objects[module_name] = module
         names = getattr(module, "__all__", None) or [n for n in dir(module) if not n.startswith("_")]
+        names = sorted(names)
         for name in names:
             value = getattr(module, name)
             if (inspect.isclass(value) or callable(value)) and is_gainsched(value):
-                objects[f"gainsched.{name}"] = value
+                # Each object under the shortest name it has: gainsched.Env, not gainsched.env.Env.
+                if not any(obj is value for obj in objects.values()):
+                    objects[f"{module_name}.{name}"] = value
     for qualified, value in list(objects.items()):
         if not inspect.isclass(value) or issubclass(value, BaseException):
             continue

@@ -86,7 +86,7 @@ def test_design_on_the_paper_cstr_writes_the_cli_files(gainsched, tmp_path):
     same = experiment.design(controller="static_pid", schedule_on="Cb",
                              grid=[0.1, 0.25, 0.4, 0.55, 0.7, 0.85], at=["V=100"])
     assert same["report"] == result["report"]
-    with pytest.raises(gainsched.ConfigError, match="report.json exists: pass force=True"):
+    with pytest.raises(gainsched.ConfigError, match="controller.yaml exists: pass force=True"):
         experiment.design(controller="static_pid", schedule_on="Cb", grid="0.1:0.85:6",
                           at={"V": 100}, out=tmp_path / "python")
 
@@ -175,11 +175,11 @@ def test_run_returns_the_study_report(gainsched, tmp_path):
     assert summary == written
     reward = -experiment.simulate(noise=False)["total_cost"]
     assert summary["test_reward"]["static_pid"]["step"]["per_seed"] == [reward]
-    assert f"{reward:.10g}" == "PLACEHOLDER_REWARD"
+    assert f"{reward:.10g}" == "-11.43089044"
     markdown = (tmp_path / "study" / "summary.md").read_text()
     assert markdown.startswith(result["summary_md"])
     assert markdown[len(result["summary_md"]):] in ("", markdown[markdown.find("\nPlots:"):])
-    assert "| static_pid | PLACEHOLDER_CELL |" in result["summary_md"]
+    assert "| static_pid | -11.43 |" in result["summary_md"]
     # Without out=, the same report.
     again = experiment.run(threads=1)
     again["summary"].pop("wall_seconds")
