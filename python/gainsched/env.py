@@ -49,6 +49,7 @@ else:
 
         @property
         def np_random(self):
+            """numpy.random.Generator: seeded by reset(seed=), else from fresh entropy on first use."""
             if self._np_random is None:
                 self._seed()
             return self._np_random
@@ -60,12 +61,14 @@ else:
 
         @property
         def np_random_seed(self):
+            """int: the seed of np_random (-1 when a generator was assigned instead)."""
             if self._np_random_seed is None:
                 self._seed()
             return self._np_random_seed
 
         @property
         def unwrapped(self):
+            """The environment itself: no wrapper is around it."""
             return self
 
         def __enter__(self):
@@ -90,6 +93,7 @@ else:
             return None
 
         def close(self):
+            """Releases nothing: the environment holds no outside resources."""
             pass
 
     class _VectorBase(_Seeded):
@@ -108,12 +112,14 @@ else:
             raise NotImplementedError(f"{self} render function is not implemented.")
 
         def close(self, **kwargs):
+            """Closes the vector environment once (close_extras, then closed = True)."""
             if self.closed:
                 return
             self.close_extras(**kwargs)
             self.closed = True
 
         def close_extras(self, **kwargs):
+            """What a subclass releases on close(); nothing here."""
             pass
 
 
@@ -306,6 +312,9 @@ class Env(_EnvBase):
     def __init__(self, experiment, scenario="", action="inputs", like="", noise=True, record=False,
                  *, dtype=np.float64, normalize_actions=False, normalize_observations=False,
                  reward=None, render_mode=None):
+        """An environment over one scenario of `experiment`; the class docstring lists the
+        arguments. Raises ValueError for an unknown render_mode, TypeError for a reward that is
+        not callable, ConfigError for an unknown scenario, action mode or controller."""
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode={render_mode!r}: expected None or 'rgb_array'")
         if reward is not None and not callable(reward):
@@ -346,6 +355,7 @@ class Env(_EnvBase):
 
     @property
     def steps_per_episode(self):
+        """int: the control steps of one episode of the scenario."""
         return self._stepper.total_steps
 
     def physical_action(self, action):
@@ -485,6 +495,9 @@ class VectorEnv(_VectorBase):
     def __init__(self, experiment, num_envs, scenario="", action="inputs", like="", noise=True, *,
                  dtype=np.float64, normalize_actions=False, normalize_observations=False,
                  reward=None):
+        """`num_envs` copies of Env(experiment, scenario, ...); the class docstring lists the
+        arguments. Raises TypeError for a reward that is not callable, ValueError for num_envs
+        < 1, ConfigError for an unknown scenario, action mode or controller."""
         if reward is not None and not callable(reward):
             raise TypeError(f"reward={reward!r}: expected None or a callable "
                             "reward(obs, action, next_obs, info) -> float")

@@ -19,6 +19,7 @@ except ImportError:
         """A (possibly unbounded) box in R^n, as gymnasium.spaces.Box."""
 
         def __init__(self, low, high, shape=None, dtype=np.float64, seed=None):
+            """The box [low, high] of `shape` (from low or high when None) and dtype; ValueError when low > high."""
             self.dtype = np.dtype(dtype)
             if shape is None:
                 shape = np.shape(low) if np.ndim(low) else np.shape(high)
@@ -33,20 +34,24 @@ except ImportError:
 
         @property
         def np_random(self):
+            """numpy.random.Generator of sample(): seeded by seed(), else on first use."""
             if self._np_random is None:
                 self.seed()
             return self._np_random
 
         def seed(self, seed=None):
+            """Seeds sample()'s generator; returns [seed], as gymnasium does."""
             self._np_random = np.random.default_rng(seed)
             return [seed]
 
         def is_bounded(self, manner="both"):
+            """Whether every bound is finite: "both", "below" or "above"."""
             below = bool(np.all(np.isfinite(self.low)))
             above = bool(np.all(np.isfinite(self.high)))
             return {"both": below and above, "below": below, "above": above}[manner]
 
         def sample(self, mask=None):
+            """A random point: uniform where both bounds are finite, exponential from a finite one, normal where neither is."""
             rng = self.np_random
             low, high = self.low.astype(np.float64), self.high.astype(np.float64)
             both = np.isfinite(low) & np.isfinite(high)
@@ -61,6 +66,7 @@ except ImportError:
             return value.astype(self.dtype)
 
         def contains(self, x):
+            """Whether `x` has the box's shape, a dtype that casts to its own, and lies within the bounds."""
             x = np.asarray(x)
             return bool(
                 x.shape == self.shape
