@@ -55,9 +55,11 @@ set(gainsched_study_sources
   src/study/policy_evaluation.cpp src/study/training_record.cpp src/study/policy_file.cpp
   src/study/study_report.cpp src/study/plots.cpp)
 set(gainsched_analysis_sources
-  src/analysis/metrics.cpp src/analysis/steady_state.cpp src/analysis/analysis_settings.cpp)
+  src/analysis/metrics.cpp src/analysis/steady_state.cpp src/analysis/analysis_settings.cpp
+  src/analysis/setpoint_reachability.cpp)
 set(gainsched_design_sources
   src/design/operating_points.cpp src/design/local_model.cpp src/design/tuning_rules.cpp
+  src/design/loop_margins.cpp src/design/linear_analysis.cpp
   src/design/gain_schedule_design.cpp src/design/design_report.cpp)
 set(gainsched_optimal_control_sources
   src/optimal_control/variational_system.cpp src/optimal_control/shooting_transcription.cpp

@@ -12,6 +12,7 @@
 #include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
+#include "analyze_linear.hpp"
 #include "command_options.hpp"
 #include "commands.hpp"
 #include "design_command.hpp"
@@ -294,7 +295,8 @@ int analyze_rga(const Experiment& experiment, const RgaAnalysis& analysis, const
 }
 
 // The analyses, in the order of `analyze --help`.
-const std::vector<std::string> kAnalyses{"steady-state", "rga", "operating-points", "optimal"};
+const std::vector<std::string> kAnalyses{"steady-state", "rga", "operating-points", "optimal",
+                                         "linear"};
 
 int analyze(const AnalyzeOptions& options, DesignOptions operating_points) {
   if (options.what == "operating-points") {
@@ -305,6 +307,12 @@ int analyze(const AnalyzeOptions& options, DesignOptions operating_points) {
   }
   if (options.what == "optimal")
     return analyze_optimal(options);
+  if (options.what == "linear") {
+    operating_points.experiment = options.experiment;
+    operating_points.out = options.out;
+    operating_points.force = options.force;
+    return analyze_linear(operating_points);
+  }
   if (options.what != "steady-state" && options.what != "rga") {
     throw ConfigError(
         fmt::format("analyze: unknown analysis '{}' (steady-state or rga)", options.what));
@@ -330,7 +338,8 @@ void register_analyze(CommandRegistry& commands) {
   CLI::App& command = commands.add(
       "analyze",
       "Steady states over a grid of inputs, the gain matrix and RGA of the plant, the operating "
-      "points of a gain schedule, or the optimal bound of a scenario",
+      "points of a gain schedule, the optimal bound of a scenario, or the linear analysis (loop "
+      "margins) of a PID-type controller at an operating point",
       [options] { return analyze(options->analysis, options->operating_points); });
   const std::vector<std::string> first(kAnalyses.begin(), kAnalyses.end() - 1);
   command
@@ -345,6 +354,8 @@ void register_analyze(CommandRegistry& commands) {
   command.add_option("--scenario", options->analysis.scenario,
                      "optimal: the scenario (default: the simulate section's)");
   add_design_request_options(command, options->operating_points, false);
+  command.add_flag("--plot", options->operating_points.plot,
+                   "linear: also draw bode.png and step_responses.png with gnuplot");
 }
 
 }  // namespace gs::cli

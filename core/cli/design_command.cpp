@@ -17,6 +17,7 @@
 #include "commands.hpp"
 #include "gainsched/engine/design/design_report.hpp"
 #include "gainsched/engine/design/gain_schedule_design.hpp"
+#include "gainsched/engine/design/linear_analysis.hpp"
 #include "gainsched/engine/design/tuning_rules.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/engine/experiment/identifier.hpp"
@@ -284,6 +285,25 @@ int analyze_operating_points(const DesignOptions& given) {
 
 namespace {
 
+// --plot: bode.png and step_responses.png of every breakpoint's loops.
+void plot_linear_analysis(const Experiment& experiment, const design::GainScheduleDesign& result,
+                          const fs::path& out) {
+  std::vector<std::string> labels;
+  std::vector<std::vector<design::LoopLinearAnalysis>> curves;
+  for (const auto& designed : result.points) {
+    if (!designed.usable())
+      continue;
+    labels.push_back(fmt::format("{} = {:g}", result.request.schedule_on,
+                                 designed.point.targets[result.setup.scheduled]));
+    curves.push_back(design::analyse_designed_point(experiment, result, designed));
+  }
+  std::string problem;
+  design::write_linear_plots(labels, curves, std::string(experiment.plant().time_unit()), out,
+                             problem);
+  if (!problem.empty())
+    std::fprintf(stderr, "warning: %s\n", problem.c_str());
+}
+
 int design(const DesignOptions& options) {
   const auto experiment = Experiment::load(options.experiment);
   const design::DesignRequest request = make_request(options);
@@ -291,11 +311,17 @@ int design(const DesignOptions& options) {
   const fs::path out = options.out.empty() ? default_output_folder(experiment->name(),
                                                                    "design-" + request.table_name)
                                            : fs::path(options.out);
+  // With --plot, also the linear analysis' figures (linear_analysis.hpp).
   const OutputClaim claim =
-      prepare_output(out,
-                     {"controller.yaml", "experiment.yaml", "operating_points.csv",
-                      "local_designs.csv", "report.json"},
-                     options.force);
+      options.plot ? prepare_output(out,
+                                    {"controller.yaml", "experiment.yaml", "operating_points.csv",
+                                     "local_designs.csv", "report.json", "margins.csv", "bode.gp",
+                                     "bode.png", "step_responses.gp", "step_responses.png"},
+                                    options.force)
+                   : prepare_output(out,
+                                    {"controller.yaml", "experiment.yaml", "operating_points.csv",
+                                     "local_designs.csv", "report.json", "margins.csv"},
+                                    options.force);
   const design::GainScheduleDesign result = [&] {
     try {
       return design::design_gain_schedule(*experiment, request);
@@ -323,6 +349,8 @@ int design(const DesignOptions& options) {
     if (!designed.usable())
       report_problem(plant, result.setup, designed.point, designed.problem);
   }
+  if (options.plot)
+    plot_linear_analysis(*experiment, result, out);
 
   std::printf("%s\n",
               fmt::format("gain table '{}' ({}) on {}: {} breakpoint(s) of {}", request.table_name,
@@ -415,6 +443,8 @@ void register_design(CommandRegistry& commands) {
                      "Name of the written controller (default designed_<rule>)");
   command.add_option("--out", options->out, "Output folder")->check(folder());
   command.add_flag("--force", options->force, "Overwrite existing results");
+  command.add_flag("--plot", options->plot,
+                   "Also draw the loops' Bode plots and step responses with gnuplot");
 }
 
 }  // namespace gs::cli

@@ -34,6 +34,7 @@ struct DesignOptions {
   std::string out;   // empty: results/<experiment>/design-<name> (operating-points:
                      // analyze-operating-points)
   bool force = false;
+  bool plot = false;  // design, analyze linear: also draw the linear analysis' figures
 };
 
 /// --controller, --schedule-on, --grid and --at: what `design` and `analyze operating-points`

@@ -23,6 +23,7 @@
 #include "gainsched/version.hpp"
 #include "output.hpp"
 #include "rollout_plots.hpp"
+#include "setpoint_check.hpp"
 
 namespace gs::cli {
 
@@ -43,6 +44,7 @@ struct EvaluateOptions {
   std::string out;
   bool force = false;
   bool plot = false;  // also draw plots/ of the first rollout (the figures of `run`)
+  bool no_setpoint_check = false;
 };
 
 int evaluate(const EvaluateOptions& options) {
@@ -50,6 +52,8 @@ int evaluate(const EvaluateOptions& options) {
   const std::string scenario_name =
       options.scenario.empty() ? experiment->simulate_defaults().scenario : options.scenario;
   const Scenario& scenario = experiment->scenario(scenario_name);
+  warn_unreachable_setpoints(*experiment, {&scenario}, options.controller,
+                             options.no_setpoint_check);
   // The rollouts of `gainsched run` (seed, reps, noise of `run:`, or their defaults): the same
   // policy gets the same numbers from both commands.
   StudyPlan rollouts;
@@ -152,6 +156,7 @@ void register_evaluate(CommandRegistry& commands) {
   command.add_flag("--force", options->force, "Overwrite existing results");
   command.add_flag("--plot", options->plot,
                    "Also draw plots/ of the first rollout with gnuplot, as run does");
+  add_setpoint_check_flag(command, options->no_setpoint_check);
 }
 
 }  // namespace gs::cli

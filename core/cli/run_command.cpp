@@ -17,6 +17,7 @@
 #include "gainsched/error.hpp"
 #include "gainsched/limits.hpp"
 #include "output.hpp"
+#include "setpoint_check.hpp"
 #include "stop_notice.hpp"
 
 namespace gs::cli {
@@ -33,6 +34,7 @@ struct RunOptions {
   std::string out;
   bool force = false;
   std::string resume;  // a folder holding progress/plan.json: continue that study there
+  bool no_setpoint_check = false;
 };
 
 nlohmann::json read_json(const fs::path& file) {
@@ -176,6 +178,8 @@ int run(const RunOptions& options) {
                   plan.test_scenarios.size(), plan.reps,
                   plan.budget.empty() ? std::string() : fmt::format(", budget '{}'", plan.budget),
                   resuming ? fmt::format(", resuming {}", out.string()) : std::string()));
+  if (root)
+    warn_unreachable_setpoints(*experiment, {}, "", options.no_setpoint_check);
   if (root) {
     print_when_stopped(fmt::format(
         "the study is unfinished; the trainings it finished, and the last checkpoints of those "
@@ -237,6 +241,7 @@ void register_run(CommandRegistry& commands) {
       ->check(whole_number(1, limits::seeds, "a number of seeds (limits::seeds)"));
   add_training_options(command, options->threads, options->out, options->force, options->resume,
                        "Continue the interrupted study in this folder from its progress/");
+  add_setpoint_check_flag(command, options->no_setpoint_check);
 }
 
 }  // namespace gs::cli

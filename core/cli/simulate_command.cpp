@@ -23,6 +23,7 @@
 #include "gainsched/version.hpp"
 #include "output.hpp"
 #include "rollout_plots.hpp"
+#include "setpoint_check.hpp"
 
 namespace gs::cli {
 
@@ -39,6 +40,7 @@ struct SimulateOptions {
   std::string out;  // empty: results/<experiment>/simulate-<controller>-<scenario>
   bool force = false;
   bool plot = false;  // also draw plots/ (the figures of `run`)
+  bool no_setpoint_check = false;
 };
 
 int simulate(const SimulateOptions& options) {
@@ -52,6 +54,7 @@ int simulate(const SimulateOptions& options) {
                      experiment->loop().noise.active();
   const std::uint64_t seed = options.seed.value_or(defaults.seed);
   const Scenario& scenario = experiment->scenario(scenario_name);
+  warn_unreachable_setpoints(*experiment, {&scenario}, controller_name, options.no_setpoint_check);
   const fs::path out =
       options.out.empty()
           ? default_output_folder(experiment->name(),
@@ -105,10 +108,11 @@ int simulate(const SimulateOptions& options) {
                       : 0;
 }
 
-int validate(const std::string& file) {
+int validate(const std::string& file, bool no_setpoint_check) {
   const auto experiment = Experiment::load(file);
   for (const auto& warning : experiment->warnings())
     std::fprintf(stderr, "warning: %s\n", warning.c_str());
+  warn_unreachable_setpoints(*experiment, {}, "", no_setpoint_check);
   std::printf("%s\n", fmt::format("{}: valid ({} scenario(s), {} controller(s), plant '{}')", file,
                                   experiment->scenarios().size(), experiment->controllers().size(),
                                   experiment->plant_plugin())
@@ -165,13 +169,17 @@ void register_simulate(CommandRegistry& commands) {
   command.add_option("--out", options->out, "Output folder")->check(folder());
   command.add_flag("--force", options->force, "Overwrite existing results");
   command.add_flag("--plot", options->plot, "Also draw plots/ with gnuplot, as run does");
+  add_setpoint_check_flag(command, options->no_setpoint_check);
 }
 
 void register_validate(CommandRegistry& commands) {
   const auto experiment = std::make_shared<std::string>();
-  CLI::App& command = commands.add("validate", "Check an experiment file without running it",
-                                   [experiment] { return validate(*experiment); });
+  const auto no_setpoint_check = std::make_shared<bool>(false);
+  CLI::App& command = commands.add(
+      "validate", "Check an experiment file without running it",
+      [experiment, no_setpoint_check] { return validate(*experiment, *no_setpoint_check); });
   command.add_option("experiment", *experiment, "Experiment file (YAML)")->required();
+  add_setpoint_check_flag(command, *no_setpoint_check);
 }
 
 void register_plugins(CommandRegistry& commands) {

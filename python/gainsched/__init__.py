@@ -10,6 +10,7 @@ step-by-step environments (docs/python.md).
 
 from ._gainsched import Experiment
 from ._gainsched import Plant, __version__, derive_seed
+from ._gainsched import linear_analysis
 from .env import Env, VectorEnv
 from .exceptions import *  # noqa: F401,F403 (the engine's exception types)
 from .exceptions import __all__ as _exception_names
@@ -30,6 +31,7 @@ __all__ = _exception_names + [
     "VectorEnv",
     "__version__",
     "derive_seed",
+    "linear_analysis",
     "spaces",
     "trajectory_frame",
 ]

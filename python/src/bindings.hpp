@@ -48,6 +48,8 @@ void bind_errors(py::module_& m);
 void bind_experiment(py::module_& m);
 void bind_plant(py::module_& m);
 void bind_environment(py::module_& m);
+/// linear_analysis (linear_analysis_bindings.cpp).
+void bind_linear_analysis(py::module_& m);
 /// run, steady_states and rga (study_bindings.cpp).
 void add_study_methods(py::class_<Experiment, SharedExperiment>& experiment);
 

@@ -13,6 +13,7 @@ PYBIND11_MODULE(_gainsched, m) {
   gs::python::bind_plant(m);
   gs::python::bind_experiment(m);
   gs::python::bind_environment(m);
+  gs::python::bind_linear_analysis(m);
   m.def(
       "derive_seed",
       [](std::uint64_t seed, const std::vector<std::uint64_t>& at) {

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "gainsched/csv.hpp"
+#include "gainsched/engine/design/linear_analysis.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/engine/io/atomic_file.hpp"
 #include "gainsched/engine/io/output_path.hpp"
@@ -77,6 +78,7 @@ nlohmann::json report(const Experiment& experiment, const GainScheduleDesign& re
                            {"final_error", loop.check.final_error}}}});
       }
       p["loops"] = loops;
+      p["margins"] = margins_json(analyse_designed_point(experiment, result, designed));
       p["rule"] = designed.rule;
       if (result.request.optimise) {
         p["rule_cost"] = designed.rule_cost;
@@ -236,6 +238,7 @@ void write_design_report(const Experiment& experiment, const GainScheduleDesign&
                         operating_points_csv(experiment.plant(), result.setup.problem, points));
   write_file_atomically(path_inside(out, "local_designs.csv"), local_designs_csv(result));
   write_file_atomically(path_inside(out, "report.json"), design_report_json(experiment, result));
+  write_file_atomically(path_inside(out, "margins.csv"), design_margins_csv(experiment, result));
 }
 
 void write_designed_table(const Experiment& experiment, const fs::path& experiment_file,

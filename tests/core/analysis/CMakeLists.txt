@@ -1,2 +1,3 @@
 gainsched_add_test(analysis_metrics_test SOURCES metrics_test.cpp)
 gainsched_add_test(analysis_steady_state_test SOURCES steady_state_test.cpp)
+gainsched_add_test(analysis_setpoint_reachability_test SOURCES setpoint_reachability_test.cpp)

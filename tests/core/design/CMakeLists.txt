@@ -2,3 +2,4 @@ gainsched_add_test(design_operating_points_test SOURCES operating_points_test.cp
 gainsched_add_test(design_local_model_test SOURCES local_model_test.cpp)
 gainsched_add_test(design_tuning_rules_test SOURCES tuning_rules_test.cpp)
 gainsched_add_test(design_local_optimisation_test SOURCES local_optimisation_test.cpp)
+gainsched_add_test(design_loop_margins_test SOURCES loop_margins_test.cpp)
