@@ -66,7 +66,7 @@ int analyze_linear(const DesignOptions& options) {
   std::vector<std::string> names, values, where;
   for (std::size_t l = 0; l < analysis.setup.loops.size(); ++l) {
     names.push_back(analysis.setup.loops[l].measured + "_sp");
-    values.push_back(fmt::format("{:.17g}", analysis.point.targets[l]));
+    values.push_back(fmt::format("{:.12g}", analysis.point.targets[l]));
     where.push_back(
         fmt::format("{} = {:g}", analysis.setup.loops[l].measured, analysis.point.targets[l]));
   }

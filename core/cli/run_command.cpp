@@ -178,8 +178,12 @@ int run(const RunOptions& options) {
                   plan.test_scenarios.size(), plan.reps,
                   plan.budget.empty() ? std::string() : fmt::format(", budget '{}'", plan.budget),
                   resuming ? fmt::format(", resuming {}", out.string()) : std::string()));
-  if (root)
-    warn_unreachable_setpoints(*experiment, {}, "", options.no_setpoint_check);
+  if (root) {  // the scenarios the comparison is judged on
+    std::vector<const Scenario*> tested;
+    for (const auto& name : plan.test_scenarios)
+      tested.push_back(&experiment->scenario(name));
+    warn_unreachable_setpoints(*experiment, tested, "", options.no_setpoint_check);
+  }
   if (root) {
     print_when_stopped(fmt::format(
         "the study is unfinished; the trainings it finished, and the last checkpoints of those "

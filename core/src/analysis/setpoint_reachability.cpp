@@ -84,8 +84,10 @@ Walk walk(const Plant& plant, const OperatingPointProblem& problem, std::vector<
 }
 
 std::string with_unit(double value, const std::string& unit) {
-  // Four digits: at a fold the input is found only roughly (the steady state hardly moves there).
-  return unit.empty() ? fmt::format("{:.4g}", value) : fmt::format("{:.4g} {}", value, unit);
+  // Three digits: at a fold the input is found only roughly (the steady state hardly moves
+  // there: the walk ends within 1e-6 of the extreme value but only within about 0.1 K of its Tc
+  // on the paper's CSTR).
+  return unit.empty() ? fmt::format("{:.3g}", value) : fmt::format("{:.3g} {}", value, unit);
 }
 
 }  // namespace

@@ -82,9 +82,11 @@ std::string datablock_name(std::size_t curve, std::size_t loop) {
   return fmt::format("$c{}_{}", curve, loop);
 }
 
+/// `label`, then the loop's "measured <- input" when it has one, escaped for gnuplot.
 std::string plot_title(const std::string& label, const LoopLinearAnalysis& loop) {
-  std::string s = label.empty() ? "" : label + " ";
-  s += loop.measured + " <- " + loop.input;
+  std::string s = label;
+  if (!loop.measured.empty())
+    s += (s.empty() ? "" : " ") + loop.measured + " <- " + loop.input;
   // gnuplot's enhanced text would turn _ into subscripts.
   std::string escaped;
   for (const char c : s) {
@@ -204,7 +206,7 @@ std::string margins_csv_rows(const std::vector<std::string>& leading,
 std::string design_margins_csv(const Experiment& experiment, const GainScheduleDesign& design) {
   std::string csv = margins_csv_header({design.request.schedule_on + "_sp"});
   for (const auto& point : design.points) {
-    csv += margins_csv_rows({fmt::format("{:.17g}", point.point.targets[design.setup.scheduled])},
+    csv += margins_csv_rows({fmt::format("{:.12g}", point.point.targets[design.setup.scheduled])},
                             analyse_designed_point(experiment, design, point));
   }
   return csv;
@@ -215,7 +217,7 @@ std::vector<fs::path> write_linear_plots(const std::vector<std::string>& labels,
                                          const std::string& time_unit, const fs::path& out,
                                          std::string& problem) {
   std::string bode_data, step_data;
-  std::vector<std::pair<std::string, std::string>> series;  // datablock, title
+  const std::size_t loops = curves.empty() ? 0 : curves.front().size();
   for (std::size_t c = 0; c < curves.size(); ++c) {
     for (std::size_t l = 0; l < curves[c].size(); ++l) {
       const LoopAnalysis& a = curves[c][l].analysis;
@@ -232,36 +234,59 @@ std::vector<fs::path> write_linear_plots(const std::vector<std::string>& labels,
                         a.closed_loop_step[k], a.closed_loop_input[k]);
       }
       step_data += "EOD\n";
-      series.emplace_back(name, plot_title(labels[c], curves[c][l]));
     }
   }
-  const auto plot_command = [&series](const std::string& suffix, const std::string& using_) {
+  // One column of panels per loop, one curve per entry of `curves` in each.
+  const auto panel = [&](std::size_t l, const std::string& suffix, const std::string& using_,
+                         bool titled) {
+    std::string s = titled ? fmt::format("set title \"{}\"\n", plot_title("", curves[0][l]))
+                           : std::string("unset title\n");
     std::vector<std::string> parts;
-    for (const auto& [name, title] : series)
-      parts.push_back(
-          fmt::format("{}{} using {} with lines title \"{}\"", name, suffix, using_, title));
-    return "plot " + fmt::format("{}", fmt::join(parts, ", \\\n     ")) + "\n";
+    for (std::size_t c = 0; c < curves.size(); ++c) {
+      if (l < curves[c].size()) {
+        parts.push_back(
+            fmt::format("{}{} using {} with lines title \"{}\"", datablock_name(c, l), suffix,
+                        using_, plot_title(labels[c].empty() ? "linear model" : labels[c], {})));
+      }
+    }
+    return s + "plot " + fmt::format("{}", fmt::join(parts, ", \\\n     ")) + "\n";
   };
   const std::string unit = time_unit.empty() ? "" : " [" + time_unit + "]";
+  const std::string per = time_unit.empty() ? "rad per time unit" : "rad/" + time_unit;
+  const std::size_t width = 520 * std::max<std::size_t>(loops, 1) + 200;
   const fs::path bode = path_inside(out, "bode.png");
   std::string b = bode_data;
-  b += fmt::format("set terminal pngcairo size 900,800\nset output \"{}\"\n", bode.string());
-  b += "set multiplot layout 2,1 title \"loop transfer function L = C G (sampled)\"\n";
-  b += "set logscale x\nset logscale y\nset grid\nset key outside right\n";
-  b += fmt::format("set ylabel \"|L|\"\nset xlabel \"frequency [rad/time{}]\"\n",
-                   time_unit.empty() ? "" : " " + time_unit);
-  b += plot_command("_f", "1:2");
+  b += fmt::format("set terminal pngcairo size {},800\nset output \"{}\"\n", width, bode.string());
+  b += fmt::format(
+      "set multiplot layout 2,{} title \"loop transfer function L = C G, sampled (the other loops "
+      "open)\"\n",
+      std::max<std::size_t>(loops, 1));
+  b += "set logscale x\nset grid\nset key top right font \",8\"\n";
+  b += fmt::format("set xlabel \"frequency [{}]\"\n", per);
+  b += "set logscale y\nset ylabel \"|L|\"\n";
+  for (std::size_t l = 0; l < loops; ++l)
+    b += panel(l, "_f", "1:2", true);
   b += "unset logscale y\nset ylabel \"phase of L [deg]\"\n";
-  b += plot_command("_f", "1:3");
+  for (std::size_t l = 0; l < loops; ++l)
+    b += panel(l, "_f", "1:3", false);
   b += "unset multiplot\n";
   const fs::path steps = path_inside(out, "step_responses.png");
   std::string s = step_data;
-  s += fmt::format("set terminal pngcairo size 900,1000\nset output \"{}\"\n", steps.string());
-  s += "set multiplot layout 3,1 title \"step responses of the linearised loops\"\n";
-  s += fmt::format("set grid\nset key outside right\nset xlabel \"time{}\"\n", unit);
-  s += "set ylabel \"plant: output per unit input\"\n" + plot_command("_t", "1:2");
-  s += "set ylabel \"closed loop: output per unit setpoint\"\n" + plot_command("_t", "1:3");
-  s += "set ylabel \"closed loop: input per unit setpoint\"\n" + plot_command("_t", "1:4");
+  s +=
+      fmt::format("set terminal pngcairo size {},1000\nset output \"{}\"\n", width, steps.string());
+  s += fmt::format(
+      "set multiplot layout 3,{} title \"unit steps of the linearised plant and loops\"\n",
+      std::max<std::size_t>(loops, 1));
+  s += fmt::format("set grid\nset key bottom right font \",8\"\nset xlabel \"time{}\"\n", unit);
+  s += "set ylabel \"plant: output per unit input\"\n";
+  for (std::size_t l = 0; l < loops; ++l)
+    s += panel(l, "_t", "1:2", true);
+  s += "set ylabel \"closed loop: output per unit setpoint\"\n";
+  for (std::size_t l = 0; l < loops; ++l)
+    s += panel(l, "_t", "1:3", false);
+  s += "set ylabel \"closed loop: input per unit setpoint\"\n";
+  for (std::size_t l = 0; l < loops; ++l)
+    s += panel(l, "_t", "1:4", false);
   s += "unset multiplot\n";
   if (!run_gnuplot(path_inside(out, "bode.gp"), b, {bode}, false, problem))
     return {};

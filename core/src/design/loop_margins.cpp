@@ -115,15 +115,64 @@ double bisect(F f, double lo, double hi) {
   return std::sqrt(lo * hi);
 }
 
+/// The states the input reaches and that reach the output through the nonzero entries of A:
+/// the others are modes of the plant this loop neither moves nor sees (the paper CSTR's
+/// integrating volume, in the loop Cb <- Tc), which would sit in the closed loop unchanged.
+std::vector<Eigen::Index> loop_states(const Eigen::MatrixXd& a, const Eigen::VectorXd& b,
+                                      const Eigen::RowVectorXd& c) {
+  const Eigen::Index n = a.rows();
+  const double scale = std::max({a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff(), 1e-300});
+  const double zero = 1e-10 * scale;  // difference Jacobians leave rounding where zeros are
+  std::vector<bool> reached(static_cast<std::size_t>(n)), seen(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    reached[static_cast<std::size_t>(i)] = std::abs(b(i)) > zero;
+    seen[static_cast<std::size_t>(i)] = c(i) != 0.0;
+  }
+  for (bool grew = true; grew;) {
+    grew = false;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      for (Eigen::Index j = 0; j < n; ++j) {
+        if (std::abs(a(i, j)) <= zero)
+          continue;
+        // x_j drives x_i.
+        if (reached[static_cast<std::size_t>(j)] && !reached[static_cast<std::size_t>(i)]) {
+          reached[static_cast<std::size_t>(i)] = true;
+          grew = true;
+        }
+        if (seen[static_cast<std::size_t>(i)] && !seen[static_cast<std::size_t>(j)]) {
+          seen[static_cast<std::size_t>(j)] = true;
+          grew = true;
+        }
+      }
+    }
+  }
+  std::vector<Eigen::Index> kept;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (reached[static_cast<std::size_t>(i)] && seen[static_cast<std::size_t>(i)])
+      kept.push_back(i);
+  }
+  return kept;
+}
+
 }  // namespace
 
-SampledPlant sample_plant(const Eigen::MatrixXd& a, const Eigen::VectorXd& b,
-                          const Eigen::RowVectorXd& c, double delay, double dt) {
+SampledPlant sample_plant(const Eigen::MatrixXd& a_full, const Eigen::VectorXd& b_full,
+                          const Eigen::RowVectorXd& c_full, double delay, double dt) {
   if (!(dt > 0.0) || !(delay >= 0.0) || !std::isfinite(delay))
     throw Error(fmt::format("sample_plant: dt = {} must be positive, delay = {} >= 0", dt, delay));
   SampledPlant p;
   p.dt = dt;
-  p.c = c;
+  const std::vector<Eigen::Index> kept = loop_states(a_full, b_full, c_full);
+  const auto size = static_cast<Eigen::Index>(kept.size());
+  Eigen::MatrixXd a(size, size);
+  Eigen::VectorXd b(size);
+  p.c.resize(size);
+  for (Eigen::Index i = 0; i < size; ++i) {
+    b(i) = b_full(kept[static_cast<std::size_t>(i)]);
+    p.c(i) = c_full(kept[static_cast<std::size_t>(i)]);
+    for (Eigen::Index j = 0; j < size; ++j)
+      a(i, j) = a_full(kept[static_cast<std::size_t>(i)], kept[static_cast<std::size_t>(j)]);
+  }
   // N whole steps and the fraction m; a delay within rounding of a whole number of steps is one.
   double steps = std::floor(delay / dt);
   double m = delay - steps * dt;

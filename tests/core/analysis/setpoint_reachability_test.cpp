@@ -43,7 +43,7 @@ TEST(SetpointReachability, HighOperatingPointIsAboveTheLargestSteadyCb) {
       HasSubstr(
           "scenario 'test_high_op' (from step 40): the setpoint Cb = "
           "0.88 is not a steady state the plant can reach: the largest "
-          "steady Cb is about 0.8555, at Tc = 395.4 K, Fin = 100 m3/min (with V = 100; the other "
+          "steady Cb is about 0.8555, at Tc = 395 K, Fin = 100 m3/min (with V = 100; the other "
           "inputs, disturbances and parameters held)"));
 }
 

@@ -49,7 +49,10 @@ struct SampledPlant {
 };
 
 /// The zero-order-hold sampling of dx/dt = a x + b u(t - delay), y = c x at `dt` (> 0;
-/// delay >= 0). A may be singular (an integrating plant).
+/// delay >= 0). A may be singular (an integrating plant). The states the input does not reach,
+/// or that do not reach the output, through the nonzero entries of A and b are left out first:
+/// they are modes of the plant the loop neither moves nor sees (hidden modes, which the closed
+/// loop's eigenvalues would otherwise show unchanged).
 SampledPlant sample_plant(const Eigen::MatrixXd& a, const Eigen::VectorXd& b,
                           const Eigen::RowVectorXd& c, double delay, double dt);
 
