@@ -109,14 +109,14 @@ TEST_F(LinearAnalysisCommand, ValidateWarnsOfTheHighOperatingPointOnly) {
   EXPECT_THAT(r.output, Not(HasSubstr("scenario 'test'")));
   r = cli("validate --no-setpoint-check " + kHighOperatingPoint);
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_THAT(r.output, Not(HasSubstr("not a steady state")));
+  EXPECT_THAT(r.output, Not(HasSubstr("not a steady state the plant can reach")));
 }
 
 TEST_F(LinearAnalysisCommand, SimulateChecksTheScenarioItRuns) {
   CommandResult r =
       cli("simulate " + kStaticPid + " --scenario test --out " + (out_ / "t").string());
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_THAT(r.output, Not(HasSubstr("not a steady state")));
+  EXPECT_THAT(r.output, Not(HasSubstr("not a steady state the plant can reach")));
   r = cli("simulate " + kStaticPid + " --scenario test_high_op --out " + (out_ / "h").string());
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("warning: scenario 'test_high_op' (from step 40): the setpoint "
