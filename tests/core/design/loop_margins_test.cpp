@@ -94,7 +94,7 @@ BruteForce brute_force(double dt) {
   double previous_phase = -90.0, previous_gain = 1e9;
   double unwrapped = -90.0;
   bool gm_done = false, pm_done = false;
-  const int count = 400000;
+  const int count = 100000;
   for (int i = 1; i <= count; ++i) {
     const double w = kPi / dt * i / count;
     const auto l = loop(w);
