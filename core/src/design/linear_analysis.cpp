@@ -118,6 +118,7 @@ std::vector<LoopLinearAnalysis> analyse_loops(const Experiment& experiment,
     loop.gains = gains[l];
     loop.options = options;
     loop.input_delay_steps = delays.empty() ? 0 : delays[input];
+    loop.dt = dt;
     Eigen::RowVectorXd c = Eigen::RowVectorXd::Zero(model.a.rows());
     c(static_cast<Eigen::Index>(state)) = 1.0;
     const SampledPlant sampled =
@@ -148,7 +149,7 @@ nlohmann::json margins_json(const std::vector<LoopLinearAnalysis>& loops) {
   nlohmann::json result = nlohmann::json::array();
   for (const auto& loop : loops) {
     const LoopMargins& m = loop.analysis.margins;
-    const double dt = loop.analysis.time.size() > 1 ? loop.analysis.time[1] : 0.0;
+    const double dt = loop.dt;
     result.push_back(
         {{"measured", loop.measured},
          {"input", loop.input},
@@ -163,7 +164,7 @@ nlohmann::json margins_json(const std::vector<LoopLinearAnalysis>& loops) {
          {"phase_margin_deg", finite_or_null(m.phase_margin_deg)},
          {"gain_crossover_frequency", finite_or_null(m.gain_crossover)},
          {"delay_margin", finite_or_null(m.delay_margin)},
-         {"delay_margin_steps", finite_or_null(dt > 0.0 ? m.delay_margin / dt : m.delay_margin)},
+         {"delay_margin_steps", finite_or_null(m.delay_margin / dt)},
          {"sensitivity_peak", finite_or_null(m.sensitivity_peak)},
          {"sensitivity_peak_frequency", finite_or_null(m.sensitivity_peak_frequency)},
          {"closed_loop_spectral_radius", m.spectral_radius},
@@ -188,15 +189,15 @@ std::string margins_csv_rows(const std::vector<std::string>& leading,
   std::string csv;
   for (const auto& loop : loops) {
     const LoopMargins& m = loop.analysis.margins;
-    const double dt = loop.analysis.time.size() > 1 ? loop.analysis.time[1] : 0.0;
+    const double dt = loop.dt;
     std::vector<std::string> row = leading;
     for (const std::string& cell :
          {loop.measured, loop.input, number(loop.gains.kp), number(loop.gains.tau_i),
           number(loop.gains.tau_d), number(m.gain_margin), number(20.0 * std::log10(m.gain_margin)),
           number(m.phase_crossover), number(m.phase_margin_deg), number(m.gain_crossover),
-          number(m.delay_margin), number(dt > 0.0 ? m.delay_margin / dt : m.delay_margin),
-          number(m.sensitivity_peak), number(m.sensitivity_peak_frequency),
-          number(m.spectral_radius), std::string(m.closed_loop_stable ? "1" : "0")})
+          number(m.delay_margin), number(m.delay_margin / dt), number(m.sensitivity_peak),
+          number(m.sensitivity_peak_frequency), number(m.spectral_radius),
+          std::string(m.closed_loop_stable ? "1" : "0")})
       row.push_back(cell);
     csv += csv_row(row);
   }

@@ -32,6 +32,7 @@ struct LoopLinearAnalysis {
   PidGains gains;  ///< as the PID layer uses them (tau_i without tau_i_offset)
   PidOptions options;
   std::size_t input_delay_steps = 0;
+  double dt = 0.0;
   LoopAnalysis analysis;
 };
 

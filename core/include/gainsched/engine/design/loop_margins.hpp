@@ -19,8 +19,8 @@
 // backward-difference integral differ from the continuous loop's by what sampling costs.
 //
 // Margins (the other loops of a multi-loop controller open):
-//   gain margin    1/|L| at the lowest phase crossover (phase -180 deg mod 360) above which
-//                  |L| < 1 (infinite without one);
+//   gain margin    the smallest 1/|L| over the phase crossovers (phase -180 deg mod 360, the
+//                  Nyquist frequency included) where |L| < 1 (infinite without one);
 //   phase margin   180 deg + the phase at the gain crossovers (|L| = 1), the smallest;
 //   delay margin   the smallest phase margin / crossover frequency over the gain crossovers: the
 //                  extra (continuous) dead time that destabilises the loop;
