@@ -2,6 +2,8 @@
 
 import math
 
+import pytest
+
 from conftest import PAPER, read_json, run_cli
 
 
@@ -13,7 +15,8 @@ def test_linear_analysis_matches_the_cli(gainsched, tmp_path):
     assert result == read_json(tmp_path / "linear.json")
     cb = result["margins"][0]
     assert (cb["measured"], cb["input"]) == ("Cb", "Tc")
-    assert cb["gains"] == {"kp": 3.09, "tau_i": 0.034, "tau_d": 0.83}
+    # static_pid is normalised: its gains come back from [-1, 1] to the last bits.
+    assert cb["gains"] == pytest.approx({"kp": 3.09, "tau_i": 0.034, "tau_d": 0.83}, rel=1e-12)
     assert cb["closed_loop_stable"] is True
     assert 4.5 < cb["gain_margin"] < 5.1
     assert math.isclose(cb["delay_margin_steps"], cb["delay_margin"] / result["dt"])
