@@ -14,6 +14,7 @@
 #include "gainsched/engine/design/design_arguments.hpp"
 #include "gainsched/engine/design/design_report.hpp"
 #include "gainsched/engine/design/gain_schedule_design.hpp"
+#include "gainsched/engine/design/linear_analysis.hpp"
 #include "gainsched/engine/design/tuning_rules.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/engine/experiment/identifier.hpp"
@@ -133,6 +134,25 @@ std::string comparison_experiment(const Experiment& into, const std::string& int
   return text;
 }
 
+// --plot: bode.png and step_responses.png of every breakpoint's loops.
+void plot_linear_analysis(const Experiment& experiment, const design::GainScheduleDesign& result,
+                          const fs::path& out) {
+  std::vector<std::string> labels;
+  std::vector<std::vector<design::LoopLinearAnalysis>> curves;
+  for (const auto& designed : result.points) {
+    if (!designed.usable())
+      continue;
+    labels.push_back(fmt::format("{} = {:g}", result.request.schedule_on,
+                                 designed.point.targets[result.setup.scheduled]));
+    curves.push_back(design::analyse_designed_point(experiment, result, designed));
+  }
+  std::string problem;
+  design::write_linear_plots(labels, curves, std::string(experiment.plant().time_unit()), out,
+                             problem);
+  if (!problem.empty())
+    std::fprintf(stderr, "warning: %s\n", problem.c_str());
+}
+
 int design(const DesignOptions& options) {
   const auto experiment = Experiment::load(options.experiment);
   const design::DesignRequest request = design::design_request(options);
@@ -145,11 +165,17 @@ int design(const DesignOptions& options) {
     into = Experiment::load(options.into);
     check_comparison(*into, options.as, request.table_name);
   }
+  // With --plot, also the linear analysis' figures (linear_analysis.hpp).
   const OutputClaim claim =
-      prepare_output(out,
-                     {"controller.yaml", "experiment.yaml", "operating_points.csv",
-                      "local_designs.csv", "report.json"},
-                     options.force);
+      options.plot ? prepare_output(out,
+                                    {"controller.yaml", "experiment.yaml", "operating_points.csv",
+                                     "local_designs.csv", "report.json", "margins.csv", "bode.gp",
+                                     "bode.png", "step_responses.gp", "step_responses.png"},
+                                    options.force)
+                   : prepare_output(out,
+                                    {"controller.yaml", "experiment.yaml", "operating_points.csv",
+                                     "local_designs.csv", "report.json", "margins.csv"},
+                                    options.force);
   const std::string comparison_file = options.as + ".yaml";
   if (into)
     refuse_existing_outputs(out, {comparison_file.c_str()}, options.force);
@@ -166,6 +192,8 @@ int design(const DesignOptions& options) {
     if (!designed.usable())
       report_problem(plant, result.setup, designed.point, designed.problem);
   }
+  if (options.plot)
+    plot_linear_analysis(*experiment, result, out);
 
   std::printf("%s\n",
               fmt::format("gain table '{}' ({}) on {}: {} breakpoint(s) of {}", request.table_name,
@@ -287,6 +315,8 @@ void register_design(CommandRegistry& commands) {
                      "Name of the written controller (default designed_<rule>)");
   command.add_option("--out", options->out, "Output folder")->check(folder());
   command.add_flag("--force", options->force, "Overwrite existing results");
+  command.add_flag("--plot", options->plot,
+                   "Also draw the loops' Bode plots and step responses with gnuplot");
 }
 
 }  // namespace gs::cli
