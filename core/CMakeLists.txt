@@ -35,6 +35,7 @@ set(gainsched_experiment_sources
   src/experiment/plant_section.cpp src/experiment/loop_section.cpp src/experiment/loop_cost.cpp
   src/experiment/loop_noise.cpp src/experiment/loop_initial_inputs.cpp
   src/experiment/loop_setpoint_lag.cpp src/experiment/loop_input_delay.cpp
+  src/experiment/loop_constraints.cpp
   src/experiment/scenario_section.cpp src/experiment/controller_section.cpp
   src/experiment/presets.cpp "${preset_table}")
 set(gainsched_plugin_sources

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "gainsched/constraint.hpp"
 #include "gainsched/schedule.hpp"
 
 namespace gs {
@@ -15,11 +16,20 @@ struct SubEpisode {
   std::vector<StepSchedule> setpoints;     ///< one per controlled variable
   std::vector<StepSchedule> disturbances;  ///< one per plant disturbance
   std::vector<double> initial_state;       ///< one per plant state
+  /// The limits in force during this sub-episode (docs/constraints.md): the loop's, with the
+  /// scenario's and the sub-episode's own `constraints:` written over them. One per entry of
+  /// Scenario::constraints, in its order; a variable only another sub-episode limits has no
+  /// limit here (it measures nothing).
+  std::vector<Constraint> constraints;
 };
 
 struct Scenario {
   std::string name;
   std::vector<SubEpisode> sub_episodes;
+  /// Every variable some sub-episode limits: the loop's constraints in their order, then those
+  /// a scenario or sub-episode adds. Each with the limits of the first sub-episode limiting it:
+  /// the names, kinds and indices the loop measures and reports under.
+  std::vector<Constraint> constraints;
   std::size_t total_steps() const;
 };
 

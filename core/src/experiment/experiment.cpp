@@ -103,6 +103,7 @@ void Experiment::build() {
   check_initial_steady_state();
   parse_scenarios();
   parse_controllers();
+  check_constraint_outputs();
   for (const auto& spec : controllers_)
     check_training(spec);
   parse_simulate();

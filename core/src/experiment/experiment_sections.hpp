@@ -64,5 +64,22 @@ void read_loop_initial_inputs(const ConfigNode& section, const Plant& plant, Loo
 void read_loop_setpoint_lags(const ConfigNode& section, const Plant& plant, LoopSettings& loop);
 /// `input_delay:` the dead time of each input, in steps.
 void read_loop_input_delay(const ConfigNode& section, const Plant& plant, LoopSettings& loop);
+/// `constraints:` the limits of plant variables (loop_constraints.cpp).
+void read_loop_constraints(const ConfigNode& section, const Plant& plant, LoopSettings& loop);
+
+// Constraints (loop_constraints.cpp), also written in scenarios and sub-episodes.
+
+/// One variable's limits {min, max, max_rate, type: hard|soft}: a plant state or input, else an
+/// output (a controller's signal, checked by check_constraint_outputs once they are loaded).
+Constraint read_constraint(const std::string& name, const ConfigNode& entry, const Plant& plant);
+/// A `constraints:` mapping (null: none).
+std::vector<Constraint> read_constraints(const ConfigNode& node, const Plant& plant);
+/// `in_force` in the order of `variables`, a variable missing from it without any limit.
+std::vector<Constraint> aligned_constraints(const std::vector<Constraint>& variables,
+                                            const std::vector<Constraint>& in_force);
+/// Refuses, at its entry, a variable of the `constraints:` mapping `node` that is no state, no
+/// input and none of `signals` (the signals of every controller of the experiment).
+void check_constraint_outputs(const ConfigNode& node, const Plant& plant,
+                              const std::vector<std::string>& signals);
 
 }  // namespace gs::detail

@@ -1,6 +1,8 @@
 // The `scenarios:` section: named scenarios, each one episode or a list of sub-episodes, and the
 // lookup of a scenario by name.
 
+#include <algorithm>
+
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
@@ -47,6 +49,15 @@ SubEpisode Experiment::parse_sub_episode(const ConfigNode& node) const {
     sub.setpoints.push_back(parse_schedule(*schedule, sub.steps));
   }
 
+  // The sub-episode's (and its scenario's, layered under it) limits over the loop's, key by key.
+  if (auto own = node.find("constraints")) {
+    const auto loop_constraints = document_["loop"].find("constraints");
+    sub.constraints = detail::read_constraints(
+        loop_constraints ? own->layered_over(*loop_constraints) : *own, plant);
+  } else {
+    sub.constraints = loop_.constraints;
+  }
+
   const auto disturbance_names = names_of(plant.disturbances());
   for (const auto& d : plant.disturbances())
     sub.disturbances.emplace_back(d.nominal);
@@ -63,8 +74,8 @@ SubEpisode Experiment::parse_sub_episode(const ConfigNode& node) const {
 }
 
 Scenario Experiment::parse_scenario(const std::string& name, const ConfigNode& node) const {
-  node.allow_only(
-      {"description", "steps", "initial_state", "setpoints", "disturbances", "sub_episodes"});
+  node.allow_only({"description", "steps", "initial_state", "setpoints", "disturbances",
+                   "constraints", "sub_episodes"});
   Scenario scenario;
   scenario.name = name;
   if (auto subs = node.find("sub_episodes")) {
@@ -73,7 +84,7 @@ Scenario Experiment::parse_scenario(const std::string& name, const ConfigNode& n
     std::size_t total_steps = 0;
     for (std::size_t i = 0; i < subs->size(); ++i) {
       const ConfigNode entry = subs->at(i);
-      entry.allow_only({"steps", "initial_state", "setpoints", "disturbances"});
+      entry.allow_only({"steps", "initial_state", "setpoints", "disturbances", "constraints"});
       scenario.sub_episodes.push_back(parse_sub_episode(entry.layered_over(node)));
       total_steps += scenario.sub_episodes.back().steps;
       if (total_steps > limits::episode_steps) {
@@ -86,7 +97,65 @@ Scenario Experiment::parse_scenario(const std::string& name, const ConfigNode& n
   } else {
     scenario.sub_episodes.push_back(parse_sub_episode(node));
   }
+  align_constraints(scenario);
   return scenario;
+}
+
+void Experiment::align_constraints(Scenario& scenario) const {
+  const auto known = [&](const std::string& name) {
+    return std::any_of(scenario.constraints.begin(), scenario.constraints.end(),
+                       [&](const Constraint& c) { return c.name == name; });
+  };
+  // The loop's variables first, in their order, each with the first sub-episode's limits.
+  for (const Constraint& declared : loop_.constraints) {
+    for (const SubEpisode& sub : scenario.sub_episodes) {
+      const auto it = std::find_if(sub.constraints.begin(), sub.constraints.end(),
+                                   [&](const Constraint& c) { return c.name == declared.name; });
+      if (it != sub.constraints.end() && !known(declared.name)) {
+        scenario.constraints.push_back(*it);
+        break;
+      }
+    }
+  }
+  for (const SubEpisode& sub : scenario.sub_episodes) {
+    for (const Constraint& c : sub.constraints) {
+      if (!known(c.name))
+        scenario.constraints.push_back(c);
+    }
+  }
+  for (SubEpisode& sub : scenario.sub_episodes)
+    sub.constraints = detail::aligned_constraints(scenario.constraints, sub.constraints);
+}
+
+void Experiment::warn_outside_constraints(const ConfigNode& node, const Scenario& scenario) {
+  for (std::size_t i = 0; i < scenario.sub_episodes.size(); ++i) {
+    const SubEpisode& sub = scenario.sub_episodes[i];
+    const std::string where =
+        scenario.sub_episodes.size() == 1
+            ? fmt::format("{}: scenario '{}'", node.location(), scenario.name)
+            : fmt::format("{}: scenario '{}', sub-episode {}", node.location(), scenario.name, i);
+    for (const Constraint& c : sub.constraints) {
+      if (c.kind != ConstrainedKind::state || !c.limits_level())
+        continue;
+      if (c.violation(sub.initial_state[c.index]) > 0.0) {
+        warnings_.push_back(fmt::format(
+            "{}: the initial value of state '{}' is {}, outside its constraint (margin {:.6g})",
+            where, c.name, sub.initial_state[c.index], c.margin(sub.initial_state[c.index])));
+      }
+      for (std::size_t j = 0; j < loop_.controlled_states.size(); ++j) {
+        if (loop_.controlled_states[j] != c.index)
+          continue;
+        for (const double value : sub.setpoints[j].values()) {
+          if (c.violation(value) > 0.0) {
+            warnings_.push_back(fmt::format(
+                "{}: the setpoint {} of state '{}' is outside its constraint (margin {:.6g}): "
+                "tracking it violates the limit",
+                where, value, c.name, c.margin(value)));
+          }
+        }
+      }
+    }
+  }
 }
 
 void Experiment::parse_scenarios() {
@@ -101,6 +170,7 @@ void Experiment::parse_scenarios() {
     scenario.check_identifier(name, "the scenario name");
     scenario_index_.emplace(name, scenarios_.size());
     scenarios_.push_back(parse_scenario(name, scenario));
+    warn_outside_constraints(scenario, scenarios_.back());
   }
 }
 
@@ -114,6 +184,33 @@ const Scenario& Experiment::scenario(const std::string& name) const {
   throw ConfigError(fmt::format("no scenario named '{}'{} (scenarios: {})", name,
                                 nearest.empty() ? "" : fmt::format("; did you mean '{}'?", nearest),
                                 fmt::join(names, ", ")));
+}
+
+}  // namespace gs
+
+namespace gs {
+
+void Experiment::check_constraint_outputs() const {
+  std::vector<std::string> signals;
+  for (const auto& prototype : prototypes_) {
+    for (const auto& name : prototype->signal_names()) {
+      if (std::find(signals.begin(), signals.end(), name) == signals.end())
+        signals.push_back(name);
+    }
+  }
+  const Plant& plant = *plant_;
+  if (auto node = document_["loop"].find("constraints"))
+    detail::check_constraint_outputs(*node, plant, signals);
+  for (const auto& [name, scenario] : document_["scenarios"].entries()) {
+    if (auto node = scenario.find("constraints"))
+      detail::check_constraint_outputs(*node, plant, signals);
+    if (auto subs = scenario.find("sub_episodes")) {
+      for (std::size_t i = 0; i < subs->size(); ++i) {
+        if (auto node = subs->at(i).find("constraints"))
+          detail::check_constraint_outputs(*node, plant, signals);
+      }
+    }
+  }
 }
 
 }  // namespace gs

@@ -7,3 +7,4 @@ gainsched_add_test(experiment_limits_test SOURCES experiment_limits_test.cpp)
 add_dependencies(experiment_limits_test test_plugin_named_by_settings_plant)
 target_compile_definitions(experiment_limits_test PRIVATE
   GAINSCHED_TEST_PLUGIN_DIR="${GAINSCHED_TEST_PLUGIN_DIR}")
+gainsched_add_test(constraints_section_test SOURCES constraints_section_test.cpp)

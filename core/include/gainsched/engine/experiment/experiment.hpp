@@ -92,6 +92,9 @@ class Experiment {
   void parse_scenarios();
   Scenario parse_scenario(const std::string& name, const ConfigNode& node) const;
   SubEpisode parse_sub_episode(const ConfigNode& node) const;
+  void align_constraints(Scenario& scenario) const;
+  void warn_outside_constraints(const ConfigNode& node, const Scenario& scenario);
+  void check_constraint_outputs() const;
   // controller_section.cpp
   void parse_controllers();
   void check_training(const ControllerSpec& spec) const;
