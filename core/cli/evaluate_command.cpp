@@ -80,7 +80,7 @@ int evaluate(const EvaluateOptions& options) {
       options.plot ? prepare_output(out, {"trajectory.csv", "summary.json", "plots"}, options.force)
                    : prepare_output(out, {"trajectory.csv", "summary.json"}, options.force);
 
-  Trajectory trajectory(loop.trajectory_columns());
+  Trajectory trajectory(loop.trajectory_columns(scenario));
   const Rollouts rollouts_run = run_rollouts(loop, scenario, seed, reps, noise, &trajectory);
   const std::vector<double>& rewards = rollouts_run.rewards;
   const double mean = rollouts_run.mean;
@@ -106,6 +106,10 @@ int evaluate(const EvaluateOptions& options) {
       {"reward_min", rollouts_run.min},
       {"reward_max", rollouts_run.max},
       {"scenarios", {{scenario_name, {{"total_cost", -mean}, {"reward", mean}}}}}};
+  if (!scenario.constraints.empty()) {
+    summary["constraints"] = violations_to_json(scenario.constraints, rollouts_run.violations);
+    summary["scenarios"][scenario_name]["constraints"] = summary["constraints"];
+  }
   // Every rollout's steps: reset() between rollouts leaves a controller's statistics alone.
   if (const nlohmann::json statistics = loop.controller().statistics(); !statistics.empty())
     summary["controller_statistics"] = summarize_statistics(statistics);
@@ -115,6 +119,8 @@ int evaluate(const EvaluateOptions& options) {
                                   options.controller, scenario_name, reps, noise ? "on" : "off",
                                   mean, stddev, rollouts_run.min, rollouts_run.max)
                           .c_str());
+  if (summary.contains("constraints"))
+    print_violations(summary["constraints"]);
   std::printf("results in %s\n", out.string().c_str());
   return options.plot ? draw_rollout_plots("evaluate", *experiment, options.controller,
                                            scenario_name, trajectory, out)

@@ -221,4 +221,38 @@ fs::path default_output_folder(const std::string& experiment, const std::string&
   return path_inside("results", fs::path(experiment) / leaf);
 }
 
+void print_violations(const nlohmann::json& constraints) {
+  for (const auto& c : constraints) {
+    const std::string name =
+        fmt::format("{} '{}'{}", c["kind"].get<std::string>(), c["variable"].get<std::string>(),
+                    c["hard"].get<bool>() ? "" : " (soft)");
+    for (const char* key : {"level", "rate"}) {
+      if (!c.contains(key))
+        continue;
+      std::string limit;
+      if (std::string(key) == "rate") {
+        limit = fmt::format("max_rate {}", c["max_rate"].get<double>());
+      } else {
+        if (c.contains("min"))
+          limit = fmt::format("min {}", c["min"].get<double>());
+        if (c.contains("max"))
+          limit += fmt::format("{}max {}", limit.empty() ? "" : ", ", c["max"].get<double>());
+      }
+      const nlohmann::json& m = c[key];
+      const nlohmann::json& first = m["first_violation_time"]["worst"];
+      std::printf(
+          "%s\n",
+          fmt::format(
+              "constraint on {} ({}): {} of {} rollout(s) violated it; worst: {} "
+              "steps, largest {:.6g}, integrated {:.6g}, first at {}",
+              name, limit, c["rollouts_violated"].get<std::size_t>(),
+              c["rollouts"].get<std::size_t>(), m["steps_violated"]["worst"].get<double>(),
+              m["largest_violation"]["worst"].get<double>(),
+              m["integrated_violation"]["worst"].get<double>(),
+              first.is_null() ? std::string("none") : fmt::format("{:.6g}", first.get<double>()))
+              .c_str());
+    }
+  }
+}
+
 }  // namespace gs::cli

@@ -6,6 +6,8 @@
 #include <initializer_list>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 namespace gs::cli {
 
 /// An output folder held by this process: the lock file `.gainsched.lock` in it, created with
@@ -47,5 +49,9 @@ void refuse_existing_outputs(const std::filesystem::path& out,
 /// results/<experiment>/<leaf>, the folder of a command given no --out; ConfigError when the
 /// names would lead it out of results/ (path_inside).
 std::filesystem::path default_output_folder(const std::string& experiment, const std::string& leaf);
+
+/// Prints one line per limit of `constraints` (violations_to_json of a scenario's rollouts):
+/// how many rollouts violated it and the worst of each metric.
+void print_violations(const nlohmann::json& constraints);
 
 }  // namespace gs::cli

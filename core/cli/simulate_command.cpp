@@ -62,7 +62,7 @@ int simulate(const SimulateOptions& options) {
   const OutputClaim claim =
       options.plot ? prepare_output(out, {"trajectory.csv", "summary.json", "plots"}, options.force)
                    : prepare_output(out, {"trajectory.csv", "summary.json"}, options.force);
-  Trajectory trajectory(loop.trajectory_columns());
+  Trajectory trajectory(loop.trajectory_columns(scenario));
   trajectory.reserve_rows(scenario.total_steps());
   const auto started = std::chrono::steady_clock::now();
   const EpisodeResult result = loop.run(scenario, seed, noise, &trajectory);
@@ -89,6 +89,10 @@ int simulate(const SimulateOptions& options) {
       {"wall_seconds", seconds},
       {"scenarios",
        {{scenario_name, {{"total_cost", result.total_cost}, {"reward", -result.total_cost}}}}}};
+  if (!scenario.constraints.empty()) {
+    summary["constraints"] = violations_to_json(scenario.constraints, {result.violations});
+    summary["scenarios"][scenario_name]["constraints"] = summary["constraints"];
+  }
   if (const nlohmann::json statistics = loop.controller().statistics(); !statistics.empty())
     summary["controller_statistics"] = summarize_statistics(statistics);
   write_file_atomically(path_inside(out, "summary.json"), summary.dump(2) + "\n");
@@ -99,6 +103,8 @@ int simulate(const SimulateOptions& options) {
                           noise ? fmt::format("on, seed {}", seed) : "off", result.total_cost,
                           -result.total_cost)
                   .c_str());
+  if (summary.contains("constraints"))
+    print_violations(summary["constraints"]);
   std::printf("results in %s\n", out.string().c_str());
   return options.plot ? draw_rollout_plots("simulate", *experiment, controller_name, scenario_name,
                                            trajectory, out)

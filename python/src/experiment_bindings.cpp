@@ -98,23 +98,25 @@ py::dict simulate(const SharedExperiment& experiment, const py::object& controll
       make_controller(*experiment, controller, defaults.controller, policy, action, like);
   ClosedLoop loop(experiment->plant(), experiment->loop(), experiment->integrator(),
                   std::move(chosen.controller));
-  Trajectory trajectory(loop.trajectory_columns());
+  Trajectory trajectory(loop.trajectory_columns(scenario));
   trajectory.reserve_rows(scenario.total_steps());
   Interruption& interruption = *chosen.interruption;
   loop.set_interruption_check([&interruption] { interruption.poll(); });
   const EpisodeResult result = interruption.release_gil_and(
       [&] { return loop.run(scenario, episode_seed, noise, &trajectory); });
-  const nlohmann::json summary{{"gainsched_version", kVersion},
-                               {"experiment", experiment->name()},
-                               {"controller", chosen.name},
-                               {"scenario", scenario_label},
-                               {"noise", noise},
-                               {"seed", episode_seed},
-                               {"steps", scenario.total_steps()},
-                               {"dt", experiment->loop().dt},
-                               {"total_cost", result.total_cost},
-                               {"reward", -result.total_cost},
-                               {"sub_episode_costs", result.sub_episode_costs}};
+  nlohmann::json summary{{"gainsched_version", kVersion},
+                         {"experiment", experiment->name()},
+                         {"controller", chosen.name},
+                         {"scenario", scenario_label},
+                         {"noise", noise},
+                         {"seed", episode_seed},
+                         {"steps", scenario.total_steps()},
+                         {"dt", experiment->loop().dt},
+                         {"total_cost", result.total_cost},
+                         {"reward", -result.total_cost},
+                         {"sub_episode_costs", result.sub_episode_costs}};
+  if (!scenario.constraints.empty())
+    summary["constraints"] = violations_to_json(scenario.constraints, {result.violations});
   if (!out.is_none())
     write_results(out.cast<fs::path>(), force, trajectory, summary);
   py::dict dict = to_python(summary);
@@ -145,24 +147,26 @@ py::dict evaluate(const SharedExperiment& experiment, const py::object& controll
       make_controller(*experiment, controller, "", policy, action, like, allow_foreign_policy);
   ClosedLoop loop(experiment->plant(), experiment->loop(), experiment->integrator(),
                   std::move(chosen.controller));
-  Trajectory trajectory(loop.trajectory_columns());
+  Trajectory trajectory(loop.trajectory_columns(scenario));
   Interruption& interruption = *chosen.interruption;
   loop.set_interruption_check([&interruption] { interruption.poll(); });
   const Rollouts rollouts_run = interruption.release_gil_and(
       [&] { return run_rollouts(loop, scenario, seed, reps, noise, &trajectory); });
-  const nlohmann::json summary{{"gainsched_version", kVersion},
-                               {"experiment", experiment->name()},
-                               {"controller", chosen.name},
-                               {"policy", policy},
-                               {"scenario", scenario_label},
-                               {"noise", noise},
-                               {"seed", seed},
-                               {"reps", reps},
-                               {"rewards", rollouts_run.rewards},
-                               {"reward_mean", rollouts_run.mean},
-                               {"reward_std", rollouts_run.stddev},
-                               {"reward_min", rollouts_run.min},
-                               {"reward_max", rollouts_run.max}};
+  nlohmann::json summary{{"gainsched_version", kVersion},
+                         {"experiment", experiment->name()},
+                         {"controller", chosen.name},
+                         {"policy", policy},
+                         {"scenario", scenario_label},
+                         {"noise", noise},
+                         {"seed", seed},
+                         {"reps", reps},
+                         {"rewards", rollouts_run.rewards},
+                         {"reward_mean", rollouts_run.mean},
+                         {"reward_std", rollouts_run.stddev},
+                         {"reward_min", rollouts_run.min},
+                         {"reward_max", rollouts_run.max}};
+  if (!scenario.constraints.empty())
+    summary["constraints"] = violations_to_json(scenario.constraints, rollouts_run.violations);
   if (!out.is_none())
     write_results(out.cast<fs::path>(), force, trajectory, summary);
   py::dict dict = to_python(summary);

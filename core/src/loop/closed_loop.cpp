@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -44,6 +45,16 @@ std::size_t checked_history_depth(const PluginPtr<Controller>& controller) {
   return std::max<std::size_t>(1, depth);
 }
 
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+constexpr std::size_t kNoSignal = static_cast<std::size_t>(-1);
+
+bool same_variables(const std::vector<Constraint>& a, const std::vector<Constraint>& b) {
+  return std::equal(a.begin(), a.end(), b.begin(), b.end(),
+                    [](const Constraint& x, const Constraint& y) {
+                      return x.kind == y.kind && x.index == y.index && x.name == y.name;
+                    });
+}
+
 }  // namespace
 
 ClosedLoop::ClosedLoop(const Plant& plant, const LoopSettings& loop,
@@ -66,10 +77,77 @@ ClosedLoop::ClosedLoop(const Plant& plant, const LoopSettings& loop,
       shown_setpoints_(measurements_.depth(), loop.controlled_states.size()),
       max_input_delay_(max_delay(loop, plant)),
       past_inputs_(std::max<std::size_t>(1, max_input_delay_), plant.input_count()),
-      delayed_inputs_(plant.input_count()) {}
+      delayed_inputs_(plant.input_count()),
+      requested_inputs_(plant.input_count()),
+      rate_limits_(plant.input_count(), kInfinity) {}
 
 std::vector<std::string> ClosedLoop::trajectory_columns() const {
   return closed_loop_columns(plant_, loop_.controlled_names, controller_->signal_names());
+}
+
+std::vector<std::string> ClosedLoop::trajectory_columns(const Scenario& scenario) const {
+  std::vector<std::string> columns = trajectory_columns();
+  for (const Constraint& c : scenario.constraints) {
+    if (c.limits_level())
+      columns.push_back("margin_" + c.name);
+    if (c.limits_rate())
+      columns.push_back("rate_margin_" + c.name);
+  }
+  return columns;
+}
+
+void ClosedLoop::prepare_constraints(const Scenario& scenario) {
+  if (monitored_ == &scenario && same_variables(monitor_.constraints(), scenario.constraints)) {
+    monitor_.reset();
+    return;
+  }
+  monitor_ = ConstraintMonitor(scenario.constraints);
+  monitored_ = &scenario;
+  const std::size_t count = scenario.constraints.size();
+  constraint_values_.assign(count, 0.0);
+  constraint_moves_.assign(count, 0.0);
+  constraint_signals_.assign(count, kNoSignal);
+  reads_signals_ = false;
+  const auto signals = count > 0 ? controller_->signal_names() : std::vector<std::string>{};
+  for (std::size_t i = 0; i < count; ++i) {
+    const Constraint& c = scenario.constraints[i];
+    if (c.kind == ConstrainedKind::output) {
+      const auto it = std::find(signals.begin(), signals.end(), c.name);
+      if (it != signals.end()) {
+        constraint_signals_[i] = static_cast<std::size_t>(it - signals.begin());
+        reads_signals_ = true;
+      }
+    } else if (c.index >=
+               (c.kind == ConstrainedKind::state ? plant_.state_count() : plant_.input_count())) {
+      throw ConfigError(fmt::format("the constraint on {} has index {}, beyond the plant's {}s",
+                                    c.describe(), c.index, to_string(c.kind)));
+    }
+  }
+}
+
+void ClosedLoop::observe_constraints() {
+  const std::vector<Constraint>& constraints = monitor_.constraints();
+  const std::span<const double> signals =
+      reads_signals_ ? controller_->signals() : std::span<const double>{};
+  for (std::size_t i = 0; i < constraints.size(); ++i) {
+    const Constraint& c = constraints[i];
+    switch (c.kind) {
+      case ConstrainedKind::state:
+        constraint_values_[i] = state_[c.index];
+        break;
+      case ConstrainedKind::input:
+        constraint_values_[i] = inputs_[c.index];
+        constraint_moves_[i] = (rate_limited_ ? requested_inputs_[c.index] : inputs_[c.index]) -
+                               previous_inputs_[c.index];
+        break;
+      case ConstrainedKind::output: {
+        const std::size_t s = constraint_signals_[i];
+        constraint_values_[i] = s < signals.size() ? signals[s] : 0.0;
+        break;
+      }
+    }
+  }
+  monitor_.observe(elapsed_before_sub_ + time_, loop_.dt, constraint_values_, constraint_moves_);
 }
 
 std::string ClosedLoop::describe(const EpisodePosition& position) {
@@ -86,6 +164,7 @@ EpisodeResult ClosedLoop::run(const Scenario& scenario, std::uint64_t seed, bool
     result.sub_episode_costs.push_back(cost);
     result.total_cost += cost;
   }
+  result.violations = monitor_.summaries();
   if (!std::isfinite(result.total_cost)) {
     throw IntegrationError(
         fmt::format("scenario '{}': the episode's cost, a sum of finite sub-episode costs, is {}",
@@ -165,6 +244,38 @@ void ClosedLoop::begin_sub_episode(const Scenario& scenario, std::size_t index, 
   signal_count_ = record ? controller_->signal_names().size() : 0;
   if (record)
     row_.assign(record->columns().size(), 0.0);
+
+  if (index == 0 || monitored_ != &scenario)
+    prepare_constraints(scenario);
+  elapsed_before_sub_ = 0.0;
+  for (std::size_t i = 0; i < index; ++i)
+    elapsed_before_sub_ += static_cast<double>(scenario.sub_episodes[i].steps) * loop_.dt;
+  {
+    // The limits in force in this sub-episode; an output this controller does not have is not
+    // measured (its constraint is for the controllers that have that signal).
+    std::vector<Constraint> limits =
+        sub_->constraints.empty() ? scenario.constraints : sub_->constraints;
+    for (std::size_t i = 0; i < limits.size() && i < constraint_signals_.size(); ++i) {
+      if (limits[i].kind == ConstrainedKind::output && constraint_signals_[i] == kNoSignal) {
+        limits[i].min = std::nullopt;
+        limits[i].max = std::nullopt;
+      }
+    }
+    monitor_.use_limits(limits);
+    std::fill(rate_limits_.begin(), rate_limits_.end(), kInfinity);
+    rate_limited_ = false;
+    for (const Constraint& c : limits) {
+      if (c.kind == ConstrainedKind::input && c.max_rate) {
+        rate_limits_[c.index] = std::min(rate_limits_[c.index], *c.max_rate);
+        rate_limited_ = true;
+      }
+    }
+    std::size_t margins = 0;
+    for (const Constraint& c : scenario.constraints)
+      margins += (c.limits_level() ? 1 : 0) + (c.limits_rate() ? 1 : 0);
+    record_margins_ = record != nullptr && margins > 0 &&
+                      record->columns().size() == trajectory_columns().size() + margins;
+  }
   position_ = EpisodePosition{scenario.name, index, 0};
   {
     const PluginCallScope scope(controller_.site(), "reset()", &position_);
@@ -244,6 +355,15 @@ double ClosedLoop::act(const Observation& observation, Trajectory* record) {
     double cost = 0.0;
     for (std::size_t i = 0; i < inputs; ++i) {
       inputs_[i] = std::clamp(inputs_[i], input_info[i].lower, input_info[i].upper);
+      if (rate_limited_) {
+        // The bounds clamp first: a request beyond a bound is clipped, not a violation.
+        requested_inputs_[i] = inputs_[i];
+        const double rate = rate_limits_[i];
+        if (rate < kInfinity) {
+          inputs_[i] =
+              std::clamp(inputs_[i], previous_inputs_[i] - rate, previous_inputs_[i] + rate);
+        }
+      }
       const double change = inputs_[i] - previous_inputs_[i];
       const double term = loop_.cost.input_change[i] * change * change;
       if (!std::isfinite(term)) {
@@ -268,6 +388,8 @@ double ClosedLoop::act(const Observation& observation, Trajectory* record) {
     }
     if (!std::isfinite(cost))
       throw IntegrationError(fmt::format("the step's cost, a sum of finite terms, is {}", cost));
+    if (!monitor_.constraints().empty())
+      observe_constraints();
 
     if (delayed) {
       // past_inputs_ holds u_k-1 (age 0) back to u_k-max; u_k joins it after the read.
@@ -332,6 +454,22 @@ void ClosedLoop::record_row(double cost, Trajectory& record) {
   for (std::size_t s = 0; s < signal_count; ++s)
     row_[c++] = signals[s];
   row_[c++] = cost;
+  if (record_margins_) {
+    // The margins of the row's own values: the state after the step, the input applied, the
+    // move requested.
+    const std::vector<Constraint>& constraints = monitor_.constraints();
+    for (std::size_t i = 0; i < constraints.size(); ++i) {
+      const Constraint& limit = constraints[i];
+      const Constraint& column = monitored_->constraints[i];
+      double value = constraint_values_[i];
+      if (limit.kind == ConstrainedKind::state)
+        value = state_[limit.index];
+      if (column.limits_level())
+        row_[c++] = limit.margin(value);
+      if (column.limits_rate())
+        row_[c++] = limit.rate_margin(constraint_moves_[i]);
+    }
+  }
   record.append(row_);
 }
 

@@ -15,6 +15,7 @@ Rollouts run_rollouts(ClosedLoop& loop, const Scenario& scenario, std::uint64_t 
     const EpisodeResult result =
         loop.run(scenario, derive_seed(seed, {rep}), noise, rep == 0 ? first : nullptr);
     out.rewards.push_back(-result.total_cost);
+    out.violations.push_back(result.violations);
   }
   const auto& rewards = out.rewards;
   out.mean = std::accumulate(rewards.begin(), rewards.end(), 0.0) / rewards.size();

@@ -36,7 +36,7 @@ EvaluatedPair evaluate_pair(ClosedLoop& loop, const StudyPlan& plan, const Study
   evaluation.controller = policy.controller;
   evaluation.seed_index = policy.seed_index;
   evaluation.scenario = scenario.name;
-  evaluation.first_rollout = Trajectory(loop.trajectory_columns());
+  evaluation.first_rollout = Trajectory(loop.trajectory_columns(scenario));
   loop.controller().set_parameters(policy.parameters);
   for (std::size_t rep = 0; rep < plan.reps; ++rep) {
     // The same noise for every policy: rollout `rep` is a paired comparison.
@@ -45,6 +45,7 @@ EvaluatedPair evaluate_pair(ClosedLoop& loop, const StudyPlan& plan, const Study
       const EpisodeResult episode =
           loop.run(scenario, seed, plan.noise, rep == 0 ? &evaluation.first_rollout : nullptr);
       evaluation.rewards.push_back(-episode.total_cost);
+      evaluation.violations.push_back(episode.violations);
     } catch (const IntegrationError& e) {
       ++evaluation.failed_reps;
       pair.notes.push_back(fmt::format("{} seed {} on {}: rollout {} failed: {}", policy.controller,
@@ -60,12 +61,50 @@ EvaluatedPair evaluate_pair(ClosedLoop& loop, const StudyPlan& plan, const Study
   return pair;
 }
 
+// A ViolationMetrics as [steps, largest, integrated, first time or null], doubles exact.
+nlohmann::json exact_metrics(const ViolationMetrics& m) {
+  return {m.steps_violated, exact_json(m.largest_violation), exact_json(m.integrated_violation),
+          m.first_violation_time ? exact_json(*m.first_violation_time) : nlohmann::json(nullptr)};
+}
+
+ViolationMetrics metrics_from_json(const nlohmann::json& json) {
+  ViolationMetrics m;
+  m.steps_violated = json.at(0).get<std::size_t>();
+  m.largest_violation = exact_double(json.at(1), "largest_violation");
+  m.integrated_violation = exact_double(json.at(2), "integrated_violation");
+  if (!json.at(3).is_null())
+    m.first_violation_time = exact_double(json.at(3), "first_violation_time");
+  return m;
+}
+
+nlohmann::json violations_json(const std::vector<std::vector<ViolationSummary>>& reps) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& rep : reps) {
+    nlohmann::json row = nlohmann::json::array();
+    for (const ViolationSummary& s : rep)
+      row.push_back({exact_metrics(s.level), exact_metrics(s.rate)});
+    out.push_back(std::move(row));
+  }
+  return out;
+}
+
+std::vector<std::vector<ViolationSummary>> violations_from_json(const nlohmann::json& json) {
+  std::vector<std::vector<ViolationSummary>> reps;
+  for (const auto& row : json) {
+    auto& rep = reps.emplace_back();
+    for (const auto& s : row)
+      rep.push_back({metrics_from_json(s.at(0)), metrics_from_json(s.at(1))});
+  }
+  return reps;
+}
+
 // Every double as its bits (exact_json), so rank 0 writes what the rank that ran it computed.
 nlohmann::json to_json(const EvaluatedPair& pair) {
   const StudyEvaluation& e = pair.evaluation;
   return {{"rewards", exact_json(std::span<const double>(e.rewards))},
           {"mean_reward", exact_json(e.mean_reward)},
           {"failed_reps", e.failed_reps},
+          {"violations", violations_json(e.violations)},
           {"controller_statistics", e.controller_statistics},
           {"columns", e.first_rollout.columns()},
           {"first_rollout", exact_json(std::span<const double>(e.first_rollout.values()))},
@@ -82,6 +121,7 @@ EvaluatedPair pair_from_json(const nlohmann::json& json, const StudyPolicy& poli
   e.rewards = exact_doubles(json.at("rewards"), "rewards");
   e.mean_reward = exact_double(json.at("mean_reward"), "mean_reward");
   e.failed_reps = json.at("failed_reps").get<std::size_t>();
+  e.violations = violations_from_json(json.at("violations"));
   e.controller_statistics = json.at("controller_statistics");
   e.first_rollout = Trajectory(json.at("columns").get<std::vector<std::string>>(),
                                exact_doubles(json.at("first_rollout"), "first_rollout"));

@@ -42,6 +42,67 @@ std::vector<double> rewards_per_seed(const StudyResult& result, const std::strin
   return values;
 }
 
+// Every rollout of every seed of `controller` on `scenario`.
+std::vector<std::vector<ViolationSummary>> violations_of(const StudyResult& result,
+                                                         const std::string& controller,
+                                                         const std::string& scenario) {
+  std::vector<std::vector<ViolationSummary>> all;
+  for (const auto& e : result.evaluations) {
+    if (e.controller == controller && e.scenario == scenario)
+      all.insert(all.end(), e.violations.begin(), e.violations.end());
+  }
+  return all;
+}
+
+std::string limit_text(const nlohmann::json& c, bool rate) {
+  if (rate)
+    return fmt::format("\\|move\\| <= {}", number(c["max_rate"].get<double>()));
+  if (c.contains("min") && c.contains("max")) {
+    return fmt::format("[{}, {}]", number(c["min"].get<double>()), number(c["max"].get<double>()));
+  }
+  return c.contains("max") ? fmt::format("<= {}", number(c["max"].get<double>()))
+                           : fmt::format(">= {}", number(c["min"].get<double>()));
+}
+
+std::string median_worst(const nlohmann::json& metric) {
+  const auto text = [](const nlohmann::json& v) {
+    return v.is_null() ? std::string("none") : number(v.get<double>());
+  };
+  return fmt::format("{} / {}", text(metric["median"]), text(metric["worst"]));
+}
+
+// One row per controller, scenario, constraint and limit (level, rate) of `violations`
+// (controller -> scenario -> violations_to_json).
+std::string violation_table(const StudyPlan& plan, const nlohmann::json& violations) {
+  std::string table =
+      "| controller | scenario | variable | limit | rollouts violated | steps violated | "
+      "largest violation | integrated violation | first violation time |\n"
+      "|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& c : plan.controllers) {
+    for (const auto& s : plan.test_scenarios) {
+      if (!violations.contains(c) || !violations[c].contains(s))
+        continue;
+      for (const auto& constraint : violations[c][s]) {
+        for (const bool rate : {false, true}) {
+          const char* key = rate ? "rate" : "level";
+          if (!constraint.contains(key))
+            continue;
+          const nlohmann::json& m = constraint[key];
+          table += fmt::format(
+              "| {} | {} | {}{} | {} | {} of {} | {} | {} | {} | {} |\n", c, s,
+              constraint["variable"].get<std::string>(),
+              constraint["hard"].get<bool>() ? "" : " (soft)", limit_text(constraint, rate),
+              constraint["rollouts_violated"].get<std::size_t>(),
+              constraint["rollouts"].get<std::size_t>(), median_worst(m["steps_violated"]),
+              median_worst(m["largest_violation"]), median_worst(m["integrated_violation"]),
+              median_worst(m["first_violation_time"]));
+        }
+      }
+    }
+  }
+  return table;
+}
+
 void write_trajectories(const StudyResult& result, const fs::path& folder) {
   create_folder(folder);
   std::map<std::string, std::string> files;  // file name -> contents
@@ -245,6 +306,17 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
     }
   }
 
+  // The constraints' violations over every rollout of every seed: median and worst.
+  nlohmann::json violations = nlohmann::json::object();
+  for (const auto& c : plan.controllers) {
+    for (const auto& s : plan.test_scenarios) {
+      const Scenario& scenario = experiment.scenario(s);
+      if (!scenario.constraints.empty()) {
+        violations[c][s] = violations_to_json(scenario.constraints, violations_of(result, c, s));
+      }
+    }
+  }
+
   std::string failures;
   for (const auto& e : result.evaluations) {
     if (e.failed_reps > 0) {
@@ -272,6 +344,14 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
         "whole scenario known, noise off; the gap is the bound's reward minus the median test "
         "reward):\n\n" +
         bound_table + "\n";
+  }
+  if (!violations.empty()) {
+    markdown +=
+        "Constraint violations over every test rollout of every seed (median / worst; "
+        "docs/constraints.md: steps with a violation, the largest, the violation integrated over "
+        "time in the variable's unit x " +
+        std::string(experiment.plant().time_unit()) + ", the time of the first):\n\n" +
+        violation_table(plan, violations) + "\n";
   }
   if (!controller_statistics.empty()) {
     markdown +=
@@ -350,6 +430,8 @@ void write_study(const Experiment& experiment, const StudyResult& result, const 
                          {"controller_statistics", controller_statistics},
                          {"training", trainings},
                          {"wall_seconds", result.seconds}};
+  if (!violations.empty())
+    summary["constraint_violations"] = violations;
   write_file_atomically(path_inside(out, "summary.json"), summary.dump(2) + "\n");
 
   // The experiment as it was run: the file itself, next to its results.

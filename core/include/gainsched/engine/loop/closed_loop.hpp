@@ -7,7 +7,12 @@
 //   u_k = warm-up inputs for k < warmup_steps, else the controller's, clamped to the input bounds;
 //   cost_k = sum_j w_j (r_j,k - x_j,k)^2 + sum_i q_i (u_i,k - u_i,k-1)^2;
 //   x_{k+1} = x_k integrated over dt with u_k and d_k held (+ noise when it enters the state);
-//   with loop.input_delay, the plant is given u_i,k-N_i instead of u_i,k.
+//   with loop.input_delay, the plant is given u_i,k-N_i instead of u_i,k;
+//   an input with a max_rate constraint moves at most max_rate from u_{k-1} (after the bounds
+//   clamp); the request beyond it is the rate violation (docs/constraints.md).
+// Every rollout measures the scenario's constraints (Scenario::constraints) as it goes: states
+// x_k, inputs as applied, outputs (controller signals) after compute(), each at the time since
+// the scenario began.
 // A ClosedLoop owns its integrator and controller copy; use one per thread.
 
 #include <cstdint>
@@ -18,6 +23,7 @@
 #include <vector>
 
 #include "gainsched/crash_report.hpp"
+#include "gainsched/engine/loop/constraints.hpp"
 #include "gainsched/engine/loop/trajectory.hpp"
 #include "gainsched/history.hpp"
 #include "gainsched/integrator.hpp"
@@ -32,6 +38,8 @@ namespace gs {
 struct EpisodeResult {
   double total_cost = 0.0;
   std::vector<double> sub_episode_costs;
+  /// One per Scenario::constraints entry, over all its sub-episodes.
+  std::vector<ViolationSummary> violations;
 };
 
 class ClosedLoop {
@@ -62,6 +70,14 @@ class ClosedLoop {
   /// sub_episode, step, time, setpoints (<name>_sp), inputs, states after the step,
   /// disturbances, the controller's signals, cost.
   std::vector<std::string> trajectory_columns() const;
+  /// The same, then a signed margin per constraint of `scenario`: `margin_<name>` for its level
+  /// limits and `rate_margin_<name>` for its max_rate (Constraint::margin, rate_margin; +inf in
+  /// a sub-episode that does not limit it). A record with these columns gets the margins.
+  std::vector<std::string> trajectory_columns(const Scenario& scenario) const;
+
+  /// The violations of the scenario run last (run(), total_cost(), or the sub-episodes stepped
+  /// so far), one per Scenario::constraints entry.
+  const std::vector<ViolationSummary>& violations() const { return monitor_.summaries(); }
 
   /// Step by step, what run() does for one sub-episode (an environment's reset and step):
   /// begin_sub_episode() resets the loop, then for each of the sub-episode's steps observe()
@@ -88,6 +104,10 @@ class ClosedLoop {
   void record_row(double cost, Trajectory& record);
   void add_noise(std::span<double> values);
   void check_state_ranges(double time) const;
+  /// Sizes the monitor and its buffers for `scenario` (once per scenario, not per step).
+  void prepare_constraints(const Scenario& scenario);
+  /// Step k's values and moves to the monitor; `requested` the inputs after the bounds clamp.
+  void observe_constraints();
   /// "scenario '<name>', sub-episode <i>, step <k>", for messages.
   static std::string describe(const EpisodePosition& position);
 
@@ -127,6 +147,20 @@ class ClosedLoop {
   std::size_t max_input_delay_ = 0;
   History past_inputs_;
   std::vector<double> delayed_inputs_;
+  // Constraints (prepare_constraints): the monitor of the scenario under way, what it is given
+  // per step, the signal each output constraint reads (npos: this controller has none), the
+  // inputs with a max_rate, and the time the earlier sub-episodes of the scenario took.
+  ConstraintMonitor monitor_;
+  const Scenario* monitored_ = nullptr;
+  std::vector<double> constraint_values_;
+  std::vector<double> constraint_moves_;
+  std::vector<std::size_t> constraint_signals_;
+  std::vector<double> requested_inputs_;
+  std::vector<double> rate_limits_;  // per input; +inf without a max_rate
+  bool rate_limited_ = false;
+  bool reads_signals_ = false;
+  bool record_margins_ = false;
+  double elapsed_before_sub_ = 0.0;
 };
 
 }  // namespace gs

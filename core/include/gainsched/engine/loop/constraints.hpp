@@ -47,6 +47,18 @@ struct ViolationSummary {
 /// {"steps_violated", "largest_violation", "integrated_violation", "first_violation_time"},
 /// the time null when there was no violation.
 nlohmann::json to_json(const ViolationMetrics& metrics);
+/// The metrics of several rollouts of one constraint combined, per metric, as the summaries
+/// report them: the median and the worst (the most steps, the largest violations, the earliest
+/// first violation; a rollout without a violation has no first time, and the median of the
+/// times is null when at most half the rollouts had one).
+nlohmann::json to_json_over_rollouts(const std::vector<ViolationMetrics>& rollouts);
+
+/// Per constraint of `constraints`: {"variable", "kind", "hard", the limits given, "rollouts",
+/// "rollouts_violated" (with any violation, level or rate), "level" and/or "rate" as
+/// to_json_over_rollouts}; `rollouts[r][i]` is rollout r's summary of constraint i.
+nlohmann::json violations_to_json(const std::vector<Constraint>& constraints,
+                                  const std::vector<std::vector<ViolationSummary>>& rollouts);
+
 /// {"variable", "kind", "hard", the limits given ("min", "max", "max_rate"), "level" (with a
 /// min or max) and "rate" (with a max_rate), each as to_json(ViolationMetrics)}.
 nlohmann::json to_json(const Constraint& constraint, const ViolationSummary& summary);
@@ -65,6 +77,12 @@ class ConstraintMonitor {
 
   /// Forgets every step observed, for the next rollout.
   void reset();
+
+  /// Puts `limits` (one per constraint, same variables in the same order: a sub-episode's
+  /// SubEpisode::constraints) in force for the steps observed next, without allocating. A
+  /// constraint without any limit there measures nothing until limits are put in force again.
+  /// gs::Error for a wrong size.
+  void use_limits(std::span<const Constraint> limits);
 
   /// Step k, at `time`, held over `dt` (> 0). values[i], read only for a constraint with a min
   /// or max, is constraint i's variable at `time`: the state x_k the loop charges step k for,

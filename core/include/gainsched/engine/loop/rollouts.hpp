@@ -17,6 +17,8 @@ struct Rollouts {
   double stddev = 0.0;  ///< the sample standard deviation; 0 for one rollout
   double min = 0.0;
   double max = 0.0;
+  /// violations[r]: rollout r's, one per Scenario::constraints entry (violations_to_json).
+  std::vector<std::vector<ViolationSummary>> violations;
 };
 
 /// Runs `reps` (at least 1) rollouts, recording the first into `first` when given.

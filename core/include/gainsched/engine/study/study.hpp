@@ -22,6 +22,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "gainsched/engine/loop/constraints.hpp"
 #include "gainsched/engine/loop/trajectory.hpp"
 #include "gainsched/engine/training/training.hpp"
 
@@ -73,6 +74,8 @@ struct StudyEvaluation {
   double mean_reward = 0.0;
   Trajectory first_rollout;  ///< rep 0
   std::size_t failed_reps = 0;
+  /// Per rep that did not fail, one ViolationSummary per Scenario::constraints entry.
+  std::vector<std::vector<ViolationSummary>> violations;
   /// Controller::statistics() over the rollouts (counts and samples, controller_statistics.hpp).
   nlohmann::json controller_statistics = nlohmann::json::object();
 };
