@@ -72,28 +72,40 @@ int analyze_optimal(const AnalyzeOptions& options) {
                       {"constraint_violation", s.constraint_violation},
                       {"complementarity", s.complementarity}});
   }
-  const nlohmann::json summary{
-      {"gainsched_version", kVersion},
-      {"experiment", experiment->name()},
-      {"experiment_file", fs::absolute(options.experiment).string()},
-      {"analysis", "optimal"},
-      {"scenario", scenario_name},
-      {"noise", false},
-      {"integrator", std::string(method_name(experiment->integrator().method))},
-      {"steps", scenario.total_steps()},
-      {"time_unit", std::string(experiment->plant().time_unit())},
-      {"dt", experiment->loop().dt},
-      {"total_cost", bound.cost.total_cost},
-      {"reward", -bound.cost.total_cost},
-      {"sub_episode_costs", bound.cost.sub_episode_costs},
-      {"solves", solves},
-      {"wall_seconds", seconds}};
+  nlohmann::json summary{{"gainsched_version", kVersion},
+                         {"experiment", experiment->name()},
+                         {"experiment_file", fs::absolute(options.experiment).string()},
+                         {"analysis", "optimal"},
+                         {"scenario", scenario_name},
+                         {"noise", false},
+                         {"integrator", std::string(method_name(experiment->integrator().method))},
+                         {"steps", scenario.total_steps()},
+                         {"time_unit", std::string(experiment->plant().time_unit())},
+                         {"dt", experiment->loop().dt},
+                         {"total_cost", bound.cost.total_cost},
+                         {"reward", -bound.cost.total_cost},
+                         {"sub_episode_costs", bound.cost.sub_episode_costs},
+                         {"solves", solves},
+                         {"wall_seconds", seconds}};
+  if (!experiment->loop().constraints.empty()) {
+    nlohmann::json limits = nlohmann::json::array();
+    for (const Constraint& c : experiment->loop().constraints)
+      limits.push_back(c.describe());
+    summary["constraints_held_hard"] = limits;
+  }
   write_file_atomically(path_inside(out, "summary.json"), summary.dump(2) + "\n");
-  std::printf("%s\n", fmt::format("optimal bound on {} ({} steps, noise off): total cost {:.10g}, "
-                                  "reward {:.10g}",
-                                  scenario_name, scenario.total_steps(), bound.cost.total_cost,
-                                  -bound.cost.total_cost)
-                          .c_str());
+  // Said only with constraints: without, the line is what it always was.
+  const std::size_t limits = experiment->loop().constraints.size();
+  const std::string within =
+      limits == 0 ? std::string()
+                  : fmt::format(", within the {} declared constraint{} as hard limits", limits,
+                                limits == 1 ? "" : "s");
+  std::printf("%s\n",
+              fmt::format("optimal bound on {} ({} steps, noise off{}): total cost {:.10g}, "
+                          "reward {:.10g}",
+                          scenario_name, scenario.total_steps(), within, bound.cost.total_cost,
+                          -bound.cost.total_cost)
+                  .c_str());
   std::printf("results in %s\n", out.string().c_str());
   return 0;
 }

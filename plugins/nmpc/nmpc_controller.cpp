@@ -19,12 +19,17 @@
 //   integrator: {...}         the model's integrator (default: the experiment's)
 //   disturbances: {name: v}   the model's disturbances (default: their nominal values)
 //   parameters: {name: v}     the model's parameters (default: the experiment's values)
+//   hard_constraints: penalty  hard state limits as slacks with an exact L1 penalty, or exact
+//   constraint_penalty: 1e4    that L1 weight, per unit of a slack and node
+//   soft_constraint_penalty: 100  soft limits' weight w: w (s + s^2)
+// The experiment's constraints (LoopSettings::constraints) are in the problem (docs/mpc.md).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -119,7 +124,8 @@ NmpcOptions read_options(const ControllerArgs& args) {
   const ConfigNode& s = args.settings;
   s.allow_only({"horizon", "control_horizon", "preview", "terminal_weight", "state_bounds",
                 "max_iterations", "tolerance", "max_solve_time", "hessian", "integrator",
-                "disturbances", "parameters"});
+                "disturbances", "parameters", "hard_constraints", "constraint_penalty",
+                "soft_constraint_penalty"});
   if (args.loop_settings == nullptr || args.integrator == nullptr)
     throw ConfigError("nmpc needs the loop's settings and integrator (made outside an experiment)");
   const LoopSettings& loop = *args.loop_settings;
@@ -167,6 +173,16 @@ NmpcOptions read_options(const ControllerArgs& args) {
   sh.controlled_states = args.loop.controlled_states;
   sh.setpoint_error = loop.cost.setpoint_error;
   sh.input_change = loop.cost.input_change;
+  sh.constraints = loop.constraints;
+  if (const auto hard = s.find("hard_constraints"))
+    sh.hard_constraints = parse_hard_constraints(*hard);
+  for (const auto& [key, weight] :
+       {std::pair{"constraint_penalty", &sh.constraint_penalty},
+        std::pair{"soft_constraint_penalty", &sh.soft_constraint_penalty}}) {
+    *weight = s.get_double(key, *weight);
+    if (!(*weight > 0.0) || !std::isfinite(*weight))
+      s[key].fail(fmt::format("expected a number > 0, got {}", *weight));
+  }
 
   o.disturbances = plant.nominal_disturbances();
   override_named(s, "disturbances", o.disturbances,
@@ -213,8 +229,11 @@ class NmpcController final : public Controller {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
     ++status_counts_[static_cast<std::size_t>(outcome.status)];
     iterations_ += outcome.iterations;
-    if (outcome.status == SolveStatus::solved)
+    if (outcome.status == SolveStatus::solved) {
       has_plan_ = true;
+      if (solver.active_slacks() > 0)
+        ++slack_steps_;
+    }
     // Solved: the new plan's first move. Otherwise the guess, which is the previous plan shifted
     // to this step (or u_{k-1} everywhere before any plan).
     const auto first = solver.inputs().first(inputs.size());
@@ -243,10 +262,14 @@ class NmpcController final : public Controller {
     std::transform(solve_seconds_.begin(), solve_seconds_.end(), milliseconds.begin(),
                    [](double seconds) { return 1e3 * seconds; });
     const std::size_t failures = solve_seconds_.size() - status_counts_[0];
-    return {{"solves", solve_seconds_.size()},      {"failures", failures},
-            {"iteration_limit", status_counts_[1]}, {"time_limit", status_counts_[2]},
-            {"solver_failed", status_counts_[3]},   {"iterations", iterations_},
-            {"solve_time_ms", milliseconds}};
+    nlohmann::json counts{{"solves", solve_seconds_.size()},      {"failures", failures},
+                          {"iteration_limit", status_counts_[1]}, {"time_limit", status_counts_[2]},
+                          {"solver_failed", status_counts_[3]},   {"iterations", iterations_},
+                          {"solve_time_ms", milliseconds}};
+    // Only with declared constraints: every other experiment's summary stays as it was.
+    if (!options_.shooting.constraints.empty())
+      counts["slack_active_steps"] = slack_steps_;
+    return counts;
   }
 
  private:
@@ -288,6 +311,7 @@ class NmpcController final : public Controller {
   std::vector<double> solve_seconds_;
   std::size_t status_counts_[4] = {0, 0, 0, 0};
   std::size_t iterations_ = 0;
+  std::size_t slack_steps_ = 0;  ///< solved steps whose plan leaves a limit unmet (a slack > 0)
   double signals_[2] = {0.0, 0.0};
 };
 

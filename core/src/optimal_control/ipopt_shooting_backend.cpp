@@ -140,9 +140,8 @@ class IpoptShootingProblem final : public Ipopt::TNLP {
   bool get_bounds_info(Index nv, Number* wl, Number* wu, Index nc, Number* gl,
                        Number* gu) override {
     problem_.variable_bounds(variables(wl, nv), variables(wu, nv), kNoBound);
-    // The shooting constraints are equalities.
-    std::fill(gl, gl + nc, 0.0);
-    std::fill(gu, gu + nc, 0.0);
+    // The shooting constraints are equalities; then the declared limits' rows.
+    problem_.constraint_bounds(variables(gl, nc), variables(gu, nc), kNoBound);
     return true;
   }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <string>
 
 #include <fmt/format.h>
 
@@ -32,6 +33,11 @@ std::vector<double> solve_sub_episode(const Experiment& experiment, const SubEpi
   shooting.max_iterations = settings.max_iterations;
   shooting.tolerance = settings.tolerance;
   shooting.hessian = settings.hessian;
+  shooting.constraints = loop.constraints;
+  for (Constraint& c : shooting.constraints)
+    c.hard = true;
+  shooting.hard_constraints = settings.hard_constraints;
+  shooting.constraint_penalty = settings.constraint_penalty;
   ShootingSolver solver(plant, shooting);
 
   std::copy(sub.initial_state.begin(), sub.initial_state.end(), solver.initial_state().begin());
@@ -61,10 +67,18 @@ std::vector<double> solve_sub_episode(const Experiment& experiment, const SubEpi
   const SolveOutcome outcome = solver.solve();
   solves.push_back(outcome);
   if (outcome.status != SolveStatus::solved) {
-    throw Error(fmt::format(
-        "optimal bound: sub-episode {} ({} steps) not solved: {} after {} "
-        "iterations ({})",
-        index, sub.steps, status_name(outcome.status), outcome.iterations, outcome.message));
+    const std::string within =
+        loop.constraints.empty()
+            ? std::string()
+            : fmt::format(
+                  " within the {} declared constraint(s), held as hard limits (a limit "
+                  "the initial state violates may not be reachable in one step)",
+                  loop.constraints.size());
+    throw Error(
+        fmt::format("optimal bound: sub-episode {} ({} steps) not solved{}: {} after {} "
+                    "iterations ({})",
+                    index, sub.steps, within, status_name(outcome.status), outcome.iterations,
+                    outcome.message));
   }
   std::vector<double> inputs(solver.inputs().begin(), solver.inputs().end());
   // Ipopt honours the bounds to its own relaxation; the loop would clamp anyway.

@@ -38,6 +38,15 @@ HessianApproximation parse_hessian_approximation(const ConfigNode& node) {
   node.fail(fmt::format("expected gauss_newton, exact or limited_memory, got '{}'", name));
 }
 
+HardConstraints parse_hard_constraints(const ConfigNode& node) {
+  const std::string name = node.as_string();
+  if (name == "penalty")
+    return HardConstraints::penalty;
+  if (name == "exact")
+    return HardConstraints::exact;
+  node.fail(fmt::format("expected penalty or exact, got '{}'", name));
+}
+
 // The transcribed problem, the backend that solves it, and the plan it solves from and into.
 struct ShootingSolver::Impl {
   Impl(const Plant& model, ShootingSettings settings)
@@ -51,7 +60,8 @@ struct ShootingSolver::Impl {
     return std::span<double>(plan).first(problem.control_horizon() * problem.input_count());
   }
   std::span<double> states() {
-    return std::span<double>(plan).subspan(problem.control_horizon() * problem.input_count());
+    return std::span<double>(plan).subspan(problem.control_horizon() * problem.input_count(),
+                                           problem.horizon() * problem.state_count());
   }
 
   // Declared first, destroyed last: the backend refers to it.
@@ -112,6 +122,12 @@ std::span<const double> ShootingSolver::input_lower_multipliers() const {
 std::span<const double> ShootingSolver::input_upper_multipliers() const {
   return impl_->z_upper;
 }
+std::size_t ShootingSolver::active_slacks() const {
+  return impl_->problem.active_slacks(impl_->plan);
+}
+double ShootingSolver::largest_slack() const {
+  return impl_->problem.largest_slack(impl_->plan);
+}
 
 void ShootingSolver::guess_constant() {
   Impl& p = *impl_;
@@ -121,6 +137,7 @@ void ShootingSolver::guess_constant() {
     std::ranges::copy(problem.previous_inputs(), p.plan.begin() + problem.input_variable(j, 0));
   for (std::size_t j = 0; j < problem.horizon(); ++j)
     std::ranges::copy(problem.initial_state(), p.plan.begin() + problem.state_variable(j, 0));
+  problem.fit_slacks(p.plan);
 }
 
 void ShootingSolver::guess_shifted(std::size_t steps) {
@@ -135,6 +152,7 @@ void ShootingSolver::guess_shifted(std::size_t steps) {
   };
   shift_rows(p.inputs(), p.problem.control_horizon(), p.problem.input_count());
   shift_rows(p.states(), p.problem.horizon(), p.problem.state_count());
+  p.problem.fit_slacks(p.plan);
 }
 
 SolveOutcome ShootingSolver::solve() {

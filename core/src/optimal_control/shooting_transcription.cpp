@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <exception>
+#include <limits>
 #include <string>
 
 #include <fmt/format.h>
@@ -73,6 +74,7 @@ ShootingTranscription::ShootingTranscription(const Plant& model, ShootingSetting
       input_upper_[input_variable(j, i)] = model.inputs()[i].upper;
     }
   }
+  add_constraints();
   jacobian_structure_ = make_jacobian_structure();
   hessian_structure_ = make_hessian_structure();
   evaluated_at_.assign(variable_count(), 0.0);
@@ -96,12 +98,103 @@ void ShootingTranscription::variable_bounds(std::span<double> lower, std::span<d
   for (std::size_t j = 0; j < N_; ++j) {
     for (std::size_t i = 0; i < n_; ++i) {
       const auto& info = plant_.states()[i];
-      lower[state_variable(j, i)] =
-          settings_.state_bounds ? std::max(info.lower, -no_bound) : -no_bound;
-      upper[state_variable(j, i)] =
-          settings_.state_bounds ? std::min(info.upper, no_bound) : no_bound;
+      lower[state_variable(j, i)] = std::max(
+          settings_.state_bounds ? std::max(info.lower, -no_bound) : -no_bound, state_lower_[i]);
+      upper[state_variable(j, i)] = std::min(
+          settings_.state_bounds ? std::min(info.upper, no_bound) : no_bound, state_upper_[i]);
     }
   }
+  for (std::size_t e = 0; e < slacks_.size(); ++e) {
+    lower[slack_variable(e)] = 0.0;
+    upper[slack_variable(e)] = no_bound;
+  }
+}
+
+void ShootingTranscription::add_constraints() {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  state_lower_.assign(n_, -inf);
+  state_upper_.assign(n_, inf);
+  const bool exact = settings_.hard_constraints == HardConstraints::exact;
+  for (const Constraint& c : settings_.constraints) {
+    if (c.kind == ConstrainedKind::output)
+      continue;
+    const std::size_t count = c.kind == ConstrainedKind::state ? n_ : m_;
+    if (c.index >= count) {
+      throw ConfigError(fmt::format("the constraint on {} has index {}, not below {}", c.describe(),
+                                    c.index, count));
+    }
+    if (c.kind == ConstrainedKind::input) {
+      // An input is the controller's own: its level limits are bounds, met exactly.
+      for (std::size_t j = 0; j < M_; ++j) {
+        double& lower = input_lower_[input_variable(j, c.index)];
+        double& upper = input_upper_[input_variable(j, c.index)];
+        lower = std::max(lower, c.min.value_or(-inf));
+        upper = std::min(upper, c.max.value_or(inf));
+        if (lower > upper) {
+          throw ConfigError(fmt::format(
+              "the limits of {} leave no value within the plant's input bounds", c.describe()));
+        }
+      }
+      for (std::size_t j = 0; c.max_rate && j < M_; ++j)
+        move_rows_.push_back({j, c.index, *c.max_rate});
+      continue;
+    }
+    if (c.hard && exact) {
+      state_lower_[c.index] = std::max(state_lower_[c.index], c.min.value_or(-inf));
+      state_upper_[c.index] = std::min(state_upper_[c.index], c.max.value_or(inf));
+      continue;
+    }
+    const double linear = c.hard ? settings_.constraint_penalty : settings_.soft_constraint_penalty;
+    const double quadratic = c.hard ? 0.0 : settings_.soft_constraint_penalty;
+    for (std::size_t j = 0; j < N_; ++j) {
+      if (c.min)
+        slacks_.push_back({state_variable(j, c.index), *c.min, true, linear, quadratic});
+      if (c.max)
+        slacks_.push_back({state_variable(j, c.index), *c.max, false, linear, quadratic});
+    }
+  }
+}
+
+void ShootingTranscription::constraint_bounds(std::span<double> lower, std::span<double> upper,
+                                              double no_bound) const {
+  std::fill(lower.begin(), lower.begin() + static_cast<std::ptrdiff_t>(N_ * n_), 0.0);
+  std::fill(upper.begin(), upper.begin() + static_cast<std::ptrdiff_t>(N_ * n_), 0.0);
+  std::size_t row = N_ * n_;
+  for (const Slack& slack : slacks_) {
+    lower[row] = slack.lower ? slack.limit : -no_bound;
+    upper[row] = slack.lower ? no_bound : slack.limit;
+    ++row;
+  }
+  for (const MoveRow& move : move_rows_) {
+    const double centre = move.move == 0 ? u_previous_[move.input] : 0.0;
+    lower[row] = centre - move.max_rate;
+    upper[row] = centre + move.max_rate;
+    ++row;
+  }
+}
+
+void ShootingTranscription::fit_slacks(std::span<double> w) const {
+  for (std::size_t e = 0; e < slacks_.size(); ++e) {
+    const Slack& slack = slacks_[e];
+    const double x = w[slack.state_variable];
+    w[slack_variable(e)] = std::max(0.0, slack.lower ? slack.limit - x : x - slack.limit);
+  }
+}
+
+std::size_t ShootingTranscription::active_slacks(std::span<const double> w) const {
+  std::size_t active = 0;
+  for (std::size_t e = 0; e < slacks_.size(); ++e) {
+    if (w[slack_variable(e)] > 1e-6 * std::max(1.0, std::abs(slacks_[e].limit)))
+      ++active;
+  }
+  return active;
+}
+
+double ShootingTranscription::largest_slack(std::span<const double> w) const {
+  double largest = 0.0;
+  for (std::size_t e = 0; e < slacks_.size(); ++e)
+    largest = std::max(largest, w[slack_variable(e)]);
+  return largest;
 }
 
 double ShootingTranscription::objective(std::span<const double> w) const {
@@ -120,6 +213,10 @@ double ShootingTranscription::objective(std::span<const double> w) const {
       const double change = w[input_variable(j, i)] - before;
       sum += settings_.input_change[i] * change * change;
     }
+  }
+  for (std::size_t e = 0; e < slacks_.size(); ++e) {
+    const double slack = w[slack_variable(e)];
+    sum += slacks_[e].linear * slack + slacks_[e].quadratic * slack * slack;
   }
   return sum;
 }
@@ -144,6 +241,9 @@ void ShootingTranscription::objective_gradient(std::span<const double> w,
         gradient[input_variable(j - 1, i)] -= change;
     }
   }
+  for (std::size_t e = 0; e < slacks_.size(); ++e)
+    gradient[slack_variable(e)] =
+        slacks_[e].linear + 2.0 * slacks_[e].quadratic * w[slack_variable(e)];
 }
 
 void ShootingTranscription::integrate(std::span<const double> w) {
@@ -172,6 +272,15 @@ void ShootingTranscription::constraints(std::span<const double> w, std::span<dou
     for (std::size_t i = 0; i < n_; ++i)
       g[j * n_ + i] = intervals_[j * aug + i] - w[state_variable(j, i)];
   }
+  std::size_t row = N_ * n_;
+  for (std::size_t e = 0; e < slacks_.size(); ++e) {
+    const double x = w[slacks_[e].state_variable];
+    g[row++] = slacks_[e].lower ? x + w[slack_variable(e)] : x - w[slack_variable(e)];
+  }
+  for (const MoveRow& move : move_rows_) {
+    const double u = w[input_variable(move.move, move.input)];
+    g[row++] = move.move == 0 ? u : u - w[input_variable(move.move - 1, move.input)];
+  }
 }
 
 // Row j n + i is F_i of interval j: its entries are d/dx_j (from j = 1 on, column by column),
@@ -191,6 +300,17 @@ std::vector<SparseEntry> ShootingTranscription::make_jacobian_structure() const 
     for (std::size_t i = 0; i < n_; ++i)
       entries.push_back({j * n_ + i, state_variable(j, i)});
   }
+  std::size_t row = N_ * n_;
+  for (std::size_t e = 0; e < slacks_.size(); ++e) {
+    entries.push_back({row, slacks_[e].state_variable});
+    entries.push_back({row++, slack_variable(e)});
+  }
+  for (const MoveRow& move : move_rows_) {
+    entries.push_back({row, input_variable(move.move, move.input)});
+    if (move.move > 0)
+      entries.push_back({row, input_variable(move.move - 1, move.input)});
+    ++row;
+  }
   return entries;
 }
 
@@ -207,6 +327,15 @@ void ShootingTranscription::jacobian_values(std::span<const double> w, std::span
     for (std::size_t k = 0; k < n_ * m_; ++k)
       values[e++] = z[n_ + n_ * n_ + k];
     for (std::size_t i = 0; i < n_; ++i)
+      values[e++] = -1.0;
+  }
+  for (const Slack& slack : slacks_) {
+    values[e++] = 1.0;
+    values[e++] = slack.lower ? 1.0 : -1.0;
+  }
+  for (const MoveRow& move : move_rows_) {
+    values[e++] = 1.0;
+    if (move.move > 0)
       values[e++] = -1.0;
   }
 }
@@ -226,6 +355,10 @@ std::vector<SparseEntry> ShootingTranscription::make_hessian_structure() const {
   for (std::size_t j = 0; j + 1 < M_; ++j) {
     for (std::size_t i = 0; i < m_; ++i)
       entries.push_back({input_variable(j + 1, i), input_variable(j, i)});
+  }
+  for (std::size_t e = 0; e < slacks_.size(); ++e) {
+    if (slacks_[e].quadratic > 0.0)
+      entries.push_back({slack_variable(e), slack_variable(e)});
   }
   if (!exact_hessian())
     return entries;
@@ -314,6 +447,10 @@ void ShootingTranscription::hessian_values(std::span<const double> w, double obj
   for (std::size_t j = 0; j + 1 < M_; ++j) {
     for (std::size_t i = 0; i < m_; ++i)
       values[e++] = -objective_factor * 2.0 * settings_.input_change[i];
+  }
+  for (const Slack& slack : slacks_) {
+    if (slack.quadratic > 0.0)
+      values[e++] = objective_factor * 2.0 * slack.quadratic;
   }
   if (!exact_hessian())
     return;

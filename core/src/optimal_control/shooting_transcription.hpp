@@ -6,8 +6,10 @@
 //
 // The constraints are the N n equalities F(x_j, u_{min(j, M-1)}, d_j) - x_{j+1} = 0, F the model
 // integrated over dt together with its sensitivities (the variational system), which give the
-// Jacobian. A sparse matrix is a list of (row, column) entries in the order its values are
-// written; of the symmetric Hessian only the lower triangle, entries at one position summed.
+// Jacobian; after them the linear rows of the declared constraints (slacked state limits, input
+// moves), shooting_solver.hpp. A sparse matrix is a list of (row, column) entries in the order its
+// values are written; of the symmetric Hessian only the lower triangle, entries at one position
+// summed.
 
 #include <algorithm>
 #include <cstddef>
@@ -51,9 +53,10 @@ class ShootingTranscription {
   std::span<double> input_lower() { return input_lower_; }
   std::span<double> input_upper() { return input_upper_; }
 
-  // --- the variables: M m inputs, then N n states
-  std::size_t variable_count() const { return M_ * m_ + N_ * n_; }
-  std::size_t constraint_count() const { return N_ * n_; }
+  // --- the variables: M m inputs, then N n states, then the slacks
+  std::size_t variable_count() const { return M_ * m_ + N_ * n_ + slack_count(); }
+  std::size_t constraint_count() const { return N_ * n_ + slack_count() + move_rows_.size(); }
+  std::size_t slack_count() const { return slacks_.size(); }
   /// u_j[i], j < M
   std::size_t input_variable(std::size_t j, std::size_t i) const { return j * m_ + i; }
   /// x_{j+1}[i], j < N
@@ -62,6 +65,14 @@ class ShootingTranscription {
   /// states, with settings().state_bounds the plant's declared ranges, without -/+ no_bound.
   /// no_bound: the magnitude the solver reads as no bound (for the states, also a limit).
   void variable_bounds(std::span<double> lower, std::span<double> upper, double no_bound) const;
+  /// The bounds of every constraint: 0 for the shooting equalities, the limits for the slacked
+  /// rows, the moves' for the move rows (the first against previous_inputs()).
+  void constraint_bounds(std::span<double> lower, std::span<double> upper, double no_bound) const;
+  /// Sets each slack of `w` to what its limit needs at w's states: max(0, violation).
+  void fit_slacks(std::span<double> w) const;
+  /// The slacks of `w` above 1e-6 max(1, |limit|), and the largest (0 without slacks).
+  std::size_t active_slacks(std::span<const double> w) const;
+  double largest_slack(std::span<const double> w) const;
 
   // --- the objective
   double objective(std::span<const double> w) const;
@@ -94,6 +105,24 @@ class ShootingTranscription {
   std::size_t interval_states(std::size_t j) const { return j == 0 ? 0 : n_; }
   std::size_t interval_variable(std::size_t j, std::size_t c) const;
 
+  // One side of a state's level limit at one node, relaxed by slack variable slack_variable(e):
+  // row N n + e is x + s >= limit (lower) or x - s <= limit (upper).
+  struct Slack {
+    std::size_t state_variable = 0;
+    double limit = 0.0;
+    bool lower = false;
+    double linear = 0.0;     ///< objective weight of s
+    double quadratic = 0.0;  ///< of s^2
+  };
+  // Row N n + slacks + e: u_j[i] - u_{j-1}[i] within +/- max_rate (j = 0: u_0 against u_{-1}).
+  struct MoveRow {
+    std::size_t move = 0;
+    std::size_t input = 0;
+    double max_rate = 0.0;
+  };
+  std::size_t slack_variable(std::size_t e) const { return M_ * m_ + N_ * n_ + e; }
+  void add_constraints();
+
   std::vector<SparseEntry> make_jacobian_structure() const;
   std::vector<SparseEntry> make_hessian_structure() const;
 
@@ -110,6 +139,10 @@ class ShootingTranscription {
   double t0_ = 0.0;
   std::vector<double> x0_, u_previous_, setpoints_, disturbances_, parameters_, input_lower_,
       input_upper_;
+  std::vector<Slack> slacks_;
+  std::vector<MoveRow> move_rows_;
+  // With HardConstraints::exact: the hard state limits, per state, that bound x_1 .. x_N.
+  std::vector<double> state_lower_, state_upper_;
   std::vector<SparseEntry> jacobian_structure_, hessian_structure_;
   // The intervals integrated (values and sensitivities, one augmented state each) at
   // evaluated_at_.

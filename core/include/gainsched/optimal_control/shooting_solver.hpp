@@ -12,6 +12,13 @@
 //   u_{j-1,i})^2
 // with c_j = 1 except c_N = terminal_weight, and u_{-1} the inputs applied before.
 //
+// Declared constraints (ShootingSettings::constraints, docs/mpc.md#constraints): state level
+// limits on x_1 .. x_N, each side of each node relaxed by a slack s >= 0 (x + s >= min,
+// x - s <= max) charged in the objective, or with HardConstraints::exact a hard limit as a bound
+// on x; input level limits as tighter input bounds; input rate limits as the linear move
+// constraints |u_j - u_{j-1}| <= max_rate (j = 0 against u_{-1}). The slacks come after the
+// states in the decision variables, so without constraints the problem is the one above.
+//
 // One solver is not thread-safe. MUMPS, Ipopt's linear solver here, is not thread-safe either,
 // so solves of different solvers are serialised by a process-wide lock: each result depends on
 // its own data alone, whatever the thread count.
@@ -22,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "gainsched/constraint.hpp"
 #include "gainsched/integrator.hpp"
 #include "gainsched/plant.hpp"
 
@@ -45,6 +53,20 @@ enum class HessianApproximation {
 /// `gauss_newton`, `exact` or `limited_memory`; ConfigError at the node otherwise.
 HessianApproximation parse_hessian_approximation(const ConfigNode& node);
 
+/// How a hard state limit enters the problem (docs/mpc.md#constraints).
+enum class HardConstraints {
+  /// A slack with the exact L1 penalty constraint_penalty: the limit is met exactly whenever the
+  /// problem can meet it and the penalty exceeds the limit's multiplier, and a state that noise
+  /// pushed past it never makes the problem infeasible.
+  penalty,
+  /// A bound on the predicted states: truly hard, and infeasible when x_1 cannot be brought
+  /// within it.
+  exact,
+};
+
+/// `penalty` or `exact`; ConfigError at the node otherwise.
+HardConstraints parse_hard_constraints(const ConfigNode& node);
+
 struct ShootingSettings {
   std::size_t horizon = 20;                    ///< N, control intervals
   std::size_t control_horizon = 0;             ///< M <= N free moves; 0 means N
@@ -59,6 +81,13 @@ struct ShootingSettings {
   double tolerance = 1e-8;           ///< Ipopt's tol
   double max_solve_seconds = 0.0;    ///< Ipopt's max_cpu_time; 0 for none
   HessianApproximation hessian = HessianApproximation::exact;
+  /// Limits on states and inputs (kind output is left out: the model does not predict outputs).
+  std::vector<Constraint> constraints;
+  HardConstraints hard_constraints = HardConstraints::penalty;
+  /// rho_h: a hard limit's slack s costs rho_h s per node.
+  double constraint_penalty = 1e4;
+  /// rho_s: a soft limit's slack costs rho_s (s + s^2) per node.
+  double soft_constraint_penalty = 1e2;
 };
 
 enum class SolveStatus { solved, iteration_limit, time_limit, failed };
@@ -119,6 +148,11 @@ class ShootingSolver {
   /// Bound multipliers of the inputs at the last solution (z_L, z_U of Ipopt), M x m.
   std::span<const double> input_lower_multipliers() const;
   std::span<const double> input_upper_multipliers() const;
+
+  /// Slacks of the last solution above 1e-6 max(1, |limit|): limits the plan does not meet.
+  std::size_t active_slacks() const;
+  /// The largest slack of the last solution (0 without slacks).
+  double largest_slack() const;
 
   /// The initial guess: every input u_{-1}, every state x_0.
   void guess_constant();

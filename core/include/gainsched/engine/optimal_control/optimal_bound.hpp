@@ -8,6 +8,11 @@
 // inputs fixed. The cost reported is not Ipopt's objective but the loop's: the optimal inputs
 // replayed through a ClosedLoop with the experiment's own integrator, exactly as `simulate` of an
 // `open_loop` controller replays them.
+//
+// The experiment's constraints (LoopSettings::constraints) are in every problem, soft ones as
+// hard: the bound is the lowest cost of a controller that respects every declared limit. By
+// default the state limits are bounds on the predicted states (HardConstraints::exact), so the
+// replay violates none beyond Ipopt's bound relaxation (1e-8 relative, docs/mpc.md).
 
 #include <cstddef>
 #include <vector>
@@ -26,6 +31,8 @@ struct OptimalBoundSettings {
   double tolerance = 1e-10;
   bool state_bounds = false;
   HessianApproximation hessian = HessianApproximation::exact;
+  HardConstraints hard_constraints = HardConstraints::exact;
+  double constraint_penalty = 1e4;  ///< with HardConstraints::penalty
 };
 
 struct OptimalBound {
