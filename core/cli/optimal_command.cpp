@@ -87,15 +87,15 @@ int analyze_optimal(const AnalyzeOptions& options) {
                          {"sub_episode_costs", bound.cost.sub_episode_costs},
                          {"solves", solves},
                          {"wall_seconds", seconds}};
-  if (!experiment->loop().constraints.empty()) {
+  if (!scenario.constraints.empty()) {
     nlohmann::json limits = nlohmann::json::array();
-    for (const Constraint& c : experiment->loop().constraints)
+    for (const Constraint& c : scenario.constraints)
       limits.push_back(c.describe());
     summary["constraints_held_hard"] = limits;
   }
   write_file_atomically(path_inside(out, "summary.json"), summary.dump(2) + "\n");
   // Said only with constraints: without, the line is what it always was.
-  const std::size_t limits = experiment->loop().constraints.size();
+  const std::size_t limits = scenario.constraints.size();
   const std::string within =
       limits == 0 ? std::string()
                   : fmt::format(", within the {} declared constraint{} as hard limits", limits,

@@ -33,7 +33,8 @@ std::vector<double> solve_sub_episode(const Experiment& experiment, const SubEpi
   shooting.max_iterations = settings.max_iterations;
   shooting.tolerance = settings.tolerance;
   shooting.hessian = settings.hessian;
-  shooting.constraints = loop.constraints;
+  // The limits in force in this sub-episode: the loop's, with the scenario's written over them.
+  shooting.constraints = sub.constraints;
   for (Constraint& c : shooting.constraints)
     c.hard = true;
   shooting.hard_constraints = settings.hard_constraints;
@@ -68,12 +69,12 @@ std::vector<double> solve_sub_episode(const Experiment& experiment, const SubEpi
   solves.push_back(outcome);
   if (outcome.status != SolveStatus::solved) {
     const std::string within =
-        loop.constraints.empty()
+        sub.constraints.empty()
             ? std::string()
             : fmt::format(
                   " within the {} declared constraint(s), held as hard limits (a limit "
                   "the initial state violates may not be reachable in one step)",
-                  loop.constraints.size());
+                  sub.constraints.size());
     throw Error(
         fmt::format("optimal bound: sub-episode {} ({} steps) not solved{}: {} after {} "
                     "iterations ({})",

@@ -9,3 +9,4 @@ gainsched_add_test(nonfinite_model_test SOURCES nonfinite_model_test.cpp)
 # The stage-wise QP solver (stagewise_qp.hpp), for the real-time iteration to come.
 gainsched_add_test(stagewise_qp_test SOURCES stagewise_qp_test.cpp)
 gainsched_add_test(shooting_constraints_test SOURCES shooting_constraints_test.cpp)
+gainsched_add_test(constrained_bound_test SOURCES constrained_bound_test.cpp)

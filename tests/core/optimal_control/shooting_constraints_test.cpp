@@ -35,6 +35,8 @@ loop:
   cost: {setpoint_error: {x: 1.0}, input_change: {u: 0.01}}
 scenarios:
   step: {steps: 10, setpoints: {x: 3.0}}
+controllers:
+  hold: {plugin: open_loop, settings: {inputs: {u: [0.0]}}}
 )",
                            "first_order.yaml");
 }
@@ -173,7 +175,7 @@ TEST(ShootingConstraints, ARateLimitBoundsEveryMoveFromThePreviousInput) {
     largest = std::max(largest, std::abs(u - before));
     before = u;
   }
-  EXPECT_LT(largest, rate + 1e-8);
+  EXPECT_LT(largest, rate + 1e-7);  // Ipopt relaxes every bound by 1e-8 relative
   EXPECT_GT(largest, rate - 1e-6) << "the rate limit binds";
   // Ramping at the limit from 0.2: u_0 = 0.7, u_1 = 1.2.
   EXPECT_NEAR(limited.inputs[0], 0.7, 1e-6);

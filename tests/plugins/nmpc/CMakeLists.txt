@@ -2,3 +2,4 @@
 # with the optimal bound in tests/core/optimal_control), and its solve statistics in summaries.
 gainsched_add_test(nmpc_test SOURCES nmpc_test.cpp)
 gainsched_add_test(solve_statistics_test SOURCES solve_statistics_test.cpp)
+gainsched_add_test(nmpc_constraints_test SOURCES nmpc_constraints_test.cpp)
