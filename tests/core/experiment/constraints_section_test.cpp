@@ -104,35 +104,36 @@ TEST(ConstraintsSection, AScenarioOverrideAppliesToAllItsSubEpisodes) {
 
 TEST(ConstraintsSection, RefusalsNameTheLocationTheVariableAndTheValue) {
   EXPECT_EQ(error_of(experiment("{xx: {max: 1}}")),
-            "bad.yaml:7:20: loop.constraints.xx: no state, input or controller signal is named "
+            "bad.yaml:6:21: loop.constraints.xx: no state, input or controller signal is named "
             "'xx'; did you mean 'x'? (states: x; inputs: u; signals: none)");
   EXPECT_EQ(error_of(experiment("{x: {min: 3, max: 2}}")),
-            "bad.yaml:7:19: loop.constraints.x: constraint on state 'x': min 3 is greater than "
+            "bad.yaml:6:20: loop.constraints.x: constraint on state 'x': min 3 is greater than "
             "max 2");
   EXPECT_EQ(error_of(experiment("{x: {max_rate: 0.5}}")),
-            "bad.yaml:7:19: loop.constraints.x: constraint on state 'x': max_rate 0.5 is only for "
+            "bad.yaml:6:20: loop.constraints.x: constraint on state 'x': max_rate 0.5 is only for "
             "inputs (the largest move per control interval)");
   EXPECT_EQ(error_of(experiment("{u: {max_rate: -0.5}}")),
-            "bad.yaml:7:19: loop.constraints.u: constraint on input 'u': max_rate -0.5 is "
+            "bad.yaml:6:20: loop.constraints.u: constraint on input 'u': max_rate -0.5 is "
             "negative");
   EXPECT_EQ(error_of(experiment("{u: {type: soft}}")),
-            "bad.yaml:7:19: loop.constraints.u: constraint on input 'u': no min, max or "
+            "bad.yaml:6:20: loop.constraints.u: constraint on input 'u': no min, max or "
             "max_rate: a constraint needs a limit");
   EXPECT_EQ(error_of(experiment("{x: {max: .inf}}")),
-            "bad.yaml:7:25: loop.constraints.x.max: expected a finite number, found '.inf'");
-  EXPECT_EQ(error_of(experiment("{x: {maximum: 1}}")),
-            "bad.yaml:7:20: loop.constraints.x.maximum: unknown key 'maximum'; did you mean "
-            "'max'? (allowed: min, max, max_rate, type)");
+            "bad.yaml:6:26: loop.constraints.x.max: expected a finite number, found '.inf'");
+  EXPECT_EQ(
+      error_of(experiment("{x: {maximum: 1}}")),
+      "bad.yaml:6:21: loop.constraints.x.maximum: unknown key 'maximum' (valid keys: min, max, "
+      "max_rate, type)");
   EXPECT_EQ(error_of(experiment("{x: {max: 1, type: firm}}")),
-            "bad.yaml:7:32: loop.constraints.x.type: expected one of hard, soft, found 'firm'");
+            "bad.yaml:6:35: loop.constraints.x.type: expected one of hard, soft, found 'firm'");
   EXPECT_EQ(error_of(experiment("[x]")),
-            "bad.yaml:7:16: loop.constraints: expected a mapping from plant variables to limits "
-            "{min, max, max_rate, type}, found '[x]'");
+            "bad.yaml:6:16: loop.constraints: expected a mapping from plant variables to limits "
+            "{min, max, max_rate, type}, found a sequence");
   // In a sub-episode, located there.
   EXPECT_EQ(error_of(experiment("{}", R"(scenarios:
   s: {setpoints: {x: 1}, sub_episodes: [{steps: 2, constraints: {x: {min: 1, max: 0}}}]}
 )")),
-            "bad.yaml:9:69: scenarios.s.sub_episodes[0].constraints.x: constraint on state 'x': "
+            "bad.yaml:8:69: scenarios.s.sub_episodes[0].constraints.x: constraint on state 'x': "
             "min 1 is greater than max 0");
 }
 
@@ -143,10 +144,10 @@ TEST(ConstraintsSection, WarnsOfAStartOrASetpointOutsideALimit) {
                                    "c.yaml");
   ASSERT_EQ(e->warnings().size(), 2u);
   EXPECT_EQ(e->warnings()[0],
-            "c.yaml:9:9: scenario 'high': the initial value of state 'x' is 0, outside its "
+            "c.yaml:8:9: scenario 'high': the initial value of state 'x' is 0, outside its "
             "constraint (margin -0.5)");
   EXPECT_EQ(e->warnings()[1],
-            "c.yaml:9:9: scenario 'high': the setpoint 3 of state 'x' is outside its constraint "
+            "c.yaml:8:9: scenario 'high': the setpoint 3 of state 'x' is outside its constraint "
             "(margin -0.5): tracking it violates the limit");
 }
 
