@@ -37,11 +37,18 @@ int analyze_optimal(const AnalyzeOptions& options) {
   write_optimal_bound(
       *experiment, bound,
       optimal_bound_summary(*experiment, options.experiment, scenario_name, bound, seconds), out);
-  std::printf("%s\n", fmt::format("optimal bound on {} ({} steps, noise off): total cost {:.10g}, "
-                                  "reward {:.10g}",
-                                  scenario_name, scenario.total_steps(), bound.cost.total_cost,
-                                  -bound.cost.total_cost)
-                          .c_str());
+  // Said only with constraints: without, the line is what it always was.
+  const std::size_t limits = scenario.constraints.size();
+  const std::string within =
+      limits == 0 ? std::string()
+                  : fmt::format(", within the {} declared constraint{} as hard limits", limits,
+                                limits == 1 ? "" : "s");
+  std::printf("%s\n",
+              fmt::format("optimal bound on {} ({} steps, noise off{}): total cost {:.10g}, "
+                          "reward {:.10g}",
+                          scenario_name, scenario.total_steps(), within, bound.cost.total_cost,
+                          -bound.cost.total_cost)
+                  .c_str());
   std::printf("results in %s\n", out.string().c_str());
   return 0;
 }

@@ -25,12 +25,17 @@
 //   initial_iterations: 10    real_time: SQP steps at most at a sub-episode's first step
 //   extra_iterations: 4       real_time: more SQP steps at most in a step whose first moved an
 //   step_threshold: 0.01      input by more than this fraction of its range (0: pure RTI)
+//   hard_constraints: penalty  hard state limits as slacks with an exact L1 penalty, or exact
+//   constraint_penalty: 1e4    that L1 weight, per unit of a slack and node
+//   soft_constraint_penalty: 100  soft limits' weight w: w (s + s^2)
+// The experiment's constraints (LoopSettings::constraints) are in the problem (docs/mpc.md).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -172,6 +177,15 @@ void read_mode(const ConfigNode& s, NmpcOptions& o) {
     s["state_bounds"].fail(
         "mode: real_time bounds the inputs only (its stage-wise QP has no state bounds yet)");
   }
+  // Planning as if a declared limit did not exist would be worse than refusing: say so.
+  for (const Constraint& constraint : o.shooting.constraints) {
+    if (constraint.kind != ConstrainedKind::output) {
+      s["mode"].fail(fmt::format(
+          "mode: real_time does not plan within the experiment's constraints yet (the "
+          "constraint on {}); use mode: converged, which does (docs/mpc.md#constraints)",
+          constraint.describe()));
+    }
+  }
 }
 
 NmpcOptions read_options(const ControllerArgs& args) {
@@ -179,7 +193,8 @@ NmpcOptions read_options(const ControllerArgs& args) {
   s.allow_only({"horizon", "control_horizon", "preview", "terminal_weight", "state_bounds",
                 "max_iterations", "tolerance", "max_solve_time", "hessian", "integrator",
                 "disturbances", "parameters", "mode", "initial_iterations", "extra_iterations",
-                "step_threshold"});
+                "step_threshold", "hard_constraints", "constraint_penalty",
+                "soft_constraint_penalty"});
   if (args.loop_settings == nullptr || args.integrator == nullptr)
     throw ConfigError("nmpc needs the loop's settings and integrator (made outside an experiment)");
   const LoopSettings& loop = *args.loop_settings;
@@ -227,6 +242,16 @@ NmpcOptions read_options(const ControllerArgs& args) {
   sh.controlled_states = args.loop.controlled_states;
   sh.setpoint_error = loop.cost.setpoint_error;
   sh.input_change = loop.cost.input_change;
+  sh.constraints = loop.constraints;
+  if (const auto hard = s.find("hard_constraints"))
+    sh.hard_constraints = parse_hard_constraints(*hard);
+  for (const auto& [key, weight] :
+       {std::pair{"constraint_penalty", &sh.constraint_penalty},
+        std::pair{"soft_constraint_penalty", &sh.soft_constraint_penalty}}) {
+    *weight = s.get_double(key, *weight);
+    if (!(*weight > 0.0) || !std::isfinite(*weight))
+      s[key].fail(fmt::format("expected a number > 0, got {}", *weight));
+  }
 
   o.disturbances = plant.nominal_disturbances();
   override_named(s, "disturbances", o.disturbances,
@@ -286,8 +311,11 @@ class NmpcController final : public Controller {
     iterations_ += outcome.iterations;
     if (outcome.exact_fallback)
       ++exact_fallbacks_;
-    if (outcome.status == SolveStatus::solved)
+    if (outcome.status == SolveStatus::solved) {
       has_plan_ = true;
+      if (solver.active_slacks() > 0)
+        ++slack_steps_;
+    }
     // Solved: the new plan's first move. Otherwise the guess, which is the previous plan shifted
     // to this step (or u_{k-1} everywhere before any plan).
     const auto first = solver.inputs().first(inputs.size());
@@ -328,6 +356,9 @@ class NmpcController final : public Controller {
     // Only `hessian: auto` falls back; the other settings' statistics stay as they were.
     if (options_.shooting.hessian == HessianApproximation::automatic)
       counts["exact_fallbacks"] = exact_fallbacks_;
+    // Only with declared constraints: every other experiment's summary stays as it was.
+    if (!options_.shooting.constraints.empty())
+      counts["slack_active_steps"] = slack_steps_;
     return counts;
   }
 
@@ -377,6 +408,7 @@ class NmpcController final : public Controller {
   std::size_t status_counts_[4] = {0, 0, 0, 0};
   std::size_t iterations_ = 0;
   std::size_t exact_fallbacks_ = 0;
+  std::size_t slack_steps_ = 0;  ///< solved steps whose plan leaves a limit unmet (a slack > 0)
   double signals_[2] = {0.0, 0.0};
 };
 

@@ -42,21 +42,28 @@ nlohmann::json optimal_bound_summary(const Experiment& experiment, const fs::pat
                       {"constraint_violation", s.constraint_violation},
                       {"complementarity", s.complementarity}});
   }
-  return {{"gainsched_version", kVersion},
-          {"experiment", experiment.name()},
-          {"experiment_file", fs::absolute(experiment_file).string()},
-          {"analysis", "optimal"},
-          {"scenario", scenario},
-          {"noise", false},
-          {"integrator", std::string(method_name(experiment.integrator().method))},
-          {"steps", experiment.scenario(scenario).total_steps()},
-          {"time_unit", std::string(experiment.plant().time_unit())},
-          {"dt", experiment.loop().dt},
-          {"total_cost", bound.cost.total_cost},
-          {"reward", -bound.cost.total_cost},
-          {"sub_episode_costs", bound.cost.sub_episode_costs},
-          {"solves", solves},
-          {"wall_seconds", wall_seconds}};
+  nlohmann::json summary{{"gainsched_version", kVersion},
+                         {"experiment", experiment.name()},
+                         {"experiment_file", fs::absolute(experiment_file).string()},
+                         {"analysis", "optimal"},
+                         {"scenario", scenario},
+                         {"noise", false},
+                         {"integrator", std::string(method_name(experiment.integrator().method))},
+                         {"steps", experiment.scenario(scenario).total_steps()},
+                         {"time_unit", std::string(experiment.plant().time_unit())},
+                         {"dt", experiment.loop().dt},
+                         {"total_cost", bound.cost.total_cost},
+                         {"reward", -bound.cost.total_cost},
+                         {"sub_episode_costs", bound.cost.sub_episode_costs},
+                         {"solves", solves},
+                         {"wall_seconds", wall_seconds}};
+  if (const auto& constraints = experiment.scenario(scenario).constraints; !constraints.empty()) {
+    nlohmann::json limits = nlohmann::json::array();
+    for (const Constraint& c : constraints)
+      limits.push_back(c.describe());
+    summary["constraints_held_hard"] = limits;
+  }
+  return summary;
 }
 
 void write_optimal_bound(const Experiment& experiment, const OptimalBound& bound,

@@ -10,3 +10,5 @@ gainsched_add_test(nonfinite_model_test SOURCES nonfinite_model_test.cpp)
 gainsched_add_test(stagewise_qp_test SOURCES stagewise_qp_test.cpp)
 # The real-time iteration (real_time_iteration.hpp) against Ipopt on a linear plant.
 gainsched_add_test(real_time_iteration_test SOURCES real_time_iteration_test.cpp)
+gainsched_add_test(shooting_constraints_test SOURCES shooting_constraints_test.cpp)
+gainsched_add_test(constrained_bound_test SOURCES constrained_bound_test.cpp)

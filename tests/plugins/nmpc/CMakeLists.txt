@@ -3,3 +3,4 @@
 gainsched_add_test(nmpc_test SOURCES nmpc_test.cpp)
 gainsched_add_test(solve_statistics_test SOURCES solve_statistics_test.cpp)
 gainsched_add_test(real_time_test SOURCES real_time_test.cpp)
+gainsched_add_test(nmpc_constraints_test SOURCES nmpc_constraints_test.cpp)
