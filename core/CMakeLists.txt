@@ -42,7 +42,8 @@ set(gainsched_plugin_sources
 set(gainsched_integrator_sources
   src/integrators/integrator.cpp src/integrators/sundials_glue.cpp
   src/integrators/sundials_integrator.cpp src/integrators/cvode_integrator.cpp
-  src/integrators/arkode_integrator.cpp src/integrators/dopri5_integrator.cpp)
+  src/integrators/arkode_integrator.cpp src/integrators/dopri5_integrator.cpp
+  src/integrators/integrator_choice.cpp)
 set(gainsched_distributed_sources
   src/distributed/distributed.cpp
   $<IF:$<BOOL:${GAINSCHED_MPI}>,src/distributed/distributed_mpi.cpp,src/distributed/distributed_serial.cpp>)
@@ -63,7 +64,7 @@ set(gainsched_optimal_control_sources
   src/optimal_control/variational_system.cpp src/optimal_control/shooting_transcription.cpp
   src/optimal_control/ipopt_shooting_backend.cpp src/optimal_control/shooting_solver.cpp
   src/optimal_control/prescribed_inputs.cpp src/optimal_control/optimal_bound.cpp
-  src/optimal_control/stagewise_qp.cpp)
+  src/optimal_control/stagewise_qp.cpp src/optimal_control/steady_state_target.cpp)
 
 add_library(gainsched SHARED
   ${gainsched_sdk_sources} ${gainsched_io_sources} ${gainsched_policy_sources}

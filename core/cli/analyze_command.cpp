@@ -344,6 +344,12 @@ void register_analyze(CommandRegistry& commands) {
   command.add_flag("--force", options->analysis.force, "Overwrite existing results");
   command.add_option("--scenario", options->analysis.scenario,
                      "optimal: the scenario (default: the simulate section's)");
+  command.add_option("--integrator", options->analysis.integrator,
+                     "optimal: the model's integrator, auto (the default: chosen from the plant) "
+                     "or a method");
+  command.add_option("--hold", options->analysis.hold,
+                     "optimal: NAME=VALUE, an input held at VALUE over the whole scenario "
+                     "(repeatable)");
   add_design_request_options(command, options->operating_points, false);
 }
 

@@ -6,6 +6,7 @@
 // (optimal_command.cpp). `gainsched analyze operating-points`: design_command.hpp.
 
 #include <string>
+#include <vector>
 
 namespace gs::cli {
 
@@ -14,7 +15,9 @@ struct AnalyzeOptions {
   std::string experiment;  // the experiment file
   std::string out;         // empty: results/<experiment>/analyze-<what>
   bool force = false;
-  std::string scenario;  // optimal: empty for the simulate section's
+  std::string scenario;           // optimal: empty for the simulate section's
+  std::string integrator;         // optimal: the model's integrator, "" or "auto" for the rule's
+  std::vector<std::string> hold;  // optimal: NAME=VALUE, inputs held at a value throughout
 };
 
 /// `analyze optimal` (optimal_command.cpp).

@@ -1,11 +1,15 @@
 // `gainsched analyze optimal EXPERIMENT --scenario S`: the optimal bound of a scenario
 // (gainsched/engine/optimal_control/optimal_bound.hpp): inputs.csv, trajectory.csv (simulate's
 // columns) and summary.json with the cost.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
+#include <string>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
 #include "analyze_command.hpp"
@@ -14,6 +18,7 @@
 #include "gainsched/engine/io/atomic_file.hpp"
 #include "gainsched/engine/io/output_path.hpp"
 #include "gainsched/engine/optimal_control/optimal_bound.hpp"
+#include "gainsched/error.hpp"
 #include "gainsched/version.hpp"
 #include "output.hpp"
 
@@ -56,7 +61,47 @@ int analyze_optimal(const AnalyzeOptions& options) {
   const OutputClaim claim =
       prepare_output(out, {"inputs.csv", "trajectory.csv", "summary.json"}, options.force);
   const auto started = std::chrono::steady_clock::now();
-  const OptimalBound bound = optimal_bound(*experiment, scenario);
+  OptimalBoundSettings settings;
+  if (!options.integrator.empty() && options.integrator != "auto") {
+    const auto names = method_names();
+    if (std::find(names.begin(), names.end(), options.integrator) == names.end()) {
+      throw ConfigError(fmt::format("--integrator: expected auto or one of {}, got '{}'",
+                                    fmt::join(names, ", "), options.integrator));
+    }
+    IntegratorSettings forced = experiment->integrator();
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (names[i] == options.integrator)
+        forced.method = static_cast<IntegrationMethod>(i);
+    }
+    settings.integrator = ModelIntegratorSettings{false, forced};
+  }
+  for (const std::string& held : options.hold) {
+    const std::size_t equals = held.find('=');
+    const Plant& plant = experiment->plant();
+    std::size_t index = 0;
+    double value = 0.0;
+    try {
+      if (equals == std::string::npos)
+        throw ConfigError("");
+      index = plant.input_index(held.substr(0, equals));
+      const std::optional<double> parsed = parse_decimal(held.substr(equals + 1));
+      if (!parsed)
+        throw ConfigError("");
+      value = *parsed;
+    } catch (const std::exception&) {
+      throw ConfigError(fmt::format(
+          "--hold: expected NAME=VALUE with NAME an input of plant '{}' and VALUE a number, "
+          "got '{}'",
+          experiment->plant_plugin(), held));
+    }
+    const InputInfo& info = plant.inputs()[index];
+    if (!(value >= info.lower && value <= info.upper)) {
+      throw ConfigError(fmt::format("--hold: {} = {} is outside the input's bounds [{}, {}]",
+                                    info.name, value, info.lower, info.upper));
+    }
+    settings.held_inputs.emplace_back(index, value);
+  }
+  const OptimalBound bound = optimal_bound(*experiment, scenario, settings);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
@@ -64,8 +109,10 @@ int analyze_optimal(const AnalyzeOptions& options) {
                         inputs_csv(experiment->plant(), bound.inputs));
   bound.trajectory.write_csv(path_inside(out, "trajectory.csv"));
   nlohmann::json solves = nlohmann::json::array();
-  for (const auto& s : bound.solves) {
+  for (std::size_t i = 0; i < bound.solves.size(); ++i) {
+    const SolveOutcome& s = bound.solves[i];
     solves.push_back({{"status", std::string(status_name(s.status))},
+                      {"model_integrator", describe(bound.integrators[i])},
                       {"iterations", s.iterations},
                       {"objective", s.objective},
                       {"dual_infeasibility", s.dual_infeasibility},

@@ -16,7 +16,12 @@
 //   tolerance: 1e-8           Ipopt's tol
 //   max_solve_time: 0         Ipopt's max_cpu_time, seconds (0: none; a hit is timing-dependent)
 //   hessian: gauss_newton     or exact (differenced sensitivities) or limited_memory (L-BFGS)
-//   integrator: {...}         the model's integrator (default: the experiment's)
+//   integrator: auto          the model's integrator: auto (the default) chooses from the plant
+//                             (gainsched/integrator_choice.hpp), {method: ...} forces one
+//   terminal_cost: none       none, lqr (P of the LQR at the steady-state target), or a number c
+//                             (P = c Q); with lqr or c, the target and its terms are added
+//   target_input_weight: {}   rho_i of (u_i - u_s,i)^2 per input (default: loop.cost.input_change)
+//   held_inputs: {name: v}    inputs the NMPC does not move: held at v in the plan and the target
 //   disturbances: {name: v}   the model's disturbances (default: their nominal values)
 //   parameters: {name: v}     the model's parameters (default: the experiment's values)
 #include <algorithm>
@@ -25,6 +30,8 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -32,8 +39,10 @@
 #include "gainsched/controller.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/integrator.hpp"
+#include "gainsched/integrator_choice.hpp"
 #include "gainsched/loop_settings.hpp"
 #include "gainsched/optimal_control/shooting_solver.hpp"
+#include "gainsched/optimal_control/steady_state_target.hpp"
 #include "gainsched/plant.hpp"
 #include "gainsched/plant_derivatives.hpp"
 #include "gainsched/plugin.hpp"
@@ -42,12 +51,46 @@
 namespace gs::plugins {
 namespace {
 
+enum class TerminalCost { none, lqr, weight };
+
 struct NmpcOptions {
   ShootingSettings shooting;
   bool preview = false;
   std::vector<double> disturbances;
   std::vector<double> parameters;
+  IntegratorChoice integrator;
+  TerminalCost terminal_cost = TerminalCost::none;
+  double terminal_cost_weight = 0.0;  ///< c of TerminalCost::weight
+  std::vector<double> target_input_weight;
+  std::vector<std::pair<std::size_t, double>> held_inputs;
 };
+
+// `terminal_cost: none | lqr | <number >= 0>`.
+void read_terminal_cost(const ConfigNode& s, NmpcOptions& o) {
+  const auto node = s.find("terminal_cost");
+  if (!node)
+    return;
+  if (node->is_scalar()) {
+    const std::string text = node->as_string();
+    if (text == "none")
+      return;
+    if (text == "lqr") {
+      o.terminal_cost = TerminalCost::lqr;
+      return;
+    }
+    double weight = -1.0;
+    try {
+      weight = node->as_double();
+    } catch (const ConfigError&) {
+    }
+    if (weight >= 0.0 && std::isfinite(weight)) {
+      o.terminal_cost = TerminalCost::weight;
+      o.terminal_cost_weight = weight;
+      return;
+    }
+  }
+  node->fail_expected("none, lqr or a weight >= 0");
+}
 
 // `key: {name: value, ...}` over `values`; an unknown name fails at its own node.
 template <class IndexOf>
@@ -119,7 +162,8 @@ NmpcOptions read_options(const ControllerArgs& args) {
   const ConfigNode& s = args.settings;
   s.allow_only({"horizon", "control_horizon", "preview", "terminal_weight", "state_bounds",
                 "max_iterations", "tolerance", "max_solve_time", "hessian", "integrator",
-                "disturbances", "parameters"});
+                "disturbances", "parameters", "terminal_cost", "target_input_weight",
+                "held_inputs"});
   if (args.loop_settings == nullptr || args.integrator == nullptr)
     throw ConfigError("nmpc needs the loop's settings and integrator (made outside an experiment)");
   const LoopSettings& loop = *args.loop_settings;
@@ -161,8 +205,9 @@ NmpcOptions read_options(const ControllerArgs& args) {
     s["max_solve_time"].fail(fmt::format("expected seconds >= 0, got {}", sh.max_solve_seconds));
   if (const auto hessian = s.find("hessian"))
     sh.hessian = parse_hessian_approximation(*hessian);
-  sh.integrator =
-      s.has("integrator") ? parse_integrator_settings(s["integrator"]) : *args.integrator;
+  const ModelIntegratorSettings model_integrator =
+      s.has("integrator") ? parse_model_integrator_settings(s["integrator"], *args.integrator)
+                          : ModelIntegratorSettings{true, *args.integrator};
   sh.dt = args.loop.dt;
   sh.controlled_states = args.loop.controlled_states;
   sh.setpoint_error = loop.cost.setpoint_error;
@@ -175,6 +220,45 @@ NmpcOptions read_options(const ControllerArgs& args) {
   override_named(s, "parameters", o.parameters,
                  [&](const std::string& name) { return plant.parameter_index(name); });
   check_model(s, plant, loop, o);
+  {
+    // Chosen once, at the operating point every rollout starts from: the same on every thread.
+    const std::vector<double> x =
+        loop.initial_state.empty() ? plant.default_initial_state() : loop.initial_state;
+    const std::vector<double> u =
+        loop.initial_inputs.empty() ? plant.nominal_inputs() : loop.initial_inputs;
+    o.integrator = choose_model_integrator(plant, x, PlantInputs{u, o.disturbances, o.parameters},
+                                           sh.dt, *args.integrator, model_integrator);
+    sh.integrator = o.integrator.settings;
+  }
+  read_terminal_cost(s, o);
+  sh.target_terms = o.terminal_cost != TerminalCost::none;
+  o.target_input_weight = loop.cost.input_change;
+  override_named(s, "target_input_weight", o.target_input_weight,
+                 [&](const std::string& name) { return plant.input_index(name); });
+  for (const auto& [name, value] : s.find("target_input_weight")
+                                       ? s["target_input_weight"].entries()
+                                       : std::vector<std::pair<std::string, ConfigNode>>{}) {
+    const double w = o.target_input_weight[plant.input_index(name)];
+    if (!(w >= 0.0) || !std::isfinite(w))
+      value.fail(fmt::format("expected a weight >= 0, got {}", w));
+  }
+  if (const auto held = s.find("held_inputs")) {
+    for (const auto& [name, value] : held->entries()) {
+      std::size_t index = 0;
+      try {
+        index = plant.input_index(name);
+      } catch (const ConfigError& e) {
+        value.fail(e.what());
+      }
+      const double v = value.as_double();
+      const InputInfo& info = plant.inputs()[index];
+      if (!(v >= info.lower && v <= info.upper)) {
+        value.fail(fmt::format("expected a value within the input's bounds [{}, {}], got {}",
+                               info.lower, info.upper, v));
+      }
+      o.held_inputs.emplace_back(index, v);
+    }
+  }
   return o;
 }
 
@@ -192,7 +276,10 @@ class NmpcController final : public Controller {
   std::unique_ptr<Controller> clone() const override {
     return std::make_unique<NmpcController>(*this);
   }
-  void reset() override { has_plan_ = false; }
+  void reset() override {
+    has_plan_ = false;
+    has_target_ = false;
+  }
 
   void compute(const Observation& observation, std::span<double> inputs) override {
     ShootingSolver& solver = *solver_;
@@ -202,6 +289,8 @@ class NmpcController final : public Controller {
     std::copy(before.begin(), before.end(), solver.previous_inputs().begin());
     solver.start_time() = observation.time();
     write_setpoints(observation);
+    if (options_.terminal_cost != TerminalCost::none)
+      update_target(observation);
     if (has_plan_) {
       solver.guess_shifted(1);
     } else {
@@ -243,10 +332,23 @@ class NmpcController final : public Controller {
     std::transform(solve_seconds_.begin(), solve_seconds_.end(), milliseconds.begin(),
                    [](double seconds) { return 1e3 * seconds; });
     const std::size_t failures = solve_seconds_.size() - status_counts_[0];
-    return {{"solves", solve_seconds_.size()},      {"failures", failures},
-            {"iteration_limit", status_counts_[1]}, {"time_limit", status_counts_[2]},
-            {"solver_failed", status_counts_[3]},   {"iterations", iterations_},
-            {"solve_time_ms", milliseconds}};
+    nlohmann::json statistics = {
+        {"solves", solve_seconds_.size()},
+        {"failures", failures},
+        {"iteration_limit", status_counts_[1]},
+        {"time_limit", status_counts_[2]},
+        {"solver_failed", status_counts_[3]},
+        {"iterations", iterations_},
+        {"solve_time_ms", milliseconds},
+        {"model_integrator", std::string(method_name(options_.integrator.settings.method))}};
+    if (options_.terminal_cost != TerminalCost::none) {
+      statistics["targets"] = targets_;
+      statistics["target_unreachable"] = targets_unreachable_;
+      statistics["target_distance"] = target_distances_;
+      if (options_.terminal_cost == TerminalCost::lqr)
+        statistics["terminal_weight_fallback"] = lqr_fallbacks_;
+    }
+    return statistics;
   }
 
  private:
@@ -259,8 +361,84 @@ class NmpcController final : public Controller {
       std::copy(options_.disturbances.begin(), options_.disturbances.end(),
                 solver_->disturbances().begin() + static_cast<std::ptrdiff_t>(j * nd));
     }
+    const std::size_t m = plant_.input_count();
+    for (std::size_t j = 0; j < solver_->control_horizon(); ++j) {
+      for (const auto& [i, value] : options_.held_inputs) {
+        solver_->input_lower()[j * m + i] = value;
+        solver_->input_upper()[j * m + i] = value;
+      }
+    }
     // Room for a long episode's timings up front; a longer one grows the vector.
     solve_seconds_.reserve(4096);
+    if (options_.terminal_cost == TerminalCost::none)
+      return;
+    std::copy(options_.target_input_weight.begin(), options_.target_input_weight.end(),
+              solver_->target_input_weight().begin());
+    const ShootingSettings& sh = options_.shooting;
+    target_solver_ =
+        std::make_unique<SteadyStateTargetSolver>(plant_, sh.controlled_states, sh.setpoint_error);
+    target_setpoint_.assign(sh.controlled_states.size(), 0.0);
+    lqr_input_weight_ = options_.target_input_weight;
+    // The LQR needs R > 0: an input without weight gets a small one.
+    const double largest =
+        std::max(1.0, *std::max_element(sh.setpoint_error.begin(), sh.setpoint_error.end()));
+    for (double& r : lqr_input_weight_)
+      r = std::max(r, 1e-9 * largest);
+  }
+
+  // The steady state of the setpoint the horizon ends at (r_k, or with preview r_{k+N}), solved
+  // again only when that setpoint changes: from the last target (the branch the plant is on), or
+  // at a sub-episode's start from the measured state and the inputs applied.
+  void update_target(const Observation& observation) {
+    const std::size_t tracked = target_setpoint_.size();
+    const auto last_row = solver_->setpoints().subspan((solver_->horizon() - 1) * tracked, tracked);
+    if (has_target_ && std::equal(last_row.begin(), last_row.end(), target_setpoint_.begin()))
+      return;
+    std::copy(last_row.begin(), last_row.end(), target_setpoint_.begin());
+    const std::size_t m = plant_.input_count();
+    std::vector<double> lower(m), upper(m);
+    for (std::size_t i = 0; i < m; ++i) {
+      lower[i] = plant_.inputs()[i].lower;
+      upper[i] = plant_.inputs()[i].upper;
+    }
+    for (const auto& [i, value] : options_.held_inputs)
+      lower[i] = upper[i] = value;
+    const std::span<const double> d(solver_->disturbances().data(), plant_.disturbance_count());
+    const SteadyStateTarget target =
+        has_target_
+            ? target_solver_->solve(target_.state, target_.inputs, target_setpoint_, lower, upper,
+                                    d, options_.parameters)
+            : target_solver_->solve(observation.measurement(), observation.previous_inputs(),
+                                    target_setpoint_, lower, upper, d, options_.parameters);
+    target_ = target;
+    has_target_ = true;
+    ++targets_;
+    if (!target.reachable)
+      ++targets_unreachable_;
+    target_distances_.push_back(target.distance);
+    std::copy(target.state.begin(), target.state.end(), solver_->target_state().begin());
+    std::copy(target.inputs.begin(), target.inputs.end(), solver_->target_inputs().begin());
+    const ShootingSettings& sh = options_.shooting;
+    const std::span<double> p = solver_->terminal_matrix();
+    const std::size_t n = plant_.state_count();
+    bool solved = false;
+    if (options_.terminal_cost == TerminalCost::lqr) {
+      solved =
+          lqr_terminal_weight(plant_, target.state, target.inputs, d, options_.parameters, sh.dt,
+                              sh.controlled_states, sh.setpoint_error, lqr_input_weight_, p);
+      if (!solved)
+        ++lqr_fallbacks_;
+    }
+    if (!solved) {
+      // P = c Q, Q the tracked states' weights; for a failed LQR, c = 1.
+      const double c =
+          options_.terminal_cost == TerminalCost::weight ? options_.terminal_cost_weight : 1.0;
+      std::fill(p.begin(), p.end(), 0.0);
+      for (std::size_t k = 0; k < sh.controlled_states.size(); ++k) {
+        const std::size_t s_index = sh.controlled_states[k];
+        p[s_index * n + s_index] += c * sh.setpoint_error[k];
+      }
+    }
   }
 
   // Row j is the setpoint of x_{k+j+1}: r_k held, or with preview the sub-episode's own
@@ -289,6 +467,12 @@ class NmpcController final : public Controller {
   std::size_t status_counts_[4] = {0, 0, 0, 0};
   std::size_t iterations_ = 0;
   double signals_[2] = {0.0, 0.0};
+  // The steady-state target (terminal_cost other than none).
+  std::unique_ptr<SteadyStateTargetSolver> target_solver_;
+  std::vector<double> target_setpoint_, lqr_input_weight_, target_distances_;
+  SteadyStateTarget target_;
+  bool has_target_ = false;
+  std::size_t targets_ = 0, targets_unreachable_ = 0, lqr_fallbacks_ = 0;
 };
 
 }  // namespace

@@ -23,6 +23,10 @@ std::unique_ptr<Integrator> make_dp45_integrator(const Plant& plant,
 void check_advance_arguments(const Integrator& integrator, double t, double dt,
                              std::span<const double> x);
 
+/// rtol, atol and max_steps of an `integrator:` mapping into `settings` (those absent kept), each
+/// checked as parse_integrator_settings checks it.
+void parse_integrator_tolerances(const ConfigNode& node, IntegratorSettings& settings);
+
 /// True if every value is finite.
 bool all_finite(std::span<const double> values);
 

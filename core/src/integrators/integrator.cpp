@@ -83,23 +83,9 @@ std::string choose_method(const ConfigNode& node, std::index_sequence<I...> /*in
 
 }  // namespace
 
-IntegratorSettings parse_integrator_settings(const ConfigNode& node) {
-  IntegratorSettings settings;
-  // `integrator:` with nothing under it means "all defaults".
-  if (node.is_null())
-    return settings;
-  if (!node.is_map())
-    node.fail_expected("a mapping with keys method, rtol, atol, max_steps");
-  node.allow_only({"method", "rtol", "atol", "max_steps"});
+namespace detail {
 
-  if (const auto method = node.find("method")) {
-    const std::string name =
-        choose_method(*method, std::make_index_sequence<std::size(kMethods)>());
-    for (const auto candidate : kMethods) {
-      if (method_name(candidate) == name)
-        settings.method = candidate;
-    }
-  }
+void parse_integrator_tolerances(const ConfigNode& node, IntegratorSettings& settings) {
   if (const auto rtol = node.find("rtol")) {
     settings.rtol = positive_double(*rtol);
     // A relative error of 100 % or more asks for no accuracy at all: a typo (1e8 for 1e-8).
@@ -122,6 +108,28 @@ IntegratorSettings parse_integrator_settings(const ConfigNode& node) {
     if (settings.max_steps == 0)
       max_steps->fail_expected("a positive integer");
   }
+}
+
+}  // namespace detail
+
+IntegratorSettings parse_integrator_settings(const ConfigNode& node) {
+  IntegratorSettings settings;
+  // `integrator:` with nothing under it means "all defaults".
+  if (node.is_null())
+    return settings;
+  if (!node.is_map())
+    node.fail_expected("a mapping with keys method, rtol, atol, max_steps");
+  node.allow_only({"method", "rtol", "atol", "max_steps"});
+
+  if (const auto method = node.find("method")) {
+    const std::string name =
+        choose_method(*method, std::make_index_sequence<std::size(kMethods)>());
+    for (const auto candidate : kMethods) {
+      if (method_name(candidate) == name)
+        settings.method = candidate;
+    }
+  }
+  detail::parse_integrator_tolerances(node, settings);
   return settings;
 }
 

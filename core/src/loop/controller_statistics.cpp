@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include <fmt/format.h>
@@ -25,6 +26,18 @@ void merge_statistics(nlohmann::json& total, const nlohmann::json& more) {
       sum = sum.get<std::uint64_t>() + value.get<std::uint64_t>();
     } else if (value.is_number() && sum.is_number()) {
       sum = sum.get<double>() + value.get<double>();
+    } else if (value.is_string() && sum.is_string()) {
+      // A label (nmpc's model_integrator): the same in every rollout, or each one listed once.
+      const std::string label = value.get<std::string>();
+      const std::string labels = sum.get<std::string>();
+      bool listed = false;
+      for (std::size_t start = 0; start <= labels.size();) {
+        const std::size_t end = std::min(labels.find(", ", start), labels.size());
+        listed = listed || labels.compare(start, end - start, label) == 0;
+        start = end + 2;
+      }
+      if (!listed)
+        sum = labels + ", " + label;
     } else {
       throw Error(fmt::format("controller statistics '{}': cannot merge {} into {}", key,
                               value.type_name(), sum.type_name()));

@@ -15,7 +15,8 @@ namespace {
 
 std::vector<double> solve_sub_episode(const Experiment& experiment, const SubEpisode& sub,
                                       std::size_t index, const OptimalBoundSettings& settings,
-                                      std::vector<SolveOutcome>& solves) {
+                                      std::vector<SolveOutcome>& solves,
+                                      std::vector<IntegratorChoice>& integrators) {
   const Plant& plant = experiment.plant();
   const LoopSettings& loop = experiment.loop();
   const std::size_t m = plant.input_count();
@@ -28,7 +29,19 @@ std::vector<double> solve_sub_episode(const Experiment& experiment, const SubEpi
   shooting.input_change = loop.cost.input_change;
   shooting.terminal_weight = 0.0;
   shooting.state_bounds = settings.state_bounds;
-  shooting.integrator = experiment.integrator();
+  {
+    const std::vector<double> u =
+        loop.initial_inputs.empty() ? plant.nominal_inputs() : loop.initial_inputs;
+    std::vector<double> d(nd);
+    for (std::size_t i = 0; i < nd; ++i)
+      d[i] = sub.disturbances[i].at(0);
+    const std::vector<double> p =
+        loop.parameters.empty() ? plant.default_parameters() : loop.parameters;
+    integrators.push_back(choose_model_integrator(
+        plant, sub.initial_state, PlantInputs{u, d, p}, loop.dt, experiment.integrator(),
+        settings.integrator.value_or(ModelIntegratorSettings{true, experiment.integrator()})));
+    shooting.integrator = integrators.back().settings;
+  }
   shooting.max_iterations = settings.max_iterations;
   shooting.tolerance = settings.tolerance;
   shooting.hessian = settings.hessian;
@@ -55,6 +68,12 @@ std::vector<double> solve_sub_episode(const Experiment& experiment, const SubEpi
           std::clamp(loop.warmup_inputs[i], plant.inputs()[i].lower, plant.inputs()[i].upper);
       solver.input_lower()[j * m + i] = fixed;
       solver.input_upper()[j * m + i] = fixed;
+    }
+  }
+  for (std::size_t j = std::min(loop.warmup_steps, sub.steps); j < sub.steps; ++j) {
+    for (const auto& [i, value] : settings.held_inputs) {
+      solver.input_lower()[j * m + i] = value;
+      solver.input_upper()[j * m + i] = value;
     }
   }
   solver.guess_constant();
@@ -125,10 +144,10 @@ OptimalBound optimal_bound(const Experiment& experiment, const Scenario& scenari
   check_optimal_bound_problem(experiment, scenario);
   const LoopSettings& loop = experiment.loop();
   OptimalBound bound{
-      {experiment.plant().input_count(), {}}, Trajectory(std::vector<std::string>{}), {}, {}};
+      {experiment.plant().input_count(), {}}, Trajectory(std::vector<std::string>{}), {}, {}, {}};
   for (std::size_t i = 0; i < scenario.sub_episodes.size(); ++i) {
-    bound.inputs.sub_episodes.push_back(
-        solve_sub_episode(experiment, scenario.sub_episodes[i], i, settings, bound.solves));
+    bound.inputs.sub_episodes.push_back(solve_sub_episode(
+        experiment, scenario.sub_episodes[i], i, settings, bound.solves, bound.integrators));
   }
   ClosedLoop replay(experiment.plant(), loop, experiment.integrator(),
                     PluginPtr<Controller>(nullptr, std::make_unique<PrescribedInputs>(bound.inputs),

@@ -100,6 +100,18 @@ std::span<double> ShootingSolver::input_lower() {
 std::span<double> ShootingSolver::input_upper() {
   return impl_->problem.input_upper();
 }
+std::span<double> ShootingSolver::target_state() {
+  return impl_->problem.target_state();
+}
+std::span<double> ShootingSolver::target_inputs() {
+  return impl_->problem.target_inputs();
+}
+std::span<double> ShootingSolver::terminal_matrix() {
+  return impl_->problem.terminal_matrix();
+}
+std::span<double> ShootingSolver::target_input_weight() {
+  return impl_->problem.target_input_weight();
+}
 std::span<double> ShootingSolver::inputs() {
   return impl_->inputs();
 }

@@ -73,6 +73,10 @@ ShootingTranscription::ShootingTranscription(const Plant& model, ShootingSetting
       input_upper_[input_variable(j, i)] = model.inputs()[i].upper;
     }
   }
+  target_state_.assign(n_, 0.0);
+  target_inputs_.assign(m_, 0.0);
+  terminal_matrix_.assign(n_ * n_, 0.0);
+  target_input_weight_.assign(m_, 0.0);
   jacobian_structure_ = make_jacobian_structure();
   hessian_structure_ = make_hessian_structure();
   evaluated_at_.assign(variable_count(), 0.0);
@@ -121,7 +125,63 @@ double ShootingTranscription::objective(std::span<const double> w) const {
       sum += settings_.input_change[i] * change * change;
     }
   }
+  return settings_.target_terms ? sum + target_objective(w) : sum;
+}
+
+double ShootingTranscription::target_objective(std::span<const double> w) const {
+  double sum = 0.0;
+  for (std::size_t r = 0; r < n_; ++r) {
+    const double er = w[state_variable(N_ - 1, r)] - target_state_[r];
+    for (std::size_t c = 0; c < n_; ++c)
+      sum += er * terminal_matrix_[r * n_ + c] * (w[state_variable(N_ - 1, c)] - target_state_[c]);
+  }
+  for (std::size_t j = 0; j < M_; ++j) {
+    for (std::size_t i = 0; i < m_; ++i) {
+      const double e = w[input_variable(j, i)] - target_inputs_[i];
+      sum += target_move_count(j) * target_input_weight_[i] * e * e;
+    }
+  }
   return sum;
+}
+
+void ShootingTranscription::add_target_gradient(std::span<const double> w,
+                                                std::span<double> gradient) const {
+  for (std::size_t r = 0; r < n_; ++r) {
+    double sum = 0.0;
+    for (std::size_t c = 0; c < n_; ++c)
+      sum += terminal_matrix_[r * n_ + c] * (w[state_variable(N_ - 1, c)] - target_state_[c]);
+    gradient[state_variable(N_ - 1, r)] += 2.0 * sum;
+  }
+  for (std::size_t j = 0; j < M_; ++j) {
+    for (std::size_t i = 0; i < m_; ++i) {
+      gradient[input_variable(j, i)] += 2.0 * target_move_count(j) * target_input_weight_[i] *
+                                        (w[input_variable(j, i)] - target_inputs_[i]);
+    }
+  }
+}
+
+void ShootingTranscription::append_target_structure(std::vector<SparseEntry>& entries) const {
+  for (std::size_t r = 0; r < n_; ++r) {
+    for (std::size_t c = 0; c <= r; ++c)
+      entries.push_back({state_variable(N_ - 1, r), state_variable(N_ - 1, c)});
+  }
+  for (std::size_t j = 0; j < M_; ++j) {
+    for (std::size_t i = 0; i < m_; ++i)
+      entries.push_back({input_variable(j, i), input_variable(j, i)});
+  }
+}
+
+void ShootingTranscription::target_hessian_values(double objective_factor, std::span<double> values,
+                                                  std::size_t& e) const {
+  for (std::size_t r = 0; r < n_; ++r) {
+    for (std::size_t c = 0; c <= r; ++c)
+      values[e++] =
+          objective_factor * (terminal_matrix_[r * n_ + c] + terminal_matrix_[c * n_ + r]);
+  }
+  for (std::size_t j = 0; j < M_; ++j) {
+    for (std::size_t i = 0; i < m_; ++i)
+      values[e++] = objective_factor * 2.0 * target_move_count(j) * target_input_weight_[i];
+  }
 }
 
 void ShootingTranscription::objective_gradient(std::span<const double> w,
@@ -144,6 +204,8 @@ void ShootingTranscription::objective_gradient(std::span<const double> w,
         gradient[input_variable(j - 1, i)] -= change;
     }
   }
+  if (settings_.target_terms)
+    add_target_gradient(w, gradient);
 }
 
 void ShootingTranscription::integrate(std::span<const double> w) {
@@ -227,6 +289,8 @@ std::vector<SparseEntry> ShootingTranscription::make_hessian_structure() const {
     for (std::size_t i = 0; i < m_; ++i)
       entries.push_back({input_variable(j + 1, i), input_variable(j, i)});
   }
+  if (settings_.target_terms)
+    append_target_structure(entries);
   if (!exact_hessian())
     return entries;
   // Intervals sharing the last move repeat its positions.
@@ -315,6 +379,8 @@ void ShootingTranscription::hessian_values(std::span<const double> w, double obj
     for (std::size_t i = 0; i < m_; ++i)
       values[e++] = -objective_factor * 2.0 * settings_.input_change[i];
   }
+  if (settings_.target_terms)
+    target_hessian_values(objective_factor, values, e);
   if (!exact_hessian())
     return;
   integrate(w);

@@ -50,6 +50,10 @@ class ShootingTranscription {
   std::span<double> parameters() { return parameters_; }
   std::span<double> input_lower() { return input_lower_; }
   std::span<double> input_upper() { return input_upper_; }
+  std::span<double> target_state() { return target_state_; }
+  std::span<double> target_inputs() { return target_inputs_; }
+  std::span<double> terminal_matrix() { return terminal_matrix_; }
+  std::span<double> target_input_weight() { return target_input_weight_; }
 
   // --- the variables: M m inputs, then N n states
   std::size_t variable_count() const { return M_ * m_ + N_ * n_; }
@@ -96,6 +100,15 @@ class ShootingTranscription {
 
   std::vector<SparseEntry> make_jacobian_structure() const;
   std::vector<SparseEntry> make_hessian_structure() const;
+  // The target's terms (settings_.target_terms), added to the objective's value, gradient and
+  // Hessian entries; the Hessian's positions are append_target_structure()'s, in its order.
+  // Interval j >= M holds u_{M-1}, whose target term so counts N - M + 1 times.
+  double target_move_count(std::size_t j) const { return j + 1 == M_ ? double(N_ - M_ + 1) : 1.0; }
+  double target_objective(std::span<const double> w) const;
+  void add_target_gradient(std::span<const double> w, std::span<double> gradient) const;
+  void append_target_structure(std::vector<SparseEntry>& entries) const;
+  void target_hessian_values(double objective_factor, std::span<double> values,
+                             std::size_t& e) const;
 
   void integrate(std::span<const double> w);
   void weighted_sensitivities(std::size_t j, const double* z, std::span<const double> lambda,
@@ -109,7 +122,7 @@ class ShootingTranscription {
   std::size_t n_, m_, N_, M_;
   double t0_ = 0.0;
   std::vector<double> x0_, u_previous_, setpoints_, disturbances_, parameters_, input_lower_,
-      input_upper_;
+      input_upper_, target_state_, target_inputs_, terminal_matrix_, target_input_weight_;
   std::vector<SparseEntry> jacobian_structure_, hessian_structure_;
   // The intervals integrated (values and sensitivities, one augmented state each) at
   // evaluated_at_.

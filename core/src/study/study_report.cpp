@@ -126,6 +126,8 @@ std::string statistic_cell(const nlohmann::json& value) {
                        number(value.at("p95").get<double>()),
                        number(value.at("max").get<double>()));
   }
+  if (value.is_string())
+    return value.get<std::string>();
   return value.is_number() ? value.dump() : std::string("n/a");
 }
 

@@ -1,1 +1,2 @@
 gainsched_add_test(integrator_test SOURCES integrator_test.cpp)
+gainsched_add_test(integrator_choice_test SOURCES integrator_choice_test.cpp)

@@ -8,3 +8,5 @@ add_dependencies(derivative_refusal_test co_simulation_only_fmu)
 gainsched_add_test(nonfinite_model_test SOURCES nonfinite_model_test.cpp)
 # The stage-wise QP solver (stagewise_qp.hpp), for the real-time iteration to come.
 gainsched_add_test(stagewise_qp_test SOURCES stagewise_qp_test.cpp)
+# The steady-state target and the LQR terminal weight of nmpc's terminal_cost.
+gainsched_add_test(steady_state_target_test SOURCES steady_state_target_test.cpp)

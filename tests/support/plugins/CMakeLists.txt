@@ -10,7 +10,8 @@ foreach(plugin bad_abi:plant-bad_abi throwing_plant:plant-throwing
                timeless_plant:plant-timeless named_by_settings_plant:plant-named_by_settings
                misbehaving_optimizer:optimizer-misbehaving
                misbehaving_controller:controller-misbehaving_controller
-               misbehaving_plant:plant-misbehaving input_free_plant:plant-input_free)
+               misbehaving_plant:plant-misbehaving input_free_plant:plant-input_free
+               stiff_plant:plant-stiff)
   string(REPLACE ":" ";" parts "${plugin}")
   list(GET parts 0 source)
   list(GET parts 1 file)

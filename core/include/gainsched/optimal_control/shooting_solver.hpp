@@ -54,6 +54,11 @@ struct ShootingSettings {
   std::vector<double> input_change;            ///< q_i, one per input
   double terminal_weight = 1.0;                ///< c_N
   bool state_bounds = false;  ///< keep x_j within the plant's declared physical ranges
+  /// Adds the steady-state target's terms (docs/mpc.md#terminal-cost-and-target):
+  /// (x_N - x_s)' P (x_N - x_s) + sum_{j=0..N-1} sum_i rho_i (u_{j,i} - u_{s,i})^2, with x_s,
+  /// u_s, P and rho the solver's target_state(), target_inputs(), terminal_matrix() and
+  /// target_input_weight(). Off: the objective above, unchanged.
+  bool target_terms = false;
   IntegratorSettings integrator;
   std::size_t max_iterations = 100;  ///< Ipopt's max_iter
   double tolerance = 1e-8;           ///< Ipopt's tol
@@ -112,6 +117,11 @@ class ShootingSolver {
   std::span<double> parameters();       ///< p (the model's defaults at construction)
   std::span<double> input_lower();      ///< row j (j < M): bounds of u_j (the plant's at start)
   std::span<double> input_upper();
+  // With settings().target_terms (zero otherwise, and unused):
+  std::span<double> target_state();         ///< x_s (n)
+  std::span<double> target_inputs();        ///< u_s (m)
+  std::span<double> terminal_matrix();      ///< P (n x n, row-major, symmetric)
+  std::span<double> target_input_weight();  ///< rho (m)
 
   /// The solution of the last successful solve(), and the start of the next one.
   std::span<double> inputs();  ///< row j: u_j (M x m)

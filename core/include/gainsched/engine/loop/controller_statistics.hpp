@@ -4,7 +4,8 @@
 //
 // The convention every controller's statistics follow: a number is a count (solves, failures),
 // and merging adds them; an array of numbers is a sample (one solve time per step), and merging
-// appends them in the order given, so counts are the same whatever the thread count. A summary
+// appends them in the order given, so counts are the same whatever the thread count; a string is a
+// label (which integrator), kept when the same and listed once each otherwise. A summary
 // shows each sample as {"median", "p95", "max"} (nearest-rank quantiles), under the same key.
 
 #include <span>

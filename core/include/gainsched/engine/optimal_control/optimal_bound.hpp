@@ -10,10 +10,13 @@
 // `open_loop` controller replays them.
 
 #include <cstddef>
+#include <optional>
+#include <utility>
 #include <vector>
 
 #include "gainsched/engine/loop/closed_loop.hpp"
 #include "gainsched/engine/loop/trajectory.hpp"
+#include "gainsched/integrator_choice.hpp"
 #include "gainsched/optimal_control/prescribed_inputs.hpp"
 #include "gainsched/optimal_control/shooting_solver.hpp"
 
@@ -26,13 +29,20 @@ struct OptimalBoundSettings {
   double tolerance = 1e-10;
   bool state_bounds = false;
   HessianApproximation hessian = HessianApproximation::exact;
+  /// The model's integrator; absent: chosen by the rule of gainsched/integrator_choice.hpp at
+  /// each sub-episode's initial state, with the experiment's tolerances.
+  std::optional<ModelIntegratorSettings> integrator;
+  /// Inputs (index, value) held at a value over every step after the warm-up: the bound of a
+  /// loop that manipulates only the others (as a controller's `held_inputs` holds them).
+  std::vector<std::pair<std::size_t, double>> held_inputs;
 };
 
 struct OptimalBound {
   InputSequence inputs;
-  Trajectory trajectory;             ///< the replay: simulate's columns
-  EpisodeResult cost;                ///< of the replay
-  std::vector<SolveOutcome> solves;  ///< one per sub-episode
+  Trajectory trajectory;                      ///< the replay: simulate's columns
+  EpisodeResult cost;                         ///< of the replay
+  std::vector<SolveOutcome> solves;           ///< one per sub-episode
+  std::vector<IntegratorChoice> integrators;  ///< the model's integrator, one per sub-episode
 };
 
 /// ConfigError when the experiment's bound cannot be computed at all: the loop has input dead
