@@ -97,8 +97,8 @@ TEST(LqrTerminalWeight, IsTheScalarRiccatiSolution) {
   const std::vector<double> x{0.9}, u{0.6}, weights{w}, input_weights{r};
   const std::vector<std::size_t> tracked{0};
   std::vector<double> p(1, 0.0);
-  ASSERT_TRUE(lqr_terminal_weight(plant, x, u, kNone, kNone, dt, tracked, weights, input_weights,
-                                  p));
+  ASSERT_TRUE(
+      lqr_terminal_weight(plant, x, u, kNone, kNone, dt, tracked, weights, input_weights, p));
   // x_{k+1} = A x_k + B u_k exactly; P solves B^2 P^2 + (r - w B^2 - A^2 r) P - w r = 0.
   const double A = std::exp(-a * dt), B = b * (1.0 - A) / a;
   const double c = r - w * B * B - A * A * r;

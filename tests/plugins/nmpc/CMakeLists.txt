@@ -2,3 +2,5 @@
 # with the optimal bound in tests/core/optimal_control), and its solve statistics in summaries.
 gainsched_add_test(nmpc_test SOURCES nmpc_test.cpp)
 gainsched_add_test(solve_statistics_test SOURCES solve_statistics_test.cpp)
+# The model integrator chosen from the plant, and the steady-state target and terminal cost.
+gainsched_add_test(model_choice_test SOURCES model_choice_test.cpp TEST_PLUGINS)
