@@ -155,3 +155,43 @@ controllers: {replay: {plugin: open_loop, settings: {inputs: {u: [1.5, -2]}}}}
 
 }  // namespace
 }  // namespace gs
+
+TEST_F(OptimalBoundTest, AForcedIntegratorAndAHeldInputAreHonoured) {
+  const std::string experiment = write("vdv.yaml", R"(plant: {plugin: van_de_vusse}
+integrator: {method: dp45, rtol: 1.0e-8, atol: 1.0e-8}
+loop: {dt: 0.005, controlled: [cB], cost: {setpoint_error: {cB: 100.0}, input_change: {FV: 1.0e-4}}}
+scenarios: {s: {steps: 6, setpoints: {cB: 1.0}}}
+controllers: {hold: {plugin: open_loop, settings: {inputs: {FV: [14.19], QK: [-1113.5]}}}}
+)");
+  const auto chosen =
+      cli("analyze optimal " + experiment + " --scenario s --out " + (dir_ / "auto").string());
+  ASSERT_EQ(chosen.status, 0) << chosen.output;
+  const auto summary = [&](const std::string& folder) {
+    return nlohmann::json::parse(testing::read_text(dir_ / folder / "summary.json"));
+  };
+  EXPECT_THAT(summary("auto")["solves"][0]["model_integrator"].get<std::string>(),
+              HasSubstr("dp45 (auto: "));
+  const auto forced = cli("analyze optimal " + experiment +
+                          " --scenario s --integrator cvode_bdf --hold QK=-1113.5 --out " +
+                          (dir_ / "forced").string());
+  ASSERT_EQ(forced.status, 0) << forced.output;
+  EXPECT_EQ(summary("forced")["solves"][0]["model_integrator"], "cvode_bdf (forced)");
+  const std::string inputs = testing::read_text(dir_ / "forced" / "inputs.csv");
+  // Every row's QK is the held value.
+  std::size_t rows = 0;
+  for (std::size_t at = inputs.find('\n'); at + 1 < inputs.size(); at = inputs.find('\n', at + 1)) {
+    const std::size_t end = inputs.find('\n', at + 1);
+    const std::string row = inputs.substr(at + 1, end - at - 1);
+    EXPECT_EQ(row.substr(row.rfind(',') + 1), "-1113.5") << row;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 6U);
+  const auto outside = cli("analyze optimal " + experiment + " --scenario s --hold QK=5 --out " +
+                           (dir_ / "bad").string());
+  EXPECT_EQ(outside.status, 2) << outside.output;
+  EXPECT_THAT(outside.output, HasSubstr("--hold: QK = 5 is outside the input's bounds"));
+  const auto unknown = cli("analyze optimal " + experiment +
+                           " --scenario s --integrator rk4 --out " + (dir_ / "bad").string());
+  EXPECT_EQ(unknown.status, 2) << unknown.output;
+  EXPECT_THAT(unknown.output, HasSubstr("--integrator: expected auto or one of"));
+}
