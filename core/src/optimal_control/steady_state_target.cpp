@@ -124,9 +124,9 @@ SteadyStateTarget SteadyStateTargetSolver::solve(
     for (int newton = 0; newton < 8 && rates_at(at, f); ++newton) {
       if ((f.cwiseQuotient(scale.head(n))).cwiseAbs().maxCoeff() < 1e-14 || !jacobians_at(at, j))
         return;
-      const Eigen::FullPivLU<Eigen::MatrixXd> lu(j.leftCols(n));
-      if (!lu.isInvertible())
-        return;
+      // The least-squares correction of least norm: where df/dx is singular (an integrating
+      // state) it corrects what the states can, and the penalty holds the rest.
+      const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> lu(j.leftCols(n));
       Eigen::VectorXd trial = at;
       trial.head(n) -= lu.solve(f);
       if (!rates_at(trial, f_trial) || f_trial.cwiseAbs().maxCoeff() >= f.cwiseAbs().maxCoeff())
