@@ -154,8 +154,6 @@ controllers: {replay: {plugin: open_loop, settings: {inputs: {u: [1.5, -2]}}}}
 }
 
 }  // namespace
-}  // namespace gs
-
 TEST_F(OptimalBoundTest, AForcedIntegratorAndAHeldInputAreHonoured) {
   const std::string experiment = write("vdv.yaml", R"(plant: {plugin: van_de_vusse}
 integrator: {method: dp45, rtol: 1.0e-8, atol: 1.0e-8}
@@ -195,3 +193,5 @@ controllers: {hold: {plugin: open_loop, settings: {inputs: {FV: [14.19], QK: [-1
   EXPECT_EQ(unknown.status, 2) << unknown.output;
   EXPECT_THAT(unknown.output, HasSubstr("--integrator: expected auto or one of"));
 }
+
+}  // namespace gs
