@@ -6,6 +6,7 @@
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/engine/io/atomic_file.hpp"
 #include "gainsched/engine/io/output_path.hpp"
+#include "gainsched/integrator_choice.hpp"
 #include "gainsched/version.hpp"
 
 namespace gs {
@@ -34,8 +35,10 @@ nlohmann::json optimal_bound_summary(const Experiment& experiment, const fs::pat
                                      const std::string& scenario, const OptimalBound& bound,
                                      double wall_seconds) {
   nlohmann::json solves = nlohmann::json::array();
-  for (const auto& s : bound.solves) {
+  for (std::size_t i = 0; i < bound.solves.size(); ++i) {
+    const SolveOutcome& s = bound.solves[i];
     solves.push_back({{"status", std::string(status_name(s.status))},
+                      {"model_integrator", describe(bound.integrators[i])},
                       {"iterations", s.iterations},
                       {"objective", s.objective},
                       {"dual_infeasibility", s.dual_infeasibility},
