@@ -4,6 +4,8 @@
 // the same files only when given a folder.
 #include <chrono>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 #include <pybind11/numpy.h>
@@ -138,6 +140,7 @@ py::dict design(const SharedExperiment& experiment, const std::string& controlle
                 const std::string& rule, const py::object& tau_c, const std::string& response,
                 const std::string& optimise, const std::string& optimise_settings,
                 std::size_t optimise_evaluations, std::uint64_t optimise_seed,
+                double optimise_smoothness, const std::vector<std::string>& thresholds,
                 const std::string& name, const py::object& out, bool force) {
   design::DesignArguments a = arguments(controller, schedule_on, grid, at);
   a.rule = rule;
@@ -150,6 +153,8 @@ py::dict design(const SharedExperiment& experiment, const std::string& controlle
   a.optimise_settings = optimise_settings;
   a.optimise_evaluations = optimise_evaluations;
   a.optimise_seed = optimise_seed;
+  a.optimise_smoothness = optimise_smoothness;
+  a.thresholds = thresholds;
   a.name = name;
   const design::DesignRequest request = design::design_request(a);
   design::check_table_name(*experiment, a, request);
@@ -277,9 +282,10 @@ void add_design_methods(py::class_<Experiment, SharedExperiment>& experiment) {
       .def("design", &design, py::arg("controller"), py::arg("schedule_on"), py::arg("grid"),
            py::arg("at") = py::list(), py::arg("rule") = "simc-pi", py::arg("tau_c") = py::none(),
            py::arg("response") = "linear", py::arg("optimise") = "",
-           py::arg("optimise_settings") = "{}", py::arg("optimise_evaluations") = 200,
-           py::arg("optimise_seed") = 0, py::arg("name") = "", py::arg("out") = py::none(),
-           py::arg("force") = false,
+           py::arg("optimise_settings") = "{}", py::arg("optimise_evaluations") = 0,
+           py::arg("optimise_seed") = 0, py::arg("optimise_smoothness") = 0.0,
+           py::arg("thresholds") = std::vector<std::string>{}, py::arg("name") = "",
+           py::arg("out") = py::none(), py::arg("force") = false,
            R"doc(A gain_table controller designed from the model, as `gainsched design`.
 
 Operating points along `grid`, a local model and a fitted process model of every loop at each,
@@ -301,8 +307,13 @@ Args:
     optimise (str): an optimizer plugin tuning each point's gains on its check from the rule's
         gains; "" for the rule's gains alone (--optimise).
     optimise_settings (str): the optimizer's settings, YAML.
-    optimise_evaluations (int): evaluations at each point.
-    optimise_seed (int): seed of the local optimisation.
+    optimise_evaluations (int): evaluations at each point; 0 for 100 per gain
+        (--optimise-evaluations).
+    optimise_seed (int): seed of the local optimisation; point p searches with the seed
+        derive_seed(optimise_seed, [p]) (--optimise-seed).
+    optimise_smoothness (float): weight of the gain jumps between neighbouring breakpoints in
+        the local optimisation (--optimise-smoothness).
+    thresholds (list of str): verdict thresholds, ["overshoot_failed=150", ...] (--threshold).
     name (str): the designed controller's name; "" for designed_<rule>.
     out (str, os.PathLike or None): a folder to write the command's files into
         (controller.yaml, experiment.yaml, operating_points.csv, local_designs.csv,

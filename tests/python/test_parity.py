@@ -91,6 +91,18 @@ def test_design_on_the_paper_cstr_writes_the_cli_files(gainsched, tmp_path):
                           at={"V": 100}, out=tmp_path / "python")
 
 
+def test_design_verdicts_and_thresholds_as_on_the_command_line(gainsched):
+    experiment = gainsched.Experiment(CSTR)
+    request = dict(controller="static_pid", schedule_on="Cb", grid="0.1:0.85:6", at={"V": 100})
+    verdicts = [p["verdict"] for p in experiment.design(**request)["report"]["points"]]
+    assert verdicts == ["passed"] * 5 + ["failed"]
+    lenient = experiment.design(
+        **request, thresholds=["overshoot_failed=1000", "final_error_failed=10"])
+    assert [p["verdict"] for p in lenient["report"]["points"]] == ["passed"] * 5 + ["warning"]
+    with pytest.raises(gainsched.ConfigError, match="unknown threshold 'bogus'"):
+        experiment.design(**request, thresholds=["bogus=1"])
+
+
 def test_design_refuses_arguments_by_their_python_names(gainsched):
     experiment = gainsched.Experiment(CSTR)
     with pytest.raises(gainsched.ConfigError, match=r"^grid='1:0:3': expected LO:HI:N"):
