@@ -18,13 +18,22 @@ set(docs_args --source "${PROJECT_SOURCE_DIR}" --build "${PROJECT_BINARY_DIR}")
 
 file(GLOB docs_pages RELATIVE "${PROJECT_SOURCE_DIR}" CONFIGURE_DEPENDS
      "${PROJECT_SOURCE_DIR}/README.md" "${PROJECT_SOURCE_DIR}/docs/*.md")
+# Under the sanitizers (the fuzz build, scripts/sanitizer-build.sh) NMPC runs 20 to 30 times
+# slower than in Release: docs.mpc, 26 s in Release, passed 600 s there (CI replica, 22 December
+# 2026). The bound still ends a hung page well inside the step's 45 minutes.
+if(GAINSCHED_FUZZ)
+  set(docs_page_timeout 1800)
+else()
+  set(docs_page_timeout 600)
+endif()
 foreach(page IN LISTS docs_pages)
   get_filename_component(page_name "${page}" NAME_WE)
   add_test(NAME docs.${page_name} COMMAND Python3::Interpreter "${check_docs}" ${docs_args} "${page}")
   # COST: `ctest -j` starts the costliest tests first. A page runs whole commands (docs.mpc runs
   # NMPC over a scenario: minutes under the sanitizers), so the pages start before the unit tests
   # instead of trailing at the end of a fresh build's run, which has no timings yet.
-  set_tests_properties(docs.${page_name} PROPERTIES LABELS docs TIMEOUT 600 COST 100)
+  set_tests_properties(docs.${page_name} PROPERTIES LABELS docs TIMEOUT ${docs_page_timeout}
+                                                    COST 100)
 endforeach()
 
 add_test(NAME docs.settings_tables
