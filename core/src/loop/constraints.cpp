@@ -110,15 +110,7 @@ nlohmann::json violations_to_json(const std::vector<Constraint>& constraints,
 }
 
 nlohmann::json to_json(const Constraint& constraint, const ViolationSummary& summary) {
-  nlohmann::json json = {{"variable", constraint.name},
-                         {"kind", to_string(constraint.kind)},
-                         {"hard", constraint.hard}};
-  if (constraint.min)
-    json["min"] = *constraint.min;
-  if (constraint.max)
-    json["max"] = *constraint.max;
-  if (constraint.max_rate)
-    json["max_rate"] = *constraint.max_rate;
+  nlohmann::json json = limits_json(constraint);
   if (constraint.limits_level())
     json["level"] = to_json(summary.level);
   if (constraint.limits_rate())
