@@ -1,10 +1,12 @@
 #include "gainsched/engine/study/plots.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <map>
 
 #include <fmt/format.h>
 
+#include "constraint_overlay.hpp"
 #include "gainsched/csv.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/engine/io/atomic_file.hpp"
@@ -74,12 +76,60 @@ void write_band(const fs::path& file, const std::vector<const Trajectory*>& runs
   write_file_atomically(file, text);
 }
 
+/// What a panel draws of the constraints on its variable: the shaded stretches (gnuplot
+/// objects, set before the plot) and the limit lines (plot elements).
+struct Overlay {
+  std::string objects;
+  std::string elements;
+};
+
+/// The overlay of the level limits on `variable` (a state or an input) in `scenario`: its limit
+/// segments written to a CSV in `data` and drawn as dashed lines, and each controller's violated
+/// stretches (over its rollouts) shaded in its colour behind the curves.
+Overlay constraint_overlay(const Scenario& scenario, ConstrainedKind kind,
+                           const std::string& variable,
+                           const std::vector<std::vector<const Trajectory*>>& runs, double dt,
+                           const fs::path& data) {
+  Overlay overlay;
+  std::string limits = "t_start,t_end,limit\n";
+  bool any = false;
+  std::size_t object = 0;
+  for (std::size_t c = 0; c < scenario.constraints.size(); ++c) {
+    const Constraint& constraint = scenario.constraints[c];
+    if (constraint.kind != kind || constraint.name != variable)
+      continue;
+    for (const auto& segment : detail::limit_segments(scenario, c, dt)) {
+      limits +=
+          fmt::format("{:.10g},{:.10g},{:.10g}\n", segment.t_start, segment.t_end, segment.value);
+      any = true;
+    }
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      for (const auto& stretch : detail::violated_stretches(scenario, c, runs[i], dt)) {
+        overlay.objects += fmt::format(
+            "set object {} rect from first {:.10g}, graph 0 to first {:.10g}, graph 1 behind "
+            "fc rgb {} fs transparent solid 0.15 noborder\n",
+            ++object, stretch.t_start, stretch.t_end, quoted(colour(i)));
+      }
+    }
+  }
+  if (!any)
+    return overlay;
+  const fs::path file =
+      path_inside(data, fmt::format("limits__{}__{}.csv", scenario.name, variable));
+  write_file_atomically(file, limits);
+  overlay.elements = fmt::format(
+      "{} using \"t_start\":\"limit\":(column(\"t_end\") - column(\"t_start\")):(0) with "
+      "vectors nohead dt 3 lw 1.5 lc rgb \"black\" title \"limit\"",
+      quoted(file.string()));
+  return overlay;
+}
+
 /// One panel: for every controller a min-max band and a median line of `column` from its band
-/// file; optionally the setpoint from the first controller's file.
+/// file; optionally the setpoint from the first controller's file, and the constraints' overlay.
 std::string panel(const std::vector<std::pair<std::string, fs::path>>& bands,
                   const std::string& column, const std::string& x, const std::string& label,
-                  const std::string& setpoint_column) {
-  std::string s = fmt::format("set ylabel {}\nplot ", quoted(label));
+                  const std::string& setpoint_column, const Overlay& overlay = {}) {
+  std::string s = overlay.objects + fmt::format("set ylabel {}\nplot ", quoted(label));
   std::string sep;
   for (std::size_t i = 0; i < bands.size(); ++i) {
     const std::string file = quoted(bands[i].second.string());
@@ -99,7 +149,11 @@ std::string panel(const std::vector<std::pair<std::string, fs::path>>& bands,
                    quoted(bands.front().second.string()), quoted("t_start"),
                    quoted(setpoint_column + "_med"));
   }
-  return s + "\n";
+  if (!overlay.elements.empty())
+    s += sep + overlay.elements;
+  s += "\n";
+  // Objects outlive the plot command: the next panel has its own.
+  return overlay.objects.empty() ? s : s + "unset object\n";
 }
 
 std::string header() {
@@ -144,7 +198,21 @@ std::vector<fs::path> write_plots(const Experiment& experiment, const StudyResul
   const std::string time_label = quoted(time_column_name(plant.time_unit()));
 
   for (const auto& scenario : plan.test_scenarios) {
+    const Scenario& limited = experiment.scenario(scenario);
+    // A limited state gets a panel of its own when it is not a controlled one (a reactor
+    // temperature under a concentration loop).
+    std::vector<std::size_t> limited_states;
+    for (const Constraint& c : limited.constraints) {
+      if (c.kind == ConstrainedKind::state && c.limits_level() &&
+          std::find(loop.controlled_states.begin(), loop.controlled_states.end(), c.index) ==
+              loop.controlled_states.end() &&
+          std::find(limited_states.begin(), limited_states.end(), c.index) ==
+              limited_states.end()) {
+        limited_states.push_back(c.index);
+      }
+    }
     std::vector<std::pair<std::string, fs::path>> bands;
+    std::vector<std::vector<const Trajectory*>> band_runs;
     for (const auto& controller : plan.controllers) {
       const auto runs = rollouts(result, controller, scenario);
       if (runs.empty())
@@ -154,11 +222,14 @@ std::vector<fs::path> write_plots(const Experiment& experiment, const StudyResul
         columns.push_back(c);
         columns.push_back(c + "_sp");
       }
+      for (const std::size_t x : limited_states)
+        columns.push_back(plant.states()[x].name);
       for (const auto& u : plant.inputs())
         columns.push_back(u.name);
       const fs::path file = path_inside(data, fmt::format("{}__{}.csv", controller, scenario));
       write_band(file, runs, columns, loop.dt);
       bands.emplace_back(controller, file);
+      band_runs.push_back(runs);
 
       // The gains a controller scheduled, when it scheduled any (CIRL, gain tables).
       std::vector<std::string> gains;
@@ -196,20 +267,36 @@ std::vector<fs::path> write_plots(const Experiment& experiment, const StudyResul
     }
     if (bands.empty())
       continue;
-    const std::size_t panels = loop.controlled_names.size() + plant.input_count();
+    const std::size_t panels =
+        loop.controlled_names.size() + limited_states.size() + plant.input_count();
     const fs::path stem = path_inside(plots, fmt::format("tracking_{}", scenario));
-    std::string script =
-        fmt::format("set multiplot layout {},1 title {}\nset xlabel {}\n", panels,
-                    quoted(fmt::format("{}: {}", scenario, spread_title(plan.seeds))), time_label);
+    std::string script;
+    bool limits_drawn = false;
+    const auto overlay = [&](ConstrainedKind kind, const std::string& name) {
+      Overlay o = constraint_overlay(limited, kind, name, band_runs, loop.dt, data);
+      limits_drawn = limits_drawn || !o.elements.empty();
+      return o;
+    };
     for (std::size_t j = 0; j < loop.controlled_names.size(); ++j) {
       const auto& name = loop.controlled_names[j];
       const auto& info = plant.states()[loop.controlled_states[j]];
-      script += panel(bands, name, "t_end", fmt::format("{} [{}]", name, info.unit), name + "_sp");
+      script += panel(bands, name, "t_end", fmt::format("{} [{}]", name, info.unit), name + "_sp",
+                      overlay(ConstrainedKind::state, name));
+    }
+    for (const std::size_t x : limited_states) {
+      const auto& info = plant.states()[x];
+      script += panel(bands, info.name, "t_end", fmt::format("{} [{}]", info.name, info.unit), "",
+                      overlay(ConstrainedKind::state, info.name));
     }
     for (const auto& u : plant.inputs()) {
-      script += panel(bands, u.name, "t_start", fmt::format("{} [{}]", u.name, u.unit), "");
+      script += panel(bands, u.name, "t_start", fmt::format("{} [{}]", u.name, u.unit), "",
+                      overlay(ConstrainedKind::input, u.name));
     }
-    script += "unset multiplot\n";
+    script = fmt::format("set multiplot layout {},1 title {}\nset xlabel {}\n", panels,
+                         quoted(fmt::format("{}: {}{}", scenario, spread_title(plan.seeds),
+                                            limits_drawn ? "; shaded: a limit violated" : "")),
+                         time_label) +
+             script + "unset multiplot\n";
     if (!draw(path_inside(data, fmt::format("tracking_{}.gp", scenario)), script, stem, 1200,
               260 * static_cast<int>(panels), written, problem)) {
       return written;

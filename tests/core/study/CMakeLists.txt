@@ -1,2 +1,3 @@
 gainsched_add_test(policy_evaluation_test SOURCES policy_evaluation_test.cpp)
 gainsched_add_test(constraint_study_test SOURCES constraint_study_test.cpp)
+gainsched_add_test(constraint_overlay_test SOURCES constraint_overlay_test.cpp)
