@@ -63,7 +63,7 @@ set(gainsched_design_sources
   src/design/operating_points.cpp src/design/local_model.cpp src/design/tuning_rules.cpp
   src/design/loop_margins.cpp src/design/linear_analysis.cpp
   src/design/gain_schedule_design.cpp src/design/design_report.cpp
-  src/design/design_arguments.cpp)
+  src/design/design_arguments.cpp src/design/operating_point_constraints.cpp)
 set(gainsched_optimal_control_sources
   src/optimal_control/variational_system.cpp src/optimal_control/shooting_transcription.cpp
   src/optimal_control/ipopt_shooting_backend.cpp src/optimal_control/shooting_solver.cpp

@@ -192,6 +192,8 @@ int design(const DesignOptions& options) {
     if (!designed.usable())
       report_problem(plant, result.setup, designed.point, designed.problem);
   }
+  for (const auto& warning : result.constraint_warnings)
+    std::fprintf(stderr, "warning: %s\n", warning.c_str());
   if (options.plot)
     plot_linear_analysis(*experiment, result, out);
 

@@ -261,3 +261,21 @@ controllers:
 }
 
 }  // namespace
+
+// Issue 25: a breakpoint outside a declared level limit is warned of on the terminal and in
+// report.json, naming the point, the variable, its value and the limit (x = u at steady state).
+TEST_F(DesignCommand, WarnsOfABreakpointOutsideADeclaredConstraint) {
+  const fs::path file = out_ / "limited.yaml";
+  std::ofstream(file) << "include: \"" << kDeadTime << "\"\nname: limited\n"
+                      << "loop: {constraints: {x: {max: 1.2}, u: {min: 0.6}}}\n";
+  const CommandResult r = cli("design " + file.string() + kStaticPidOnX +
+                              "--grid 0.5,1,1.5 --out " + (out_ / "d").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string below =
+      "operating point x = 0.5: input 'u' = 0.5 is below its min 0.6 (loop.constraints)";
+  const std::string above =
+      "operating point x = 1.5: state 'x' = 1.5 is above its max 1.2 (loop.constraints)";
+  EXPECT_THAT(r.output, HasSubstr("warning: " + below + "\nwarning: " + above + "\n"));
+  const auto report = nlohmann::json::parse(read_text(out_ / "d" / "report.json"));
+  EXPECT_EQ(report["constraint_warnings"], nlohmann::json({below, above}));
+}

@@ -153,6 +153,7 @@ nlohmann::json report(const Experiment& experiment, const GainScheduleDesign& re
           {"manipulated", manipulated},
           {"breakpoints", result.breakpoints},
           {"verdicts", verdicts_json(result)},
+          {"constraint_warnings", result.constraint_warnings},
           {"points", points}};
 }
 

@@ -11,6 +11,7 @@
 #include "gainsched/config.hpp"
 #include "gainsched/engine/analysis/metrics.hpp"
 #include "gainsched/engine/analysis/steady_state.hpp"
+#include "gainsched/engine/design/operating_point_constraints.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/engine/loop/closed_loop.hpp"
 #include "gainsched/engine/loop/trajectory.hpp"
@@ -635,6 +636,8 @@ GainScheduleDesign design_gain_schedule(const Experiment& experiment,
     designed.rule = to_string(request.rule);
     design.points.push_back(std::move(designed));
   }
+  design.constraint_warnings = operating_point_violations(
+      experiment.loop().constraints, request.schedule_on, setup.scheduled, points);
   if (design.breakpoints.empty()) {
     std::string why;
     for (std::size_t p = 0; p < design.points.size(); ++p)

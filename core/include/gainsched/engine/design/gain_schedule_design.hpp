@@ -185,6 +185,9 @@ struct GainScheduleDesign {
       table_yaml;  ///< `<table_name>: {plugin: gain_table, settings: ...}`, two-space indented
   /// The usable points' verdicts counted: passed, warning, failed.
   std::array<std::size_t, 3> verdicts{};
+  /// The found points' violations of the loop's constraints, one phrase each
+  /// (operating_point_constraints.hpp).
+  std::vector<std::string> constraint_warnings;
 };
 
 /// Thrown by design_gain_schedule when no grid point gives a usable local design: the message
