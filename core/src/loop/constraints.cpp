@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "gainsched/error.hpp"
+#include "median.hpp"
 
 namespace gs {
 
@@ -31,12 +32,6 @@ nlohmann::json to_json(const ViolationMetrics& metrics) {
 }
 
 namespace {
-
-double median_of(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  const std::size_t n = values.size();
-  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
 
 nlohmann::json limits_json(const Constraint& constraint) {
   nlohmann::json json = {{"variable", constraint.name},
@@ -70,11 +65,12 @@ nlohmann::json to_json_over_rollouts(const std::vector<ViolationMetrics>& rollou
     return std::isfinite(t) ? nlohmann::json(t) : nlohmann::json(nullptr);
   };
   return {
-      {"steps_violated", {{"median", median_of(steps)}, {"worst", worst(steps)}}},
-      {"largest_violation", {{"median", median_of(largest)}, {"worst", worst(largest)}}},
-      {"integrated_violation", {{"median", median_of(integrated)}, {"worst", worst(integrated)}}},
+      {"steps_violated", {{"median", detail::median_of(steps)}, {"worst", worst(steps)}}},
+      {"largest_violation", {{"median", detail::median_of(largest)}, {"worst", worst(largest)}}},
+      {"integrated_violation",
+       {{"median", detail::median_of(integrated)}, {"worst", worst(integrated)}}},
       {"first_violation_time",
-       {{"median", time(median_of(first))},
+       {{"median", time(detail::median_of(first))},
         {"worst", time(*std::min_element(first.begin(), first.end()))}}}};
 }
 

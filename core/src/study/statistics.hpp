@@ -6,6 +6,8 @@
 #include <numeric>
 #include <vector>
 
+#include "loop/median.hpp"
+
 namespace gs::detail {
 
 struct Spread {
@@ -22,7 +24,7 @@ inline Spread spread_of(std::vector<double> values) {
     return s;
   std::sort(values.begin(), values.end());
   const std::size_t n = values.size();
-  s.median = n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+  s.median = median_of_sorted(values);
   s.mean = std::accumulate(values.begin(), values.end(), 0.0) / static_cast<double>(n);
   s.min = values.front();
   s.max = values.back();
