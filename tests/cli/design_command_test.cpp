@@ -265,6 +265,7 @@ controllers:
 // Issue 25: a breakpoint outside a declared level limit is warned of on the terminal and in
 // report.json, naming the point, the variable, its value and the limit (x = u at steady state).
 TEST_F(DesignCommand, WarnsOfABreakpointOutsideADeclaredConstraint) {
+  fs::create_directories(out_);
   const fs::path file = out_ / "limited.yaml";
   std::ofstream(file) << "include: \"" << kDeadTime << "\"\nname: limited\n"
                       << "loop: {constraints: {x: {max: 1.2}, u: {min: 0.6}}}\n";
@@ -278,4 +279,15 @@ TEST_F(DesignCommand, WarnsOfABreakpointOutsideADeclaredConstraint) {
   EXPECT_THAT(r.output, HasSubstr("warning: " + below + "\nwarning: " + above + "\n"));
   const auto report = nlohmann::json::parse(read_text(out_ / "d" / "report.json"));
   EXPECT_EQ(report["constraint_warnings"], nlohmann::json({below, above}));
+}
+
+// The operating points' figure names the scheduled variable, and a name's _ is no subscript
+// (gnuplot's enhanced text is off).
+TEST_F(DesignCommand, OperatingPointsFigureIsTitledWithTheScheduledVariableVerbatim) {
+  const CommandResult r = cli("analyze operating-points " + kDeadTime + kStaticPidOnX +
+                              "--grid 0.5,1 --out " + out_.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string script = read_text(out_ / "operating_points.gp");
+  EXPECT_THAT(script, HasSubstr("set terminal pngcairo noenhanced size 800,340\n"));
+  EXPECT_THAT(script, HasSubstr("title \"operating points: the inputs at each x setpoint\"\n"));
 }

@@ -4,9 +4,15 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <fmt/format.h>
 
 #include "design_request.hpp"
 #include "gainsched/engine/design/gain_schedule_design.hpp"
@@ -15,32 +21,25 @@
 namespace gs::design {
 namespace {
 
-// x = K u at steady state with K = 1: the point x = r has u = r.
-std::unique_ptr<Experiment> first_order(const std::string& constraints) {
-  return Experiment::parse(
-      std::string(R"(plant: {plugin: first_order, parameters: {K: 1.0, tau: 0.5}}
-integrator: {method: dp45, rtol: 1.0e-10, atol: 1.0e-10}
-loop:
-  dt: 0.1
-  controlled: [x]
-  constraints: )") +
-          constraints + R"(
-scenarios:
-  s: {steps: 2, setpoints: {x: 1.0}}
-controllers:
-  pid:
-    plugin: pid
-    settings:
-      loops: [{measured: x, input: u, kp: 1, tau_i: 1, tau_d: 0,
-               bounds: {kp: [0, 30], tau_i: [0.05, 30], tau_d: [0, 0.5]}}]
-)",
-      "first_order.yaml");
+namespace fs = std::filesystem;
+
+// The first-order example (K = 1: the point x = r has u = r) with `constraints` in its loop.
+std::unique_ptr<Experiment> first_order(const std::string& name, const std::string& constraints) {
+  const fs::path file =
+      fs::temp_directory_path() / fmt::format("gs_design_constraints_{}_{}.yaml", ::getpid(), name);
+  std::ofstream(file) << "include: \"" << GAINSCHED_SOURCE_DIR
+                      << "/examples/first_order/dead_time.yaml\"\nloop: {constraints: "
+                      << constraints << "}\n";
+  auto experiment = Experiment::load(file);
+  fs::remove(file);
+  return experiment;
 }
 
 TEST(OperatingPointConstraints, APointOutsideALevelLimitIsNamedWithItsValueAndTheLimit) {
-  const auto experiment = first_order("{x: {max: 1.2}, u: {min: 0.6, max_rate: 0.01, type: soft}}");
+  const auto experiment =
+      first_order("outside", "{x: {max: 1.2}, u: {min: 0.6, max_rate: 0.01, type: soft}}");
   const GainScheduleDesign design =
-      design_gain_schedule(*experiment, make_request("pid", "x", {0.5, 1.0, 1.5}));
+      design_gain_schedule(*experiment, make_request("static_pid", "x", {0.5, 1.0, 1.5}));
   EXPECT_EQ(
       design.constraint_warnings,
       (std::vector<std::string>{
@@ -49,9 +48,9 @@ TEST(OperatingPointConstraints, APointOutsideALevelLimitIsNamedWithItsValueAndTh
 }
 
 TEST(OperatingPointConstraints, PointsInsideTheLimitsAndRateLimitsWarnOfNothing) {
-  const auto experiment = first_order("{x: {min: 0.4, max: 1.6}, u: {max_rate: 0.01}}");
+  const auto experiment = first_order("inside", "{x: {min: 0.4, max: 1.6}, u: {max_rate: 0.01}}");
   const GainScheduleDesign design =
-      design_gain_schedule(*experiment, make_request("pid", "x", {0.5, 1.0, 1.5}));
+      design_gain_schedule(*experiment, make_request("static_pid", "x", {0.5, 1.0, 1.5}));
   EXPECT_TRUE(design.constraint_warnings.empty());
 }
 
