@@ -202,10 +202,13 @@ std::string operating_points_plot(const Plant& plant, const OperatingPointSetup&
   }
   s += "EOD\n";
   const std::size_t panels = setup.problem.manipulated.size();
-  s += fmt::format("set terminal pngcairo size 800,{}\nset output \"{}\"\n", 280 * panels + 60,
-                   figure);
-  s += fmt::format("set multiplot layout {},1 title \"operating points of plant '{}'\"\n", panels,
-                   "plant");
+  // noenhanced: a name's _ is no subscript.
+  s += fmt::format("set terminal pngcairo noenhanced size 800,{}\nset output \"{}\"\n",
+                   280 * panels + 60, figure);
+  s += fmt::format(
+      "set multiplot layout {},1 title \"operating points: the inputs at each {} "
+      "setpoint\"\n",
+      panels, x_name);
   for (std::size_t k = 0; k < panels; ++k) {
     const InputInfo& u = plant.inputs()[setup.problem.manipulated[k]];
     s += fmt::format(
