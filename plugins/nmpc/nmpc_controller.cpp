@@ -38,12 +38,14 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "gainsched/config.hpp"
 #include "gainsched/controller.hpp"
@@ -57,6 +59,7 @@
 #include "gainsched/plant_derivatives.hpp"
 #include "gainsched/plugin.hpp"
 #include "gainsched/scenario.hpp"
+#include "phase_constraints.hpp"
 #include "real_time_mode.hpp"
 
 namespace gs::plugins {
@@ -219,14 +222,10 @@ void read_mode(const ConfigNode& s, NmpcOptions& o) {
     s["state_bounds"].fail(
         "mode: real_time bounds the inputs only (its stage-wise QP has no state bounds yet)");
   }
-  // Planning as if a declared limit did not exist would be worse than refusing: say so.
-  for (const Constraint& constraint : o.shooting.constraints) {
-    if (constraint.kind != ConstrainedKind::output) {
-      s["mode"].fail(fmt::format(
-          "mode: real_time does not plan within the experiment's constraints yet (the "
-          "constraint on {}); use mode: converged, which does (docs/mpc.md#constraints)",
-          constraint.describe()));
-    }
+  if (o.shooting.hard_constraints == HardConstraints::exact) {
+    s["hard_constraints"].fail(
+        "mode: real_time holds state limits with the exact L1 penalty only (its stage-wise QP "
+        "bounds the inputs); use hard_constraints: penalty or mode: converged");
   }
 }
 
@@ -389,9 +388,15 @@ class NmpcController final : public Controller {
     if (real_time_)
       real_time_->reset();
     has_target_ = false;
+    starting_ = true;
   }
 
   void compute(const Observation& observation, std::span<double> inputs) override {
+    if (starting_) {
+      // The first step of a sub-episode: the limits in force during it.
+      starting_ = false;
+      use_limits(observation.sub_episode());
+    }
     if (real_time_) {
       real_time_->compute(observation, inputs, [&](std::span<double> rows, std::size_t ahead) {
         write_setpoints(observation, rows, ahead);
@@ -451,8 +456,14 @@ class NmpcController final : public Controller {
   // summaries merge them over rollouts and threads and show the sample's median, 95th percentile
   // and max.
   nlohmann::json statistics() const override {
-    if (real_time_)
-      return real_time_->statistics();
+    nlohmann::json counts = real_time_ ? real_time_->statistics() : converged_statistics();
+    if (!unplanned_.empty())
+      counts["unplanned_constraints"] = fmt::format("{}", fmt::join(unplanned_, ", "));
+    return counts;
+  }
+
+ private:
+  nlohmann::json converged_statistics() const {
     std::vector<double> milliseconds(solve_seconds_.size());
     std::transform(solve_seconds_.begin(), solve_seconds_.end(), milliseconds.begin(),
                    [](double seconds) { return 1e3 * seconds; });
@@ -470,7 +481,7 @@ class NmpcController final : public Controller {
     if (options_.shooting.hessian == HessianApproximation::automatic)
       counts["exact_fallbacks"] = exact_fallbacks_;
     // Only with declared constraints: every other experiment's summary stays as it was.
-    if (!options_.shooting.constraints.empty())
+    if (!options_.shooting.constraints.empty() || solvers_->any_limits())
       counts["slack_active_steps"] = slack_steps_;
     if (options_.terminal_cost != TerminalCost::none) {
       counts["targets"] = targets_;
@@ -482,34 +493,60 @@ class NmpcController final : public Controller {
     return counts;
   }
 
- private:
+  // A solver of the settings' problem within `limits` (a sub-episode's, plannable_constraints).
+  std::unique_ptr<ShootingSolver> make_shooting(const std::vector<Constraint>& limits) const {
+    ShootingSettings settings = options_.shooting;
+    settings.constraints = limits;
+    auto solver = std::make_unique<ShootingSolver>(plant_, std::move(settings));
+    std::copy(options_.parameters.begin(), options_.parameters.end(), solver->parameters().begin());
+    const std::size_t nd = plant_.disturbance_count();
+    for (std::size_t j = 0; j < solver->horizon(); ++j) {
+      std::copy(options_.disturbances.begin(), options_.disturbances.end(),
+                solver->disturbances().begin() + static_cast<std::ptrdiff_t>(j * nd));
+    }
+    const std::size_t m = plant_.input_count();
+    for (std::size_t j = 0; j < solver->control_horizon(); ++j) {
+      for (const auto& [i, value] : options_.held_inputs) {
+        solver->input_lower()[j * m + i] = value;
+        solver->input_upper()[j * m + i] = value;
+      }
+    }
+    if (options_.terminal_cost != TerminalCost::none) {
+      std::copy(options_.target_input_weight.begin(), options_.target_input_weight.end(),
+                solver->target_input_weight().begin());
+    }
+    return solver;
+  }
+
+  // The solver of the limits in force: the sub-episode's (the loop's without one).
+  void use_limits(const SubEpisode* sub) {
+    if (sub == nullptr)
+      return;
+    note_unplanned(sub->constraints, unplanned_);
+    if (real_time_) {
+      real_time_->use_limits(sub->constraints);
+      return;
+    }
+    solver_ = &solvers_->for_limits(
+        sub->constraints,
+        [this](const std::vector<Constraint>& limits) { return make_shooting(limits); });
+  }
+
   void make_solver() {
+    note_unplanned(options_.shooting.constraints, unplanned_);
     if (options_.real_time) {
       real_time_ = std::make_unique<RealTimeMode>(plant_, options_.shooting, options_.disturbances,
                                                   options_.parameters, options_.real_time_settings);
       return;
     }
-    solver_ = std::make_unique<ShootingSolver>(plant_, options_.shooting);
-    std::copy(options_.parameters.begin(), options_.parameters.end(),
-              solver_->parameters().begin());
-    const std::size_t nd = plant_.disturbance_count();
-    for (std::size_t j = 0; j < solver_->horizon(); ++j) {
-      std::copy(options_.disturbances.begin(), options_.disturbances.end(),
-                solver_->disturbances().begin() + static_cast<std::ptrdiff_t>(j * nd));
-    }
-    const std::size_t m = plant_.input_count();
-    for (std::size_t j = 0; j < solver_->control_horizon(); ++j) {
-      for (const auto& [i, value] : options_.held_inputs) {
-        solver_->input_lower()[j * m + i] = value;
-        solver_->input_upper()[j * m + i] = value;
-      }
-    }
+    solvers_.emplace(
+        plannable_constraints(options_.shooting.constraints),
+        [this](const std::vector<Constraint>& limits) { return make_shooting(limits); });
+    solver_ = &solvers_->loop_solver();
     // Room for a long episode's timings up front; a longer one grows the vector.
     solve_seconds_.reserve(4096);
     if (options_.terminal_cost == TerminalCost::none)
       return;
-    std::copy(options_.target_input_weight.begin(), options_.target_input_weight.end(),
-              solver_->target_input_weight().begin());
     const ShootingSettings& sh = options_.shooting;
     target_solver_ =
         std::make_unique<SteadyStateTargetSolver>(plant_, sh.controlled_states, sh.setpoint_error);
@@ -597,8 +634,12 @@ class NmpcController final : public Controller {
 
   const Plant& plant_;
   NmpcOptions options_;
-  std::unique_ptr<ShootingSolver> solver_;
-  std::unique_ptr<RealTimeMode> real_time_;  // mode: real_time, instead of solver_
+  // mode: converged, a solver per list of limits met (the loop's first) and the one in force.
+  std::optional<PhaseSolvers<ShootingSolver>> solvers_;
+  ShootingSolver* solver_ = nullptr;
+  std::unique_ptr<RealTimeMode> real_time_;  // mode: real_time, instead of solvers_
+  bool starting_ = true;                     ///< the next compute() is a sub-episode's first
+  std::vector<std::string> unplanned_;       ///< note_unplanned: limits on outputs met
   bool has_plan_ = false;
   std::vector<double> solve_seconds_;
   std::size_t status_counts_[4] = {0, 0, 0, 0};

@@ -29,6 +29,7 @@
 #include "gainsched/observation.hpp"
 #include "gainsched/optimal_control/real_time_iteration.hpp"
 #include "gainsched/plant.hpp"
+#include "phase_constraints.hpp"
 
 namespace gs::plugins {
 
@@ -46,24 +47,30 @@ class RealTimeMode {
   RealTimeMode(const Plant& plant, const ShootingSettings& settings,
                std::span<const double> disturbances, std::span<const double> parameters,
                const RealTimeModeSettings& mode)
-      : rti_(plant, settings),
+      : plant_(plant),
+        settings_(settings),
+        disturbances_(disturbances.begin(), disturbances.end()),
+        parameters_(parameters.begin(), parameters.end()),
+        solvers_(plannable_constraints(settings.constraints),
+                 [this](const std::vector<Constraint>& limits) { return make(limits); }),
+        rti_(&solvers_.loop_solver()),
         initial_iterations_(mode.initial_iterations),
         extra_iterations_(mode.extra_iterations),
         step_threshold_(mode.step_threshold),
         tolerance_(settings.tolerance),
         dt_(settings.dt) {
-    std::copy(parameters.begin(), parameters.end(), rti_.parameters().begin());
-    const std::size_t nd = plant.disturbance_count();
-    for (std::size_t j = 0; j < rti_.horizon(); ++j) {
-      std::copy(disturbances.begin(), disturbances.end(),
-                rti_.disturbances().begin() + static_cast<std::ptrdiff_t>(j * nd));
-    }
     for (auto* sample :
          {&solve_ms_, &feedback_ms_, &preparation_ms_, &integration_ms_, &qp_preparation_ms_})
       sample->reserve(4096);
   }
 
   void reset() { has_plan_ = false; }
+
+  /// At a sub-episode's start: plan within `constraints` (SubEpisode::constraints) from now on.
+  void use_limits(std::span<const Constraint> constraints) {
+    rti_ = &solvers_.for_limits(
+        constraints, [this](const std::vector<Constraint>& limits) { return make(limits); });
+  }
 
   /// Writes u_k into `inputs`. `write_setpoints(rows, ahead)` fills the rows of the setpoints
   /// seen `ahead` steps after this one (0 now, 1 for the prepared next step).
@@ -74,31 +81,31 @@ class RealTimeMode {
     const auto started = Clock::now();
     const auto x = observation.measurement();
     const auto before = observation.previous_inputs();
-    std::copy(x.begin(), x.end(), rti_.initial_state().begin());
-    std::copy(before.begin(), before.end(), rti_.previous_inputs().begin());
-    write_setpoints(rti_.setpoints(), 0);
+    std::copy(x.begin(), x.end(), rti_->initial_state().begin());
+    std::copy(before.begin(), before.end(), rti_->previous_inputs().begin());
+    write_setpoints(rti_->setpoints(), 0);
     status_ = 0;
     std::size_t iterations = 0;
     double feedback_seconds = 0.0;
     try {
       if (has_plan_) {
-        RealTimeFeedback result = rti_.feedback();
+        RealTimeFeedback result = rti_->feedback();
         note(result);
         iterations = 1;
         // A step that moved an input far was taken on a linearisation far from the solution
         // (after a setpoint step, say): iterate again from it, within this step.
         while (iterations <= extra_iterations_ && result.input_step > step_threshold_) {
-          rti_.prepare();
-          result = rti_.feedback();
+          rti_->prepare();
+          result = rti_->feedback();
           note(result);
           ++iterations;
         }
       } else {
-        rti_.start_time() = observation.time();
-        rti_.guess_constant();
+        rti_->start_time() = observation.time();
+        rti_->guess_constant();
         for (std::size_t i = 0; i < initial_iterations_; ++i) {
-          rti_.prepare();
-          const RealTimeFeedback result = rti_.feedback();
+          rti_->prepare();
+          const RealTimeFeedback result = rti_->feedback();
           note(result);
           ++iterations;
           if (result.input_step <= tolerance_)
@@ -106,14 +113,16 @@ class RealTimeMode {
         }
       }
       feedback_seconds = std::chrono::duration<double>(Clock::now() - started).count();
-      const auto first = rti_.inputs().first(inputs.size());
+      const auto first = rti_->inputs().first(inputs.size());
       std::copy(first.begin(), first.end(), inputs.begin());
+      if (active_slacks_ > 0)
+        ++slack_steps_;
     } catch (const std::exception&) {
       ++failures_;
       status_ = 3;
       // The guess: the previous plan shifted to this step, or u_{k-1} before any plan.
       if (has_plan_) {
-        const auto first = rti_.inputs().first(inputs.size());
+        const auto first = rti_->inputs().first(inputs.size());
         std::copy(first.begin(), first.end(), inputs.begin());
       } else {
         std::copy(before.begin(), before.end(), inputs.begin());
@@ -127,14 +136,14 @@ class RealTimeMode {
     const auto preparing = Clock::now();
     if (status_ != 3) {
       try {
-        std::copy(inputs.begin(), inputs.end(), rti_.previous_inputs().begin());
-        rti_.start_time() = observation.time() + dt_;
-        write_setpoints(rti_.setpoints(), 1);
-        rti_.shift();
-        rti_.prepare();
+        std::copy(inputs.begin(), inputs.end(), rti_->previous_inputs().begin());
+        rti_->start_time() = observation.time() + dt_;
+        write_setpoints(rti_->setpoints(), 1);
+        rti_->shift();
+        rti_->prepare();
         has_plan_ = true;
-        integration_ms_.push_back(1e3 * rti_.timings().integration);
-        qp_preparation_ms_.push_back(1e3 * rti_.timings().qp_preparation);
+        integration_ms_.push_back(1e3 * rti_->timings().integration);
+        qp_preparation_ms_.push_back(1e3 * rti_->timings().qp_preparation);
       } catch (const std::exception&) {
         ++preparation_failures_;
         has_plan_ = false;
@@ -151,23 +160,31 @@ class RealTimeMode {
   /// Counts and samples (gainsched/engine/loop/controller_statistics.hpp): `solve_time_ms` is a
   /// whole step's work (feedback and preparation), comparable with the converged mode's.
   nlohmann::json statistics() const {
-    return {{"solves", solve_ms_.size()},
-            {"failures", failures_},
-            {"preparation_failures", preparation_failures_},
-            {"iterations", iterations_},
-            {"qp_iterations", qp_iterations_},
-            {"qp_iteration_limit", qp_iteration_limit_},
-            {"refactorisations", refactorisations_},
-            {"solve_time_ms", solve_ms_},
-            {"feedback_time_ms", feedback_ms_},
-            {"preparation_time_ms", preparation_ms_},
-            {"integration_time_ms", integration_ms_},
-            {"qp_preparation_time_ms", qp_preparation_ms_}};
+    nlohmann::json counts = {{"solves", solve_ms_.size()},
+                             {"failures", failures_},
+                             {"preparation_failures", preparation_failures_},
+                             {"iterations", iterations_},
+                             {"qp_iterations", qp_iterations_},
+                             {"qp_iteration_limit", qp_iteration_limit_},
+                             {"refactorisations", refactorisations_},
+                             {"solve_time_ms", solve_ms_},
+                             {"feedback_time_ms", feedback_ms_},
+                             {"preparation_time_ms", preparation_ms_},
+                             {"integration_time_ms", integration_ms_},
+                             {"qp_preparation_time_ms", qp_preparation_ms_}};
+    // Only with declared constraints, as the converged mode's.
+    if (!settings_.constraints.empty() || solvers_.any_limits()) {
+      counts["slack_active_steps"] = slack_steps_;
+      counts["penalty_rounds"] = penalty_rounds_;
+    }
+    return counts;
   }
 
  private:
   void note(const RealTimeFeedback& result) {
     qp_iterations_ += result.qp_iterations;
+    penalty_rounds_ += result.penalty_rounds;
+    active_slacks_ = result.active_slacks;
     if (result.refactorised)
       ++refactorisations_;
     if (result.qp_status == StagewiseQpStatus::iteration_limit) {
@@ -176,7 +193,25 @@ class RealTimeMode {
     }
   }
 
-  RealTimeIteration rti_;
+  // A real-time iteration of the settings' problem within `limits` (plannable_constraints).
+  std::unique_ptr<RealTimeIteration> make(const std::vector<Constraint>& limits) const {
+    ShootingSettings settings = settings_;
+    settings.constraints = limits;
+    auto rti = std::make_unique<RealTimeIteration>(plant_, std::move(settings));
+    std::copy(parameters_.begin(), parameters_.end(), rti->parameters().begin());
+    const std::size_t nd = plant_.disturbance_count();
+    for (std::size_t j = 0; j < rti->horizon(); ++j) {
+      std::copy(disturbances_.begin(), disturbances_.end(),
+                rti->disturbances().begin() + static_cast<std::ptrdiff_t>(j * nd));
+    }
+    return rti;
+  }
+
+  const Plant& plant_;
+  ShootingSettings settings_;
+  std::vector<double> disturbances_, parameters_;
+  PhaseSolvers<RealTimeIteration> solvers_;
+  RealTimeIteration* rti_;  ///< the one of the limits in force
   std::size_t initial_iterations_;
   std::size_t extra_iterations_;
   double step_threshold_;
@@ -185,7 +220,8 @@ class RealTimeMode {
   bool has_plan_ = false;
   int status_ = 0;
   std::size_t failures_ = 0, preparation_failures_ = 0, iterations_ = 0, qp_iterations_ = 0,
-              qp_iteration_limit_ = 0, refactorisations_ = 0;
+              qp_iteration_limit_ = 0, refactorisations_ = 0, penalty_rounds_ = 0, slack_steps_ = 0;
+  std::size_t active_slacks_ = 0;  ///< of the last feedback
   std::vector<double> solve_ms_, feedback_ms_, preparation_ms_, integration_ms_, qp_preparation_ms_;
   double signals_[2] = {0.0, 0.0};
 };

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <fmt/format.h>
@@ -21,10 +23,8 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// What ShootingTranscription checks, and the two things the QP does not model yet. The hook for
-// the constraints work (issue 25's ShootingSettings::constraints): until the stage-wise QP has
-// soft state bounds, declared state limits must be refused here as state_bounds is, input level
-// limits enter as the input bounds (input_lower/input_upper) and rate limits have no place yet.
+// What ShootingTranscription checks, and what the QP does not model: exact state bounds
+// (state_bounds, hard_constraints: exact). Declared limits enter as Impl::add_limits says.
 ShootingSettings checked(const Plant& model, ShootingSettings s) {
   refuse_without_derivatives(model);
   if (s.horizon == 0)
@@ -38,6 +38,14 @@ ShootingSettings checked(const Plant& model, ShootingSettings s) {
     throw ConfigError(
         "the real-time iteration does not keep predicted states within bounds (state_bounds): "
         "its stage-wise QP bounds the inputs only");
+  }
+  if (s.hard_constraints == HardConstraints::exact &&
+      std::any_of(s.constraints.begin(), s.constraints.end(), [](const Constraint& c) {
+        return c.kind == ConstrainedKind::state && c.hard && c.limits_level();
+      })) {
+    throw ConfigError(
+        "the real-time iteration holds state limits with the exact L1 penalty only "
+        "(hard_constraints: penalty): its stage-wise QP bounds the inputs only");
   }
   if (!(s.dt > 0.0))
     throw ConfigError(fmt::format("the control interval dt = {} is not positive", s.dt));
@@ -88,6 +96,7 @@ struct RealTimeIteration::Impl {
         input_upper[j * m + i] = model.inputs()[i].upper;
       }
     }
+    add_limits(model);
     inputs.assign(N * m, 0.0);
     states.assign(N * n, 0.0);
     linearisation.assign(n, 0.0);
@@ -108,9 +117,35 @@ struct RealTimeIteration::Impl {
     return k == N ? settings.terminal_weight : 1.0;
   }
 
+  /// A penalised limit (docs/mpc.md#constraints): a side of a state limit on x_k (k = 1 .. N), or
+  /// of a rate limit on the move u_k - u_{k-1} (k = 0 .. N-1). Its excess s (positive outside)
+  /// costs rho_l huber_delta(s) + rho_q s^2: the exact L1 penalty with its kink rounded over
+  /// [0, delta], so that the cost is piecewise quadratic and once differentiable, and
+  /// every piece a quadratic of the QP's variables.
+  struct Limit {
+    bool move = false;  ///< a rate limit's move, else a state
+    std::size_t index = 0;
+    double limit = 0.0;  ///< min or max of the state, -max_rate or max_rate of the move
+    double sign = 1.0;   ///< +1 for an upper limit (s = value - limit), -1 for a lower one
+    double linear = 0.0;
+    double quadratic = 0.0;
+    double delta = 0.0;
+  };
+
   void integrate();
   void build_dynamics();
   void build_cost_and_bounds();
+  void add_limits(const Plant& model);
+  void add_penalties();
+  enum class At { plan, iterate, solution };
+  double excess(const Limit& limit, std::size_t k, At at) const;
+  static bool applies(const Limit& limit, std::size_t k, std::size_t N) {
+    return limit.move ? k < N : k > 0;
+  }
+  void keep_solution();
+  bool zones_hold();
+  bool step_to_breakpoint();
+  std::size_t active_slacks() const;
 
   ShootingSettings settings;
   const Plant& plant;
@@ -124,6 +159,12 @@ struct RealTimeIteration::Impl {
   // The data the QP's cost and bounds were built from by the last prepare().
   std::vector<double> prepared_setpoints, prepared_lower, prepared_upper, prepared_previous;
   bool prepared = false;
+  std::vector<Limit> limits;
+  /// Per stage k = 0 .. N and limit e, [k * limits + e]: the piece of its penalty the QP's cost
+  /// holds (0 inside, 1 on the rounded kink, 2 outside), from the last solution (or shifted).
+  std::vector<unsigned char> zones, new_zones;
+  /// The iterate z of the pieces' search: dx_k (k = 0 .. N, n + m each) and du_k (k < N).
+  std::vector<double> z_states, z_inputs;
   // After shift(): x_N is re-predicted from x_{N-1} and u_{N-1} by the next integration.
   bool predict_last = false;
   RealTimeTimings timings;
@@ -222,9 +263,221 @@ void RealTimeIteration::Impl::build_cost_and_bounds() {
     P(e, e) += 2.0 * weight;
     p(e) -= 2.0 * weight * (setpoints[(N - 1) * tracked + t] - x[index]);
   }
+  add_penalties();
   std::copy(setpoints.begin(), setpoints.end(), prepared_setpoints.begin());
   std::copy(input_lower.begin(), input_lower.end(), prepared_lower.begin());
   std::copy(input_upper.begin(), input_upper.end(), prepared_upper.begin());
+}
+
+// Input level limits tighten the input bounds (met exactly: the controller sets the input);
+// every side of a state limit and of a rate limit is a penalised Limit. Outputs are left out.
+void RealTimeIteration::Impl::add_limits(const Plant& model) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  for (const Constraint& c : settings.constraints) {
+    if (c.kind == ConstrainedKind::output)
+      continue;
+    const std::size_t count = c.kind == ConstrainedKind::state ? n : m;
+    if (c.index >= count) {
+      throw ConfigError(fmt::format("the constraint on {} has index {}, not below {}", c.describe(),
+                                    c.index, count));
+    }
+    const double rounding = 1e-6;
+    if (c.kind == ConstrainedKind::input) {
+      for (std::size_t j = 0; j < N; ++j) {
+        double& lower = input_lower[j * m + c.index];
+        double& upper = input_upper[j * m + c.index];
+        lower = std::max(lower, c.min.value_or(-inf));
+        upper = std::min(upper, c.max.value_or(inf));
+        if (lower > upper) {
+          throw ConfigError(fmt::format(
+              "the limits of {} leave no value within the plant's input bounds", c.describe()));
+        }
+      }
+      if (c.max_rate) {
+        // A rate limit is always hard: it can always be met, by keeping the input.
+        const double delta = rounding * std::max(1.0, *c.max_rate);
+        for (const double sign : {-1.0, 1.0}) {
+          limits.push_back(
+              {true, c.index, sign * *c.max_rate, sign, settings.constraint_penalty, 0.0, delta});
+        }
+      }
+      continue;
+    }
+    const double linear = c.hard ? settings.constraint_penalty : settings.soft_constraint_penalty;
+    const double quadratic = c.hard ? 0.0 : settings.soft_constraint_penalty;
+    for (const auto& [side, sign] : {std::pair{c.min, -1.0}, std::pair{c.max, 1.0}}) {
+      if (side) {
+        limits.push_back({false, c.index, *side, sign, linear, quadratic,
+                          rounding * std::max(1.0, std::abs(*side))});
+      }
+    }
+  }
+  (void)model;
+  zones.assign((N + 1) * limits.size(), 0);
+  new_zones = zones;
+  z_states.assign((N + 1) * (n + m), 0.0);
+  z_inputs.assign(N * m, 0.0);
+}
+
+// How far stage k's quantity lies beyond the limit (positive outside): at the plan (the
+// linearisation), at the plan plus the iterate z, or plus the QP's last solution.
+double RealTimeIteration::Impl::excess(const Limit& limit, std::size_t k, At at) const {
+  const std::size_t i = limit.index;
+  const std::size_t width = n + m;
+  double value = 0.0;
+  if (!limit.move) {
+    value = state_row(k)[i];
+    if (at == At::iterate)
+      value += z_states[k * width + i];
+    else if (at == At::solution)
+      value += qp.state(k)(static_cast<Eigen::Index>(i));
+  } else {
+    value = inputs[k * m + i] - move_row(k)[i];
+    if (at == At::iterate) {
+      value += z_inputs[k * m + i] - z_states[k * width + n + i];
+    } else if (at == At::solution) {
+      value +=
+          qp.input(k)(static_cast<Eigen::Index>(i)) - qp.state(k)(static_cast<Eigen::Index>(n + i));
+    }
+  }
+  return limit.sign * (value - limit.limit);
+}
+
+// Each limit's penalty in its zone, a quadratic 1/2 h s^2 + l s of s = a' z + sbar (z the
+// stage's dx or (dv, du)): h a a' joins the Hessian and (h sbar + l) a the gradient.
+void RealTimeIteration::Impl::add_penalties() {
+  const std::size_t count = limits.size();
+  for (std::size_t k = 0; k <= N; ++k) {
+    for (std::size_t e = 0; e < count; ++e) {
+      const unsigned char zone = zones[k * count + e];
+      const Limit& limit = limits[e];
+      if (zone == 0 || !applies(limit, k, N))
+        continue;
+      const double sbar = excess(limit, k, At::plan);
+      const double h =
+          zone == 1 ? limit.linear / limit.delta + 2.0 * limit.quadratic : 2.0 * limit.quadratic;
+      const double g = limit.sign * (h * sbar + (zone == 1 ? 0.0 : limit.linear));
+      const auto i = static_cast<Eigen::Index>(limit.index);
+      if (!limit.move) {
+        if (k == N) {
+          qp.terminal_hessian()(i, i) += h;
+          qp.terminal_gradient()(i) += g;
+        } else {
+          qp.stage(k).state_hessian(i, i) += h;
+          qp.stage(k).state_gradient(i) += g;
+        }
+        continue;
+      }
+      // s = sign (du_i - dv_i) + sbar, dv_i the augmented state's u_{k-1} part.
+      StagewiseQpStage& s = qp.stage(k);
+      const auto v = static_cast<Eigen::Index>(n) + i;
+      s.input_hessian(i, i) += h;
+      s.state_hessian(v, v) += h;
+      s.cross_hessian(i, v) -= h;
+      s.input_gradient(i) += g;
+      s.state_gradient(v) -= g;
+    }
+  }
+}
+
+void RealTimeIteration::Impl::keep_solution() {
+  const std::size_t width = n + m;
+  for (std::size_t k = 0; k <= N; ++k)
+    Eigen::Map<Eigen::VectorXd>(z_states.data() + k * width, static_cast<Eigen::Index>(width)) =
+        qp.state(k);
+  for (std::size_t k = 0; k < N; ++k)
+    Eigen::Map<Eigen::VectorXd>(z_inputs.data() + k * m, static_cast<Eigen::Index>(m)) =
+        qp.input(k);
+}
+
+static unsigned char zone_of(double excess, double delta) {
+  return excess <= 0.0 ? 0 : excess < delta ? 1 : 2;
+}
+
+// The pieces the iterate lies in; true when they are those the QP's cost holds (which they
+// become).
+bool RealTimeIteration::Impl::zones_hold() {
+  const std::size_t count = limits.size();
+  for (std::size_t k = 0; k <= N; ++k) {
+    for (std::size_t e = 0; e < count; ++e) {
+      const Limit& limit = limits[e];
+      new_zones[k * count + e] =
+          applies(limit, k, N) ? zone_of(excess(limit, k, At::iterate), limit.delta) : 0;
+    }
+  }
+  if (new_zones == zones)
+    return true;
+  zones.swap(new_zones);
+  return false;
+}
+
+// From the iterate z towards the QP's solution z* of the current pieces, as far as the first
+// breakpoint of a penalty (its excess crossing 0 or delta): along the segment the cost is the
+// pieces' quadratic, so the step descends. True when z* is reached (it lies in the pieces: the
+// optimum, the cost being convex and once differentiable); otherwise the crossing limit changes
+// its piece and z stops at the breakpoint.
+bool RealTimeIteration::Impl::step_to_breakpoint() {
+  const std::size_t count = limits.size();
+  double first = 1.0;
+  std::size_t crossing = zones.size();
+  unsigned char entered = 0;
+  for (std::size_t k = 0; k <= N; ++k) {
+    for (std::size_t e = 0; e < count; ++e) {
+      const Limit& limit = limits[e];
+      if (!applies(limit, k, N))
+        continue;
+      const double from = excess(limit, k, At::iterate);
+      const double to = excess(limit, k, At::solution);
+      const unsigned char zone = zones[k * count + e];
+      const auto consider = [&](double edge, unsigned char next) {
+        const double t = (edge - from) / (to - from);
+        if (t < first) {
+          first = std::max(t, 0.0);
+          crossing = k * count + e;
+          entered = next;
+        }
+      };
+      if (zone == 0 && to > 0.0)
+        consider(0.0, 1);
+      else if (zone == 1 && to >= limit.delta)
+        consider(limit.delta, 2);
+      else if (zone == 1 && to < 0.0)
+        consider(0.0, 0);
+      else if (zone == 2 && to < limit.delta)
+        consider(limit.delta, 1);
+    }
+  }
+  if (crossing == zones.size()) {
+    keep_solution();
+    return true;
+  }
+  const std::size_t width = n + m;
+  for (std::size_t k = 0; k <= N; ++k) {
+    for (std::size_t j = 0; j < width; ++j) {
+      double& z = z_states[k * width + j];
+      z += first * (qp.state(k)(static_cast<Eigen::Index>(j)) - z);
+    }
+  }
+  for (std::size_t k = 0; k < N; ++k) {
+    for (std::size_t i = 0; i < m; ++i) {
+      double& z = z_inputs[k * m + i];
+      z += first * (qp.input(k)(static_cast<Eigen::Index>(i)) - z);
+    }
+  }
+  zones[crossing] = entered;
+  return false;
+}
+
+// The limits the iterate leaves unmet by more than the rounding: active slacks.
+std::size_t RealTimeIteration::Impl::active_slacks() const {
+  std::size_t active = 0;
+  for (std::size_t k = 0; k <= N; ++k) {
+    for (const Limit& limit : limits) {
+      if (applies(limit, k, N) && excess(limit, k, At::iterate) >= limit.delta)
+        ++active;
+    }
+  }
+  return active;
 }
 
 RealTimeIteration::RealTimeIteration(const Plant& model, ShootingSettings settings)
@@ -283,6 +536,7 @@ void RealTimeIteration::guess_constant() {
   }
   std::copy(p.x0.begin(), p.x0.end(), p.linearisation.begin());
   p.qp.clear_active_set();
+  std::fill(p.zones.begin(), p.zones.end(), 0);
   p.prepared = false;
   p.predict_last = false;
 }
@@ -293,6 +547,8 @@ void RealTimeIteration::shift() {
   std::copy(p.inputs.begin() + p.m, p.inputs.end(), p.inputs.begin());
   std::copy(p.states.begin() + p.n, p.states.end(), p.states.begin());
   p.qp.shift_active_set();
+  const std::size_t count = p.limits.size();
+  std::copy(p.zones.begin() + static_cast<std::ptrdiff_t>(count), p.zones.end(), p.zones.begin());
   p.prepared = false;
   p.predict_last = true;
 }
@@ -331,15 +587,38 @@ RealTimeFeedback RealTimeIteration::feedback() {
     dx0(static_cast<Eigen::Index>(i)) = p.x0[i] - p.linearisation[i];
   for (std::size_t i = 0; i < p.m; ++i)
     dx0(static_cast<Eigen::Index>(p.n + i)) = p.u_previous[i] - p.prepared_previous[i];
-  const StagewiseQpOutcome outcome = p.qp.solve();
-  result.qp_status = outcome.status;
+  StagewiseQpOutcome outcome = p.qp.solve();
   result.qp_iterations = outcome.iterations;
+  p.keep_solution();
+  // The penalties' pieces (an active-set method on the piecewise quadratic cost): from the
+  // solution of the pieces held (the last solve's, shifted), which is feasible, to the optimum,
+  // a piece changed at every breakpoint met; the count bounds a degenerate cycle.
+  if (!p.limits.empty()) {
+    std::size_t rounds = 0;
+    if (!p.zones_hold()) {
+      while (true) {
+        if (++rounds > 4 * p.limits.size() * (p.N + 1) + 20) {
+          outcome.status = StagewiseQpStatus::iteration_limit;
+          break;
+        }
+        p.build_cost_and_bounds();
+        p.qp.prepare();
+        outcome = p.qp.solve();
+        result.qp_iterations += outcome.iterations;
+        if (p.step_to_breakpoint())
+          break;
+      }
+    }
+    result.penalty_rounds = rounds;
+    result.active_slacks = p.active_slacks();
+  }
+  result.qp_status = outcome.status;
   double step = 0.0;
   double input_step = 0.0;
+  const std::size_t width = p.n + p.m;
   for (std::size_t k = 0; k < p.N; ++k) {
-    const Eigen::VectorXd& du = p.qp.input(k);
     for (std::size_t i = 0; i < p.m; ++i) {
-      const double d = du(static_cast<Eigen::Index>(i));
+      const double d = p.z_inputs[k * p.m + i];
       step = std::max(step, std::abs(d));
       double& u = p.inputs[k * p.m + i];
       const double range = p.input_upper[k * p.m + i] - p.input_lower[k * p.m + i];
@@ -349,11 +628,18 @@ RealTimeFeedback RealTimeIteration::feedback() {
       // The QP holds a bound as a step to it, which rounding may put a hair outside.
       u = std::clamp(u + d, p.input_lower[k * p.m + i], p.input_upper[k * p.m + i]);
     }
-    const Eigen::VectorXd& dx = p.qp.state(k + 1);
     for (std::size_t i = 0; i < p.n; ++i) {
-      const double d = dx(static_cast<Eigen::Index>(i));
+      const double d = p.z_states[(k + 1) * width + i];
       step = std::max(step, std::abs(d));
       p.states[k * p.n + i] += d;
+    }
+  }
+  // The move applied meets its rate limit exactly (the penalty's rounding allows delta more).
+  for (const Impl::Limit& limit : p.limits) {
+    if (limit.move) {
+      double& u = p.inputs[limit.index];
+      const double edge = p.u_previous[limit.index] + limit.limit;
+      u = limit.sign > 0.0 ? std::min(u, edge) : std::max(u, edge);
     }
   }
   std::copy(p.x0.begin(), p.x0.end(), p.linearisation.begin());

@@ -6,3 +6,5 @@ gainsched_add_test(real_time_test SOURCES real_time_test.cpp)
 gainsched_add_test(nmpc_constraints_test SOURCES nmpc_constraints_test.cpp)
 # The model integrator chosen from the plant, and the steady-state target and terminal cost.
 gainsched_add_test(model_choice_test SOURCES model_choice_test.cpp TEST_PLUGINS)
+gainsched_add_test(phase_constraints_test SOURCES phase_constraints_test.cpp)
+gainsched_add_test(real_time_constraints_test SOURCES real_time_constraints_test.cpp)

@@ -17,9 +17,17 @@
 // the active set is right), takes the full step and returns; its latency is that of the QP
 // alone. A changed setpoint or input bound between the two only refactorises (no integration).
 //
-// Not handled: a control horizon shorter than the horizon and state bounds (ConfigError at
-// construction); soft state bounds would enter as StagewiseQp's (docs/mpc.md). Neither prepare()
-// nor feedback() allocates. One object is not thread-safe; separate objects are independent.
+// Declared constraints (ShootingSettings::constraints, docs/mpc.md#constraints): input level
+// limits tighten the input bounds; every side of a state limit (on x_1 .. x_N) and of a rate
+// limit (on u_k - u_{k-1}, u_{-1} the inputs applied) is a penalty in the QP's cost, the exact
+// L1 penalty (constraint_penalty; soft state limits soft_constraint_penalty (s + s^2)) with its
+// kink rounded over 1e-6 max(1, |limit|), so that the cost is piecewise quadratic: feedback()
+// solves the QP with the pieces of the last solution (shifted) and again until its solution lies
+// in the pieces it was solved with. The move applied meets a rate limit exactly.
+//
+// Not handled: a control horizon shorter than the horizon, state bounds and exact state limits
+// (state_bounds, hard_constraints: exact; ConfigError at construction). Neither prepare() nor
+// feedback() allocates. One object is not thread-safe; separate objects are independent.
 
 #include <cstddef>
 #include <memory>
@@ -40,6 +48,11 @@ struct RealTimeFeedback {
   /// max |du_k| relative to its input's range (upper - lower; 1 + |u| for an unbounded input):
   /// how far the linearisation was from this feedback's solution.
   double input_step = 0.0;
+  /// With declared limits: the QP solved again because the solution left the pieces of the
+  /// penalties its cost held (each a refactorisation), and the limits the plan leaves unmet by
+  /// more than the penalty's rounding (1e-6 max(1, |limit|)): an active slack.
+  std::size_t penalty_rounds = 0;
+  std::size_t active_slacks = 0;
 };
 
 /// Seconds spent in the last prepare() and feedback(), by part.
