@@ -167,7 +167,8 @@ OptimalBound optimal_bound(const Experiment& experiment, const Scenario& scenari
   ClosedLoop replay(experiment.plant(), loop, experiment.integrator(),
                     PluginPtr<Controller>(nullptr, std::make_unique<PrescribedInputs>(bound.inputs),
                                           "open_loop"));
-  bound.trajectory = Trajectory(replay.trajectory_columns());
+  // The columns of simulate's trajectory.csv, the constraints' margins included.
+  bound.trajectory = Trajectory(replay.trajectory_columns(scenario));
   bound.trajectory.reserve_rows(scenario.total_steps());
   bound.cost = replay.run(scenario, 0, false, &bound.trajectory);
   return bound;

@@ -73,5 +73,26 @@ TEST(ConstrainedBound, HonoursTheScenariosOwnLimitAndARateLimit) {
   EXPECT_GT(move, 0.6 - 1e-4) << "the rate limit binds";
 }
 
+// trajectory.csv of `analyze optimal` has simulate's margin columns: margin_<var> of the level
+// limits, rate_margin_<var> of a rate limit, signed (positive inside), of each row's own values.
+TEST(ConstrainedBound, ItsTrajectoryHasTheMarginColumnsOfSimulate) {
+  const auto limited = experiment("{x: {max: 2.5}, u: {max_rate: 0.6}}", "{x: {max: 2.0}}");
+  const OptimalBound bound = optimal_bound(*limited, limited->scenario("step"));
+  const Trajectory& t = bound.trajectory;
+  const std::vector<std::string>& columns = t.columns();
+  ASSERT_GE(columns.size(), 2u);
+  EXPECT_EQ(columns[columns.size() - 2], "margin_x");
+  EXPECT_EQ(columns.back(), "rate_margin_u");
+  double before = 0.0;  // the nominal input, u_{-1}
+  for (std::size_t k = 0; k < t.rows(); ++k) {
+    SCOPED_TRACE(k);
+    EXPECT_EQ(t.at(k, t.column("margin_x")), 2.0 - t.at(k, t.column("x")));
+    const double u = t.at(k, t.column("u"));
+    // Of the move requested, which the loop clips to the limit: Ipopt meets it to 1e-8.
+    EXPECT_NEAR(t.at(k, t.column("rate_margin_u")), 0.6 - std::abs(u - before), 1e-7);
+    before = u;
+  }
+}
+
 }  // namespace
 }  // namespace gs
