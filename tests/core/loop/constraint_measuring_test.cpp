@@ -149,6 +149,8 @@ std::unique_ptr<Experiment> cstr(const std::string& constraints) {
       - {steps: 6, setpoints: {Cb: 0.7}}
 controllers:
   hold: {plugin: open_loop, settings: {inputs: {Tc: [300, 305], Fin: [100, 100]}}}
+  nmpc_rti: {plugin: nmpc, settings: {horizon: 10, mode: real_time}}
+  nmpc: {plugin: nmpc, settings: {horizon: 10}}
 )";
   auto experiment = Experiment::load(file);
   std::filesystem::remove_all(dir);
@@ -178,6 +180,46 @@ TEST(ConstraintMeasuring, AConstraintThatNeverBindsChangesNothingForEveryControl
       EXPECT_EQ(s, ViolationSummary{});
     const Rollouts rollouts = run_rollouts(b, loose->scenario("short"), 7, 2, true);
     EXPECT_EQ(rollouts.violations.size(), 2u);
+  }
+}
+
+// nmpc plans within the limits. In real time they are penalties in their zero piece and the
+// plant's bounds, so its QP and trajectory are the same bit for bit. Converged, the slacks and
+// move rows are variables and rows of Ipopt's problem: its barrier terms change the iterates, so
+// the trajectory agrees to the solver's tolerance (1e-8), not bitwise.
+TEST(ConstraintMeasuring, AConstraintThatNeverBindsChangesNoNmpcPlan) {
+  const auto plain = cstr("");
+  const auto loose = cstr(
+      "constraints: {T: {min: 0, max: 10000}, Ca: {max: 100, type: soft}, "
+      "Tc: {min: 0, max: 10000, max_rate: 10000}, Fin: {max_rate: 10000}}");
+  for (const std::string name : {"nmpc_rti", "nmpc"}) {
+    SCOPED_TRACE(name);
+    ClosedLoop a(plain->plant(), plain->loop(), plain->integrator(),
+                 plain->create_controller(name));
+    ClosedLoop b(loose->plant(), loose->loop(), loose->integrator(),
+                 loose->create_controller(name));
+    Trajectory ta(a.trajectory_columns()), tb(b.trajectory_columns());
+    const EpisodeResult ra = a.run(plain->scenario("short"), 7, true, &ta);
+    const EpisodeResult rb = b.run(loose->scenario("short"), 7, true, &tb);
+    for (const ViolationSummary& v : rb.violations)
+      EXPECT_EQ(v, ViolationSummary{});
+    if (name == "nmpc_rti") {
+      EXPECT_EQ(ra.total_cost, rb.total_cost);
+      EXPECT_EQ(ta.values(), tb.values());
+      continue;
+    }
+    EXPECT_NEAR(rb.total_cost, ra.total_cost, 1e-6 * ra.total_cost);
+    // Every column but the Ipopt iterations each step took, which the extra terms change.
+    ASSERT_EQ(ta.rows(), tb.rows());
+    const std::size_t iterations = ta.column("nmpc_iterations");
+    for (std::size_t k = 0; k < ta.rows(); ++k) {
+      for (std::size_t c = 0; c < ta.columns().size(); ++c) {
+        if (c != iterations) {
+          EXPECT_NEAR(tb.at(k, c), ta.at(k, c), 1e-6 * (1.0 + std::abs(ta.at(k, c))))
+              << k << " " << c;
+        }
+      }
+    }
   }
 }
 
