@@ -33,7 +33,9 @@
 //   hard_constraints: penalty  hard state limits as slacks with an exact L1 penalty, or exact
 //   constraint_penalty: 1e4    that L1 weight, per unit of a slack and node
 //   soft_constraint_penalty: 100  soft limits' weight w: w (s + s^2)
-// The experiment's constraints (LoopSettings::constraints) are in the problem (docs/mpc.md).
+// The constraints in force are in the problem (docs/mpc.md#constraints): the loop's
+// (LoopSettings::constraints), in each sub-episode its own (SubEpisode::constraints,
+// phase_constraints.hpp); limits on outputs are named in the statistics, not planned.
 #include <algorithm>
 #include <chrono>
 #include <cmath>

@@ -14,7 +14,8 @@
 // iterates up to `initial_iterations` times, until an input step is below `tolerance` of its
 // range. A failed feedback applies the previous plan's input for this step
 // (u_{k-1} before any plan) and counts as a failure; a failed preparation makes the next step
-// start cold. Both are counted, neither throws.
+// start cold. Both are counted, neither throws. The limits in force are a sub-episode's
+// (use_limits at its start; one RealTimeIteration per distinct list, phase_constraints.hpp).
 
 #include <algorithm>
 #include <chrono>

@@ -35,9 +35,8 @@
 // does not depend on dx_0); solve() then needs only the forward rollout when the working set was
 // right. Neither allocates: every workspace is sized by the constructor or resize().
 //
-// Soft state bounds (box bounds on dx_k with an exact L1 penalty) are not handled yet: an exact
-// penalty puts states on their bounds, a state equality that the input-only Riccati sweep cannot
-// eliminate cheaply. The constraints work adds them.
+// State and rate limits are not bounds here: the real-time iteration (real_time_iteration.hpp)
+// puts them into the cost as piecewise quadratic penalties and searches over their pieces.
 //
 // One solver is not thread-safe; separate solvers are independent.
 
