@@ -184,8 +184,8 @@ class RealTimeMode {
  private:
   void note(const RealTimeFeedback& result) {
     qp_iterations_ += result.qp_iterations;
-    penalty_rounds_ += result.penalty_rounds;
-    active_slacks_ = result.active_slacks;
+    penalty_rounds_ += rti_->penalties().rounds;
+    active_slacks_ = rti_->penalties().active_slacks;
     if (result.refactorised)
       ++refactorisations_;
     if (result.qp_status == StagewiseQpStatus::iteration_limit) {

@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 
 #include "gainsched/error.hpp"
+#include "optimal_control/constraint_bounds.hpp"
 #include "optimal_control/variational_system.hpp"
 
 namespace gs {
@@ -96,7 +97,7 @@ struct RealTimeIteration::Impl {
         input_upper[j * m + i] = model.inputs()[i].upper;
       }
     }
-    add_limits(model);
+    add_limits();
     inputs.assign(N * m, 0.0);
     states.assign(N * n, 0.0);
     linearisation.assign(n, 0.0);
@@ -135,7 +136,7 @@ struct RealTimeIteration::Impl {
   void integrate();
   void build_dynamics();
   void build_cost_and_bounds();
-  void add_limits(const Plant& model);
+  void add_limits();
   void add_penalties();
   enum class At { plan, iterate, solution };
   double excess(const Limit& limit, std::size_t k, At at) const;
@@ -168,6 +169,7 @@ struct RealTimeIteration::Impl {
   // After shift(): x_N is re-predicted from x_{N-1} and u_{N-1} by the next integration.
   bool predict_last = false;
   RealTimeTimings timings;
+  RealTimePenalties penalties;
 };
 
 void RealTimeIteration::Impl::integrate() {
@@ -271,28 +273,14 @@ void RealTimeIteration::Impl::build_cost_and_bounds() {
 
 // Input level limits tighten the input bounds (met exactly: the controller sets the input);
 // every side of a state limit and of a rate limit is a penalised Limit. Outputs are left out.
-void RealTimeIteration::Impl::add_limits(const Plant& model) {
-  constexpr double inf = std::numeric_limits<double>::infinity();
+void RealTimeIteration::Impl::add_limits() {
   for (const Constraint& c : settings.constraints) {
     if (c.kind == ConstrainedKind::output)
       continue;
-    const std::size_t count = c.kind == ConstrainedKind::state ? n : m;
-    if (c.index >= count) {
-      throw ConfigError(fmt::format("the constraint on {} has index {}, not below {}", c.describe(),
-                                    c.index, count));
-    }
+    detail::check_constraint_index(c, n, m);
     const double rounding = 1e-6;
     if (c.kind == ConstrainedKind::input) {
-      for (std::size_t j = 0; j < N; ++j) {
-        double& lower = input_lower[j * m + c.index];
-        double& upper = input_upper[j * m + c.index];
-        lower = std::max(lower, c.min.value_or(-inf));
-        upper = std::min(upper, c.max.value_or(inf));
-        if (lower > upper) {
-          throw ConfigError(fmt::format(
-              "the limits of {} leave no value within the plant's input bounds", c.describe()));
-        }
-      }
+      detail::tighten_input_bounds(c, m, input_lower, input_upper);
       if (c.max_rate) {
         // A rate limit is always hard: it can always be met, by keeping the input.
         const double delta = rounding * std::max(1.0, *c.max_rate);
@@ -312,7 +300,6 @@ void RealTimeIteration::Impl::add_limits(const Plant& model) {
       }
     }
   }
-  (void)model;
   zones.assign((N + 1) * limits.size(), 0);
   new_zones = zones;
   z_states.assign((N + 1) * (n + m), 0.0);
@@ -527,6 +514,9 @@ std::span<double> RealTimeIteration::linearisation_state() {
 const RealTimeTimings& RealTimeIteration::timings() const {
   return impl_->timings;
 }
+const RealTimePenalties& RealTimeIteration::penalties() const {
+  return impl_->penalties;
+}
 
 void RealTimeIteration::guess_constant() {
   Impl& p = *impl_;
@@ -609,8 +599,8 @@ RealTimeFeedback RealTimeIteration::feedback() {
           break;
       }
     }
-    result.penalty_rounds = rounds;
-    result.active_slacks = p.active_slacks();
+    p.penalties.rounds = rounds;
+    p.penalties.active_slacks = p.active_slacks();
   }
   result.qp_status = outcome.status;
   double step = 0.0;

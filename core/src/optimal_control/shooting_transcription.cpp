@@ -11,6 +11,7 @@
 
 #include "gainsched/error.hpp"
 #include "gainsched/own_solver_plant.hpp"
+#include "optimal_control/constraint_bounds.hpp"
 
 namespace gs {
 
@@ -122,23 +123,9 @@ void ShootingTranscription::add_constraints() {
   for (const Constraint& c : settings_.constraints) {
     if (c.kind == ConstrainedKind::output)
       continue;
-    const std::size_t count = c.kind == ConstrainedKind::state ? n_ : m_;
-    if (c.index >= count) {
-      throw ConfigError(fmt::format("the constraint on {} has index {}, not below {}", c.describe(),
-                                    c.index, count));
-    }
+    check_constraint_index(c, n_, m_);
     if (c.kind == ConstrainedKind::input) {
-      // An input is the controller's own: its level limits are bounds, met exactly.
-      for (std::size_t j = 0; j < M_; ++j) {
-        double& lower = input_lower_[input_variable(j, c.index)];
-        double& upper = input_upper_[input_variable(j, c.index)];
-        lower = std::max(lower, c.min.value_or(-inf));
-        upper = std::min(upper, c.max.value_or(inf));
-        if (lower > upper) {
-          throw ConfigError(fmt::format(
-              "the limits of {} leave no value within the plant's input bounds", c.describe()));
-        }
-      }
+      tighten_input_bounds(c, m_, input_lower_, input_upper_);
       for (std::size_t j = 0; c.max_rate && j < M_; ++j)
         move_rows_.push_back({j, c.index, *c.max_rate});
       continue;

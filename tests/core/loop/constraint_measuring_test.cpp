@@ -9,7 +9,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "gainsched/engine/experiment/experiment.hpp"
@@ -157,28 +159,45 @@ controllers:
   return experiment;
 }
 
+// Limits far from anything the CSTR reaches.
+const char* const kLoose =
+    "constraints: {T: {min: 0, max: 10000}, Ca: {max: 100, type: soft}, "
+    "Tc: {min: 0, max: 10000, max_rate: 10000}, Fin: {max_rate: 10000}}";
+
+// The `short` scenario with noise (seed 7) by controller `name` of `e`, and its trajectory.
+struct NoisyRun {
+  std::unique_ptr<ClosedLoop> loop;
+  Trajectory record;
+  EpisodeResult result;
+};
+
+NoisyRun run_short(const Experiment& e, const std::string& name) {
+  auto loop =
+      std::make_unique<ClosedLoop>(e.plant(), e.loop(), e.integrator(), e.create_controller(name));
+  Trajectory record(loop->trajectory_columns());
+  const EpisodeResult result = loop->run(e.scenario("short"), 7, true, &record);
+  return {std::move(loop), std::move(record), result};
+}
+
 TEST(ConstraintMeasuring, AConstraintThatNeverBindsChangesNothingForEveryController) {
   const auto plain = cstr("");
-  const auto loose = cstr(
-      "constraints: {T: {min: 0, max: 10000}, Ca: {max: 100, type: soft}, "
-      "Tc: {min: 0, max: 10000, max_rate: 10000}, Fin: {max_rate: 10000}}");
+  const auto loose = cstr(kLoose);
   ASSERT_EQ(loose->loop().constraints.size(), 4u);
   for (const std::string name : {"cirl", "static_pid", "pure_rl", "designed_simc_pi", "hold"}) {
     SCOPED_TRACE(name);
-    ClosedLoop a(plain->plant(), plain->loop(), plain->integrator(),
-                 plain->create_controller(name));
-    ClosedLoop b(loose->plant(), loose->loop(), loose->integrator(),
-                 loose->create_controller(name));
-    Trajectory ta(a.trajectory_columns()), tb(b.trajectory_columns());
-    const EpisodeResult ra = a.run(plain->scenario("short"), 7, true, &ta);
-    const EpisodeResult rb = b.run(loose->scenario("short"), 7, true, &tb);
+    NoisyRun a = run_short(*plain, name);
+    NoisyRun b = run_short(*loose, name);
+    const EpisodeResult& ra = a.result;
+    const EpisodeResult& rb = b.result;
+    const Trajectory& ta = a.record;
+    const Trajectory& tb = b.record;
     EXPECT_EQ(ra.total_cost, rb.total_cost);
     EXPECT_EQ(ra.sub_episode_costs, rb.sub_episode_costs);
     EXPECT_EQ(ta.values(), tb.values());
     ASSERT_EQ(rb.violations.size(), 4u);
     for (const ViolationSummary& s : rb.violations)
       EXPECT_EQ(s, ViolationSummary{});
-    const Rollouts rollouts = run_rollouts(b, loose->scenario("short"), 7, 2, true);
+    const Rollouts rollouts = run_rollouts(*b.loop, loose->scenario("short"), 7, 2, true);
     EXPECT_EQ(rollouts.violations.size(), 2u);
   }
 }
@@ -189,26 +208,21 @@ TEST(ConstraintMeasuring, AConstraintThatNeverBindsChangesNothingForEveryControl
 // the trajectory agrees to the solver's tolerance (1e-8), not bitwise.
 TEST(ConstraintMeasuring, AConstraintThatNeverBindsChangesNoNmpcPlan) {
   const auto plain = cstr("");
-  const auto loose = cstr(
-      "constraints: {T: {min: 0, max: 10000}, Ca: {max: 100, type: soft}, "
-      "Tc: {min: 0, max: 10000, max_rate: 10000}, Fin: {max_rate: 10000}}");
+  const auto loose = cstr(kLoose);
   for (const std::string name : {"nmpc_rti", "nmpc"}) {
     SCOPED_TRACE(name);
-    ClosedLoop a(plain->plant(), plain->loop(), plain->integrator(),
-                 plain->create_controller(name));
-    ClosedLoop b(loose->plant(), loose->loop(), loose->integrator(),
-                 loose->create_controller(name));
-    Trajectory ta(a.trajectory_columns()), tb(b.trajectory_columns());
-    const EpisodeResult ra = a.run(plain->scenario("short"), 7, true, &ta);
-    const EpisodeResult rb = b.run(loose->scenario("short"), 7, true, &tb);
-    for (const ViolationSummary& v : rb.violations)
+    const NoisyRun a = run_short(*plain, name);
+    const NoisyRun b = run_short(*loose, name);
+    const Trajectory& ta = a.record;
+    const Trajectory& tb = b.record;
+    for (const ViolationSummary& v : b.result.violations)
       EXPECT_EQ(v, ViolationSummary{});
     if (name == "nmpc_rti") {
-      EXPECT_EQ(ra.total_cost, rb.total_cost);
+      EXPECT_EQ(a.result.total_cost, b.result.total_cost);
       EXPECT_EQ(ta.values(), tb.values());
       continue;
     }
-    EXPECT_NEAR(rb.total_cost, ra.total_cost, 1e-6 * ra.total_cost);
+    EXPECT_NEAR(b.result.total_cost, a.result.total_cost, 1e-6 * a.result.total_cost);
     // Every column but the Ipopt iterations each step took, which the extra terms change.
     ASSERT_EQ(ta.rows(), tb.rows());
     const std::size_t iterations = ta.column("nmpc_iterations");

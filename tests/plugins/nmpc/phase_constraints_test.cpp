@@ -9,58 +9,35 @@
 #include <algorithm>
 #include <string>
 
+#include "first_order_nmpc.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
-#include "gainsched/engine/loop/closed_loop.hpp"
-#include "gainsched/engine/loop/trajectory.hpp"
 
 namespace gs {
 namespace {
 
 constexpr double kTight = 2.0;
 
-std::string experiment_text(const std::string& loop_constraints, const std::string& scenario,
-                            const std::string& settings) {
-  return R"(
-plant: {plugin: first_order, parameters: {K: 2.0, tau: 0.5}}
-integrator: {method: dopri5, rtol: 1.0e-12, atol: 1.0e-12}
-loop:
-  dt: 0.1
-  controlled: [x]
-  cost: {setpoint_error: {x: 1.0}, input_change: {u: 0.01}}
-  constraints: )" +
-         loop_constraints + R"(
-scenarios:
-  phases: )" +
-         scenario + R"(
-controllers:
-  mpc: {plugin: nmpc, settings: )" +
-         settings + R"(}
-)";
-}
-
-struct Rollout {
-  Trajectory record;
-  double cost = 0.0;
-  nlohmann::json statistics;
+struct Rollout : testing::NmpcRollout {
   /// The largest x of each sub-episode.
-  std::vector<double> largest;
+  std::vector<double> largest_x;
 };
 
 Rollout roll_out(const std::string& loop_constraints, const std::string& scenario,
                  const std::string& settings = "{horizon: 10}") {
-  const auto e =
-      Experiment::parse(experiment_text(loop_constraints, scenario, settings), "phases.yaml");
-  ClosedLoop loop(e->plant(), e->loop(), e->integrator(), e->create_controller("mpc"));
-  Rollout r{Trajectory(loop.trajectory_columns()), 0.0, {}, {}};
-  r.cost = loop.run(e->scenario("phases"), 0, false, &r.record).total_cost;
-  r.statistics = loop.controller().statistics();
+  const auto e = Experiment::parse(
+      testing::first_order_nmpc_experiment(
+          loop_constraints, "scenarios:\n  phases: " + scenario +
+                                "\ncontrollers:\n  mpc: {plugin: nmpc, settings: " + settings +
+                                "}\n"),
+      "phases.yaml");
+  Rollout r{testing::roll_out_nmpc(*e, "mpc", "phases"), {}};
   const std::size_t sub = r.record.column("sub_episode");
   const std::size_t x = r.record.column("x");
   for (std::size_t k = 0; k < r.record.rows(); ++k) {
     const auto index = static_cast<std::size_t>(r.record.at(k, sub));
-    if (r.largest.size() <= index)
-      r.largest.resize(index + 1, -1e300);
-    r.largest[index] = std::max(r.largest[index], r.record.at(k, x));
+    if (r.largest_x.size() <= index)
+      r.largest_x.resize(index + 1, -1e300);
+    r.largest_x[index] = std::max(r.largest_x[index], r.record.at(k, x));
   }
   return r;
 }
@@ -76,12 +53,12 @@ const std::string kFree =
 void expect_held_in_the_middle_phase_only(const std::string& settings, double tolerance) {
   const Rollout free = roll_out("{}", kFree, settings);
   const Rollout phased = roll_out("{}", kPhases, settings);
-  ASSERT_EQ(phased.largest.size(), 3u);
-  EXPECT_GT(free.largest[1], 1.01 * kTight) << "unconstrained, the limit would be crossed";
-  EXPECT_GT(phased.largest[0], 1.01 * kTight);
-  EXPECT_LT(phased.largest[1] - kTight, tolerance * kTight);
-  EXPECT_GT(phased.largest[1], kTight - 1e-3) << "the limit binds";
-  EXPECT_GT(phased.largest[2], 1.01 * kTight) << "and is lifted after its phase";
+  ASSERT_EQ(phased.largest_x.size(), 3u);
+  EXPECT_GT(free.largest_x[1], 1.01 * kTight) << "unconstrained, the limit would be crossed";
+  EXPECT_GT(phased.largest_x[0], 1.01 * kTight);
+  EXPECT_LT(phased.largest_x[1] - kTight, tolerance * kTight);
+  EXPECT_GT(phased.largest_x[1], kTight - 1e-3) << "the limit binds";
+  EXPECT_GT(phased.largest_x[2], 1.01 * kTight) << "and is lifted after its phase";
   // Twelve steps of the first phase: the same as without any limit.
   for (std::size_t k = 0; k < 12; ++k) {
     for (std::size_t c = 0; c < free.record.columns().size(); ++c)
@@ -106,11 +83,11 @@ TEST(NmpcPhaseConstraints, AScenariosLimitOverTheLoopsHolds) {
   const Rollout loose = roll_out("{x: {max: 2.8}}", "{steps: 20, setpoints: {x: 3.0}}");
   const Rollout tight =
       roll_out("{x: {max: 2.8}}", "{steps: 20, setpoints: {x: 3.0}, constraints: {x: {max: 2.0}}}");
-  ASSERT_EQ(loose.largest.size(), 1u);
-  EXPECT_LT(loose.largest[0] - 2.8, 1e-6 * 2.8);
-  EXPECT_GT(loose.largest[0], 2.8 - 1e-3);
-  EXPECT_LT(tight.largest[0] - kTight, 1e-6 * kTight);
-  EXPECT_GT(tight.largest[0], kTight - 1e-3);
+  ASSERT_EQ(loose.largest_x.size(), 1u);
+  EXPECT_LT(loose.largest_x[0] - 2.8, 1e-6 * 2.8);
+  EXPECT_GT(loose.largest_x[0], 2.8 - 1e-3);
+  EXPECT_LT(tight.largest_x[0] - kTight, 1e-6 * kTight);
+  EXPECT_GT(tight.largest_x[0], kTight - 1e-3);
 }
 
 // A limit on an output (here the nmpc's own signal nmpc_iterations, which the loop measures) is

@@ -16,9 +16,8 @@
 #include <fstream>
 #include <string>
 
+#include "first_order_nmpc.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
-#include "gainsched/engine/loop/closed_loop.hpp"
-#include "gainsched/engine/loop/trajectory.hpp"
 #include "gainsched/error.hpp"
 
 namespace gs {
@@ -26,47 +25,23 @@ namespace {
 
 using ::testing::HasSubstr;
 
+using testing::first_order_nmpc_experiment;
+using Rollout = testing::NmpcRollout;
+
 std::string linear_experiment(const std::string& constraints, const std::string& extra = "") {
-  return R"(
-plant: {plugin: first_order, parameters: {K: 2.0, tau: 0.5}}
-integrator: {method: dopri5, rtol: 1.0e-12, atol: 1.0e-12}
-loop:
-  dt: 0.1
-  controlled: [x]
-  cost: {setpoint_error: {x: 1.0}, input_change: {u: 0.01}}
-  constraints: )" +
-         constraints + R"(
-scenarios:
+  return first_order_nmpc_experiment(constraints, R"(scenarios:
   step: {steps: 15, setpoints: {x: 3.0}}
 controllers:
   rti: {plugin: nmpc, settings: {horizon: 12, mode: real_time, initial_iterations: 1,
-        extra_iterations: 0)" +
-         extra + R"(}}
+        extra_iterations: 0)" + extra + R"(}}
   converged: {plugin: nmpc, settings: {horizon: 12, tolerance: 1.0e-12)" +
-         extra + R"(}}
-)";
+                                                      extra + R"(}}
+)");
 }
-
-struct Rollout {
-  Trajectory record;
-  nlohmann::json statistics;
-  double cost = 0.0;
-  double largest(const std::string& column) const {
-    double value = -1e300;
-    for (std::size_t k = 0; k < record.rows(); ++k)
-      value = std::max(value, record.at(k, record.column(column)));
-    return value;
-  }
-};
 
 Rollout roll_out(const Experiment& experiment, const std::string& controller,
                  const std::string& scenario) {
-  ClosedLoop loop(experiment.plant(), experiment.loop(), experiment.integrator(),
-                  experiment.create_controller(controller));
-  Rollout rollout{Trajectory(loop.trajectory_columns()), {}, 0.0};
-  rollout.cost = loop.run(experiment.scenario(scenario), 0, false, &rollout.record).total_cost;
-  rollout.statistics = loop.controller().statistics();
-  return rollout;
+  return testing::roll_out_nmpc(experiment, controller, scenario);
 }
 
 // Every input of the pure real-time loop against the converged loop's, to `tolerance`.

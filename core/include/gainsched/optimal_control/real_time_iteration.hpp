@@ -48,10 +48,16 @@ struct RealTimeFeedback {
   /// max |du_k| relative to its input's range (upper - lower; 1 + |u| for an unbounded input):
   /// how far the linearisation was from this feedback's solution.
   double input_step = 0.0;
-  /// With declared limits: the QP solved again because the solution left the pieces of the
-  /// penalties its cost held (each a refactorisation), and the limits the plan leaves unmet by
-  /// more than the penalty's rounding (1e-6 max(1, |limit|)): an active slack.
-  std::size_t penalty_rounds = 0;
+};
+
+/// With declared limits, what the last feedback() did with their penalties (RealTimeFeedback's
+/// layout is the SDK's: these are apart from it).
+struct RealTimePenalties {
+  /// The QP solved again because its solution left the pieces of the penalties its cost held
+  /// (each a refactorisation).
+  std::size_t rounds = 0;
+  /// The limits the plan leaves unmet by more than the penalty's rounding
+  /// (1e-6 max(1, |limit|)): active slacks.
   std::size_t active_slacks = 0;
 };
 
@@ -106,6 +112,7 @@ class RealTimeIteration {
   RealTimeFeedback feedback();
 
   const RealTimeTimings& timings() const;
+  const RealTimePenalties& penalties() const;
 
  private:
   struct Impl;
