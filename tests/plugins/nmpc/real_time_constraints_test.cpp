@@ -3,7 +3,7 @@
 // the constrained QP exactly but for the penalty's rounding, so the pure real-time loop is the
 // converged loop with a binding state limit, a rate limit and a soft limit; on the paper's CSTR
 // at the high operating point with T <= 385 K it holds the limit at a cost near the converged
-// mode's. And a constraint that never binds: bitwise nothing in real time, Ipopt's tolerance in
+// mode's, the same on two threads. And a constraint that never binds: bitwise nothing in real time, Ipopt's tolerance in
 // the converged mode (its slacks and move rows are variables and rows of the NLP).
 
 #include <gmock/gmock.h>
@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
 
 #include "first_order_nmpc.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
@@ -122,12 +123,16 @@ std::unique_ptr<Experiment> from_file(const std::string& text) {
 // --noise off).
 constexpr double kConvergedConstrainedCost = 2.047031347;
 
-TEST(NmpcRealTimeConstraints, TheCstrHoldsTheTemperatureLimitNearTheConvergedCost) {
-  const auto experiment = from_file(std::string("include: \"") + GAINSCHED_SOURCE_DIR +
-                                    "/examples/cstr_paper/constrained.yaml\"\n" + R"(name: rti
+std::unique_ptr<Experiment> constrained_cstr() {
+  return from_file(std::string("include: \"") + GAINSCHED_SOURCE_DIR +
+                   "/examples/cstr_paper/constrained.yaml\"\n" + R"(name: rti
 controllers:
   rti: {plugin: nmpc, settings: {horizon: 20, mode: real_time}}
 )");
+}
+
+TEST(NmpcRealTimeConstraints, TheCstrHoldsTheTemperatureLimitNearTheConvergedCost) {
+  const auto experiment = constrained_cstr();
   const Rollout rti = roll_out(*experiment, "rti", "test_high_op");
   EXPECT_EQ(rti.statistics["failures"], 0);
   EXPECT_EQ(rti.statistics["slack_active_steps"], 0);
@@ -135,6 +140,20 @@ controllers:
   EXPECT_GT(rti.largest("T"), 385.0 - 0.1) << "the limit binds";
   EXPECT_LE(std::abs(rti.cost - kConvergedConstrainedCost), 1e-5 * kConvergedConstrainedCost)
       << rti.cost;
+}
+
+TEST(NmpcRealTimeConstraints, ClonesOnTwoThreadsGiveTheSerialTrajectoryBitForBit) {
+  const auto experiment = constrained_cstr();
+  const Rollout serial = roll_out(*experiment, "rti", "test_high_op");
+  Rollout parallel[2];
+  std::thread first([&] { parallel[0] = roll_out(*experiment, "rti", "test_high_op"); });
+  std::thread second([&] { parallel[1] = roll_out(*experiment, "rti", "test_high_op"); });
+  first.join();
+  second.join();
+  for (const auto& rollout : parallel) {
+    EXPECT_EQ(rollout.record.values(), serial.record.values());
+    EXPECT_EQ(rollout.cost, serial.cost);
+  }
 }
 
 // Limits far from anything the loop reaches. Real time: the penalties stay in their zero piece
