@@ -65,7 +65,9 @@ set(gainsched_design_sources
   src/design/gain_schedule_design.cpp src/design/design_report.cpp
   src/design/design_arguments.cpp)
 set(gainsched_optimal_control_sources
-  src/optimal_control/variational_system.cpp src/optimal_control/shooting_transcription.cpp
+  src/optimal_control/variational_system.cpp
+  src/optimal_control/second_order_variational_system.cpp
+  src/optimal_control/shooting_transcription.cpp
   src/optimal_control/ipopt_shooting_backend.cpp src/optimal_control/shooting_solver.cpp
   src/optimal_control/prescribed_inputs.cpp src/optimal_control/optimal_bound.cpp
   src/optimal_control/optimal_bound_report.cpp src/optimal_control/stagewise_qp.cpp

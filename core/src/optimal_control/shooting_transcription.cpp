@@ -56,6 +56,16 @@ ShootingTranscription::ShootingTranscription(const Plant& model, ShootingSetting
       throw ConfigError(fmt::format("tracked state index {} is not below {}", s_index, n_));
   }
   integrator_ = make_integrator(system_, settings_.integrator);
+  if (exact_hessian()) {
+    using Layout = SecondOrderVariationalSystem::Layout;
+    weighted_system_ = std::make_unique<SecondOrderVariationalSystem>(model, Layout::weighted);
+    full_system_ = std::make_unique<SecondOrderVariationalSystem>(model, Layout::full);
+    weighted_integrator_ = make_integrator(*weighted_system_, settings_.integrator);
+    full_integrator_ = make_integrator(*full_system_, settings_.integrator);
+    adjoint_start_.assign(n_, 0.0);
+    weighted_interval_.assign(weighted_system_->augmented_size(), 0.0);
+    full_interval_.assign(full_system_->augmented_size(), 0.0);
+  }
   x0_.assign(n_, 0.0);
   u_previous_ = model.nominal_inputs();
   setpoints_.assign(N_ * tracked, 0.0);
@@ -83,10 +93,6 @@ ShootingTranscription::ShootingTranscription(const Plant& model, ShootingSetting
   hessian_structure_ = make_hessian_structure();
   evaluated_at_.assign(variable_count(), 0.0);
   intervals_.assign(N_ * system_.augmented_size(), 0.0);
-  perturbed_state_.assign(n_, 0.0);
-  perturbed_inputs_.assign(m_, 0.0);
-  perturbed_interval_.assign(system_.augmented_size(), 0.0);
-  curvature_base_.assign(2 * (n_ + m_), 0.0);
   curvature_.assign((n_ + m_) * (n_ + m_), 0.0);
 }
 
@@ -440,58 +446,64 @@ std::vector<SparseEntry> ShootingTranscription::make_hessian_structure() const {
   return entries;
 }
 
-// g_c = sum_i lambda_i dF_i/dv_c of interval j at its variables v (x_j, u), from the
-// sensitivities in z.
-void ShootingTranscription::weighted_sensitivities(std::size_t j, const double* z,
-                                                   std::span<const double> lambda,
-                                                   double* g) const {
-  const std::size_t states = interval_states(j);
-  for (std::size_t c = 0; c < states + m_; ++c) {
-    const double* column = c < states ? z + n_ + c * n_ : z + n_ + n_ * n_ + (c - states) * n_;
-    double sum = 0.0;
-    for (std::size_t i = 0; i < n_; ++i)
-      sum += lambda[j * n_ + i] * column[i];
-    g[c] = sum;
-  }
-}
-
-// The curvature of lambda_j^T F over interval j's variables (symmetrised), into curvature_:
-// forward differences of the weighted sensitivities, one integration per variable.
+// The curvature of lambda_j^T F over interval j's variables (x_j from j = 1 on, then u), into
+// curvature_: one integration of the weighted second-order system from (x_j, u), its adjoint
+// started at S_x(t + dt)^T lambda_j from the first-order interval integrated at w; where that
+// adjoint does not end at lambda_j to 1e-6 (a stiff interval, run against its stable direction),
+// one integration of the full system instead.
 void ShootingTranscription::interval_curvature(std::size_t j, std::span<const double> w,
                                                std::span<const double> lambda) {
   const std::size_t states = interval_states(j);
   const std::size_t p = states + m_;
-  const std::size_t nd = plant_.disturbance_count();
-  const std::size_t move = move_of(j);
-  weighted_sensitivities(j, intervals_.data() + j * system_.augmented_size(), lambda,
-                         curvature_base_.data());
-  for (std::size_t c = 0; c < p; ++c) {
-    const auto u = w.subspan(input_variable(move, 0), m_);
-    std::copy(u.begin(), u.end(), perturbed_inputs_.begin());
-    if (states > 0) {
-      const auto x = w.subspan(state_variable(j - 1, 0), n_);
-      std::copy(x.begin(), x.end(), perturbed_state_.begin());
-    } else {
-      std::copy(x0_.begin(), x0_.end(), perturbed_state_.begin());
-    }
-    double& v = c < states ? perturbed_state_[c] : perturbed_inputs_[c - states];
-    // sqrt(eps) relative: the forward difference's truncation and rounding errors balance.
-    const double h = 1.5e-8 * std::max(1.0, std::abs(v));
-    v += h;
-    system_.start(perturbed_state_, perturbed_interval_);
-    const PlantInputs held{perturbed_inputs_,
-                           std::span<const double>(disturbances_.data() + j * nd, nd), parameters_};
-    integrator_->reset();
-    integrator_->advance(held, t0_ + static_cast<double>(j) * settings_.dt, settings_.dt,
-                         perturbed_interval_);
-    weighted_sensitivities(j, perturbed_interval_.data(), lambda, curvature_base_.data() + p);
-    for (std::size_t r = 0; r < p; ++r)
-      curvature_[r * p + c] = (curvature_base_[p + r] - curvature_base_[r]) / h;
+  const auto lambda_j = lambda.subspan(j * n_, n_);
+  double scale = 0.0;
+  for (const double l : lambda_j)
+    scale = std::max(scale, std::abs(l));
+  if (scale == 0.0) {
+    std::fill(curvature_.begin(), curvature_.end(), 0.0);
+    return;
   }
+  const std::size_t nd = plant_.disturbance_count();
+  const auto x = j == 0 ? std::span<const double>(x0_) : w.subspan(state_variable(j - 1, 0), n_);
+  const PlantInputs held{w.subspan(input_variable(move_of(j), 0), m_),
+                         std::span<const double>(disturbances_.data() + j * nd, nd), parameters_};
+  const double t = t0_ + static_cast<double>(j) * settings_.dt;
+  const double* first_order = intervals_.data() + j * system_.augmented_size();
+  for (std::size_t k = 0; k < n_; ++k) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < n_; ++i)
+      sum += first_order[n_ + k * n_ + i] * lambda_j[i];
+    adjoint_start_[k] = sum;
+  }
+  weighted_system_->start(x, weighted_interval_, adjoint_start_);
+  weighted_integrator_->reset();
+  weighted_integrator_->advance(held, t, settings_.dt, weighted_interval_);
+  double adjoint_error = 0.0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    adjoint_error = std::max(
+        adjoint_error,
+        std::abs(weighted_interval_[weighted_system_->adjoint_offset() + i] - lambda_j[i]));
+  }
+  const bool weighted = adjoint_error <= 1e-6 * scale;
+  if (!weighted) {
+    full_system_->start(x, full_interval_);
+    full_integrator_->reset();
+    full_integrator_->advance(held, t, settings_.dt, full_interval_);
+  }
+  // Interval 0's x_0 is data: its variables are the inputs, directions n .. n + m - 1.
+  const std::size_t first = n_ - states;
   for (std::size_t r = 0; r < p; ++r) {
-    for (std::size_t c = 0; c < r; ++c) {
-      const double mean = 0.5 * (curvature_[r * p + c] + curvature_[c * p + r]);
-      curvature_[r * p + c] = curvature_[c * p + r] = mean;
+    for (std::size_t c = 0; c <= r; ++c) {
+      double sum = 0.0;
+      if (weighted) {
+        sum = weighted_interval_[weighted_system_->second_order_offset(first + r, first + c)];
+      } else {
+        const double* T =
+            full_interval_.data() + full_system_->second_order_offset(first + r, first + c);
+        for (std::size_t i = 0; i < n_; ++i)
+          sum += lambda_j[i] * T[i];
+      }
+      curvature_[r * p + c] = curvature_[c * p + r] = sum;
     }
   }
 }
@@ -523,8 +535,8 @@ void ShootingTranscription::hessian_values(std::span<const double> w, double obj
   integrate(w);
   for (std::size_t j = 0; j < N_; ++j) {
     const std::size_t p = interval_states(j) + m_;
-    // The differenced curvature perturbs the interval's variables: next to a region where the
-    // model is not finite, the perturbed integration can fail where the point itself did not.
+    // The curvature's differenced Jacobians perturb the interval's variables: next to a region
+    // where the model is not finite, they can fail where the point itself did not.
     // A solver cannot back off from a failed Hessian (Ipopt ends with Invalid_Number_Detected),
     // so that interval's block is left out instead: its Gauss-Newton approximation.
     bool curved = true;

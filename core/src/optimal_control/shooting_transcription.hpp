@@ -20,6 +20,7 @@
 #include "gainsched/integrator.hpp"
 #include "gainsched/optimal_control/shooting_solver.hpp"
 #include "gainsched/plant.hpp"
+#include "optimal_control/second_order_variational_system.hpp"
 #include "optimal_control/variational_system.hpp"
 
 namespace gs::detail {
@@ -140,14 +141,16 @@ class ShootingTranscription {
                              std::size_t& e) const;
 
   void integrate(std::span<const double> w);
-  void weighted_sensitivities(std::size_t j, const double* z, std::span<const double> lambda,
-                              double* g) const;
   void interval_curvature(std::size_t j, std::span<const double> w, std::span<const double> lambda);
 
   ShootingSettings settings_;
   const Plant& plant_;
   VariationalSystem system_;
   std::unique_ptr<Integrator> integrator_;
+  // With HessianApproximation::exact: the second-order variational systems (weighted, and full
+  // where the weighted one's forward adjoint does not come out at lambda) and their integrators.
+  std::unique_ptr<SecondOrderVariationalSystem> weighted_system_, full_system_;
+  std::unique_ptr<Integrator> weighted_integrator_, full_integrator_;
   std::size_t n_, m_, N_, M_;
   double t0_ = 0.0;
   std::vector<double> x0_, u_previous_, setpoints_, disturbances_, parameters_, input_lower_,
@@ -161,10 +164,9 @@ class ShootingTranscription {
   // evaluated_at_.
   std::vector<double> evaluated_at_, intervals_;
   bool has_evaluation_ = false;
-  // Work space of interval_curvature(): curvature_base_ holds the weighted sensitivities at the
-  // point (first half) and at the perturbed one (second half).
-  std::vector<double> perturbed_state_, perturbed_inputs_, perturbed_interval_, curvature_base_,
-      curvature_;
+  // Work space of interval_curvature(): the adjoint's start, the two second-order intervals and
+  // the weighted curvature.
+  std::vector<double> adjoint_start_, weighted_interval_, full_interval_, curvature_;
 };
 
 }  // namespace gs::detail

@@ -14,3 +14,10 @@ gainsched_add_test(shooting_constraints_test SOURCES shooting_constraints_test.c
 gainsched_add_test(constrained_bound_test SOURCES constrained_bound_test.cpp)
 # The steady-state target and the LQR terminal weight of nmpc's terminal_cost.
 gainsched_add_test(steady_state_target_test SOURCES steady_state_target_test.cpp)
+# The exact Hessian's second-order sensitivities: built from the internal sources it tests.
+gainsched_add_test(second_order_sensitivities_test SOURCES second_order_sensitivities_test.cpp
+  ${PROJECT_SOURCE_DIR}/core/src/optimal_control/second_order_variational_system.cpp
+  ${PROJECT_SOURCE_DIR}/core/src/optimal_control/variational_system.cpp
+  ${PROJECT_SOURCE_DIR}/core/src/optimal_control/shooting_transcription.cpp)
+target_include_directories(second_order_sensitivities_test PRIVATE
+  "${PROJECT_SOURCE_DIR}/core/src")
