@@ -1,8 +1,8 @@
 // One NMPC step on the paper's CSTR (issues 16 and 29): the nmpc controller (horizon 20) run
 // through the paper's 119-step test scenario, noise off, warm-started from step to step as in a
-// real run, every variant in the same run: converged (Ipopt) with the exact Hessian (the
-// default), with Gauss-Newton and with `hessian: auto`, and the real-time iteration (with and
-// without its extra iterations). Each benchmark iteration is one
+// real run, every variant in the same run: converged (Ipopt) with the default `hessian: auto`
+// (Gauss-Newton first), with the exact Hessian and with Gauss-Newton alone, and the real-time
+// iteration (with and without its extra iterations). Each benchmark iteration is one
 // episode. The counters, per step: the solve times the controller itself measured (median, 95th
 // percentile, worst, ms), the iterations, the CPU time (the episode's thread CPU time over its
 // steps, ms), and that CPU time as a number of closed-loop plant steps (BM_PlantStepPaperCstr,
@@ -95,23 +95,24 @@ void run_nmpc(benchmark::State& state, const std::string& settings) {
   }
 }
 
-// The default: converged, the exact Lagrangian Hessian (docs/mpc.md#the-hessian).
+// The default: converged, `hessian: auto`, Gauss-Newton with the exact Hessian where it does
+// not converge (docs/mpc.md#the-hessian).
 void BM_NmpcStepPaperCstrN20(benchmark::State& state) {
   run_nmpc(state, "{horizon: 20}");
 }
 BENCHMARK(BM_NmpcStepPaperCstrN20)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// Converged, the exact Lagrangian Hessian (second-order sensitivities) at every iteration.
+void BM_NmpcStepPaperCstrN20Exact(benchmark::State& state) {
+  run_nmpc(state, "{horizon: 20, hessian: exact}");
+}
+BENCHMARK(BM_NmpcStepPaperCstrN20Exact)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // Converged, the objective's Hessian alone: no second-order work, where it converges.
 void BM_NmpcStepPaperCstrN20GaussNewton(benchmark::State& state) {
   run_nmpc(state, "{horizon: 20, hessian: gauss_newton}");
 }
 BENCHMARK(BM_NmpcStepPaperCstrN20GaussNewton)->Unit(benchmark::kMillisecond)->Iterations(3);
-
-// Converged, Gauss-Newton with the exact Hessian where it does not converge.
-void BM_NmpcStepPaperCstrN20Auto(benchmark::State& state) {
-  run_nmpc(state, "{horizon: 20, hessian: auto}");
-}
-BENCHMARK(BM_NmpcStepPaperCstrN20Auto)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // The real-time iteration (docs/mpc.md#converged-or-real-time): one Gauss-Newton step per
 // interval, more where the first moved an input far.

@@ -46,15 +46,17 @@ controllers:
   nmpc:
     description: NMPC, N = 20, the loop's cost alone (terminal_cost none)
     plugin: nmpc
-    settings: {horizon: 20, held_inputs: {QK: -1113.5}}
+    settings: {horizon: 20, hessian: exact, held_inputs: {QK: -1113.5}}
   nmpc_target:
     description: NMPC, N = 20, with the steady-state target and the LQR terminal cost
     plugin: nmpc
-    settings: {horizon: 20, terminal_cost: lqr, held_inputs: {QK: -1113.5}}
+    # The exact Hessian: with the default hessian: auto (Gauss-Newton first) the loop crosses
+    # the maximum of cB(FV) even with the target (docs/mpc.md#the-hessian).
+    settings: {horizon: 20, hessian: exact, terminal_cost: lqr, held_inputs: {QK: -1113.5}}
   nmpc_target_preview:
     description: the same, shown the scenario's future setpoints
     plugin: nmpc
-    settings: {horizon: 20, preview: true, terminal_cost: lqr, held_inputs: {QK: -1113.5}}
+    settings: {horizon: 20, preview: true, hessian: exact, terminal_cost: lqr, held_inputs: {QK: -1113.5}}
 simulate:
   controller: nmpc_target
   scenario: fold

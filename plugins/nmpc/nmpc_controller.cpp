@@ -15,8 +15,8 @@
 //   max_iterations: 100       Ipopt's max_iter
 //   tolerance: 1e-8           Ipopt's tol
 //   max_solve_time: 0         Ipopt's max_cpu_time, seconds (0: none; a hit is timing-dependent)
-//   hessian: exact            or gauss_newton, limited_memory (L-BFGS), or auto (Gauss-Newton,
-//                             the exact Hessian for a solve where it does not converge)
+//   hessian: auto             Gauss-Newton, the exact Hessian for a solve where it does not
+//                             converge; or exact, gauss_newton, limited_memory (L-BFGS)
 //   integrator: auto          the model's integrator: auto (the default) chooses from the plant
 //                             (gainsched/integrator_choice.hpp), {method: ...} forces one
 //   terminal_cost: none       none, lqr (P of the LQR at the steady-state target), or a number c
@@ -293,8 +293,9 @@ NmpcOptions read_options(const ControllerArgs& args) {
   sh.max_solve_seconds = s.get_double("max_solve_time", 0.0);
   if (!(sh.max_solve_seconds >= 0.0) || !std::isfinite(sh.max_solve_seconds))
     s["max_solve_time"].fail(fmt::format("expected seconds >= 0, got {}", sh.max_solve_seconds));
-  if (const auto hessian = s.find("hessian"))
-    sh.hessian = parse_hessian_approximation(*hessian);
+  // Gauss-Newton first by default (issue 29): the exact Hessian only where it does not converge.
+  const auto hessian = s.find("hessian");
+  sh.hessian = hessian ? parse_hessian_approximation(*hessian) : HessianApproximation::automatic;
   const ModelIntegratorSettings model_integrator =
       s.has("integrator") ? parse_model_integrator_settings(s["integrator"], *args.integrator)
                           : ModelIntegratorSettings{true, *args.integrator};

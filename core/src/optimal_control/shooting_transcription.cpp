@@ -34,7 +34,8 @@ ShootingTranscription::ShootingTranscription(const Plant& model, ShootingSetting
       n_(model.state_count()),
       m_(model.input_count()),
       N_(settings_.horizon),
-      M_(settings_.control_horizon == 0 ? settings_.horizon : settings_.control_horizon) {
+      M_(settings_.control_horizon == 0 ? settings_.horizon : settings_.control_horizon),
+      analytic_jacobians_(model.has_jacobian() && model.has_input_jacobian()) {
   // Checked before anything asks the plant for a derivative: an own-solver plant answers NaN.
   refuse_without_derivatives(model);
   if (N_ == 0)
@@ -56,7 +57,12 @@ ShootingTranscription::ShootingTranscription(const Plant& model, ShootingSetting
       throw ConfigError(fmt::format("tracked state index {} is not below {}", s_index, n_));
   }
   integrator_ = make_integrator(system_, settings_.integrator);
-  if (exact_hessian()) {
+  if (exact_hessian() && !analytic_jacobians_) {
+    perturbed_state_.assign(n_, 0.0);
+    perturbed_inputs_.assign(m_, 0.0);
+    perturbed_interval_.assign(system_.augmented_size(), 0.0);
+    curvature_base_.assign(2 * (n_ + m_), 0.0);
+  } else if (exact_hessian()) {
     using Layout = SecondOrderVariationalSystem::Layout;
     weighted_system_ = std::make_unique<SecondOrderVariationalSystem>(model, Layout::weighted);
     full_system_ = std::make_unique<SecondOrderVariationalSystem>(model, Layout::full);
@@ -446,6 +452,65 @@ std::vector<SparseEntry> ShootingTranscription::make_hessian_structure() const {
   return entries;
 }
 
+// g_c = sum_i lambda_i dF_i/dv_c of interval j at its variables v (x_j, u), from the
+// sensitivities in z.
+void ShootingTranscription::weighted_sensitivities(std::size_t j, const double* z,
+                                                   std::span<const double> lambda,
+                                                   double* g) const {
+  const std::size_t states = interval_states(j);
+  for (std::size_t c = 0; c < states + m_; ++c) {
+    const double* column = c < states ? z + n_ + c * n_ : z + n_ + n_ * n_ + (c - states) * n_;
+    double sum = 0.0;
+    for (std::size_t i = 0; i < n_; ++i)
+      sum += lambda[j * n_ + i] * column[i];
+    g[c] = sum;
+  }
+}
+
+// The curvature of lambda_j^T F over interval j's variables (symmetrised), into curvature_:
+// forward differences of the weighted sensitivities, one integration per variable. For a plant
+// without analytic Jacobians: the second-order system's f'' would difference differenced
+// Jacobians, whose noise (eps^(1/3) relative) no integrator's error control at rtol 1e-8 meets
+// (it shrinks its steps to the step limit: 1e8 derivative calls on a one-state plant).
+void ShootingTranscription::differenced_curvature(std::size_t j, std::span<const double> w,
+                                                  std::span<const double> lambda) {
+  const std::size_t states = interval_states(j);
+  const std::size_t p = states + m_;
+  const std::size_t nd = plant_.disturbance_count();
+  const std::size_t move = move_of(j);
+  weighted_sensitivities(j, intervals_.data() + j * system_.augmented_size(), lambda,
+                         curvature_base_.data());
+  for (std::size_t c = 0; c < p; ++c) {
+    const auto u = w.subspan(input_variable(move, 0), m_);
+    std::copy(u.begin(), u.end(), perturbed_inputs_.begin());
+    if (states > 0) {
+      const auto x = w.subspan(state_variable(j - 1, 0), n_);
+      std::copy(x.begin(), x.end(), perturbed_state_.begin());
+    } else {
+      std::copy(x0_.begin(), x0_.end(), perturbed_state_.begin());
+    }
+    double& v = c < states ? perturbed_state_[c] : perturbed_inputs_[c - states];
+    // sqrt(eps) relative: the forward difference's truncation and rounding errors balance.
+    const double h = 1.5e-8 * std::max(1.0, std::abs(v));
+    v += h;
+    system_.start(perturbed_state_, perturbed_interval_);
+    const PlantInputs held{perturbed_inputs_,
+                           std::span<const double>(disturbances_.data() + j * nd, nd), parameters_};
+    integrator_->reset();
+    integrator_->advance(held, t0_ + static_cast<double>(j) * settings_.dt, settings_.dt,
+                         perturbed_interval_);
+    weighted_sensitivities(j, perturbed_interval_.data(), lambda, curvature_base_.data() + p);
+    for (std::size_t r = 0; r < p; ++r)
+      curvature_[r * p + c] = (curvature_base_[p + r] - curvature_base_[r]) / h;
+  }
+  for (std::size_t r = 0; r < p; ++r) {
+    for (std::size_t c = 0; c < r; ++c) {
+      const double mean = 0.5 * (curvature_[r * p + c] + curvature_[c * p + r]);
+      curvature_[r * p + c] = curvature_[c * p + r] = mean;
+    }
+  }
+}
+
 // The curvature of lambda_j^T F over interval j's variables (x_j from j = 1 on, then u), into
 // curvature_: one integration of the weighted second-order system from (x_j, u), its adjoint
 // started at S_x(t + dt)^T lambda_j from the first-order interval integrated at w; where that
@@ -541,7 +606,10 @@ void ShootingTranscription::hessian_values(std::span<const double> w, double obj
     // so that interval's block is left out instead: its Gauss-Newton approximation.
     bool curved = true;
     try {
-      interval_curvature(j, w, multipliers);
+      if (analytic_jacobians_)
+        interval_curvature(j, w, multipliers);
+      else
+        differenced_curvature(j, w, multipliers);
     } catch (const std::exception&) {
       curved = false;
     }

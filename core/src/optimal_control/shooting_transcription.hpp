@@ -141,7 +141,13 @@ class ShootingTranscription {
                              std::size_t& e) const;
 
   void integrate(std::span<const double> w);
+  // The exact Hessian's block of interval j: from the second-order system with the plant's
+  // analytic Jacobians, by differenced first-order integrations without them.
   void interval_curvature(std::size_t j, std::span<const double> w, std::span<const double> lambda);
+  void weighted_sensitivities(std::size_t j, const double* z, std::span<const double> lambda,
+                              double* g) const;
+  void differenced_curvature(std::size_t j, std::span<const double> w,
+                             std::span<const double> lambda);
 
   ShootingSettings settings_;
   const Plant& plant_;
@@ -152,6 +158,7 @@ class ShootingTranscription {
   std::unique_ptr<SecondOrderVariationalSystem> weighted_system_, full_system_;
   std::unique_ptr<Integrator> weighted_integrator_, full_integrator_;
   std::size_t n_, m_, N_, M_;
+  bool analytic_jacobians_;
   double t0_ = 0.0;
   std::vector<double> x0_, u_previous_, setpoints_, disturbances_, parameters_, input_lower_,
       input_upper_, target_state_, target_inputs_, terminal_matrix_, target_input_weight_;
@@ -167,6 +174,9 @@ class ShootingTranscription {
   // Work space of interval_curvature(): the adjoint's start, the two second-order intervals and
   // the weighted curvature.
   std::vector<double> adjoint_start_, weighted_interval_, full_interval_, curvature_;
+  // Of differenced_curvature(): curvature_base_ holds the weighted sensitivities at the point
+  // (first half) and at the perturbed one (second half).
+  std::vector<double> perturbed_state_, perturbed_inputs_, perturbed_interval_, curvature_base_;
 };
 
 }  // namespace gs::detail

@@ -99,7 +99,9 @@ TEST(NmpcModelIntegrator, ThePaperCstrGetsAnExplicitPairWhateverTheLoopUses) {
 // The horizon case of issue 29: the Van de Vusse reactor from its operating point at FV = 14.19
 // 1/h, cB held by FV alone (QK at its nominal value, as the example's PI), setpoint 1.0 mol/L,
 // reachable on both branches of the steady-state map (FV = 8.76 on the rising one, about 26 on
-// the falling one; the maximum is at FV = 14.7434). N = 20 intervals of 0.005 h.
+// the falling one; the maximum is at FV = 14.7434). N = 20 intervals of 0.005 h. The exact
+// Hessian, as the example: with the default `hessian: auto` (Gauss-Newton first) the loop with
+// the target crosses the maximum here (FV up to 32 1/h; docs/mpc.md#the-hessian).
 std::string van_de_vusse_experiment() {
   return R"(
 plant: {plugin: van_de_vusse}
@@ -111,8 +113,10 @@ loop:
 scenarios:
   step: {steps: 16, setpoints: {cB: 1.0}}
 controllers:
-  free: {plugin: nmpc, settings: {horizon: 20, held_inputs: {QK: -1113.5}}}
-  target: {plugin: nmpc, settings: {horizon: 20, terminal_cost: lqr, held_inputs: {QK: -1113.5}}}
+  free: {plugin: nmpc, settings: {horizon: 20, hessian: exact, held_inputs: {QK: -1113.5}}}
+  target:
+    plugin: nmpc
+    settings: {horizon: 20, hessian: exact, terminal_cost: lqr, held_inputs: {QK: -1113.5}}
 )";
 }
 

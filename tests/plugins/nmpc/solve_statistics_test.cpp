@@ -90,9 +90,11 @@ TEST_F(SolveStatisticsTest, RunCountsFailuresPerControllerAndScenarioWhateverThe
     EXPECT_EQ(statistics["solves"]["a"]["failures"], 0);
     EXPECT_EQ(statistics["solves"]["b"]["failures"], 0);
     const std::string markdown = testing::read_text(dir_ / out / "summary.md");
-    EXPECT_THAT(markdown, HasSubstr("| controller | scenario | failures | iteration_limit |"));
-    EXPECT_THAT(markdown, HasSubstr("| fails | b | 24 | 24 |"));
-    EXPECT_THAT(markdown, HasSubstr("| solves | a | 0 | 0 |"));
+    // The default `hessian: auto` adds its fallbacks: each failed Gauss-Newton solve fell back.
+    EXPECT_THAT(markdown, HasSubstr("| controller | scenario | exact_fallbacks | failures | "
+                                    "iteration_limit |"));
+    EXPECT_THAT(markdown, HasSubstr("| fails | b | 24 | 24 | 24 |"));
+    EXPECT_THAT(markdown, HasSubstr("| solves | a | 0 | 0 | 0 |"));
     // The counts (not the times) are the same on any number of threads.
     for (auto& [controller, scenarios] : statistics.items()) {
       for (auto& [scenario, values] : scenarios.items())
