@@ -159,7 +159,7 @@ def test_optimal_bound_equals_analyze_optimal(gainsched, tmp_path):
     np.testing.assert_array_equal(bound["inputs"]["u"], np.array(inputs["u"], dtype=float))
     np.testing.assert_array_equal(bound["inputs"]["sub_episode"], [0] * 20 + [1] * 20)
     np.testing.assert_array_equal(bound["inputs"]["step"], list(range(20)) * 2)
-    # The bound's exact Hessian (issue 29: second-order sensitivities) moved this by 7e-16 (2 ulp).
+    # The bound's exact Hessian (second-order sensitivities, issue 29) moved this by 7e-16.
     assert bound["inputs"]["u"][0] == 3.80700877075665
     assert len(bound["trajectory"]["x"]) == 40
     for name in ["inputs.csv", "trajectory.csv"]:
