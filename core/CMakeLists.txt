@@ -29,12 +29,13 @@ set(gainsched_policy_sources
 set(gainsched_loop_sources
   src/loop/history.cpp src/loop/schedule.cpp src/loop/scenario.cpp src/loop/closed_loop.cpp
   src/loop/episode_stepper.cpp src/loop/rollouts.cpp src/loop/trajectory.cpp
-  src/loop/controller_statistics.cpp src/loop/constraints.cpp)
+  src/loop/controller_statistics.cpp src/loop/constraints.cpp src/loop/sensors.cpp)
 set(gainsched_experiment_sources
   src/experiment/config.cpp src/experiment/identifier.cpp src/experiment/experiment.cpp
   src/experiment/plant_section.cpp src/experiment/loop_section.cpp src/experiment/loop_cost.cpp
   src/experiment/loop_noise.cpp src/experiment/loop_initial_inputs.cpp
   src/experiment/loop_setpoint_lag.cpp src/experiment/loop_input_delay.cpp
+  src/experiment/loop_measurements.cpp
   src/experiment/loop_constraints.cpp
   src/experiment/scenario_section.cpp src/experiment/controller_section.cpp
   src/experiment/presets.cpp "${preset_table}")

@@ -60,7 +60,7 @@ int evaluate(const EvaluateOptions& options) {
   if (auto run = experiment->document().find("run"))
     rollouts = parse_study_plan(*run, *experiment);
   const bool noise = (options.noise.empty() ? rollouts.noise : options.noise == "on") &&
-                     experiment->loop().noise.active();
+                     experiment->has_noise();
   const std::uint64_t seed = options.seed.value_or(rollouts.seed);
   const std::size_t reps = options.reps.value_or(rollouts.reps);
   check_reps(reps, fmt::format("--reps {}", reps));

@@ -51,7 +51,7 @@ int simulate(const SimulateOptions& options) {
   const std::string scenario_name = options.scenario.empty() ? defaults.scenario : options.scenario;
   // Noise is on only if asked for and the loop has any: the summary reports what happened.
   const bool noise = (options.noise.empty() ? defaults.noise : options.noise == "on") &&
-                     experiment->loop().noise.active();
+                     experiment->has_noise();
   const std::uint64_t seed = options.seed.value_or(defaults.seed);
   const Scenario& scenario = experiment->scenario(scenario_name);
   warn_unreachable_setpoints(*experiment, {&scenario}, controller_name, options.no_setpoint_check);

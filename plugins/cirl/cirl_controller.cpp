@@ -108,6 +108,14 @@ class CirlController final : public Controller, public NetworkGainPolicy {
     return std::make_unique<CirlController>(*this);
   }
   std::size_t history_depth() const override { return features_.history_depth(); }
+  std::optional<std::vector<std::size_t>> observed_states() const override {
+    std::vector<std::size_t> states = features_.observed_states();
+    for (const std::size_t x : layer_.observed_states()) {
+      if (std::find(states.begin(), states.end(), x) == states.end())
+        states.push_back(x);
+    }
+    return states;
+  }
   void reset() override { layer_.reset(); }
 
   void compute(const Observation& observation, std::span<double> inputs) override {

@@ -101,6 +101,14 @@ class GainTableController final : public Controller {
     return std::make_unique<GainTableController>(*this);
   }
   std::size_t history_depth() const override { return 1; }
+  std::optional<std::vector<std::size_t>> observed_states() const override {
+    std::vector<std::size_t> states = layer_.observed_states();
+    if (!schedule_on_setpoint_ &&
+        std::find(states.begin(), states.end(), schedule_index_) == states.end()) {
+      states.push_back(schedule_index_);
+    }
+    return states;
+  }
   void reset() override { layer_.reset(); }
 
   void compute(const Observation& observation, std::span<double> inputs) override {

@@ -99,6 +99,9 @@ class MlpController final : public Controller {
     return std::make_unique<MlpController>(*this);
   }
   std::size_t history_depth() const override { return features_.history_depth(); }
+  std::optional<std::vector<std::size_t>> observed_states() const override {
+    return features_.observed_states();
+  }
   void reset() override {}
 
   void compute(const Observation& observation, std::span<double> inputs) override {

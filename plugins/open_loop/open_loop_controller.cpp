@@ -82,6 +82,10 @@ class OpenLoopController final : public Controller {
   std::unique_ptr<Controller> clone() const override {
     return std::make_unique<OpenLoopController>(*this);
   }
+  // It reads no measurement: it runs with any sensors, or none.
+  std::optional<std::vector<std::size_t>> observed_states() const override {
+    return std::vector<std::size_t>{};
+  }
   void reset() override { inputs_.reset(); }
   void compute(const Observation& observation, std::span<double> inputs) override {
     inputs_.compute(observation, inputs);

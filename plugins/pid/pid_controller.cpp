@@ -72,6 +72,9 @@ class PidController final : public Controller {
     return std::make_unique<PidController>(*this);
   }
   std::size_t history_depth() const override { return 1; }
+  std::optional<std::vector<std::size_t>> observed_states() const override {
+    return layer_.observed_states();
+  }
   void reset() override { layer_.reset(); }
   void compute(const Observation& observation, std::span<double> inputs) override {
     layer_.compute(observation, gains_, inputs);

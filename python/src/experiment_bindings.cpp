@@ -91,7 +91,7 @@ py::dict simulate(const SharedExperiment& experiment, const py::object& controll
   const auto& defaults = experiment->simulate_defaults();
   const std::string scenario_label = scenario_name.empty() ? defaults.scenario : scenario_name;
   const Scenario& scenario = experiment->scenario(scenario_label);
-  const bool noise = noise_option.value_or(defaults.noise) && experiment->loop().noise.active();
+  const bool noise = noise_option.value_or(defaults.noise) && experiment->has_noise();
   const std::uint64_t episode_seed = seed.value_or(defaults.seed);
   check_results_folder(out);
   LoopController chosen =
@@ -137,7 +137,7 @@ py::dict evaluate(const SharedExperiment& experiment, const py::object& controll
   StudyPlan rollouts;
   if (auto run = experiment->document().find("run"))
     rollouts = parse_study_plan(*run, *experiment);
-  const bool noise = noise_option.value_or(rollouts.noise) && experiment->loop().noise.active();
+  const bool noise = noise_option.value_or(rollouts.noise) && experiment->has_noise();
   const std::uint64_t seed = seed_option.value_or(rollouts.seed);
   const std::size_t reps = reps_option.value_or(rollouts.reps);
   // The check of `evaluate --reps` (and run.reps), before any work or allocation.

@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -62,6 +63,11 @@ class Controller {
 
   /// How many past measurements the controller reads (Observation::measurement(age < depth)).
   virtual std::size_t history_depth() const;
+  /// The plant states the controller reads from Observation::measurement(); an experiment
+  /// refuses to load when one of them is not measured (`measurements:`, docs/estimation.md),
+  /// and a state it does not read may be NaN there. The default, std::nullopt, means every
+  /// state (what a model-based controller planning from the whole state reads).
+  virtual std::optional<std::vector<std::size_t>> observed_states() const;
   /// Forgets everything about the previous episode.
   virtual void reset() = 0;
   /// Writes the inputs for this step into `inputs`, which holds the previous inputs on entry.

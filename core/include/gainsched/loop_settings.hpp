@@ -6,6 +6,8 @@
 #include <vector>
 
 #include "gainsched/constraint.hpp"
+#include "gainsched/measurement.hpp"
+#include "gainsched/noise_distribution.hpp"
 
 namespace gs {
 
@@ -16,8 +18,6 @@ struct CostWeights {
   std::vector<double> setpoint_error;  ///< w, one per controlled variable
   std::vector<double> input_change;    ///< q, one per plant input
 };
-
-enum class NoiseDistribution { none, uniform, gaussian };
 
 /// Measurement noise, per state. `enters_state` reproduces the reference implementation, where
 /// the noisy value replaces the state the plant continues from; otherwise only the controller
@@ -72,6 +72,10 @@ struct LoopSettings {
   /// resolved: what the loop measures every rollout against, and what a model-based controller
   /// (nmpc) plans within. Empty when none is declared.
   std::vector<Constraint> constraints;
+  /// The experiment's `loop.measurements:` (docs/estimation.md): which states the controllers
+  /// are given, through which sensors. Not declared: every state, ideally. A scenario or
+  /// sub-episode may write its own over it (SubEpisode::measurements).
+  Measurements measurements;
 };
 
 }  // namespace gs

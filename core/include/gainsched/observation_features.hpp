@@ -32,6 +32,8 @@ class ObservationFeatures {
   std::size_t history_depth() const { return history_; }
   /// Feature names such as "Cb[k-1]" or "Cb_sp[k]".
   std::vector<std::string> names() const;
+  /// The plant states the features read, each once, in the order of the mapping.
+  std::vector<std::size_t> observed_states() const;
   /// Writes size() features; never allocates.
   void compute(const Observation& observation, std::span<double> features) const;
 

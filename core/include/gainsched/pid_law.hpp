@@ -17,7 +17,8 @@ struct PidGains {
 };
 
 enum class PidForm {
-  /// u_k = u_{k-1} + kp (e_k - e_{k-1}) + kp/tau_i e_k dt + kp tau_d (e_k - 2 e_{k-1} + e_{k-2})/dt.
+  /// u_k = u_{k-1} + kp (e_k - e_{k-1}) + kp/tau_i e_k dt + kp tau_d (e_k - 2 e_{k-1} +
+  /// e_{k-2})/dt.
   /// Saturation cannot wind it up: it integrates from the applied (clamped) input.
   velocity,
   /// u_k = u_0 + kp (e_k + I_k + tau_d (e_k - e_{k-1})/dt), I_k = sum e dt / tau_i, with
@@ -67,6 +68,8 @@ class PidLayer {
                std::span<double> inputs);
 
   const std::vector<PidLoop>& loops() const { return loops_; }
+  /// The states whose measurements the loops' errors are made of.
+  std::vector<std::size_t> observed_states() const;
   const PidOptions& options() const { return options_; }
 
  private:

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "gainsched/constraint.hpp"
+#include "gainsched/measurement.hpp"
 #include "gainsched/schedule.hpp"
 
 namespace gs {
@@ -21,6 +22,10 @@ struct SubEpisode {
   /// Scenario::constraints, in its order; a variable only another sub-episode limits has no
   /// limit here (it measures nothing).
   std::vector<Constraint> constraints;
+  /// The sensors in force during this sub-episode: the loop's `measurements:` with the
+  /// scenario's and the sub-episode's own written over them. Not declared: the loop's
+  /// (LoopSettings::measurements).
+  Measurements measurements;
 };
 
 struct Scenario {

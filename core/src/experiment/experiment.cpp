@@ -104,6 +104,7 @@ void Experiment::build() {
   parse_scenarios();
   parse_controllers();
   check_constraint_outputs();
+  check_measured_observations();
   for (const auto& spec : controllers_)
     check_training(spec);
   parse_simulate();

@@ -66,6 +66,13 @@ void read_loop_setpoint_lags(const ConfigNode& section, const Plant& plant, Loop
 void read_loop_input_delay(const ConfigNode& section, const Plant& plant, LoopSettings& loop);
 /// `constraints:` the limits of plant variables (loop_constraints.cpp).
 void read_loop_constraints(const ConfigNode& section, const Plant& plant, LoopSettings& loop);
+/// `measurements:` the sensors (loop_measurements.cpp); after `dt:`, whose multiple a sampling
+/// period must be.
+void read_loop_measurements(const ConfigNode& section, const Plant& plant, LoopSettings& loop);
+
+/// A `measurements:` mapping {state: {std_dev | band, delay, period} or null} (a null mapping:
+/// none declared), also written in scenarios and sub-episodes.
+Measurements read_measurements(const ConfigNode& node, const Plant& plant, double dt);
 
 // Constraints (loop_constraints.cpp), also written in scenarios and sub-episodes.
 

@@ -47,7 +47,7 @@ void read_controlled_states(const ConfigNode& section, const Plant& plant, LoopS
 void Experiment::parse_loop() {
   const ConfigNode node = document_["loop"];
   node.allow_only({"dt", "controlled", "cost", "noise", "warmup", "initial_inputs", "setpoint_lag",
-                   "check_state_ranges", "input_delay", "constraints"});
+                   "check_state_ranges", "input_delay", "constraints", "measurements"});
   loop_.check_state_ranges = node.get_bool("check_state_ranges", true);
   const Plant& plant = *plant_;
   read_time_step(node, loop_);
@@ -58,6 +58,7 @@ void Experiment::parse_loop() {
   detail::read_loop_setpoint_lags(node, plant, loop_);
   detail::read_loop_input_delay(node, plant, loop_);
   detail::read_loop_constraints(node, plant, loop_);
+  detail::read_loop_measurements(node, plant, loop_);
 
   control_loop_.dt = loop_.dt;
   control_loop_.controlled_names = loop_.controlled_names;

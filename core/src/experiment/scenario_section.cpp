@@ -57,6 +57,13 @@ SubEpisode Experiment::parse_sub_episode(const ConfigNode& node) const {
   } else {
     sub.constraints = loop_.constraints;
   }
+  if (auto own = node.find("measurements")) {
+    const auto loop_measurements = document_["loop"].find("measurements");
+    sub.measurements = detail::read_measurements(
+        loop_measurements ? own->layered_over(*loop_measurements) : *own, plant, loop_.dt);
+  } else {
+    sub.measurements = loop_.measurements;
+  }
 
   const auto disturbance_names = names_of(plant.disturbances());
   for (const auto& d : plant.disturbances())
@@ -75,7 +82,7 @@ SubEpisode Experiment::parse_sub_episode(const ConfigNode& node) const {
 
 Scenario Experiment::parse_scenario(const std::string& name, const ConfigNode& node) const {
   node.allow_only({"description", "steps", "initial_state", "setpoints", "disturbances",
-                   "constraints", "sub_episodes"});
+                   "constraints", "measurements", "sub_episodes"});
   Scenario scenario;
   scenario.name = name;
   if (auto subs = node.find("sub_episodes")) {
@@ -84,7 +91,8 @@ Scenario Experiment::parse_scenario(const std::string& name, const ConfigNode& n
     std::size_t total_steps = 0;
     for (std::size_t i = 0; i < subs->size(); ++i) {
       const ConfigNode entry = subs->at(i);
-      entry.allow_only({"steps", "initial_state", "setpoints", "disturbances", "constraints"});
+      entry.allow_only(
+          {"steps", "initial_state", "setpoints", "disturbances", "constraints", "measurements"});
       scenario.sub_episodes.push_back(parse_sub_episode(entry.layered_over(node)));
       total_steps += scenario.sub_episodes.back().steps;
       if (total_steps > limits::episode_steps) {

@@ -48,6 +48,20 @@ std::size_t checked_history_depth(const PluginPtr<Controller>& controller) {
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr std::size_t kNoSignal = static_cast<std::size_t>(-1);
 
+// The states some sub-episode of `scenario` measures through a declared `measurements:`.
+std::vector<std::size_t> measured_states(const Scenario& scenario, std::size_t state_count) {
+  std::vector<std::size_t> states;
+  for (std::size_t x = 0; x < state_count; ++x) {
+    const bool measured = std::any_of(
+        scenario.sub_episodes.begin(), scenario.sub_episodes.end(), [&](const SubEpisode& sub) {
+          return sub.measurements.declared && sub.measurements.measures(x);
+        });
+    if (measured)
+      states.push_back(x);
+  }
+  return states;
+}
+
 bool same_variables(const std::vector<Constraint>& a, const std::vector<Constraint>& b) {
   return std::equal(a.begin(), a.end(), b.begin(), b.end(),
                     [](const Constraint& x, const Constraint& y) {
@@ -93,6 +107,8 @@ std::vector<std::string> ClosedLoop::trajectory_columns(const Scenario& scenario
     if (c.limits_rate())
       columns.push_back("rate_margin_" + c.name);
   }
+  for (const std::size_t x : measured_states(scenario, plant_.state_count()))
+    columns.push_back(plant_.states()[x].name + "_meas");
   return columns;
 }
 
@@ -123,6 +139,13 @@ void ClosedLoop::prepare_constraints(const Scenario& scenario) {
                                     c.describe(), c.index, to_string(c.kind)));
     }
   }
+}
+
+void ClosedLoop::prepare_measured_columns(const Scenario& scenario) {
+  if (measured_for_ == &scenario)
+    return;
+  measured_columns_ = measured_states(scenario, plant_.state_count());
+  measured_for_ = &scenario;
 }
 
 void ClosedLoop::observe_constraints() {
@@ -273,9 +296,16 @@ void ClosedLoop::begin_sub_episode(const Scenario& scenario, std::size_t index, 
     std::size_t margins = 0;
     for (const Constraint& c : scenario.constraints)
       margins += (c.limits_level() ? 1 : 0) + (c.limits_rate() ? 1 : 0);
+    prepare_measured_columns(scenario);
+    const std::size_t base = trajectory_columns().size() + margins;
+    const std::size_t measured = measured_columns_.size();
+    const std::size_t columns = record ? record->columns().size() : 0;
     record_margins_ = record != nullptr && margins > 0 &&
-                      record->columns().size() == trajectory_columns().size() + margins;
+                      (columns == base || (measured > 0 && columns == base + measured));
+    record_measured_ = record != nullptr && measured > 0 && columns == base + measured;
   }
+  sensors_.begin(sub_->measurements.declared ? sub_->measurements : loop_.measurements, seed, index,
+                 with_noise);
   position_ = EpisodePosition{scenario.name, index, 0};
   {
     const PluginCallScope scope(controller_.site(), "reset()", &position_);
@@ -302,6 +332,8 @@ Observation ClosedLoop::observe() {
   std::copy(state_.begin(), state_.end(), measurement_.begin());
   if (noise_on_measurement_)
     add_noise(measurement_);
+  if (sensors_.active())
+    sensors_.measure(step, measurement_);
   if (step == 0) {
     measurements_.fill(measurement_);
   } else {
@@ -469,6 +501,10 @@ void ClosedLoop::record_row(double cost, Trajectory& record) {
       if (column.limits_rate())
         row_[c++] = limit.rate_margin(constraint_moves_[i]);
     }
+  }
+  if (record_measured_) {
+    for (const std::size_t x : measured_columns_)
+      row_[c++] = measurement_[x];
   }
   record.append(row_);
 }

@@ -36,9 +36,17 @@ AgentInterface::AgentInterface(const Experiment& experiment, ActionMode mode,
       observation_names_ = features_->names();
     }
   }
-  if (!features_) {
-    for (const auto& x : plant.states())
-      observation_names_.push_back(x.name);
+  if (features_) {
+    observed_states_ = features_->observed_states();
+  } else {
+    const Measurements& measured = experiment.loop().measurements;
+    for (std::size_t x = 0; x < plant.state_count(); ++x) {
+      if (measured.measures(x)) {
+        observation_names_.push_back(plant.states()[x].name);
+        measured_states_.push_back(x);
+      }
+    }
+    observed_states_ = measured_states_;
     for (const auto& name : loop.controlled_names)
       observation_names_.push_back(name + "_sp");
   }
@@ -64,6 +72,10 @@ AgentInterface::AgentInterface(const Experiment& experiment, ActionMode mode,
                                     PidBoundsRule::required, {"kp", "tau_i", "tau_d"});
   for (const auto& pid : loops) {
     pid_loops_.push_back(pid.loop);
+    if (std::find(observed_states_.begin(), observed_states_.end(), pid.loop.state_index) ==
+        observed_states_.end()) {
+      observed_states_.push_back(pid.loop.state_index);
+    }
     for (std::size_t g = 0; g < kPidGainNames.size(); ++g) {
       action_names_.push_back(fmt::format("{}_{}", kPidGainNames[g], pid.measured));
       // The gains' bounds, which the actions in [-1, 1] are mapped onto.
@@ -84,9 +96,10 @@ void AgentInterface::observe(const Observation& observation, std::span<double> v
   }
   const auto measured = observation.measurement(0);
   const auto setpoint = observation.setpoint();
-  std::copy(measured.begin(), measured.end(), values.begin());
-  std::copy(setpoint.begin(), setpoint.end(),
-            values.begin() + static_cast<std::ptrdiff_t>(measured.size()));
+  const std::size_t shown = measured_states_.size();
+  for (std::size_t i = 0; i < shown; ++i)
+    values[i] = measured[measured_states_[i]];
+  std::copy(setpoint.begin(), setpoint.end(), values.begin() + static_cast<std::ptrdiff_t>(shown));
 }
 
 void AgentInterface::check_action(std::span<const double> action) const {
@@ -170,12 +183,26 @@ EpisodeStepper::EpisodeStepper(const Experiment& experiment,
                                const std::string& scenario, bool noise, bool record)
     : agent_(std::move(agent)),
       scenario_(experiment.scenario(scenario)),
-      noise_(noise && experiment.loop().noise.active()),
+      noise_(noise && experiment.has_noise()),
       record_(record),
       controller_(nullptr),
       loop_(experiment.plant(), experiment.loop(), experiment.integrator(),
             agent_controller(agent_, controller_)),
-      observation_(agent_->observation_size(), 0.0) {}
+      observation_(agent_->observation_size(), 0.0) {
+  // A scenario may take a sensor away that the agent reads: refuse it now, not with NaN later.
+  const Plant& plant = experiment.plant();
+  for (std::size_t i = 0; i < scenario_.sub_episodes.size(); ++i) {
+    const Measurements& m = scenario_.sub_episodes[i].measurements;
+    for (const std::size_t x : agent_->observed_states()) {
+      if (!m.measures(x)) {
+        throw ConfigError(
+            fmt::format("scenario '{}', sub-episode {}: the agent reads state '{}', which this "
+                        "sub-episode's measurements do not measure",
+                        scenario_.name, i, plant.states()[x].name));
+      }
+    }
+  }
+}
 
 void EpisodeStepper::reset(std::uint64_t seed) {
   seed_ = seed;

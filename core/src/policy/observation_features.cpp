@@ -1,5 +1,7 @@
 #include "gainsched/observation_features.hpp"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include "gainsched/config.hpp"
@@ -98,6 +100,19 @@ void ObservationFeatures::compute(const Observation& observation,
       features[out++] = (setpoint[f.index] - f.low) / (f.high - f.low);
     }
   }
+}
+
+}  // namespace gs
+
+namespace gs {
+
+std::vector<std::size_t> ObservationFeatures::observed_states() const {
+  std::vector<std::size_t> states;
+  for (const Feature& f : measured_) {
+    if (std::find(states.begin(), states.end(), f.index) == states.end())
+      states.push_back(f.index);
+  }
+  return states;
 }
 
 }  // namespace gs

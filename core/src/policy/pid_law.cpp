@@ -64,3 +64,16 @@ void PidLayer::compute(const Observation& observation, std::span<const PidGains>
 }
 
 }  // namespace gs
+
+namespace gs {
+
+std::vector<std::size_t> PidLayer::observed_states() const {
+  std::vector<std::size_t> states;
+  for (const PidLoop& loop : loops_) {
+    if (std::find(states.begin(), states.end(), loop.state_index) == states.end())
+      states.push_back(loop.state_index);
+  }
+  return states;
+}
+
+}  // namespace gs

@@ -24,6 +24,9 @@ Controller::~Controller() = default;
 std::size_t Controller::history_depth() const {
   return 1;
 }
+std::optional<std::vector<std::size_t>> Controller::observed_states() const {
+  return std::nullopt;
+}
 std::vector<std::string> Controller::signal_names() const {
   return {};
 }

@@ -8,3 +8,4 @@ add_dependencies(experiment_limits_test test_plugin_named_by_settings_plant)
 target_compile_definitions(experiment_limits_test PRIVATE
   GAINSCHED_TEST_PLUGIN_DIR="${GAINSCHED_TEST_PLUGIN_DIR}")
 gainsched_add_test(constraints_section_test SOURCES constraints_section_test.cpp)
+gainsched_add_test(measurements_section_test SOURCES measurements_section_test.cpp)

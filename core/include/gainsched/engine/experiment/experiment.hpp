@@ -55,6 +55,9 @@ class Experiment {
   const Plant& plant() const { return *plant_; }
   const std::string& plant_plugin() const { return plant_.plugin_name(); }
   const LoopSettings& loop() const { return loop_; }
+  /// Whether a noisy run draws anything: the loop's `noise:` or a sensor's own noise (in the
+  /// loop's `measurements:` or a scenario's). What a run with noise "on" reports as noisy.
+  bool has_noise() const;
   const ControlLoop& control_loop() const { return control_loop_; }
   const IntegratorSettings& integrator() const { return integrator_; }
 
@@ -95,6 +98,8 @@ class Experiment {
   void align_constraints(Scenario& scenario) const;
   void warn_outside_constraints(const ConfigNode& node, const Scenario& scenario);
   void check_constraint_outputs() const;
+  /// Refuses a controller that reads a state some scenario does not measure (loop_measurements).
+  void check_measured_observations() const;
   // controller_section.cpp
   void parse_controllers();
   void check_training(const ControllerSpec& spec) const;

@@ -2,7 +2,9 @@
 // The closed loop: a plant, an integrator and a controller run through a scenario.
 //
 // Per step k of a sub-episode (states x, measurement y, setpoints r, inputs u):
-//   y_k = x_k (+ noise unless it enters the state); the controller sees y_k.. y_{k-depth+1},
+//   y_k = x_k (+ noise unless it enters the state), then through the sensors in force
+//   (SubEpisode::measurements: noise, sample-and-hold, delay; NaN at an unmeasured state);
+//   the controller sees y_k.. y_{k-depth+1},
 //   r_k, the shown setpoints (r_{k-lag}...) and u_{k-1};
 //   u_k = warm-up inputs for k < warmup_steps, else the controller's, clamped to the input bounds;
 //   cost_k = sum_j w_j (r_j,k - x_j,k)^2 + sum_i q_i (u_i,k - u_i,k-1)^2;
@@ -24,6 +26,7 @@
 
 #include "gainsched/crash_report.hpp"
 #include "gainsched/engine/loop/constraints.hpp"
+#include "gainsched/engine/loop/sensors.hpp"
 #include "gainsched/engine/loop/trajectory.hpp"
 #include "gainsched/history.hpp"
 #include "gainsched/integrator.hpp"
@@ -73,6 +76,9 @@ class ClosedLoop {
   /// The same, then a signed margin per constraint of `scenario`: `margin_<name>` for its level
   /// limits and `rate_margin_<name>` for its max_rate (Constraint::margin, rate_margin; +inf in
   /// a sub-episode that does not limit it). A record with these columns gets the margins.
+  /// Then, when some sub-episode of `scenario` declares `measurements:`, `<state>_meas` for each
+  /// state one of them measures (plant order): the measurement the controller was given at the
+  /// row's step (NaN in a sub-episode that does not measure it).
   std::vector<std::string> trajectory_columns(const Scenario& scenario) const;
 
   /// The violations of the scenario run last (run(), total_cost(), or the sub-episodes stepped
@@ -106,6 +112,8 @@ class ClosedLoop {
   void check_state_ranges(double time) const;
   /// Sizes the monitor and its buffers for `scenario` (once per scenario, not per step).
   void prepare_constraints(const Scenario& scenario);
+  /// The states of `scenario`'s `<state>_meas` columns (once per scenario, not per step).
+  void prepare_measured_columns(const Scenario& scenario);
   /// Step k's values and moves to the monitor; `requested` the inputs after the bounds clamp.
   void observe_constraints();
   /// "scenario '<name>', sub-episode <i>, step <k>", for messages.
@@ -160,6 +168,11 @@ class ClosedLoop {
   bool rate_limited_ = false;
   bool reads_signals_ = false;
   bool record_margins_ = false;
+  // Sensors (SensorBank) and the states of the scenario's `<state>_meas` columns.
+  SensorBank sensors_;
+  const Scenario* measured_for_ = nullptr;
+  std::vector<std::size_t> measured_columns_;
+  bool record_measured_ = false;
   double elapsed_before_sub_ = 0.0;
 };
 

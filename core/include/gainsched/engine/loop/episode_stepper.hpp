@@ -4,8 +4,10 @@
 //
 // The agent's interface comes from the experiment:
 //   observation: the `observation:` settings of controller `like` (cirl, mlp) when it has them,
-//       the normalised features its network reads; otherwise every measured state, then every
-//       setpoint, in their units.
+//       the normalised features its network reads; otherwise every measured state (every state
+//       without `loop.measurements:`; only the loop's sensors with it: the agent sees what a
+//       controller sees, noise, sampling and delay included), then every setpoint, in their
+//       units.
 //   action, ActionMode::inputs: the plant inputs in their units, within their bounds (pure RL).
 //   action, ActionMode::pid_gains: a in [-1, 1] per gain (kp, tau_i, tau_d) of each of the
 //       `loops:` of controller `like`, mapped onto their bounds and through its PID layer, as
@@ -56,6 +58,8 @@ class AgentInterface {
 
   /// Writes observation_size() values; never allocates.
   void observe(const Observation& observation, std::span<double> values) const;
+  /// The plant states the observation (and a PID layer's errors) read.
+  const std::vector<std::size_t>& observed_states() const { return observed_states_; }
   /// Throws std::invalid_argument unless `action` has action_size() finite values.
   void check_action(std::span<const double> action) const;
 
@@ -64,6 +68,8 @@ class AgentInterface {
   ActionMode mode_;
   std::optional<ObservationFeatures> features_;
   std::vector<std::string> observation_names_;
+  std::vector<std::size_t> measured_states_;  // without features: the states shown, in order
+  std::vector<std::size_t> observed_states_;
   std::vector<std::string> action_names_;
   std::vector<double> action_lower_;
   std::vector<double> action_upper_;
@@ -89,6 +95,9 @@ class AgentController final : public Controller {
 
   std::unique_ptr<Controller> clone() const override;
   std::size_t history_depth() const override { return agent_->history_depth(); }
+  std::optional<std::vector<std::size_t>> observed_states() const override {
+    return agent_->observed_states();
+  }
   void reset() override;
   void compute(const Observation& observation, std::span<double> inputs) override;
   std::vector<std::string> signal_names() const override { return signal_names_; }
