@@ -9,6 +9,7 @@
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/engine/loop/closed_loop.hpp"
 #include "gainsched/error.hpp"
+#include "trajectory_values.hpp"
 
 namespace gs {
 namespace {
@@ -92,19 +93,8 @@ class InputDelayTest : public ::testing::Test {
 };
 
 // x after step k is the sum of what the plant was given over steps 0..k, each for dt = 1.
-std::vector<double> column(const Trajectory& record, const std::string& name, std::size_t from,
-                           std::size_t count) {
-  std::vector<double> values;
-  for (std::size_t row = from; row < from + count; ++row)
-    values.push_back(record.at(row, record.column(name)));
-  return values;
-}
-
-void expect_near(const std::vector<double>& actual, const std::vector<double>& expected) {
-  ASSERT_EQ(actual.size(), expected.size());
-  for (std::size_t i = 0; i < actual.size(); ++i)
-    EXPECT_NEAR(actual[i], expected[i], 1e-9) << "row " << i;
-}
+const auto column = gs::testing::column_values;
+const auto expect_near = gs::testing::expect_near_values;
 
 TEST_F(InputDelayTest, WithoutADelayThePlantGetsTheCommandedInput) {
   const Trajectory record = run();

@@ -9,8 +9,10 @@
 #include <thread>
 #include <vector>
 
+#include "allocation_counter.hpp"
 #include "gainsched/engine/loop/closed_loop.hpp"
 #include "gainsched/error.hpp"
+#include "trajectory_values.hpp"
 
 namespace gs {
 namespace {
@@ -105,17 +107,9 @@ class MeasurementsTest : public ::testing::Test {
 };
 
 std::vector<double> column(const Trajectory& record, const std::string& name) {
-  std::vector<double> values;
-  for (std::size_t row = 0; row < record.rows(); ++row)
-    values.push_back(record.at(row, record.column(name)));
-  return values;
+  return gs::testing::column_values(record, name);
 }
-
-void expect_near(const std::vector<double>& actual, const std::vector<double>& expected) {
-  ASSERT_EQ(actual.size(), expected.size());
-  for (std::size_t i = 0; i < actual.size(); ++i)
-    EXPECT_NEAR(actual[i], expected[i], 1e-9) << "step " << i;
-}
+const auto expect_near = gs::testing::expect_near_values;
 
 TEST_F(MeasurementsTest, WithoutSensorsTheControllerSeesTheStateAndNoColumnIsAdded) {
   const Trajectory record = run();
@@ -263,6 +257,27 @@ TEST_F(MeasurementsTest, TheSameSeedMeasuresTheSameOnOneAndTwoThreads) {
   second.join();
   EXPECT_EQ(threaded, serial);
   EXPECT_NE(serial[0], serial[1]);
+}
+
+TEST_F(MeasurementsTest, SensorsDoNotAllocatePerStep) {
+  Sensor s = sensor_of_x(3, 2);
+  s.noise = NoiseDistribution::gaussian;
+  s.scale = 0.1;
+  declare({s});
+  scenario_.sub_episodes[0].steps = 50;
+  ClosedLoop loop(plant_, loop_, integrator_,
+                  PluginPtr<Controller>(nullptr, std::make_unique<RampController>(), "ramp"));
+  loop.begin_sub_episode(scenario_, 0, 1, true);
+  for (std::size_t k = 0; k < 5; ++k)  // the ramp's own vectors grow: let them
+    loop.act(loop.observe());
+  std::size_t allocations = 0;
+  {
+    const gs::testing::CountAllocations count;
+    const Observation observation = loop.observe();
+    static_cast<void>(observation);
+    allocations = count.count();
+  }
+  EXPECT_EQ(allocations, 0u);
 }
 
 }  // namespace
