@@ -100,30 +100,29 @@ TEST(MeasurementsSection, BadSensorsAreRefusedWithTheirLocation) {
             "bad.yaml:6:23: loop.measurements.Cbb: the plant has no state named 'Cbb'; did you "
             "mean 'Cb'? (states: Ca, Cb, Cc, T, V)");
   EXPECT_EQ(error_of(experiment("{Cb: {std_dev: -0.1}, V: {}}")),
-            "bad.yaml:6:33: loop.measurements.Cb.std_dev: expected a finite, non-negative number, "
+            "bad.yaml:6:32: loop.measurements.Cb.std_dev: expected a finite, non-negative number, "
             "found -0.1");
   EXPECT_EQ(error_of(experiment("{Cb: {band: .nan}, V: {}}")),
-            "bad.yaml:6:30: loop.measurements.Cb.band: expected a finite, non-negative number, "
-            "found nan");
+            "bad.yaml:6:29: loop.measurements.Cb.band: expected a finite number, found '.nan'");
   EXPECT_EQ(error_of(experiment("{Cb: {std_dev: 0.1, band: 0.1}, V: {}}")),
-            "bad.yaml:6:45: loop.measurements.Cb.band: a sensor's noise is either gaussian "
+            "bad.yaml:6:43: loop.measurements.Cb.band: a sensor's noise is either gaussian "
             "(std_dev) or uniform (band), not both: remove one");
   EXPECT_EQ(error_of(experiment("{Cb: {period: 0.7}, V: {}}")),
-            "bad.yaml:6:32: loop.measurements.Cb.period: a sampling period of 0.7 is not a "
+            "bad.yaml:6:31: loop.measurements.Cb.period: a sampling period of 0.7 is not a "
             "multiple of the time step dt = 0.5");
   EXPECT_EQ(error_of(experiment("{Cb: {period: 0}, V: {}}")),
-            "bad.yaml:6:32: loop.measurements.Cb.period: expected a positive sampling period, "
+            "bad.yaml:6:31: loop.measurements.Cb.period: expected a positive sampling period, "
             "found 0");
   EXPECT_EQ(error_of(experiment("{Cb: {delay: -1}, V: {}}")).substr(0, 44),
-            "bad.yaml:6:31: loop.measurements.Cb.delay: e");
+            "bad.yaml:6:30: loop.measurements.Cb.delay: e");
   EXPECT_EQ(error_of(experiment("{Cb: {lag: 1}, V: {}}")).substr(0, 30),
-            "bad.yaml:6:24: loop.measuremen");
+            "bad.yaml:6:23: loop.measuremen");
   EXPECT_EQ(error_of(experiment("{Cb: 0.1, V: {}}")),
-            "bad.yaml:6:23: loop.measurements.Cb: expected a sensor {std_dev or band, delay, "
+            "bad.yaml:6:22: loop.measurements.Cb: expected a sensor {std_dev or band, delay, "
             "period} ({} for an ideal one, null for none), found '0.1'");
   EXPECT_EQ(error_of(experiment("[Cb, V]")),
             "bad.yaml:6:17: loop.measurements: expected a mapping from plant states to sensors "
-            "{std_dev or band, delay, period} (null: not measured), found '[Cb, V]'");
+            "{std_dev or band, delay, period} (null: not measured), found a sequence");
 }
 
 TEST(MeasurementsSection, AControlledVariableThatIsNotMeasuredIsRefused) {

@@ -75,7 +75,7 @@ INSTANTIATE_TEST_SUITE_P(PaperControllers, MeasuredReproduction,
                                            Case{"setpoint_tracking.yaml", "pure_rl"},
                                            Case{"gain_schedule.yaml", "designed_simc_pi"},
                                            Case{"setpoint_tracking.yaml", "nmpc"}),
-                         [](const auto& info) { return std::string(info.param.controller); });
+                         [](const auto& test) { return std::string(test.param.controller); });
 
 }  // namespace
 }  // namespace gs

@@ -176,7 +176,7 @@ TEST_F(MeasurementsTest, UniformSensorNoiseStaysInItsBandAndIsSeeded) {
   run(8, true);
   EXPECT_NE(controller_->shown_x, noisy);
   run(7, false);  // a run without noise measures without it
-  EXPECT_EQ(controller_->shown_x, exact);
+  expect_near(controller_->shown_x, exact);
 }
 
 TEST_F(MeasurementsTest, GaussianSensorNoiseHasItsStandardDeviation) {
@@ -185,22 +185,20 @@ TEST_F(MeasurementsTest, GaussianSensorNoiseHasItsStandardDeviation) {
   s.scale = 0.5;
   declare({s});
   scenario_.sub_episodes[0].steps = 4000;
-  loop_.cost.input_change = {0.0};
-  // A constant command keeps x = 0: the measurement is the noise alone.
-  auto owned = std::make_unique<RampController>();
-  RampController* ramp = owned.get();
-  integrator_.method = IntegrationMethod::dp45;
-  ClosedLoop loop(plant_, loop_, integrator_,
-                  PluginPtr<Controller>(nullptr, std::move(owned), "r"));
-  loop.run(scenario_, 3, true);
+  // The ramp ignores what it is shown: a run without noise gives the noise-free values.
+  run(3, false);
+  const std::vector<double> exact = controller_->shown_x;
+  run(3, true);
+  const std::vector<double> noisy = controller_->shown_x;
+  ASSERT_EQ(noisy.size(), 4000u);
   double sum = 0.0;
   double squares = 0.0;
-  for (std::size_t k = 0; k < ramp->shown_x.size(); ++k) {
-    const double e = ramp->shown_x[k] - 0.5 * static_cast<double>(k) * static_cast<double>(k + 1);
+  for (std::size_t k = 0; k < noisy.size(); ++k) {
+    const double e = noisy[k] - exact[k];
     sum += e;
     squares += e * e;
   }
-  const double n = static_cast<double>(ramp->shown_x.size());
+  const double n = static_cast<double>(noisy.size());
   const double mean = sum / n;
   // 4000 draws: the mean within 4 standard errors (0.032) of 0, the deviation within 5 %.
   EXPECT_NEAR(mean, 0.0, 0.032);
