@@ -112,7 +112,8 @@ TEST_F(PluginLoaderTest, APlantBuiltBeforeInputJacobiansIsRefusedByItsAbiVersion
   const std::string message = message_of<PluginAbiError>([&] {
     loader_.create_plant(kTestPluginDir + "/gainsched-plant-previous_abi.so", PlantArgs{empty_});
   });
-  EXPECT_THAT(message, AllOf(HasSubstr("ABI version 3"), HasSubstr("ABI version 5"),
+  EXPECT_THAT(message, AllOf(HasSubstr("ABI version 3"),
+                             HasSubstr("ABI version " + std::to_string(kAbiVersion)),
                              HasSubstr("rebuild the plugin")));
 }
 
