@@ -14,6 +14,8 @@ import threading
 import numpy as np
 
 from . import _gainsched
+from .constraints import StepConstraints
+from .reward import is_terms, with_cost_terms
 from .spaces import HAVE_GYMNASIUM, Box
 
 if HAVE_GYMNASIUM:  # pragma: no cover - gymnasium is not packaged by Debian
@@ -291,9 +293,22 @@ class Env(_EnvBase):
                 else the plant's declared lower/upper; a setpoint has its state's) mapped so
                 that the range is [-1, 1], and clipped to it; the Box says so. Entries without
                 one are left as they are, unbounded.
-    reward:     None for -(the step's cost), or a callable reward(obs, action, next_obs, info)
-                -> float on what the agent saw and did (info["cost"] holds the cost).
+    reward:     None for -(the step's cost), a callable reward(obs, action, next_obs, info)
+                -> float on what the agent saw and did (info["cost"] holds the cost), or cost
+                terms {"setpoint_error": {state: w}, "input_change": {input: q}} (a dict, or
+                a YAML file holding them) that replace loop.cost: the reward is minus the
+                cost they define (weights not given are 0).
     render_mode: None or "rgb_array" (render() draws the episode so far; needs matplotlib).
+    constraint_penalty: None, a weight W, or {"weight": W, "form": "linear" | "quadratic"}:
+                W * sum of the step's violations (squared with "quadratic") * dt is subtracted
+                from the reward (docs/python.md#constraints).
+    terminate_on_violation: end the episode (terminated) on the step that violates a hard
+                limit (pc-gym's done_on_cons_vio).
+
+    With constraints in the scenario, info["constraints"] holds the step's margin and whether it
+    is violated per limit (the trajectory's margin columns), the penalty and whether a hard
+    limit was violated; on the episode's last step also "metrics", the four metrics per
+    constraint of the steps taken (Experiment.simulate's summary["constraints"]).
 
     An episode ends (terminated) after the scenario's last step and is never truncated. The
     observation returned with terminated is that of the final state (the one the last action
@@ -311,26 +326,32 @@ class Env(_EnvBase):
 
     def __init__(self, experiment, scenario="", action="inputs", like="", noise=True, record=False,
                  *, dtype=np.float64, normalize_actions=False, normalize_observations=False,
-                 reward=None, render_mode=None):
+                 reward=None, render_mode=None, constraint_penalty=None,
+                 terminate_on_violation=False):
         """An environment over one scenario of `experiment`; the class docstring lists the
-        arguments. Raises ValueError for an unknown render_mode, TypeError for a reward that is
-        not callable, ConfigError for an unknown scenario, action mode or controller."""
+        arguments. Raises ValueError for an unknown render_mode, a bad constraint_penalty or
+        one (or terminate_on_violation) on a scenario without constraints, TypeError for a
+        reward that is not callable, ConfigError for an unknown scenario, action mode or
+        controller."""
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode={render_mode!r}: expected None or 'rgb_array'")
-        if reward is not None and not callable(reward):
-            raise TypeError(f"reward={reward!r}: expected None or a callable "
-                            "reward(obs, action, next_obs, info) -> float")
+        _check_reward(reward)
         self._arguments = dict(scenario=scenario, action=action, like=like, noise=noise,
                                record=record, dtype=np.dtype(dtype).name,
                                normalize_actions=normalize_actions,
                                normalize_observations=normalize_observations,
-                               render_mode=render_mode)
-        self.experiment = _experiment(experiment)
+                               render_mode=render_mode, constraint_penalty=constraint_penalty,
+                               terminate_on_violation=terminate_on_violation)
+        self.experiment, reward = _rewarded(_experiment(experiment), reward)
         self.render_mode = render_mode
         self._stepper = _gainsched._Stepper(self.experiment, scenario, action, like, noise,
                                             record or render_mode is not None)
         self._interface = _Interface(self.experiment, self._stepper, dtype, normalize_actions,
                                      normalize_observations)
+        self._constraints = _step_constraints(self.experiment, self._stepper,
+                                              self._stepper.scenario, constraint_penalty,
+                                              terminate_on_violation)
+        self._ended = False
         self.observation_space = self._interface.observation_space
         self.action_space = self._interface.action_space
         self.observation_names = self._interface.observation_names
@@ -372,6 +393,8 @@ class Env(_EnvBase):
                 seed = int(self.np_random.integers(_SEED_LIMIT))
             self.episode_seed = int(seed)
             self._steps = 0
+            self._ended = False
+            self._constraints.reset()
             self._observation = self._interface.observe(self._stepper.reset(self.episode_seed))
             return self._observation, self._info()
 
@@ -380,6 +403,9 @@ class Env(_EnvBase):
         truncated, info). ValueError for an action of the wrong shape or not finite;
         RuntimeError before reset() or after the episode's end."""
         with self._lock:
+            if self._ended:
+                raise RuntimeError("step() after the episode's end (a hard constraint was "
+                                   "violated): reset() starts another")
             chosen = self._interface.physical(action)
             raw, cost, terminated = self._stepper.step(chosen)
             step = self._steps
@@ -388,20 +414,22 @@ class Env(_EnvBase):
             info = self._info()
             observation = self._interface.observe(raw)
             previous, self._observation = self._observation, observation
-        info["cost"] = cost
-        info["warmup"] = bool(self._warmup[step])
-        info["clipped"] = self._stepper.clipped
+            info["cost"] = cost
+            info["warmup"] = bool(self._warmup[step])
+            info["clipped"] = self._stepper.clipped
+            penalty, hard_violation = 0.0, False
+            if self._constraints.active:
+                info["constraints"], penalty, hard_violation = self._constraints.step_info(
+                    self._stepper)
+            if self._constraints.terminate and hard_violation:
+                terminated = self._ended = True
+            if terminated and self._constraints.active:
+                info["constraints"]["metrics"] = self._stepper.violations
         if self.reward_function is None:
             reward = -cost
         else:
             reward = float(self.reward_function(previous, action, observation, info))
-        reward, terminated = self._after_step(info, reward, terminated)
-        return observation, reward, terminated, False, info
-
-    def _after_step(self, info, reward, terminated):
-        """The hook for what a step's outcome adds: constraint penalties and termination on a
-        hard violation (issue 25) change (reward, terminated) here, from what info holds."""
-        return reward, terminated
+        return observation, reward - penalty, terminated, False, info
 
     def _info(self):
         return {
@@ -455,6 +483,8 @@ class Env(_EnvBase):
                 "actions": self._actions[: self._steps].copy(),
                 "observation": self._observation,
                 "spec": self.spec,
+                "ended": self._ended,
+                "failed": self._constraints.failed.copy(),
             }
 
     def __setstate__(self, state):
@@ -473,6 +503,8 @@ class Env(_EnvBase):
             self._actions[: len(state["actions"])] = state["actions"]
             self._steps = len(state["actions"])
         self._observation = state["observation"]
+        self._ended = state.get("ended", False)
+        self._constraints.failed[:] = state.get("failed", False)
 
 
 class VectorEnv(_VectorBase):
@@ -482,33 +514,45 @@ class VectorEnv(_VectorBase):
 
     Observations (num_envs, n), rewards, terminated and truncated (num_envs,). reset(seed=s)
     seeds copy i with s + i; reset(seed=[s0, s1, ...]) gives each copy its seed (None: drawn
-    from np_random). All copies run the same scenario, so they end together; that step resets
-    them all and returns the new first observations. The info follows Gymnasium 1.x: each key
+    from np_random). All copies run the same scenario, so they end together (unless
+    terminate_on_violation ends some earlier); the step a copy ends resets it and returns its
+    new first observation. The info follows Gymnasium 1.x: each key
     with its boolean mask "_key"; on the ending step info["final_obs"] (an object array: each
     ended copy's final observation, None for the others), info["final_info"] (the ended copies'
     step info) and their masks, and the reset's info["seed"]; info["final_observation"] (0.29's
-    name) holds the final observations as one (num_envs, n) array. dtype, normalize_actions,
-    normalize_observations and reward are Env's options."""
+    name) holds the final observations as one (num_envs, n) array (rows of copies that did not
+    end: their observation). dtype, normalize_actions, normalize_observations, reward,
+    constraint_penalty, terminate_on_violation and render_mode are Env's options (render()
+    gives a tuple of the copies' images, as SyncVectorEnv); info["constraints"] is
+    Env's with an array per key (and its mask), "metrics" an object array (None for the copies
+    that did not end)."""
 
-    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.SAME_STEP}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10,
+                "autoreset_mode": AutoresetMode.SAME_STEP}
 
     def __init__(self, experiment, num_envs, scenario="", action="inputs", like="", noise=True, *,
                  dtype=np.float64, normalize_actions=False, normalize_observations=False,
-                 reward=None):
+                 reward=None, constraint_penalty=None, terminate_on_violation=False,
+                 render_mode=None):
         """`num_envs` copies of Env(experiment, scenario, ...); the class docstring lists the
         arguments. Raises TypeError for a reward that is not callable, ValueError for num_envs
-        < 1, ConfigError for an unknown scenario, action mode or controller."""
-        if reward is not None and not callable(reward):
-            raise TypeError(f"reward={reward!r}: expected None or a callable "
-                            "reward(obs, action, next_obs, info) -> float")
+        < 1 and as Env for the constraint options, ConfigError for an unknown scenario, action
+        mode or controller."""
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode={render_mode!r}: expected None or 'rgb_array'")
+        _check_reward(reward)
         self._arguments = dict(scenario=scenario, action=action, like=like, noise=noise,
                                dtype=np.dtype(dtype).name, normalize_actions=normalize_actions,
-                               normalize_observations=normalize_observations)
-        self.experiment = _experiment(experiment)
+                               normalize_observations=normalize_observations,
+                               constraint_penalty=constraint_penalty,
+                               terminate_on_violation=terminate_on_violation,
+                               render_mode=render_mode)
+        self.experiment, reward = _rewarded(_experiment(experiment), reward)
         self.num_envs = int(num_envs)
+        self.render_mode = render_mode
         self._stepper = _gainsched._VectorStepper(
-            self.experiment, self.num_envs, scenario, action, like, noise
-        )
+            self.experiment, self.num_envs, scenario, action, like, noise,
+            render_mode is not None)
         self._interface = _Interface(self.experiment, self._stepper, dtype, normalize_actions,
                                      normalize_observations)
         self.single_observation_space = self._interface.observation_space
@@ -521,10 +565,14 @@ class VectorEnv(_VectorBase):
         self.reward_function = reward
         self.seeds = None
         self.scenario = scenario or self.experiment.simulate_defaults["scenario"]
+        self._constraints = _step_constraints(self.experiment, self._stepper, self.scenario,
+                                              constraint_penalty, terminate_on_violation,
+                                              self.num_envs)
         self._warmup = self._interface.warmup_mask(self.experiment.scenario_steps(self.scenario))
         self.steps_per_episode = len(self._warmup)
         self._actions = np.zeros((self.steps_per_episode, self.num_envs, len(self.action_names)))
-        self._steps = 0
+        # Per copy: its steps so far (copies end apart with terminate_on_violation).
+        self._steps = np.zeros(self.num_envs, dtype=np.int64)
         self._observations = None
         self._all = np.ones(self.num_envs, dtype=bool)
         self._copy_random = [None] * self.num_envs
@@ -545,21 +593,32 @@ class VectorEnv(_VectorBase):
                 if len(seeds) != self.num_envs:
                     raise ValueError(f"reset(seed=...): {len(seeds)} seeds for {self.num_envs} "
                                      "environments")
-            # Copy i is Env i of a SyncVectorEnv: reset(seed=s) seeds its generator with s,
-            # and reset() draws the episode's seed from that generator.
-            for i, given in enumerate(seeds):
-                if given is not None:
-                    self._copy_random[i] = _generator(int(given))
-                    seeds[i] = int(given)
-                else:
-                    if self._copy_random[i] is None:
-                        self._copy_random[i] = _generator(
-                            int(self.np_random.integers(_SEED_LIMIT)))
-                    seeds[i] = int(self._copy_random[i].integers(_SEED_LIMIT))
-            self.seeds = seeds
-            self._steps = 0
-            self._observations = self._interface.observe(self._stepper.reset(seeds))
-            return self._observations, {"seed": np.array(seeds), "_seed": self._all.copy()}
+            return self._reset_copies(seeds, None)
+
+    def _reset_copies(self, seeds, mask):
+        """Resets the copies `mask` selects (None: all) with `seeds` (None: drawn); returns
+        (observations, info)."""
+        # Copy i is Env i of a SyncVectorEnv: reset(seed=s) seeds its generator with s,
+        # and reset() draws the episode's seed from that generator.
+        chosen = list(self.seeds) if mask is not None else [None] * self.num_envs
+        for i, given in enumerate(seeds):
+            if mask is not None and not mask[i]:
+                continue
+            if given is not None:
+                self._copy_random[i] = _generator(int(given))
+                chosen[i] = int(given)
+            else:
+                if self._copy_random[i] is None:
+                    self._copy_random[i] = _generator(
+                        int(self.np_random.integers(_SEED_LIMIT)))
+                chosen[i] = int(self._copy_random[i].integers(_SEED_LIMIT))
+        self.seeds = chosen
+        selected = self._all.copy() if mask is None else np.asarray(mask, dtype=bool)
+        self._steps[selected] = 0
+        self._constraints.reset(selected)
+        self._observations = self._interface.observe(
+            self._stepper.reset(chosen, None if mask is None else selected.tolist()))
+        return self._observations, {"seed": np.array(chosen), "_seed": selected.copy()}
 
     def step(self, actions):
         """Applies row i of `actions` to copy i; returns (observations, rewards, terminated,
@@ -568,44 +627,56 @@ class VectorEnv(_VectorBase):
         with self._lock:
             chosen = self._interface.physical(actions)
             raw, costs, terminated = self._stepper.step(chosen)
-            step = self._steps
-            self._actions[step] = chosen
-            self._steps = step + 1
+            steps = self._steps.copy()
+            self._actions[steps, np.arange(self.num_envs)] = chosen
+            self._steps += 1
             observations = self._interface.observe(raw)
             truncated = np.zeros(self.num_envs, dtype=bool)
-            warmup = np.full(self.num_envs, self._warmup[step])
+            warmup = self._warmup[steps]
             info = {"cost": costs, "_cost": self._all.copy(),
                     "warmup": warmup, "_warmup": self._all.copy(),
                     "clipped": self._stepper.clipped,
                     "_clipped": self._all.copy()}
+            penalties = 0.0
+            if self._constraints.active:
+                info["constraints"], penalties, hard = self._constraints.vector_info(
+                    self._stepper, self._all)
+                if self._constraints.terminate:
+                    terminated = terminated | hard
             if self.reward_function is None:
                 rewards = -costs
             else:
                 rewards = np.array([
                     float(self.reward_function(self._observations[i], actions[i], observations[i],
-                                               {key: value[i] for key, value in info.items()
-                                                if not key.startswith("_")}))
+                                               _row(info, i)))
                     for i in range(self.num_envs)])
-            rewards, terminated = self._after_step(info, rewards, terminated)
+            rewards = rewards - penalties
             ended = terminated | truncated
             if ended.any():
-                # The copies run one scenario, so they end together (same-step autoreset).
+                if self._constraints.active:
+                    metrics = np.full(self.num_envs, None, dtype=object)
+                    for i in np.flatnonzero(ended):
+                        metrics[i] = self._stepper.violations(int(i))
+                    info["constraints"]["metrics"] = metrics
+                    info["constraints"]["_metrics"] = ended.copy()
+                # Same-step autoreset: the ended copies start again.
                 info["final_observation"] = observations
                 info["final_obs"] = _per_env(observations, ended)
                 info["_final_obs"] = ended.copy()
                 info["final_info"] = {key: value.copy() for key, value in info.items()
                                       if key in ("cost", "_cost", "warmup", "_warmup",
                                                  "clipped", "_clipped")}
+                if "constraints" in info:
+                    info["final_info"]["constraints"] = info["constraints"]
+                    info["final_info"]["_constraints"] = ended.copy()
                 info["_final_info"] = ended.copy()
-                observations, reset_info = self.reset()
+                self._observations = observations
+                observations, reset_info = self._reset_copies(
+                    [None] * self.num_envs, None if ended.all() else ended)
                 info.update(reset_info)
             else:
                 self._observations = observations
         return observations, rewards, terminated, truncated, info
-
-    def _after_step(self, info, rewards, terminated):
-        """Env._after_step for the batch (constraint penalties, termination: issue 25)."""
-        return rewards, terminated
 
     # Gymnasium 1.x's call / get_attr / set_attr: the copies share their settings, so an
     # attribute is the vector environment's, given once per copy; "episode_seed" is each copy's.
@@ -635,9 +706,27 @@ class VectorEnv(_VectorBase):
                              "their settings, so every value must be the same")
         setattr(self, name, values[0])
 
+    def trajectory(self, copy):
+        """Copy `copy`'s episode so far as a dict of NumPy columns (with render_mode set), as
+        Env.trajectory()."""
+        columns, values = self._stepper.trajectory(int(copy))
+        return {name: values[:, i].copy() for i, name in enumerate(columns)}
+
     def render(self):
-        """None: a VectorEnv does not record its copies; render an Env instead."""
-        return None
+        """As Gymnasium's SyncVectorEnv: a tuple of each copy's Env.render() image (with
+        render_mode="rgb_array": its episode so far drawn, needs matplotlib); None without a
+        render mode."""
+        if self.render_mode is None:
+            return None
+        from .render import draw_episode
+
+        try:
+            return tuple(draw_episode(self.trajectory(i), self.experiment, self.scenario)
+                         for i in range(self.num_envs))
+        except ImportError as error:
+            raise RenderDependencyMissing(
+                f"VectorEnv.render() draws with matplotlib, which is not importable ({error}): "
+                "install python3-matplotlib") from error
 
     def __getstate__(self):
         with self._lock:
@@ -652,10 +741,12 @@ class VectorEnv(_VectorBase):
                 "spaces": (self.single_observation_space, self.single_action_space,
                            self.observation_space, self.action_space),
                 "seeds": self.seeds,
-                "actions": self._actions[: self._steps].copy(),
+                "steps": self._steps.copy(),
+                "actions": self._actions[: int(self._steps.max())].copy(),
                 "observations": self._observations,
                 "closed": self.closed,
                 "spec": self.spec,
+                "failed": self._constraints.failed.copy(),
             }
 
     def __setstate__(self, state):
@@ -671,16 +762,52 @@ class VectorEnv(_VectorBase):
         self.seeds = state["seeds"]
         if self.seeds is not None:
             self._stepper.reset(self.seeds)
-            for actions in state["actions"]:
-                self._stepper.step(actions)
+            steps = np.asarray(state.get("steps", np.full(self.num_envs, len(state["actions"]))))
+            for t, actions in enumerate(state["actions"]):
+                # Each copy replays its own steps: copies may have ended and restarted apart.
+                self._stepper.step(actions, (steps > t).tolist())
             self._actions[: len(state["actions"])] = state["actions"]
-            self._steps = len(state["actions"])
+            self._steps = steps.astype(np.int64)
         self._observations = state["observations"]
+        self._constraints.failed[:] = state.get("failed", False)
+
+
+def _check_reward(reward):
+    if reward is not None and not callable(reward) and not is_terms(reward):
+        raise TypeError(f"reward={reward!r}: expected None, a callable "
+                        "reward(obs, action, next_obs, info) -> float, or cost terms (a dict "
+                        "or a YAML file of setpoint_error and input_change)")
+
+
+def _rewarded(experiment, reward):
+    """(experiment, reward function): cost terms become the experiment's loop.cost, so that
+    minus the engine's cost is the reward they define (reward.py)."""
+    if reward is not None and is_terms(reward):
+        return with_cost_terms(experiment, reward), None
+    return experiment, reward
+
+
+def _step_constraints(experiment, stepper, scenario, penalty, terminate_on_violation, copies=1):
+    """The scenario's constraints in a step (constraints.py); ValueError for a penalty or a
+    termination asked of a scenario without constraints, which would silently do nothing."""
+    constraints = StepConstraints(stepper, experiment.dt, penalty, terminate_on_violation,
+                                  copies)
+    if not constraints.active and (penalty is not None or constraints.terminate):
+        raise ValueError(f"constraint_penalty / terminate_on_violation: scenario "
+                         f"'{scenario}' has no "
+                         "constraints (loop.constraints, docs/constraints.md)")
+    return constraints
 
 
 def _generator(seed):
     """gymnasium.utils.seeding.np_random(seed)'s generator (Env.reset(seed=) seeds this way)."""
     return np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed)))
+
+
+def _row(info, i):
+    """Copy i's part of a vector info (without the masks): what Env's info holds."""
+    return {key: _row(value, i) if isinstance(value, dict) else value[i]
+            for key, value in info.items() if not key.startswith("_")}
 
 
 def _same(a, b):

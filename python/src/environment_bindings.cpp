@@ -8,6 +8,7 @@
 // several threads gives each call whole, in some order, never a corrupted stepper.
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -61,6 +62,14 @@ std::vector<double> copy_of(std::span<const double> values) {
   return {values.begin(), values.end()};
 }
 
+/// `values`, row after row, as a (rows, columns) array.
+py::array_t<double> matrix(std::size_t rows, std::size_t columns,
+                           const std::vector<double>& values) {
+  py::array_t<double> out({static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(columns)});
+  std::copy(values.begin(), values.end(), out.mutable_data());
+  return out;
+}
+
 /// Whether the engine clips `action`: an input beyond its bounds, a gain's a beyond [-1, 1].
 bool clipped(const AgentInterface& agent, std::span<const double> action) {
   const bool gains = agent.mode() == ActionMode::pid_gains;
@@ -71,6 +80,40 @@ bool clipped(const AgentInterface& agent, std::span<const double> action) {
       return true;
   }
   return false;
+}
+
+/// Per margin column of `stepper`: whether the limit in force at the last step was hard.
+std::vector<char> hard_columns(const EpisodeStepper& stepper) {
+  std::vector<char> hard(stepper.margin_names().size());
+  for (std::size_t i = 0; i < hard.size(); ++i)
+    hard[i] = stepper.margin_hard(i) ? 1 : 0;
+  return hard;
+}
+
+py::array_t<bool> bool_array(const std::vector<char>& values, std::size_t rows = 0) {
+  const std::size_t columns = rows == 0 ? values.size() : values.size() / rows;
+  py::array_t<bool> out =
+      rows == 0
+          ? py::array_t<bool>(static_cast<py::ssize_t>(columns))
+          : py::array_t<bool>({static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(columns)});
+  for (std::size_t i = 0; i < values.size(); ++i)
+    out.mutable_data()[i] = values[i] != 0;
+  return out;
+}
+
+/// The episode's violation metrics so far: per constraint, to_json(Constraint, summary) (the
+/// limits declared for the scenario).
+nlohmann::json violations_of(const EpisodeStepper& stepper) {
+  nlohmann::json list = nlohmann::json::array();
+  const auto& constraints = stepper.scenario().constraints;
+  const auto& summaries = stepper.violations();
+  for (std::size_t i = 0; i < constraints.size() && i < summaries.size(); ++i)
+    list.push_back(to_json(constraints[i], summaries[i]));
+  return list;
+}
+
+py::object to_python(const nlohmann::json& json) {
+  return py::module_::import("json").attr("loads")(json.dump());
 }
 
 /// One environment: the experiment it steps and its stepper.
@@ -105,12 +148,12 @@ class Stepper {
 class VectorStepper {
  public:
   VectorStepper(const SharedExperiment& experiment, std::size_t count, const std::string& scenario,
-                const std::string& action, const std::string& like, bool noise) {
+                const std::string& action, const std::string& like, bool noise, bool record) {
     if (count == 0)
       throw py::value_error("a vector environment needs at least 1 environment");
     for (std::size_t i = 0; i < count; ++i)
       steppers_.push_back(
-          std::make_unique<Stepper>(experiment, scenario, action, like, noise, false));
+          std::make_unique<Stepper>(experiment, scenario, action, like, noise, record));
     clipped_.assign(count, 0);
   }
   /// Row by row: whether the last step's action was clipped.
@@ -125,22 +168,51 @@ class VectorStepper {
   const AgentInterface& agent() const { return steppers_.front()->agent(); }
   const Experiment& experiment() const { return steppers_.front()->experiment(); }
 
-  py::array_t<double> reset(const std::vector<std::uint64_t>& seeds) {
+  py::array_t<double> reset(const std::vector<std::uint64_t>& seeds,
+                            const std::optional<std::vector<bool>>& mask) {
     if (seeds.size() != steppers_.size()) {
       throw py::value_error(
           fmt::format("{} seeds for {} environments", seeds.size(), steppers_.size()));
     }
+    const std::vector<char> selected = selection(mask);
     const std::vector<double> seen = serialised(mutex_, [&] {
-      broken_.clear();
-      for (std::size_t i = 0; i < steppers_.size(); ++i)
-        steppers_[i]->stepper().reset(seeds[i]);
+      if (!mask)
+        broken_.clear();
+      for (std::size_t i = 0; i < steppers_.size(); ++i) {
+        if (selected[i] != 0)
+          steppers_[i]->stepper().reset(seeds[i]);
+      }
       return observations();
     });
     return observation_array(seen);
   }
 
-  py::tuple step(const py::object& actions) {
+  /// The copies' last margins (count, columns) and whether each limit was hard.
+  py::tuple margins() {
     const std::size_t count = steppers_.size();
+    std::vector<double> values;
+    std::vector<char> hard;
+    serialised(mutex_, [&] {
+      for (const auto& s : steppers_) {
+        const auto m = s->stepper().margins();
+        values.insert(values.end(), m.begin(), m.end());
+        const auto h = hard_columns(s->stepper());
+        hard.insert(hard.end(), h.begin(), h.end());
+      }
+    });
+    return py::make_tuple(matrix(count, values.size() / count, values), bool_array(hard, count));
+  }
+
+  const EpisodeStepper& copy(std::size_t i) const {
+    if (i >= steppers_.size())
+      throw py::index_error(fmt::format("copy {} of {}", i, steppers_.size()));
+    return steppers_[i]->stepper();
+  }
+  std::mutex& mutex() { return mutex_; }
+
+  py::tuple step(const py::object& actions, const std::optional<std::vector<bool>>& mask) {
+    const std::size_t count = steppers_.size();
+    const std::vector<char> selected = selection(mask);
     const std::size_t width = agent().action_size();
     const Array array = action_array(actions, count, width);
     const double* data = array.data();
@@ -164,6 +236,8 @@ class VectorStepper {
       for (std::size_t i = 0; i < count; ++i)
         clipped_[i] = clipped(agent(), std::span<const double>(data + i * width, width)) ? 1 : 0;
       for (std::size_t i = 0; i < count; ++i) {
+        if (selected[i] == 0)
+          continue;
         try {
           const auto result =
               steppers_[i]->stepper().step(std::span<const double>(data + i * width, width));
@@ -209,6 +283,17 @@ class VectorStepper {
         {static_cast<py::ssize_t>(steppers_.size()), static_cast<py::ssize_t>(width)});
     std::copy(values.begin(), values.end(), obs.mutable_data());
     return obs;
+  }
+
+  /// Per copy: whether `mask` (none: every copy) selects it; ValueError for a wrong length.
+  std::vector<char> selection(const std::optional<std::vector<bool>>& mask) const {
+    if (!mask)
+      return std::vector<char>(steppers_.size(), 1);
+    if (mask->size() != steppers_.size()) {
+      throw py::value_error(
+          fmt::format("a mask of {} values for {} environments", mask->size(), steppers_.size()));
+    }
+    return {mask->begin(), mask->end()};
   }
 
   std::mutex mutex_;
@@ -300,6 +385,31 @@ void bind_environment(py::module_& m) {
           "Whether the last step's action was clipped: an input beyond its bounds, a gain's a "
           "beyond [-1, 1].")
       .def_property_readonly(
+          "margin_names", [](const Stepper& s) { return s.stepper().margin_names(); },
+          "The constraints' margin columns of simulate's trajectory ('margin_x', "
+          "'rate_margin_u'), the order of margins.")
+      .def_property_readonly(
+          "margins",
+          [](const Stepper& s) {
+            std::vector<char> hard;
+            const std::vector<double> values = serialised(s.mutex(), [&] {
+              hard = hard_columns(s.stepper());
+              return copy_of(s.stepper().margins());
+            });
+            return py::make_tuple(to_array(values), bool_array(hard));
+          },
+          "(margins, hard) of the last step: per margin column, its signed margin (the value "
+          "of the step's trajectory row: negative outside the limit; +inf before the first "
+          "step and where no such limit is in force) and whether that limit is hard.")
+      .def_property_readonly(
+          "violations",
+          [](const Stepper& s) {
+            return to_python(serialised(s.mutex(), [&] { return violations_of(s.stepper()); }));
+          },
+          "The episode's violation metrics so far: per constraint, a dict with 'variable', "
+          "'kind', 'hard', its limits and 'level' / 'rate' (steps_violated, "
+          "largest_violation, integrated_violation, first_violation_time), as summary.json.")
+      .def_property_readonly(
           "sub_episode",
           [](const Stepper& s) {
             return serialised(s.mutex(), [&] { return s.stepper().sub_episode(); });
@@ -350,10 +460,7 @@ void bind_environment(py::module_& m) {
               columns = t.columns().size();
               return copy_of(t.values());
             });
-            py::array_t<double> values(
-                {static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(columns)});
-            std::copy(copied.begin(), copied.end(), values.mutable_data());
-            return values;
+            return matrix(rows, columns, copied);
           },
           "The recorded trajectory so far, (rows, columns), with record=True.");
   bind_agent_properties(stepper,
@@ -362,18 +469,49 @@ void bind_environment(py::module_& m) {
   py::class_<VectorStepper> vector(m, "_VectorStepper");
   vector
       .def(py::init<const SharedExperiment&, std::size_t, const std::string&, const std::string&,
-                    const std::string&, bool>(),
+                    const std::string&, bool, bool>(),
            py::arg("experiment"), py::arg("count"), py::arg("scenario") = "",
            py::arg("action") = "inputs", py::arg("like") = "", py::arg("noise") = true,
+           py::arg("record") = false,
            "The stepper behind gainsched.VectorEnv (use that): `count` copies of one scenario. "
            "ValueError for count 0; ConfigError as _Stepper.")
-      .def("reset", &VectorStepper::reset, py::arg("seeds"),
-           "Starts copy i's episode of simulate(seed=seeds[i]); returns the (count, n) first "
-           "observations. ValueError unless there is one seed per copy.")
-      .def("step", &VectorStepper::step, py::arg("actions"),
-           "Applies row i of the (count, m) `actions` to copy i; returns (observations, costs, "
-           "terminated). All or nothing: ValueError naming a bad row before any copy steps; "
-           "RuntimeError until reset() after a copy failed part-way through a step.")
+      .def("reset", &VectorStepper::reset, py::arg("seeds"), py::arg("mask") = py::none(),
+           "Starts copy i's episode of simulate(seed=seeds[i]) (with `mask`: only the copies "
+           "it selects); returns the (count, n) observations. ValueError unless there is one "
+           "seed (and mask value) per copy.")
+      .def("step", &VectorStepper::step, py::arg("actions"), py::arg("mask") = py::none(),
+           "Applies row i of the (count, m) `actions` to copy i (with `mask`: only to the "
+           "copies it selects, the others' cost 0); returns (observations, costs, terminated). "
+           "All or nothing: ValueError naming a bad row before any copy steps; RuntimeError "
+           "until reset() after a copy failed part-way through a step.")
+      .def_property_readonly(
+          "margin_names", [](const VectorStepper& s) { return s.copy(0).margin_names(); },
+          "The constraints' margin columns, as _Stepper.margin_names.")
+      .def_property_readonly("margins", &VectorStepper::margins,
+                             "(margins, hard), (count, columns) each: _Stepper.margins per copy.")
+      .def(
+          "violations",
+          [](VectorStepper& s, std::size_t i) {
+            const EpisodeStepper& copy = s.copy(i);
+            return to_python(serialised(s.mutex(), [&] { return violations_of(copy); }));
+          },
+          py::arg("copy"), "Copy `copy`'s _Stepper.violations. IndexError beyond the copies.")
+      .def(
+          "trajectory",
+          [](VectorStepper& s, std::size_t i) {
+            const EpisodeStepper& copy = s.copy(i);
+            std::vector<std::string> columns;
+            std::size_t rows = 0;
+            const std::vector<double> copied = serialised(s.mutex(), [&] {
+              columns = copy.trajectory().columns();
+              rows = copy.trajectory().rows();
+              return copy_of(copy.trajectory().values());
+            });
+            return py::make_tuple(columns, matrix(rows, columns.size(), copied));
+          },
+          py::arg("copy"),
+          "(columns, values) of copy `copy`'s episode so far (with record=True), as "
+          "_Stepper.trajectory_columns and trajectory_values. IndexError beyond the copies.")
       .def_property_readonly("clipped", &VectorStepper::clipped_rows,
                              "Per copy: whether the last step's action was clipped.")
       .def("__len__", &VectorStepper::size, "The number of copies.");

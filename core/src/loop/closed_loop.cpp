@@ -431,6 +431,24 @@ double ClosedLoop::act(const Observation& observation, Trajectory* record) {
   }
 }
 
+void ClosedLoop::step_margins(std::span<double> margins) const {
+  // The margins of the row's own values: the state after the step, the input applied, the
+  // move requested.
+  const std::vector<Constraint>& constraints = monitor_.constraints();
+  std::size_t c = 0;
+  for (std::size_t i = 0; i < constraints.size(); ++i) {
+    const Constraint& limit = constraints[i];
+    const Constraint& column = monitored_->constraints[i];
+    double value = constraint_values_[i];
+    if (limit.kind == ConstrainedKind::state)
+      value = state_[limit.index];
+    if (column.limits_level())
+      margins[c++] = limit.margin(value);
+    if (column.limits_rate())
+      margins[c++] = limit.rate_margin(constraint_moves_[i]);
+  }
+}
+
 void ClosedLoop::record_row(double cost, Trajectory& record) {
   const std::size_t signal_count = signal_count_;
   std::size_t c = 0;
@@ -454,22 +472,8 @@ void ClosedLoop::record_row(double cost, Trajectory& record) {
   for (std::size_t s = 0; s < signal_count; ++s)
     row_[c++] = signals[s];
   row_[c++] = cost;
-  if (record_margins_) {
-    // The margins of the row's own values: the state after the step, the input applied, the
-    // move requested.
-    const std::vector<Constraint>& constraints = monitor_.constraints();
-    for (std::size_t i = 0; i < constraints.size(); ++i) {
-      const Constraint& limit = constraints[i];
-      const Constraint& column = monitored_->constraints[i];
-      double value = constraint_values_[i];
-      if (limit.kind == ConstrainedKind::state)
-        value = state_[limit.index];
-      if (column.limits_level())
-        row_[c++] = limit.margin(value);
-      if (column.limits_rate())
-        row_[c++] = limit.rate_margin(constraint_moves_[i]);
-    }
-  }
+  if (record_margins_)
+    step_margins(std::span<double>(row_).subspan(c));
   record.append(row_);
 }
 

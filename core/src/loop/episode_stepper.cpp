@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -156,6 +157,8 @@ void AgentController::set_parameters(std::span<const double> values) {
 
 namespace {
 
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
 PluginPtr<Controller> agent_controller(std::shared_ptr<const AgentInterface> agent,
                                        AgentController*& created) {
   auto controller = std::make_unique<AgentController>(std::move(agent));
@@ -175,7 +178,16 @@ EpisodeStepper::EpisodeStepper(const Experiment& experiment,
       controller_(nullptr),
       loop_(experiment.plant(), experiment.loop(), experiment.integrator(),
             agent_controller(agent_, controller_)),
-      observation_(agent_->observation_size(), 0.0) {}
+      observation_(agent_->observation_size(), 0.0) {
+  for (const Constraint& c : scenario_.constraints) {
+    if (c.limits_level())
+      margin_names_.push_back("margin_" + c.name);
+    if (c.limits_rate())
+      margin_names_.push_back("rate_margin_" + c.name);
+  }
+  margins_.assign(margin_names_.size(), kInfinity);
+  margin_hard_.assign(margin_names_.size(), 0);
+}
 
 void EpisodeStepper::reset(std::uint64_t seed) {
   seed_ = seed;
@@ -186,6 +198,8 @@ void EpisodeStepper::reset(std::uint64_t seed) {
     trajectory_.reserve_rows(scenario_.total_steps());
   }
   loop_.begin_sub_episode(scenario_, 0, seed_, noise_, record_ ? &trajectory_ : nullptr);
+  std::fill(margins_.begin(), margins_.end(), kInfinity);
+  std::fill(margin_hard_.begin(), margin_hard_.end(), 0);
   running_ = true;
   observe();
 }
@@ -206,6 +220,19 @@ EpisodeStepper::StepResult EpisodeStepper::step(std::span<const double> action) 
   StepResult result;
   result.cost = loop_.act(*current_, record_ ? &trajectory_ : nullptr);
   ++steps_taken_;
+  if (!margins_.empty()) {
+    // Before the next sub-episode puts its limits in force.
+    loop_.step_margins(margins_);
+    std::size_t column = 0;
+    const std::vector<Constraint>& in_force = loop_.constraints_in_force();
+    for (std::size_t i = 0; i < in_force.size(); ++i) {
+      const char hard = in_force[i].hard ? 1 : 0;
+      if (scenario_.constraints[i].limits_level())
+        margin_hard_[column++] = hard;
+      if (scenario_.constraints[i].limits_rate())
+        margin_hard_[column++] = hard;
+    }
+  }
   if (loop_.step() == scenario_.sub_episodes[sub_episode_].steps) {
     if (sub_episode_ + 1 == scenario_.sub_episodes.size()) {
       // The loop observes the state the last action led to as it would before one more step;

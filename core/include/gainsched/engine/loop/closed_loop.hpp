@@ -78,6 +78,12 @@ class ClosedLoop {
   /// The violations of the scenario run last (run(), total_cost(), or the sub-episodes stepped
   /// so far), one per Scenario::constraints entry.
   const std::vector<ViolationSummary>& violations() const { return monitor_.summaries(); }
+  /// The limits in force in the sub-episode under way, one per Scenario::constraints entry.
+  const std::vector<Constraint>& constraints_in_force() const { return monitor_.constraints(); }
+  /// After act(): the signed margins of the step just taken, one per margin column of
+  /// trajectory_columns(scenario), the values its row records (the state the step led to, the
+  /// input applied, the move requested). `margins` has that many values; never allocates.
+  void step_margins(std::span<double> margins) const;
 
   /// Step by step, what run() does for one sub-episode (an environment's reset and step):
   /// begin_sub_episode() resets the loop, then for each of the sub-episode's steps observe()

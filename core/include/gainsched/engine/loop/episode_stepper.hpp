@@ -145,6 +145,18 @@ class EpisodeStepper {
   /// The episode so far (with `record`), with ClosedLoop::trajectory_columns().
   const Trajectory& trajectory() const { return trajectory_; }
 
+  // The scenario's constraints step by step (docs/constraints.md): per margin column of
+  // ClosedLoop::trajectory_columns(scenario) ("margin_T", "rate_margin_u"), the last step's
+  // signed margin (the value its trajectory row records: the state the step led to, the input
+  // applied, the move requested; +inf before the first step and where a sub-episode sets no
+  // such limit) and whether the limit in force then was hard.
+  const std::vector<std::string>& margin_names() const { return margin_names_; }
+  std::span<const double> margins() const { return margins_; }
+  bool margin_hard(std::size_t column) const { return margin_hard_[column] != 0; }
+  /// The episode's violation metrics so far, one per Scenario::constraints entry (the loop's:
+  /// step k charged for x_k, as its cost).
+  const std::vector<ViolationSummary>& violations() const { return loop_.violations(); }
+
  private:
   void observe();
 
@@ -161,6 +173,9 @@ class EpisodeStepper {
   std::size_t steps_taken_ = 0;
   bool running_ = false;
   Trajectory trajectory_;
+  std::vector<std::string> margin_names_;
+  std::vector<double> margins_;
+  std::vector<char> margin_hard_;
 };
 
 }  // namespace gs
