@@ -112,10 +112,13 @@ def test_terminate_on_a_hard_violation(gainsched, experiment):
         env.step(np.array([1.5]))
     env.reset(seed=0)
     env.step(np.array([1.5]))
-    # A soft limit never ends the episode: u = 3 breaks u's (soft) level and rate limits.
+    # A soft limit never ends the episode: asking u = 3 breaks u's (soft) rate limit; the loop
+    # applies 2, on u's level limit.
     steps = run(env, [3.0] + [0.0] * 29)
-    assert len(steps) == 30 and steps[0][4]["constraints"]["violated"]["margin_u"]
-    assert not steps[0][4]["constraints"]["hard_violation"]
+    first = steps[0][4]["constraints"]
+    assert len(steps) == 30 and first["violated"]["rate_margin_u"]
+    assert first["margins"]["rate_margin_u"] == -1.0 and first["margins"]["margin_u"] == 0.0
+    assert not first["hard_violation"]
 
 
 def test_pickled_env_continues_with_its_constraints(gainsched, experiment):
@@ -172,5 +175,5 @@ def test_vector_copies_end_apart_and_restart(gainsched, experiment):
         np.testing.assert_array_equal(a[0], b[0])
         np.testing.assert_array_equal(a[1], b[1])
         np.testing.assert_array_equal(a[2], b[2])
-    # Copy 1 ended with the scenario (step 30); copy 0 restarted, ended again at its step 8.
-    assert list(a[2]) == [False, True] and list(vector._steps) == [21 - 9, 0]
+    # Copy 1 ended with the scenario (step 30); copy 0 ended twice more (every 9 steps).
+    assert list(a[2]) == [False, True] and list(vector._steps) == [21 - 2 * 9, 0]
