@@ -49,6 +49,8 @@ class StepConstraints:
     terminate_on_violation, such a step ends the episode."""
 
     def __init__(self, stepper, dt, penalty, terminate_on_violation, copies=1):
+        """For `stepper`'s margin columns, the control interval `dt`, constraint_penalty= and
+        terminate_on_violation=, over `copies` environments; ValueError for a bad penalty."""
         self.names = list(stepper.margin_names)
         self.weight, self.form, self.failure_cost = _penalty_settings(penalty)
         self.terminate = bool(terminate_on_violation)

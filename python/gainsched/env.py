@@ -774,9 +774,9 @@ class VectorEnv(_VectorBase):
 
 def _check_reward(reward):
     if reward is not None and not callable(reward) and not is_terms(reward):
-        raise TypeError(f"reward={reward!r}: expected None, a callable "
-                        "reward(obs, action, next_obs, info) -> float, or cost terms (a dict "
-                        "or a YAML file of setpoint_error and input_change)")
+        raise TypeError(f"reward={reward!r}: expected None or a callable "
+                        "reward(obs, action, next_obs, info) -> float, or cost terms (a dict, "
+                        "or a .yaml file, of setpoint_error and input_change)")
 
 
 def _rewarded(experiment, reward):

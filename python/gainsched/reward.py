@@ -34,8 +34,10 @@ def _read_terms(source):
 
 
 def is_terms(reward):
-    """Whether reward= gives cost terms (a dict, a file name) rather than a callable."""
-    return isinstance(reward, (dict, str, os.PathLike))
+    """Whether reward= gives cost terms (a dict, a .yaml or .yml file) rather than a callable."""
+    if isinstance(reward, str):
+        return reward.endswith((".yaml", ".yml"))
+    return isinstance(reward, (dict, os.PathLike))
 
 
 def with_cost_terms(experiment, reward):
