@@ -79,3 +79,22 @@ def test_vector_env_equals_sync_vector_env_over_envs(gainsched, cirl):
             np.testing.assert_array_equal(ours[4]["_final_obs"], theirs[4]["_final_obs"])
             np.testing.assert_array_equal(ours[4]["final_info"]["cost"],
                                           theirs[4]["final_info"]["cost"])
+
+
+def test_constrained_env_under_the_checkers_and_wrappers(gainsched):
+    constrained = gainsched.Experiment(SOURCE / "examples" / "first_order" / "constraints.yaml")
+    options = dict(scenario="step", noise=False, constraint_penalty=10.0,
+                   terminate_on_violation=True)
+    check_env(gainsched.Env(constrained, **options), skip_render_check=True)
+    # Copies that end apart (copy 0 on its violation at step 8, copy 1 at the scenario's end)
+    # give RecordEpisodeStatistics one episode each, of their own lengths.
+    vector = vector_wrappers.RecordEpisodeStatistics(
+        gainsched.VectorEnv(constrained, 2, **options))
+    vector.reset(seed=0)
+    lengths = {}
+    for _ in range(30):
+        *_, info = vector.step(np.array([[1.5], [0.0]]))
+        if "episode" in info:
+            for i in np.flatnonzero(info["_episode"]):
+                lengths.setdefault(int(i), int(info["episode"]["l"][i]))
+    assert lengths == {0: 9, 1: 30}
