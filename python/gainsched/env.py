@@ -299,9 +299,10 @@ class Env(_EnvBase):
                 a YAML file holding them) that replace loop.cost: the reward is minus the
                 cost they define (weights not given are 0).
     render_mode: None or "rgb_array" (render() draws the episode so far; needs matplotlib).
-    constraint_penalty: None, a weight W, or {"weight": W, "form": "linear" | "quadratic"}:
-                W * sum of the step's violations (squared with "quadratic") * dt is subtracted
-                from the reward (docs/python.md#constraints).
+    constraint_penalty: None, a weight W, or {"weight": W, "form": "linear" | "quadratic",
+                "failure_cost": F}: W * sum of the step's violations (squared with
+                "quadratic") * dt is subtracted from the reward, and F once per episode on
+                its first hard violation (docs/python.md#constraints).
     terminate_on_violation: end the episode (terminated) on the step that violates a hard
                 limit (pc-gym's done_on_cons_vio).
 
