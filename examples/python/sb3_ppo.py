@@ -4,8 +4,9 @@ controller with Experiment.evaluate beside the authors' PSO-trained CIRL policy.
 
     PYTHONPATH=build/python /usr/bin/python3 examples/python/sb3_ppo.py [--steps 200000]
 
-Needs stable-baselines3 and torch, which neither Debian nor scripts/install-deps.sh provides
-(docs/python.md#stable-baselines3); not run in CI. Each worker process builds its Env from the
+Needs stable-baselines3 (with gymnasium and cloudpickle), which Debian does not package, and
+torch (python3-torch: scripts/install-deps.sh --examples); not run in CI. What one run reached
+is in docs/python.md#gymnasium-and-stable-baselines3. Each worker process builds its Env from the
 experiment (an Env pickles, so SubprocVecEnv may carry it to the workers by cloudpickle).
 """
 
