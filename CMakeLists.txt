@@ -45,6 +45,7 @@ add_subdirectory(core)
 add_subdirectory(plants)
 add_subdirectory(plugins)
 add_subdirectory(optimizers)
+add_subdirectory(estimators)
 
 # The Python package (python/, docs/python.md), built against the system interpreter (Debian's,
 # which has python3-numpy; a pyenv python3 first on PATH has not) unless Python3_EXECUTABLE says.

@@ -22,7 +22,7 @@ function(gainsched_optimise_without_build_type target language)
   target_compile_options(${target} PRIVATE ${sdk_flags})
 endfunction()
 
-# gainsched_add_plugin(<name> KIND <plant|controller|optimizer> SOURCES <files...>)
+# gainsched_add_plugin(<name> KIND <plant|controller|optimizer|estimator> SOURCES <files...>)
 #
 # Builds a gainsched plugin: a MODULE library named gainsched-<kind>-<name>.so, which is the file
 # name the plugin loader looks for when it is asked for <name>. Shipped with the installed package,
@@ -30,8 +30,8 @@ endfunction()
 # Without a build type the plugin is compiled optimised (gainsched_optimise_without_build_type).
 function(gainsched_add_plugin name)
   cmake_parse_arguments(PARSE_ARGV 1 arg "" "KIND" "SOURCES")
-  if(NOT arg_KIND MATCHES "^(plant|controller|optimizer)$")
-    message(FATAL_ERROR "gainsched_add_plugin(${name}): KIND must be plant, controller or optimizer, got '${arg_KIND}'")
+  if(NOT arg_KIND MATCHES "^(plant|controller|optimizer|estimator)$")
+    message(FATAL_ERROR "gainsched_add_plugin(${name}): KIND must be plant, controller, optimizer or estimator, got '${arg_KIND}'")
   endif()
   if(NOT arg_SOURCES)
     message(FATAL_ERROR "gainsched_add_plugin(${name}): SOURCES is empty")

@@ -19,7 +19,7 @@ add_custom_command(OUTPUT "${preset_table}"
 set(gainsched_sdk_sources
   src/sdk/constraint.cpp src/sdk/error.cpp src/sdk/random.cpp src/sdk/plant.cpp src/sdk/plant_variable_names.cpp
   src/sdk/plant_derivatives.cpp src/sdk/own_solver_plant.cpp src/sdk/controller.cpp
-  src/sdk/optimizer.cpp)
+  src/sdk/optimizer.cpp src/sdk/estimator.cpp)
 set(gainsched_io_sources
   src/io/csv.cpp src/io/regular_file.cpp src/io/atomic_file.cpp src/io/output_path.cpp
   src/io/crash_report.cpp src/io/temporary_folders.cpp)
@@ -58,7 +58,7 @@ set(gainsched_study_sources
   src/study/study_report.cpp src/study/plots.cpp)
 set(gainsched_analysis_sources
   src/analysis/metrics.cpp src/analysis/steady_state.cpp src/analysis/analysis_settings.cpp
-  src/analysis/setpoint_reachability.cpp)
+  src/analysis/setpoint_reachability.cpp src/analysis/estimation_replay.cpp)
 set(gainsched_design_sources
   src/design/operating_points.cpp src/design/local_model.cpp src/design/tuning_rules.cpp
   src/design/loop_margins.cpp src/design/linear_analysis.cpp
@@ -69,7 +69,8 @@ set(gainsched_optimal_control_sources
   src/optimal_control/ipopt_shooting_backend.cpp src/optimal_control/shooting_solver.cpp
   src/optimal_control/prescribed_inputs.cpp src/optimal_control/optimal_bound.cpp
   src/optimal_control/optimal_bound_report.cpp src/optimal_control/stagewise_qp.cpp
-  src/optimal_control/real_time_iteration.cpp src/optimal_control/steady_state_target.cpp)
+  src/optimal_control/real_time_iteration.cpp src/optimal_control/steady_state_target.cpp
+  src/optimal_control/interval_sensitivities.cpp)
 
 add_library(gainsched SHARED
   ${gainsched_sdk_sources} ${gainsched_io_sources} ${gainsched_policy_sources}

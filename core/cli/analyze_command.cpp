@@ -295,8 +295,8 @@ int analyze_rga(const Experiment& experiment, const RgaAnalysis& analysis, const
 }
 
 // The analyses, in the order of `analyze --help`.
-const std::vector<std::string> kAnalyses{"steady-state", "rga", "operating-points", "optimal",
-                                         "linear"};
+const std::vector<std::string> kAnalyses{"steady-state", "rga",    "operating-points",
+                                         "optimal",      "linear", "estimate"};
 
 int analyze(const AnalyzeOptions& options, DesignOptions operating_points) {
   if (options.what == "operating-points") {
@@ -307,6 +307,8 @@ int analyze(const AnalyzeOptions& options, DesignOptions operating_points) {
   }
   if (options.what == "optimal")
     return analyze_optimal(options);
+  if (options.what == "estimate")
+    return analyze_estimate(options);
   if (options.what == "linear") {
     operating_points.experiment = options.experiment;
     operating_points.out = options.out;
@@ -339,7 +341,8 @@ void register_analyze(CommandRegistry& commands) {
       "analyze",
       "Steady states over a grid of inputs, the gain matrix and RGA of the plant, the operating "
       "points of a gain schedule, the optimal bound of a scenario, or the linear analysis (loop "
-      "margins) of a PID-type controller at an operating point",
+      "margins) of a PID-type controller at an operating point, or an estimator replayed on a "
+      "recorded trajectory",
       [options] { return analyze(options->analysis, options->operating_points); });
   const std::vector<std::string> first(kAnalyses.begin(), kAnalyses.end() - 1);
   command
@@ -359,6 +362,23 @@ void register_analyze(CommandRegistry& commands) {
   command.add_option("--hold", options->analysis.hold,
                      "optimal: NAME=VALUE, an input held at VALUE over the whole scenario "
                      "(repeatable)");
+  command.add_option("--trajectory", options->analysis.trajectory,
+                     "estimate: the recorded trajectory.csv");
+  command.add_option("--estimator", options->analysis.estimator,
+                     "estimate: the estimator plugin (default: ekf)");
+  command.add_option("--settings", options->analysis.settings,
+                     "estimate: a YAML file holding the estimator's settings");
+  command
+      .add_option("--measure", options->analysis.measure,
+                  "estimate: the measured states (default: every state)")
+      ->delimiter(',');
+  command
+      .add_option("--sensor-noise", options->analysis.sensor_noise,
+                  "estimate: the standard deviation of each measured state's sensor noise "
+                  "(default: the loop's noise)")
+      ->delimiter(',');
+  command.add_option("--seed", options->analysis.seed, "estimate: the sensor noise's seed")
+      ->check(whole_number(0, kAnySeed, "a seed"));
   add_design_request_options(command, options->operating_points, false);
   command.add_flag("--plot", options->operating_points.plot,
                    "linear: also draw bode.png and step_responses.png with gnuplot");

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The architecture rule (docs/architecture.md), checked on the tree at <source dir>:
-#  1. plugins (plants/, plugins/, optimizers/, examples/) include only the SDK (gainsched/...,
+#  1. plugins (plants/, plugins/, optimizers/, estimators/, examples/) include only the SDK (gainsched/...,
 #     never gainsched/engine/...) and their own headers (beside the file, for a plugin of several
 #     files); so they never include each other;
 #  2. the SDK's headers (core/include/gainsched/ outside engine/) never include the engine's, so an
@@ -25,7 +25,7 @@ while IFS= read -r -d '' file; do
       violation "${file}" "${header}" "a plugin may include only the SDK (gainsched/...) and its own headers"
     fi
   done < <(included_headers "${file}")
-done < <(find plants plugins optimizers examples \( -name '*.cpp' -o -name '*.hpp' -o -name '*.h' \) -print0 2>/dev/null | sort -z)
+done < <(find plants plugins optimizers estimators examples \( -name '*.cpp' -o -name '*.hpp' -o -name '*.h' \) -print0 2>/dev/null | sort -z)
 
 if [[ -d core/include/gainsched ]]; then
   while IFS= read -r -d '' file; do
@@ -39,7 +39,7 @@ fi
 
 while IFS= read -r -d '' file; do
   while IFS= read -r header; do
-    if [[ "${header}" =~ (^|/)(plants|plugins|optimizers)/ ]]; then
+    if [[ "${header}" =~ (^|/)(plants|plugins|optimizers|estimators)/ ]]; then
       violation "${file}" "${header}" "the engine never includes a plugin's source"
     fi
   done < <(included_headers "${file}")

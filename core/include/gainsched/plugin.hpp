@@ -4,8 +4,10 @@
 //   GAINSCHED_EXPORT_PLANT(MyPlant, "my_plant", "1.0.0", "one-line summary")
 //   GAINSCHED_EXPORT_CONTROLLER(MyController, "my_controller", "1.0.0", "...")
 //   GAINSCHED_EXPORT_OPTIMIZER(MyOptimizer, "my_optimizer", "1.0.0", "...")
+//   GAINSCHED_EXPORT_ESTIMATOR(MyEstimator, "my_estimator", "1.0.0", "...")
 //
-// where the class has a constructor taking PlantArgs / ControllerArgs / OptimizerArgs. The macro
+// where the class has a constructor taking PlantArgs / ControllerArgs / OptimizerArgs /
+// EstimatorArgs. The macro
 // exports a descriptor (kind, name, version, the framework ABI version it was built against) and
 // a factory. The loader reads the descriptor, refuses a mismatched ABI or kind, and only then
 // calls the factory.
@@ -14,6 +16,7 @@
 #include <memory>
 
 #include "gainsched/controller.hpp"
+#include "gainsched/estimator.hpp"
 #include "gainsched/optimizer.hpp"
 #include "gainsched/plant.hpp"
 #include "gainsched/version.hpp"
@@ -22,9 +25,9 @@ namespace gs {
 
 class ConfigNode;
 
-enum class PluginKind : std::uint32_t { plant = 1, controller = 2, optimizer = 3 };
+enum class PluginKind : std::uint32_t { plant = 1, controller = 2, optimizer = 3, estimator = 4 };
 
-/// "plant", "controller" or "optimizer".
+/// "plant", "controller", "optimizer" or "estimator".
 const char* plugin_kind_name(PluginKind kind);
 
 struct PluginDescriptor {
@@ -43,6 +46,7 @@ struct PlantArgs {
 using PlantFactory = std::unique_ptr<Plant> (*)(const PlantArgs&);
 using ControllerFactory = std::unique_ptr<Controller> (*)(const ControllerArgs&);
 using OptimizerFactory = std::unique_ptr<Optimizer> (*)(const OptimizerArgs&);
+using EstimatorFactory = std::unique_ptr<Estimator> (*)(const EstimatorArgs&);
 
 inline constexpr const char* kDescriptorSymbol = "gainsched_plugin_descriptor";
 inline constexpr const char* kFactorySymbol = "gainsched_plugin_factory";
@@ -82,4 +86,7 @@ inline constexpr const char* kFactorySymbol = "gainsched_plugin_factory";
                           SUMMARY)
 #define GAINSCHED_EXPORT_OPTIMIZER(TYPE, NAME, VERSION, SUMMARY)                                \
   GAINSCHED_DETAIL_EXPORT(optimizer, ::gs::OptimizerArgs, ::gs::Optimizer, TYPE, NAME, VERSION, \
+                          SUMMARY)
+#define GAINSCHED_EXPORT_ESTIMATOR(TYPE, NAME, VERSION, SUMMARY)                                \
+  GAINSCHED_DETAIL_EXPORT(estimator, ::gs::EstimatorArgs, ::gs::Estimator, TYPE, NAME, VERSION, \
                           SUMMARY)

@@ -98,6 +98,8 @@ std::shared_ptr<const PluginSite> plugin_site_of(const Plant& plant);
 
 /// clone() of a controller, keeping its library loaded; plugin errors are reported by name.
 PluginPtr<Controller> clone_controller(const PluginPtr<Controller>& controller);
+/// clone() of an estimator, keeping its library loaded; plugin errors are reported by name.
+PluginPtr<Estimator> clone_estimator(const PluginPtr<Estimator>& estimator);
 
 class PluginLoader {
  public:
@@ -119,6 +121,7 @@ class PluginLoader {
   PluginPtr<Controller> create_controller(std::string_view name_or_path,
                                           const ControllerArgs& args);
   PluginPtr<Optimizer> create_optimizer(std::string_view name_or_path, const OptimizerArgs& args);
+  PluginPtr<Estimator> create_estimator(std::string_view name_or_path, const EstimatorArgs& args);
 
   /// The descriptor of the plugin `name_or_path` is found at, checked against `kind`.
   PluginInfo find(PluginKind kind, std::string_view name_or_path);

@@ -33,6 +33,8 @@ const char* plugin_kind_name(PluginKind kind) {
       return "controller";
     case PluginKind::optimizer:
       return "optimizer";
+    case PluginKind::estimator:
+      return "estimator";
   }
   return "unknown";
 }
@@ -47,7 +49,7 @@ struct PluginLoader::Library {
 namespace {
 
 constexpr PluginKind kAllKinds[] = {PluginKind::plant, PluginKind::controller,
-                                    PluginKind::optimizer};
+                                    PluginKind::optimizer, PluginKind::estimator};
 
 std::string file_name_for(PluginKind kind, std::string_view name) {
   return fmt::format("gainsched-{}-{}.so", plugin_kind_name(kind), name);
@@ -384,23 +386,41 @@ PluginPtr<Optimizer> PluginLoader::create_optimizer(std::string_view name_or_pat
   return create_from<Optimizer>(open(PluginKind::optimizer, name_or_path), args);
 }
 
-PluginPtr<Controller> clone_controller(const PluginPtr<Controller>& controller) {
-  std::unique_ptr<Controller> copy;
+PluginPtr<Estimator> PluginLoader::create_estimator(std::string_view name_or_path,
+                                                    const EstimatorArgs& args) {
+  return create_from<Estimator>(open(PluginKind::estimator, name_or_path), args);
+}
+
+namespace {
+
+template <class T>
+PluginPtr<T> clone_plugin_object(const PluginPtr<T>& object) {
+  std::unique_ptr<T> copy;
   try {
-    const PluginCallScope scope(controller.site(), "clone()");
-    copy = controller->clone();
+    const PluginCallScope scope(object.site(), "clone()");
+    copy = object->clone();
   } catch (const std::exception& e) {
-    throw PluginFailure(fmt::format("{}: clone failed: {}", controller.site().label(), e.what()));
+    throw PluginFailure(fmt::format("{}: clone failed: {}", object.site().label(), e.what()));
   } catch (...) {
     throw PluginFailure(
         fmt::format("{}: clone failed: it threw a non-standard exception (not "
                     "derived from std::exception)",
-                    controller.site().label()));
+                    object.site().label()));
   }
   if (!copy)
     throw PluginFailure(
-        fmt::format("{}: clone failed: clone() returned nothing", controller.site().label()));
-  return controller.adopt(std::move(copy));
+        fmt::format("{}: clone failed: clone() returned nothing", object.site().label()));
+  return object.adopt(std::move(copy));
+}
+
+}  // namespace
+
+PluginPtr<Controller> clone_controller(const PluginPtr<Controller>& controller) {
+  return clone_plugin_object(controller);
+}
+
+PluginPtr<Estimator> clone_estimator(const PluginPtr<Estimator>& estimator) {
+  return clone_plugin_object(estimator);
 }
 
 struct SharedLibrary::Impl {

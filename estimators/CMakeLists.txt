@@ -1,0 +1,2 @@
+# The estimator plugins, one folder each (docs/plugins.md#estimators).
+add_subdirectory(ekf)
