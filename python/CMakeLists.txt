@@ -12,7 +12,8 @@ set(python_sources
   src/study_bindings.cpp
   src/design_bindings.cpp
   src/environment_bindings.cpp
-  src/linear_analysis_bindings.cpp)
+  src/linear_analysis_bindings.cpp
+  src/estimation_bindings.cpp)
 pybind11_add_module(gainsched_python MODULE NO_EXTRAS ${python_sources})
 set(python_package_dir "${PROJECT_BINARY_DIR}/python/gainsched")
 set_target_properties(gainsched_python PROPERTIES

@@ -14,7 +14,7 @@ keyword arguments; help(gainsched.Experiment) lists them.
 
 from ._gainsched import Experiment
 from ._gainsched import Plant, __version__, derive_seed
-from ._gainsched import linear_analysis
+from ._gainsched import estimate, linear_analysis
 from .env import AutoresetMode, Env, VectorEnv
 from .registration import env_ids, register_envs
 from .exceptions import *  # noqa: F401,F403 (the engine's exception types)
@@ -49,6 +49,7 @@ __all__ = _exception_names + [
     "__version__",
     "derive_seed",
     "env_ids",
+    "estimate",
     "linear_analysis",
     "register_envs",
     "spaces",

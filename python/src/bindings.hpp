@@ -50,6 +50,7 @@ void bind_plant(py::module_& m);
 void bind_environment(py::module_& m);
 /// linear_analysis (linear_analysis_bindings.cpp).
 void bind_linear_analysis(py::module_& m);
+void bind_estimation(py::module_& m);
 /// run, steady_states and rga (study_bindings.cpp).
 void add_study_methods(py::class_<Experiment, SharedExperiment>& experiment);
 /// design, operating_points and optimal_bound (design_bindings.cpp).

@@ -14,6 +14,7 @@ PYBIND11_MODULE(_gainsched, m) {
   gs::python::bind_experiment(m);
   gs::python::bind_environment(m);
   gs::python::bind_linear_analysis(m);
+  gs::python::bind_estimation(m);
   m.def(
       "derive_seed",
       [](std::uint64_t seed, const std::vector<std::uint64_t>& at) {

@@ -166,9 +166,11 @@ EstimationReplay replay_estimator(const Experiment& experiment, const Trajectory
   };
   std::vector<double> x(n);
   double sub_episode = -1.0;
+  std::size_t first_row = 0;
   for (std::size_t r = 0; r < recorded.rows(); ++r) {
     if (recorded.at(r, sub_column) != sub_episode) {
       sub_episode = recorded.at(r, sub_column);
+      first_row = r;
       const auto index = static_cast<std::size_t>(sub_episode);
       if (!(sub_episode >= 0.0) || index >= scenario.sub_episodes.size()) {
         throw ConfigError(fmt::format(
@@ -181,8 +183,13 @@ EstimationReplay replay_estimator(const Experiment& experiment, const Trajectory
       measure(x0, SIZE_MAX);
       estimator->update(y);
     }
-    for (std::size_t i = 0; i < u.size(); ++i)
-      u[i] = recorded.at(r, input_columns[i]);
+    // The inputs the plant integrated: u_{k - delay} with a dead time (loop.input_delay), the
+    // initial inputs before the sub-episode's first row.
+    for (std::size_t i = 0; i < u.size(); ++i) {
+      const std::size_t delay = i < loop.input_delay.size() ? loop.input_delay[i] : 0;
+      u[i] = r >= first_row + delay ? recorded.at(r - delay, input_columns[i])
+                                    : loop.initial_inputs[i];
+    }
     for (std::size_t i = 0; i < n; ++i)
       x[i] = recorded.at(r, state_columns[i]);
     estimator->predict(recorded.at(r, time_column), u);

@@ -5,12 +5,13 @@
 //
 // Row k of a trajectory holds u_k and the state after the step, x_{k+1}. The replay, per
 // sub-episode: reset(prior), update(y_0) with y_0 measured from the sub-episode's initial state,
-// then for each row k: predict(t_k, u_k), update(y_{k+1}) with y_{k+1} measured from row k's
-// state (its `<state>_measured` column when the file has one, else the true state plus seeded
-// gaussian sensor noise of the measurement model's standard deviation). Row k's `<name>_hat`
-// column is the estimate after that update: the estimate of the state the row records, and of
-// the disturbance d_k the row records. The summary compares each against its true value (states
-// and disturbances from the file, parameters from the experiment; output biases have none).
+// then for each row k: predict(t_k, u_k) (u_{k-delay} under a loop.input_delay), update(y_{k+1})
+// with y_{k+1} measured from row k's state (its `<state>_measured` column when the file has one,
+// else the true state plus seeded gaussian sensor noise of the measurement model's standard
+// deviation). Row k's `<name>_hat` column is the estimate after that update: the estimate of the
+// state the row records, and of the disturbance d_k the row records. The summary compares each
+// against its true value (states and disturbances from the file, parameters from the experiment;
+// output biases have none).
 
 #include <cstdint>
 #include <filesystem>

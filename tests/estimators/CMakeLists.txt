@@ -1,0 +1,2 @@
+# The estimator plugins of estimators/, one folder each.
+add_subdirectory(ekf)

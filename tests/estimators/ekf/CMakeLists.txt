@@ -1,0 +1,3 @@
+# The EKF against the discrete Kalman filter (DARE), on a disturbance step, its observability
+# check and settings, and the estimator conformance checks.
+gainsched_add_test(ekf_test SOURCES ekf_test.cpp)
