@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <ctime>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -23,6 +24,13 @@ using testing::OpenLoopRow;
 
 inline std::string source_path(const std::string& relative) {
   return std::string(GAINSCHED_SOURCE_DIR) + "/" + relative;
+}
+
+/// The calling thread's CPU time, s: what a benchmark counts, whatever else the machine runs.
+inline double thread_cpu_seconds() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
 }
 
 /// The reference's open-loop schedule (tests/support/reference_table.hpp, the tests' reader).

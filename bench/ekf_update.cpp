@@ -17,12 +17,6 @@
 namespace gs::bench {
 namespace {
 
-double thread_cpu_seconds() {
-  timespec now{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
-  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
-}
-
 void BM_EkfIntervalPaperCstr(benchmark::State& state) {
   const auto experiment =
       Experiment::load(source_path("examples/cstr_paper/disturbance_rejection.yaml"));

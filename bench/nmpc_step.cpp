@@ -21,12 +21,6 @@
 namespace gs::bench {
 namespace {
 
-double thread_cpu_seconds() {
-  timespec now{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
-  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
-}
-
 std::unique_ptr<Experiment> paper_experiment(const std::string& plugin,
                                              const std::string& settings) {
   return Experiment::parse("name: nmpc_step\npreset: paper\ncontrollers:\n  c: {plugin: " + plugin +

@@ -165,6 +165,8 @@ EstimationReplay replay_estimator(const Experiment& experiment, const Trajectory
     }
   };
   std::vector<double> x(n);
+  const std::vector<double> initial_inputs =
+      loop.initial_inputs.empty() ? plant.nominal_inputs() : loop.initial_inputs;
   double sub_episode = -1.0;
   std::size_t first_row = 0;
   for (std::size_t r = 0; r < recorded.rows(); ++r) {
@@ -188,7 +190,7 @@ EstimationReplay replay_estimator(const Experiment& experiment, const Trajectory
     for (std::size_t i = 0; i < u.size(); ++i) {
       const std::size_t delay = i < loop.input_delay.size() ? loop.input_delay[i] : 0;
       u[i] = r >= first_row + delay ? recorded.at(r - delay, input_columns[i])
-                                    : loop.initial_inputs[i];
+                                    : initial_inputs[i];
     }
     for (std::size_t i = 0; i < n; ++i)
       x[i] = recorded.at(r, state_columns[i]);
