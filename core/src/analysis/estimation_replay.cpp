@@ -189,8 +189,7 @@ EstimationReplay replay_estimator(const Experiment& experiment, const Trajectory
     // initial inputs before the sub-episode's first row.
     for (std::size_t i = 0; i < u.size(); ++i) {
       const std::size_t delay = i < loop.input_delay.size() ? loop.input_delay[i] : 0;
-      u[i] = r >= first_row + delay ? recorded.at(r - delay, input_columns[i])
-                                    : initial_inputs[i];
+      u[i] = r >= first_row + delay ? recorded.at(r - delay, input_columns[i]) : initial_inputs[i];
     }
     for (std::size_t i = 0; i < n; ++i)
       x[i] = recorded.at(r, state_columns[i]);
