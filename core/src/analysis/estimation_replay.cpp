@@ -130,7 +130,7 @@ EstimationReplay replay_estimator(const Experiment& experiment, const Trajectory
     state_columns.push_back(required_column(recorded, x.name));
   std::vector<std::optional<std::size_t>> measured_columns;
   for (std::size_t i : measured.states)
-    measured_columns.push_back(optional_column(recorded, plant.states()[i].name + "_measured"));
+    measured_columns.push_back(optional_column(recorded, plant.states()[i].name + "_meas"));
   // The true value of each estimated variable: a state's or disturbance's column, a parameter's
   // value, nothing for an output bias.
   std::vector<std::optional<std::size_t>> truth_columns(names.size());
@@ -156,15 +156,18 @@ EstimationReplay replay_estimator(const Experiment& experiment, const Trajectory
   std::vector<ErrorSum> errors(names.size());
   std::vector<double> y(measured.size()), u(plant.input_count()), row;
   Random noise(derive_seed(request.seed, {0x65737469}));
+  // y_k: the row's `<state>_meas` column where it has a number (what the loop's sensors gave at
+  // the row's step), else the true x_k plus seeded sensor noise.
   const auto measure = [&](std::span<const double> x, std::size_t r) {
     for (std::size_t j = 0; j < measured.size(); ++j) {
-      if (r != SIZE_MAX && measured_columns[j])
-        y[j] = recorded.at(r, *measured_columns[j]);
-      else
-        y[j] = x[measured.states[j]] + measured.noise_std[j] * noise.normal();
+      const double recorded_value =
+          measured_columns[j] ? recorded.at(r, *measured_columns[j]) : std::nan("");
+      y[j] = std::isnan(recorded_value)
+                 ? x[measured.states[j]] + measured.noise_std[j] * noise.normal()
+                 : recorded_value;
     }
   };
-  std::vector<double> x(n);
+  std::vector<double> x(n);  // the true x_k of the row's step
   const std::vector<double> initial_inputs =
       loop.initial_inputs.empty() ? plant.nominal_inputs() : loop.initial_inputs;
   double sub_episode = -1.0;
@@ -180,20 +183,19 @@ EstimationReplay replay_estimator(const Experiment& experiment, const Trajectory
             r + 1, sub_episode, scenario_name, scenario.sub_episodes.size()));
       }
       const auto& written = scenario.sub_episodes[index].initial_state;
-      const std::vector<double>& x0 = written.empty() ? loop.initial_state : written;
-      estimator->reset(x0, derive_seed(request.seed, {index}));
-      measure(x0, SIZE_MAX);
-      estimator->update(y);
+      x = written.empty() ? loop.initial_state : written;
+      estimator->reset(x, derive_seed(request.seed, {index}));
+    } else {
+      // Over the previous row's interval, with the inputs the plant integrated there: u_{k-1}, or
+      // u_{k-1-delay} under a dead time (loop.input_delay), the initial inputs before the first.
+      const std::size_t previous = r - 1;
+      for (std::size_t i = 0; i < u.size(); ++i) {
+        const std::size_t delay = i < loop.input_delay.size() ? loop.input_delay[i] : 0;
+        u[i] = previous >= first_row + delay ? recorded.at(previous - delay, input_columns[i])
+                                             : initial_inputs[i];
+      }
+      estimator->predict(recorded.at(previous, time_column), u);
     }
-    // The inputs the plant integrated: u_{k - delay} with a dead time (loop.input_delay), the
-    // initial inputs before the sub-episode's first row.
-    for (std::size_t i = 0; i < u.size(); ++i) {
-      const std::size_t delay = i < loop.input_delay.size() ? loop.input_delay[i] : 0;
-      u[i] = r >= first_row + delay ? recorded.at(r - delay, input_columns[i]) : initial_inputs[i];
-    }
-    for (std::size_t i = 0; i < n; ++i)
-      x[i] = recorded.at(r, state_columns[i]);
-    estimator->predict(recorded.at(r, time_column), u);
     measure(x, r);
     estimator->update(y);
     const auto z = estimator->estimate();
@@ -204,11 +206,15 @@ EstimationReplay replay_estimator(const Experiment& experiment, const Trajectory
     row.insert(row.end(), z.begin(), z.end());
     out.append(row);
     for (std::size_t v = 0; v < names.size(); ++v) {
-      if (truth_columns[v])
+      if (v < n)
+        errors[v].add(z[v] - x[v]);
+      else if (truth_columns[v])
         errors[v].add(z[v] - recorded.at(r, *truth_columns[v]));
       else if (truth_values[v])
         errors[v].add(z[v] - *truth_values[v]);
     }
+    for (std::size_t i = 0; i < n; ++i)
+      x[i] = recorded.at(r, state_columns[i]);  // x_{k+1}, the next row's x_k
   }
 
   nlohmann::json variables = nlohmann::json::object();

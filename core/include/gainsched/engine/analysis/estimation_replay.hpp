@@ -3,15 +3,17 @@
 // gainsched.estimate): the trajectory.csv of `simulate` (or any file with its columns) replayed
 // through an estimator plugin, interval by interval, as the loop would run it.
 //
-// Row k of a trajectory holds u_k and the state after the step, x_{k+1}. The replay, per
-// sub-episode: reset(prior), update(y_0) with y_0 measured from the sub-episode's initial state,
-// then for each row k: predict(t_k, u_k) (u_{k-delay} under a loop.input_delay), update(y_{k+1})
-// with y_{k+1} measured from row k's state (its `<state>_measured` column when the file has one,
-// else the true state plus seeded gaussian sensor noise of the measurement model's standard
-// deviation). Row k's `<name>_hat` column is the estimate after that update: the estimate of the
-// state the row records, and of the disturbance d_k the row records. The summary compares each
-// against its true value (states and disturbances from the file, parameters from the experiment;
-// output biases have none).
+// Row k of a trajectory holds the step's inputs u_k and the state after it, x_{k+1}. The replay
+// runs the estimator as the loop does, before the controller of each step: per sub-episode
+// reset(x_0) (the sub-episode's initial state), then at each row's step k predict() over the
+// previous interval (not at k = 0) with the inputs the plant integrated there (u_{k-1}, or
+// u_{k-1-delay} under a loop.input_delay), and update(y_k), y_k being the row's `<state>_meas`
+// column where it has a number (the loop's sensors) and otherwise the true x_k plus seeded
+// gaussian sensor noise of the measurement model's standard deviation. Row k's `<name>_hat`
+// column is the estimate after that update, the one a controller would be given at step k (as
+// `<state>_meas` is the measurement it was given). The summary compares each estimate with its
+// true value at the step: x_k (the sub-episode's initial state, then the previous row's state),
+// the row's disturbance d_k, a parameter's value; an output bias has none.
 
 #include <cstdint>
 #include <filesystem>
