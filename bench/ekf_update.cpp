@@ -34,7 +34,9 @@ void BM_EkfIntervalPaperCstr(benchmark::State& state) {
     measured.noise_std.push_back(0.0);
   }
   const ConfigNode settings = ConfigNode::parse(
-      "augment: [Caf]\nmeasurement_noise: {Cb: 0.000577, T: 0.0577, V: 0.00577}\n", "ekf.yaml");
+      "augment: [Caf]\nobservability: off\nmeasurement_noise: {Cb: 0.000577, T: 0.0577, V: "
+      "0.00577}\n",
+      "ekf.yaml");
   auto ekf = experiment->loader().create_estimator(
       "ekf", EstimatorArgs{settings, plant, experiment->control_loop(), measured,
                            &experiment->loop(), &experiment->integrator()});

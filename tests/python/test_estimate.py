@@ -10,13 +10,13 @@ def test_estimate_matches_the_cli(gainsched, tmp_path):
     run_cli("simulate", source, "--controller", "cirl", "--scenario", "test_disturbance",
             "--noise", "off", "--out", tmp_path / "sim")
     settings = tmp_path / "ekf.yaml"
-    settings.write_text("augment: [Caf]\n")
+    settings.write_text("augment: [Caf]\nobservability: off\n")
     run_cli("analyze", "estimate", source, "--scenario", "test_disturbance", "--trajectory",
             tmp_path / "sim" / "trajectory.csv", "--measure", "Cb,T,V", "--sensor-noise",
             "0.001,0.1,0.01", "--settings", settings, "--out", tmp_path / "est")
     experiment = gainsched.Experiment(source)
     result = gainsched.estimate(experiment, str(tmp_path / "sim" / "trajectory.csv"),
-                                settings="augment: [Caf]", measure=["Cb", "T", "V"],
+                                settings="augment: [Caf]\nobservability: off", measure=["Cb", "T", "V"],
                                 sensor_noise=[0.001, 0.1, 0.01], scenario="test_disturbance")
     expected = read_json(tmp_path / "est" / "summary.json")
     for key in ("experiment", "trajectory"):
