@@ -35,5 +35,5 @@ gainsched_add_benchmark(gainsched_loading SOURCES loading.cpp)
 gainsched_add_benchmark(gainsched_nmpc_step SOURCES nmpc_step.cpp LIBRARIES benchmark::benchmark)
 # The stage-wise QP solver at N = 20, n = 4, m = 2 (docs/mpc.md#the-stage-wise-qp-solver).
 gainsched_add_benchmark(gainsched_stagewise_qp SOURCES stagewise_qp.cpp LIBRARIES benchmark::benchmark)
-# The ekf estimator's cost per control interval on the paper's CSTR (docs/estimators-draft.md).
+# The ekf estimator's cost per control interval on the paper's CSTR (docs/estimation.md#cost).
 gainsched_add_benchmark(gainsched_ekf_update SOURCES ekf_update.cpp LIBRARIES benchmark::benchmark)
