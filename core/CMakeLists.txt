@@ -51,6 +51,7 @@ set(gainsched_distributed_sources
 set(gainsched_training_sources
   src/training/thread_pool.cpp src/training/fitness.cpp src/training/training_spec.cpp
   src/training/trainer.cpp src/training/checked_optimizer.cpp src/training/training_outcome.cpp
+  src/training/constraint_penalty.cpp
   src/training/fingerprint.cpp src/training/behaviour_cloning.cpp)
 set(gainsched_study_sources
   src/study/study_plan.cpp src/study/study_runner.cpp src/study/study_trainings.cpp

@@ -275,6 +275,10 @@ int train(const TrainOptions& options) {
     summary["scenarios"] = spec.scenarios;
     summary["episodes"] = spec.episodes;
     summary["failed_evaluations"] = outcome.failures;
+    if (outcome.violating)
+      summary["violating_evaluations"] = to_json(*outcome.violating);
+    if (spec.constraint_penalty)
+      summary["constraint_penalty"] = training_fingerprint(spec)["constraint_penalty"];
     summary["threads"] = outcome.threads;
     summary["wall_seconds"] = outcome.seconds;
     if (distributed::size() > 1)
@@ -309,6 +313,8 @@ int train(const TrainOptions& options) {
                   outcome.failures ? fmt::format(", {} failed evaluations", outcome.failures)
                                    : std::string())
           .c_str());
+  if (outcome.violating)
+    std::printf("%s\n", describe_violating(*outcome.violating, outcome.evaluations).c_str());
   if (outcome.cloning)
     std::printf("%s\n", describe(*outcome.cloning).c_str());
   std::printf("results in %s (policy.json, learning_curve.csv, summary.json)\n",

@@ -251,6 +251,8 @@ ReportParts report_parts(const Experiment& experiment, const StudyResult& result
                            {"failed_evaluations", policy.training.failures},
                            {"seconds", policy.training.seconds},
                            {"threads", policy.training.threads}});
+      if (policy.training.violating)
+        trainings.back()["violating_evaluations"] = to_json(*policy.training.violating);
       if (policy.training.cloning)
         trainings.back()["cloning"] = to_json(*policy.training.cloning);
     }
@@ -375,6 +377,22 @@ ReportParts report_parts(const Experiment& experiment, const StudyResult& result
         fmt::format("| {} | {} | {:.6g} | {} | {:.1f} |\n", t["controller"].get<std::string>(),
                     t["seed"].get<std::uint64_t>(), t["best_cost"].get<double>(),
                     t["evaluations"].get<std::size_t>(), t["seconds"].get<double>());
+  }
+  std::string violating;
+  for (const auto& t : trainings) {
+    if (!t.contains("violating_evaluations"))
+      continue;
+    const ViolatingEvaluations counts = violating_evaluations_from_json(t["violating_evaluations"]);
+    violating += fmt::format("| {} | {} | {} | {} | {} |\n", t["controller"].get<std::string>(),
+                             t["seed"].get<std::uint64_t>(), t["evaluations"].get<std::size_t>(),
+                             counts.any, counts.hard);
+  }
+  if (!violating.empty()) {
+    markdown +=
+        "\nTraining evaluations that violated a constraint (any limit, a hard one) on the "
+        "training scenarios:\n\n| controller | seed | evaluations | violated | violated a hard "
+        "limit |\n|---|---|---|---|---|\n" +
+        violating;
   }
   std::string cloned;
   for (const auto& t : trainings) {

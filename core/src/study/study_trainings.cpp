@@ -194,14 +194,18 @@ class StudyTrainer {
       std::error_code ignored;
       fs::remove(checkpoint_of(t), ignored);
     }
-    options_.log(fmt::format(
-        "{}: seed {} ({}/{}) trained with {}{}: best cost {:.6g} after {} evaluations in "
-        "{:.1f} s{}",
-        t.controller, t.spec.seed, t.seed_index + 1, t.seeds, t.spec.optimizer,
-        distributed::job_size() > 1 ? " on " + ranks : std::string(), outcome.best_cost,
-        outcome.evaluations, outcome.seconds,
-        outcome.failures ? fmt::format(", {} failed evaluations", outcome.failures)
-                         : std::string()));
+    options_.log(
+        fmt::format(
+            "{}: seed {} ({}/{}) trained with {}{}: best cost {:.6g} after {} evaluations in "
+            "{:.1f} s{}",
+            t.controller, t.spec.seed, t.seed_index + 1, t.seeds, t.spec.optimizer,
+            distributed::job_size() > 1 ? " on " + ranks : std::string(), outcome.best_cost,
+            outcome.evaluations, outcome.seconds,
+            outcome.failures ? fmt::format(", {} failed evaluations", outcome.failures)
+                             : std::string()) +
+        (outcome.violating ? fmt::format("; {} of them violated a constraint, {} a hard one",
+                                         outcome.violating->any, outcome.violating->hard)
+                           : std::string()));
     policies_[t.policy].training = std::move(outcome);
     ++accepted_;
   }

@@ -99,6 +99,10 @@ FitnessEvaluator::FitnessEvaluator(const Experiment& experiment, const std::stri
     }
   });
   failures_.assign(pool_.size(), 0);
+  violating_.assign(pool_.size(), 0);
+  hard_violating_.assign(pool_.size(), 0);
+  constrained_ = std::any_of(scenarios_.begin(), scenarios_.end(),
+                             [](const Scenario* s) { return !s->constraints.empty(); });
   open_ = distributed::size() > 1 && leads();
 }
 
@@ -143,8 +147,16 @@ std::size_t FitnessEvaluator::failures() const {
   return std::accumulate(failures_.begin(), failures_.end(), remote_failures_);
 }
 
+std::optional<ViolatingEvaluations> FitnessEvaluator::violating() const {
+  if (!constrained_)
+    return std::nullopt;
+  return ViolatingEvaluations{
+      std::accumulate(violating_.begin(), violating_.end(), remote_violating_.any),
+      std::accumulate(hard_violating_.begin(), hard_violating_.end(), remote_violating_.hard)};
+}
+
 double FitnessEvaluator::fitness(ClosedLoop& loop, const Candidate& candidate, std::size_t batch,
-                                 std::size_t member) {
+                                 std::size_t member, RolloutViolations& violated) {
   const PluginSite& site = loop.controller_plugin().site();
   try {
     const PluginCallScope scope(site, "set_parameters()");
@@ -160,7 +172,19 @@ double FitnessEvaluator::fitness(ClosedLoop& loop, const Candidate& candidate, s
   for (std::size_t episode = 0; episode < spec_.episodes; ++episode) {
     for (std::size_t s = 0; s < scenarios_.size(); ++s) {
       const std::uint64_t seed = derive_seed(spec_.seed, {batch, member, episode, s});
-      sum += loop.total_cost(*scenarios_[s], seed, spec_.noise);
+      const double cost = loop.total_cost(*scenarios_[s], seed, spec_.noise);
+      const std::vector<Constraint>& constraints = scenarios_[s]->constraints;
+      if (constraints.empty()) {
+        sum += cost;
+        continue;
+      }
+      const RolloutViolations rollout = rollout_violations(constraints, loop.violations());
+      violated.any = violated.any || rollout.any;
+      violated.hard = violated.hard || rollout.hard;
+      // Without a penalty the cost is left as it is, bit for bit.
+      sum += spec_.constraint_penalty ? cost + constraint_penalty(*spec_.constraint_penalty,
+                                                                  constraints, loop.violations())
+                                      : cost;
     }
   }
   return sum / static_cast<double>(spec_.episodes);
@@ -173,7 +197,10 @@ std::size_t FitnessEvaluator::evaluate_slice(const std::vector<Candidate>& candi
   pool_.run(last - first, [&](std::size_t task, std::size_t worker) {
     const std::size_t member = first + task;
     try {
-      costs[member] = fitness(*workers_[worker], candidates[member], batch, member);
+      RolloutViolations violated;
+      costs[member] = fitness(*workers_[worker], candidates[member], batch, member, violated);
+      violating_[worker] += violated.any ? 1 : 0;
+      hard_violating_[worker] += violated.hard ? 1 : 0;
     } catch (const IntegrationError&) {
       // A candidate that drives the plant where the integrator cannot follow is a bad
       // candidate, not a failed run: it gets the failure cost and training goes on.
@@ -233,6 +260,8 @@ std::vector<double> FitnessEvaluator::evaluate(const std::vector<Candidate>& can
       continue;
     }
     remote_failures_ += static_cast<std::size_t>(reply.get<std::uint64_t>());
+    remote_violating_.any += static_cast<std::size_t>(reply.get<std::uint64_t>());
+    remote_violating_.hard += static_cast<std::size_t>(reply.get<std::uint64_t>());
     const auto [begin, end] = distributed::slice(candidates.size(), r, ranks);
     reply.get_doubles(costs.data() + begin, end - begin);
   }
@@ -272,10 +301,14 @@ std::string FitnessEvaluator::serve() {
     const auto [first, last] = distributed::slice(count, distributed::rank(), distributed::size());
     Writer reply;
     try {
+      const std::optional<ViolatingEvaluations> before = violating();
       const std::size_t failed = evaluate_slice(candidates, batch, first, last, costs);
+      const std::optional<ViolatingEvaluations> after = violating();
       Writer ok;
       ok.put(std::int32_t{0});
       ok.put(static_cast<std::uint64_t>(failed));
+      ok.put(static_cast<std::uint64_t>(after ? after->any - before->any : 0));
+      ok.put(static_cast<std::uint64_t>(after ? after->hard - before->hard : 0));
       ok.put_doubles(costs.data() + first, last - first);
       reply = std::move(ok);
     } catch (...) {
@@ -310,7 +343,8 @@ void FitnessEvaluator::fail(int status) {
 
 double FitnessEvaluator::evaluate_one(const Candidate& candidate, std::size_t batch,
                                       std::size_t member) {
-  return fitness(*workers_.front(), candidate, batch, member);
+  RolloutViolations ignored;
+  return fitness(*workers_.front(), candidate, batch, member, ignored);
 }
 
 }  // namespace gs

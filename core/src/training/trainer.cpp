@@ -69,6 +69,12 @@ nlohmann::json training_fingerprint(const TrainingSpec& spec) {
                                 {"seed", spec.seed},
                                 {"budget", spec.budget}};
   // Only when set, so that checkpoints written before the key existed still resume.
+  if (spec.constraint_penalty) {
+    const ConstraintPenalty& penalty = *spec.constraint_penalty;
+    fingerprint["constraint_penalty"] = {{"weight", exact_json(penalty.weight)},
+                                         {"form", to_string(penalty.form)},
+                                         {"failure_cost", exact_json(penalty.failure_cost)}};
+  }
   if (spec.start_configured)
     fingerprint["start"] = "configured";
   if (spec.cloning) {
@@ -83,19 +89,22 @@ nlohmann::json training_fingerprint(const TrainingSpec& spec) {
 
 nlohmann::json to_json(const TrainingCheckpoint& checkpoint) {
   nlohmann::json curve = to_json(checkpoint.curve);
-  return {{"format", kCheckpointFormat},
-          {"version", TrainingCheckpoint::kFormatVersion},
-          {"gainsched_version", kVersion},
-          {"experiment", checkpoint.experiment},
-          {"controller", checkpoint.controller},
-          {"spec", checkpoint.spec},
-          {"parameters", checkpoint.parameters},
-          {"next_batch", checkpoint.next_batch},
-          {"failures", checkpoint.failures},
-          {"seconds", exact_json(checkpoint.seconds)},
-          {"curve", std::move(curve)},
-          {"optimizer_state", checkpoint.optimizer_state},
-          {"fingerprint", checkpoint.fingerprint}};
+  nlohmann::json json = {{"format", kCheckpointFormat},
+                         {"version", TrainingCheckpoint::kFormatVersion},
+                         {"gainsched_version", kVersion},
+                         {"experiment", checkpoint.experiment},
+                         {"controller", checkpoint.controller},
+                         {"spec", checkpoint.spec},
+                         {"parameters", checkpoint.parameters},
+                         {"next_batch", checkpoint.next_batch},
+                         {"failures", checkpoint.failures},
+                         {"seconds", exact_json(checkpoint.seconds)},
+                         {"curve", std::move(curve)},
+                         {"optimizer_state", checkpoint.optimizer_state},
+                         {"fingerprint", checkpoint.fingerprint}};
+  if (checkpoint.violating)
+    json["violating_evaluations"] = to_json(*checkpoint.violating);
+  return json;
 }
 
 TrainingCheckpoint checkpoint_from_json(const nlohmann::json& json, const std::string& source) {
@@ -125,6 +134,8 @@ TrainingCheckpoint checkpoint_from_json(const nlohmann::json& json, const std::s
     }
     checkpoint.optimizer_state = json.at("optimizer_state");
     checkpoint.fingerprint = json.at("fingerprint");
+    if (json.contains("violating_evaluations"))
+      checkpoint.violating = violating_evaluations_from_json(json.at("violating_evaluations"));
     return checkpoint;
   } catch (const ConfigError&) {
     throw;
@@ -248,8 +259,8 @@ TrainingOutcome lead_training(const Experiment& experiment, const std::string& c
     starting_points.push_back(cloned->parameters);
   }
   detail::CheckedOptimizer optimizer(create_optimizer(experiment, spec), space,
-                             capped ? kMaxTrainingEvaluations : spec.evaluations, capped,
-                             std::move(starting_points));
+                                     capped ? kMaxTrainingEvaluations : spec.evaluations, capped,
+                                     std::move(starting_points));
   const std::string& name = optimizer.name();
   optimizer.start(spec.seed);
 
@@ -259,7 +270,9 @@ TrainingOutcome lead_training(const Experiment& experiment, const std::string& c
     outcome.cloning = std::move(cloned->report);
   std::size_t first_batch = 0;
   std::size_t failures_before = 0;
+  ViolatingEvaluations violating_before;
   if (resume) {
+    violating_before = resume->violating.value_or(ViolatingEvaluations{});
     optimizer.load_state(resume->optimizer_state);
     outcome.curve = resume->curve;
     first_batch = resume->next_batch;
@@ -283,6 +296,12 @@ TrainingOutcome lead_training(const Experiment& experiment, const std::string& c
       }
     }
   }
+  const auto violating_so_far = [&]() -> std::optional<ViolatingEvaluations> {
+    const std::optional<ViolatingEvaluations> now = evaluator.violating();
+    if (!now)
+      return std::nullopt;
+    return ViolatingEvaluations{violating_before.any + now->any, violating_before.hard + now->hard};
+  };
   const auto write_checkpoint = [&](std::size_t next_batch) {
     TrainingCheckpoint checkpoint;
     checkpoint.experiment = experiment.name();
@@ -299,6 +318,7 @@ TrainingOutcome lead_training(const Experiment& experiment, const std::string& c
     }
     checkpoint.curve = outcome.curve;
     checkpoint.failures = failures_before + evaluator.failures();
+    checkpoint.violating = violating_so_far();
     checkpoint.seconds = elapsed();
     write_file_atomically(options.checkpoint_file, to_json(checkpoint).dump(1) + "\n");
     ++outcome.checkpoints_written;
@@ -325,6 +345,7 @@ TrainingOutcome lead_training(const Experiment& experiment, const std::string& c
   outcome.best_cost = optimizer.best_cost();
   outcome.evaluations = optimizer.evaluations();
   outcome.failures = failures_before + evaluator.failures();
+  outcome.violating = violating_so_far();
   outcome.seconds = elapsed();
   return outcome;
 }

@@ -1,3 +1,5 @@
+#include <fmt/format.h>
+
 #include "gainsched/engine/training/training.hpp"
 #include "gainsched/optimizer.hpp"
 
@@ -31,6 +33,19 @@ std::vector<LearningCurvePoint> learning_curve_from_json(const nlohmann::json& j
   return curve;
 }
 
+nlohmann::json to_json(const ViolatingEvaluations& violating) {
+  return {{"any", violating.any}, {"hard", violating.hard}};
+}
+
+ViolatingEvaluations violating_evaluations_from_json(const nlohmann::json& json) {
+  return {json.at("any").get<std::size_t>(), json.at("hard").get<std::size_t>()};
+}
+
+std::string describe_violating(const ViolatingEvaluations& violating, std::size_t evaluations) {
+  return fmt::format("of the {} evaluations, {} violated a constraint, {} a hard one", evaluations,
+                     violating.any, violating.hard);
+}
+
 nlohmann::json to_json(const TrainingOutcome& outcome) {
   nlohmann::json json{{"best", exact_json(std::span<const double>(outcome.best))},
                       {"best_cost", exact_json(outcome.best_cost)},
@@ -40,6 +55,9 @@ nlohmann::json to_json(const TrainingOutcome& outcome) {
                       {"seconds", exact_json(outcome.seconds)},
                       {"threads", outcome.threads},
                       {"checkpoints_written", outcome.checkpoints_written}};
+  // Only with constraints, so that the records of every other training stay as they were.
+  if (outcome.violating)
+    json["violating_evaluations"] = to_json(*outcome.violating);
   if (outcome.resumed_at_batch)
     json["resumed_at_batch"] = *outcome.resumed_at_batch;
   if (outcome.cloning)
@@ -57,6 +75,8 @@ TrainingOutcome training_outcome_from_json(const nlohmann::json& json) {
   outcome.seconds = exact_double(json.at("seconds"), "seconds");
   outcome.threads = json.at("threads").get<std::size_t>();
   outcome.checkpoints_written = json.at("checkpoints_written").get<std::size_t>();
+  if (json.contains("violating_evaluations"))
+    outcome.violating = violating_evaluations_from_json(json.at("violating_evaluations"));
   if (json.contains("resumed_at_batch"))
     outcome.resumed_at_batch = json.at("resumed_at_batch").get<std::size_t>();
   if (json.contains("cloning"))

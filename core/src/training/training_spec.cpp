@@ -1,3 +1,5 @@
+#include <algorithm>
+
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
@@ -46,7 +48,7 @@ TrainingSpec parse_training(const ConfigNode& training, const std::string& budge
   const std::vector<std::string> keys{
       "description",      "optimizer", "settings",     "scenarios", "episodes",
       "evaluations",      "noise",     "failure_cost", "seed",      "budgets",
-      "checkpoint_every", "start",     "teacher",      "cloning"};
+      "checkpoint_every", "start",     "teacher",      "cloning",   "constraint_penalty"};
   training.allow_only(keys);
   ConfigNode node = training;
   TrainingSpec spec;
@@ -112,6 +114,20 @@ TrainingSpec parse_training(const ConfigNode& training, const std::string& budge
           fmt::format("expected a non-negative cost (a failed evaluation must not beat one "
                       "that succeeds), found {}",
                       spec.failure_cost));
+    }
+  }
+  if (auto penalty = node.find("constraint_penalty")) {
+    spec.constraint_penalty = parse_constraint_penalty(*penalty);
+    // A penalty on scenarios without limits would change nothing: most likely the constraints
+    // were meant for another section.
+    const bool limited = std::any_of(
+        spec.scenarios.begin(), spec.scenarios.end(),
+        [&](const std::string& name) { return !experiment.scenario(name).constraints.empty(); });
+    if (!limited) {
+      penalty->fail(fmt::format(
+          "the training scenarios ({}) declare no constraints to penalise (loop.constraints, "
+          "or a scenario's constraints)",
+          fmt::join(spec.scenarios, ", ")));
     }
   }
   if (auto seed = node.find("seed"))

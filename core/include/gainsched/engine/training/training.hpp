@@ -26,6 +26,7 @@
 #include "gainsched/config.hpp"
 #include "gainsched/engine/loop/closed_loop.hpp"
 #include "gainsched/engine/training/behaviour_cloning.hpp"
+#include "gainsched/engine/training/constraint_penalty.hpp"
 #include "gainsched/engine/training/thread_pool.hpp"
 #include "gainsched/optimizer.hpp"
 
@@ -49,6 +50,8 @@ struct TrainingSpec {
   bool noise = true;
   /// The cost of an evaluation whose integration failed (it is counted and reported).
   double failure_cost = 1.0e6;
+  /// `constraint_penalty:` what each rollout's violations add to its cost; none by default.
+  std::optional<ConstraintPenalty> constraint_penalty;
   std::uint64_t seed = 0;
   /// `start: configured`: the controller's configured parameters are a starting point of the
   /// search (SearchBox::starting_points); `random` (the default): the optimizer's own start.
@@ -62,13 +65,21 @@ struct TrainingSpec {
 };
 
 /// What a checkpoint must match to be resumed: the optimizer, its settings, the scenarios,
-/// episodes, evaluations, noise, failure cost, seed and budget. Not the thread count (results do
-/// not depend on it) nor checkpoint_every.
+/// episodes, evaluations, noise, failure cost, constraint penalty, seed and budget. Not the thread
+/// count (results do not depend on it) nor checkpoint_every.
 nlohmann::json training_fingerprint(const TrainingSpec& spec);
 
 /// Reads `training:` (with `budgets.<budget>` layered over it when `budget` is not empty).
 TrainingSpec parse_training(const ConfigNode& training, const std::string& budget,
                             const Experiment& experiment);
+
+/// Of a training's evaluations, how many had a rollout that violated any limit, and how many
+/// one that violated a hard limit (ConstraintMonitor; docs/constraints.md, "Training").
+struct ViolatingEvaluations {
+  std::size_t any = 0;
+  std::size_t hard = 0;
+  bool operator==(const ViolatingEvaluations&) const = default;
+};
 
 /// Evaluates batches of candidates of one controller in parallel. This is the one place that
 /// decides where evaluations run: on this process's threads and, in a distributed (MPI) run, on
@@ -108,11 +119,15 @@ class FitnessEvaluator {
   ParameterSpace parameter_space() const;
   /// Failed evaluations so far, on every rank (on rank 0; elsewhere this rank's own).
   std::size_t failures() const;
+  /// Evaluations so far that violated a limit, counted like failures(); none when no training
+  /// scenario declares a constraint.
+  std::optional<ViolatingEvaluations> violating() const;
   std::size_t threads() const { return pool_.size(); }
 
  private:
+  /// `violated` is set when a rollout of the candidate violated a limit (a hard one).
   double fitness(ClosedLoop& loop, const Candidate& candidate, std::size_t batch,
-                 std::size_t member);
+                 std::size_t member, RolloutViolations& violated);
   /// Evaluates members [first, last) of `candidates` into costs[first, last) on this process's
   /// threads; returns the integration failures among them.
   std::size_t evaluate_slice(const std::vector<Candidate>& candidates, std::size_t batch,
@@ -122,9 +137,13 @@ class FitnessEvaluator {
   std::vector<const Scenario*> scenarios_;
   ThreadPool pool_;
   std::vector<std::unique_ptr<ClosedLoop>> workers_;
-  std::vector<std::size_t> failures_;  // per worker
-  std::size_t remote_failures_ = 0;    // reported by the other ranks
-  bool open_ = false;                  // rank 0: serve() is running on the other ranks
+  std::vector<std::size_t> failures_;        // per worker
+  std::size_t remote_failures_ = 0;          // reported by the other ranks
+  std::vector<std::size_t> violating_;       // per worker
+  std::vector<std::size_t> hard_violating_;  // per worker
+  ViolatingEvaluations remote_violating_;    // reported by the other ranks
+  bool constrained_ = false;                 // some training scenario declares a constraint
+  bool open_ = false;                        // rank 0: serve() is running on the other ranks
 };
 
 struct LearningCurvePoint {
@@ -150,7 +169,9 @@ struct TrainingCheckpoint {
   nlohmann::json optimizer_state;         ///< Optimizer::save_state()
   std::vector<LearningCurvePoint> curve;  ///< batches 0 .. next_batch - 1
   std::size_t failures = 0;               ///< failed evaluations so far
-  double seconds = 0.0;                   ///< wall-clock time spent so far
+  /// Evaluations so far that violated a limit; set when a training scenario has constraints.
+  std::optional<ViolatingEvaluations> violating;
+  double seconds = 0.0;  ///< wall-clock time spent so far
   /// experiment_fingerprint(experiment, controller) of the run (fingerprint.hpp).
   nlohmann::json fingerprint;
 };
@@ -176,6 +197,9 @@ struct TrainingOutcome {
   std::vector<LearningCurvePoint> curve;
   std::size_t evaluations = 0;
   std::size_t failures = 0;
+  /// Of the evaluations, those that violated a limit (a hard one); set when a training
+  /// scenario declares a constraint.
+  std::optional<ViolatingEvaluations> violating;
   double seconds = 0.0;
   std::size_t threads = 1;
   std::optional<std::size_t> resumed_at_batch;  ///< set when the run continued a checkpoint
@@ -209,6 +233,12 @@ TrainingOutcome train(const Experiment& experiment, const std::string& controlle
 TrainingOutcome train(const Experiment& experiment, const std::string& controller,
                       const TrainingSpec& spec, std::size_t threads,
                       const TrainingProgress& progress = {});
+
+/// {"any": n, "hard": m}, and back (throws for anything else).
+nlohmann::json to_json(const ViolatingEvaluations& violating);
+ViolatingEvaluations violating_evaluations_from_json(const nlohmann::json& json);
+/// "of the <evaluations> evaluations, <any> violated a constraint, <hard> a hard one".
+std::string describe_violating(const ViolatingEvaluations& violating, std::size_t evaluations);
 
 /// A learning curve and a training's outcome as JSON whose doubles read back to the same bits.
 nlohmann::json to_json(const std::vector<LearningCurvePoint>& curve);
