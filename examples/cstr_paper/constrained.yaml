@@ -16,6 +16,44 @@ loop:
   constraints:
     T: {max: 385}  # K; hard: nmpc holds it with the exact L1 penalty on a slack (docs/mpc.md)
 
+# Constraint-aware training (docs/constraints.md#training): the same CIRL and static PID, their
+# training cost raised by 1 per K min of T above 385 K. Unpenalised, the static PID crosses the
+# limit on the training scenario for 24 steps, 53.1 K min (noise off), against a cost of 6.21:
+# a weight of 1 makes crossing cost more than tracking gains.
+controllers:
+  cirl_normal_penalised:
+    description: cirl_normal, trained with the constraint penalty
+    plugin: cirl
+    training:
+      optimizer: pso
+      settings: {random_candidates: 30, particles: 30, iterations: 150, inertia: 0.6,
+                 cognitive: 1.0, social: 1.0, initial_range: [-0.1, 0.1],
+                 initial_velocity: [-0.2, 0.2]}
+      scenarios: [training]
+      episodes: 3
+      evaluations: 4530
+      constraint_penalty: {weight: 1.0, form: linear}
+      budgets:
+        quick: {settings: {iterations: 10}, evaluations: 330, episodes: 1}
+  static_pid_penalised:
+    description: static_pid, tuned with the constraint penalty
+    plugin: pid
+    settings:
+      loops:
+        - {measured: Cb, input: Tc, kp: 3.09, tau_i: 0.034, tau_d: 0.83,
+           bounds: {kp: [-5, 25], tau_i: [0, 20], tau_d: [0.01, 10]}}
+        - {measured: V, input: Fin, kp: 0.84, tau_i: 1.85, tau_d: 0.08,
+           bounds: {kp: [0, 1], tau_i: [0, 2], tau_d: [0.01, 1]}}
+    training:
+      optimizer: de
+      settings: {popsize: 15, mutation: [0.5, 1.0], recombination: 0.7, maxiter: 150, tol: 0}
+      scenarios: [training]
+      episodes: 3
+      constraint_penalty: {weight: 1.0, form: linear}
+      budgets:
+        quick: {settings: {maxiter: 5}, episodes: 1}
+
 run:
-  controllers: [cirl_normal, cirl_extended, static_pid, nmpc, nmpc_preview]
+  controllers: [cirl_normal, cirl_normal_penalised, cirl_extended, static_pid,
+                static_pid_penalised, nmpc, nmpc_preview]
   test_scenarios: [test_high_op, test]

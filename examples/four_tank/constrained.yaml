@@ -15,6 +15,50 @@ loop:
   constraints:
     h3: {max: 0.44}  # m; hard: nmpc holds it with the exact L1 penalty on a slack (docs/mpc.md)
 
+# Constraint-aware training (docs/constraints.md#training): the same static PID and CIRL, their
+# training cost raised by 10 per m s of h3 above 0.44 m. Unpenalised, the static PID crosses the
+# limit on the training scenario for 100 steps, 36.1 m s (noise off), against a cost of 40.4.
+controllers:
+  static_pid_penalised:
+    description: static_pid, tuned with the constraint penalty
+    plugin: pid
+    settings:
+      loops:
+        - {measured: h1, input: v2, kp: 40, tau_i: 150, tau_d: 0,
+           bounds: {kp: [0, 300], tau_i: [5, 600], tau_d: [0, 20]}}
+        - {measured: h2, input: v1, kp: 40, tau_i: 150, tau_d: 0,
+           bounds: {kp: [0, 300], tau_i: [5, 600], tau_d: [0, 20]}}
+    training:
+      optimizer: de
+      settings: {popsize: 10, mutation: [0.5, 1.0], recombination: 0.7, maxiter: 50, tol: 0}
+      scenarios: [training]
+      episodes: 2
+      constraint_penalty: {weight: 10.0, form: linear}
+      budgets:
+        quick: {settings: {maxiter: 5}, episodes: 1}
+  cirl_penalised:
+    description: cirl, trained with the constraint penalty
+    plugin: cirl
+    settings:
+      observation:
+        history: 2
+        measurements: {h1: [0, 0.3], h2: [0, 0.3]}
+        setpoints: {h1: [0, 0.3], h2: [0, 0.3]}
+      network: {hidden: [16, 16], activation: relu, output_activation: tanh}
+      loops:
+        - {measured: h1, input: v2, bounds: {kp: [0, 300], tau_i: [5, 600], tau_d: [0, 20]}}
+        - {measured: h2, input: v1, bounds: {kp: [0, 300], tau_i: [5, 600], tau_d: [0, 20]}}
+    training:
+      optimizer: pso
+      settings: {random_candidates: 30, particles: 30, iterations: 100, inertia: 0.6,
+                 cognitive: 1.0, social: 1.0, initial_range: [-0.1, 0.1]}
+      scenarios: [training]
+      episodes: 2
+      evaluations: 3030
+      constraint_penalty: {weight: 10.0, form: linear}
+      budgets:
+        quick: {settings: {iterations: 10}, evaluations: 330, episodes: 1}
+
 run:
-  controllers: [static_pid, cirl, nmpc]
+  controllers: [static_pid, static_pid_penalised, cirl, cirl_penalised, nmpc]
   optimal_bound: true

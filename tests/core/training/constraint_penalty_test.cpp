@@ -22,7 +22,7 @@ using gs::testing::error_of;
 // The first-order lag (K = 2, tau = 0.5 s) stepped to 2.4 under a PI loop whose fastest
 // tunings overshoot the hard limit x <= 2.5. `penalty`: the constraint_penalty entry, if any.
 std::string experiment(const std::string& penalty,
-                       const std::string& constraints = "{x: {max: 2.5}}") {
+                       const std::string& constraints = "{x: {max: 2.41}}") {
   return std::string("plugin_paths: [\"") + GAINSCHED_PLUGIN_DIR + R"("]
 plant: {plugin: first_order, parameters: {K: 2.0, tau: 0.5}}
 integrator: {method: dopri5}
@@ -37,12 +37,12 @@ controllers:
     plugin: pid
     settings:
       loops: [{measured: x, input: u, kp: 1, tau_i: 1, tau_d: 0,
-               bounds: {kp: [0, 10], tau_i: [0.05, 5], tau_d: [0, 0]}}]
+               bounds: {kp: [0, 10], tau_i: [0.05, 5], tau_d: [0, 0.01]}}]
     training:
       optimizer: random_search
       settings: {batch_size: 8}
       scenarios: [step]
-      evaluations: 32
+      evaluations: 64
       noise: false
       seed: 3
 )" + (penalty.empty() ? std::string() : "      constraint_penalty: " + penalty + "\n");
@@ -82,25 +82,26 @@ TEST(ConstraintPenalty, LinearAndQuadraticOfEachLimitsIntegratedViolation) {
 
 TEST(ConstraintPenalty, BadSectionsAreRefusedWithTheirPlace) {
   EXPECT_EQ(error_of(experiment("{weight: -1}")),
-            "bad.yaml:24:36: controllers.pi.training.constraint_penalty.weight: expected a "
+            "bad.yaml:22:36: controllers.pi.training.constraint_penalty.weight: expected a "
             "non-negative weight, found -1");
   EXPECT_EQ(error_of(experiment("{weight: 1, failure_cost: -2}")),
-            "bad.yaml:24:51: controllers.pi.training.constraint_penalty.failure_cost: expected a "
+            "bad.yaml:22:53: controllers.pi.training.constraint_penalty.failure_cost: expected a "
             "non-negative cost, found -2");
   EXPECT_EQ(error_of(experiment("{weight: 1, form: cubic}")),
-            "bad.yaml:24:43: controllers.pi.training.constraint_penalty.form: expected one of "
+            "bad.yaml:22:45: controllers.pi.training.constraint_penalty.form: expected one of "
             "linear, quadratic, found 'cubic'");
   EXPECT_EQ(error_of(experiment("{weight: .inf}")),
-            "bad.yaml:24:36: controllers.pi.training.constraint_penalty.weight: expected a finite "
+            "bad.yaml:22:36: controllers.pi.training.constraint_penalty.weight: expected a finite "
             "number, found '.inf'");
   EXPECT_EQ(error_of(experiment("{form: linear}")),
-            "bad.yaml:24:27: controllers.pi.training.constraint_penalty: expected a weight (the "
+            "bad.yaml:22:27: controllers.pi.training.constraint_penalty: expected a weight (the "
             "cost of the integrated violation) or a failure_cost (the cost of a rollout that "
             "violated a hard limit), or both");
   EXPECT_EQ(error_of(experiment("{weight: 1, size: 2}")),
-            "bad.yaml:24:27: controllers.pi.training.constraint_penalty: unknown key 'size'");
+            "bad.yaml:22:39: controllers.pi.training.constraint_penalty.size: unknown key 'size' "
+            "(valid keys: weight, form, failure_cost)");
   EXPECT_EQ(error_of(experiment("{weight: 1}", "{}")),
-            "bad.yaml:24:27: controllers.pi.training.constraint_penalty: the training scenarios "
+            "bad.yaml:22:27: controllers.pi.training.constraint_penalty: the training scenarios "
             "(step) declare no constraints to penalise (loop.constraints, or a scenario's "
             "constraints)");
 }
@@ -119,3 +120,29 @@ TEST(ConstraintPenalty, WeightZeroTrainsBitwiseAsNoPenalty) {
   }
   EXPECT_EQ(a.violating, b.violating);
 }
+TEST(ConstraintPenalty, PenalisedTrainingViolatesTheLimitLess) {
+  const auto free = Experiment::parse(experiment(""), "free.yaml");
+  const auto penalised =
+      Experiment::parse(experiment("{weight: 1000, failure_cost: 10}"), "p.yaml");
+  const TrainingOutcome a = train(*free, "pi", free->training("pi", ""), 2);
+  const TrainingOutcome b = train(*penalised, "pi", penalised->training("pi", ""), 2);
+  const ViolationMetrics without = trained_violation(*free, a);
+  const ViolationMetrics with = trained_violation(*penalised, b);
+  // The same seed samples the same candidates: 20 of the 64 cross x <= 2.41 in both runs.
+  // Unpenalised, the best of them is one that does (4 steps); penalised, the best is one that
+  // does not, at a higher tracking cost.
+  EXPECT_EQ(a.evaluations, 64u);
+  EXPECT_EQ(a.violating, (ViolatingEvaluations{20, 20}));
+  EXPECT_EQ(b.violating, (ViolatingEvaluations{20, 20}));
+  EXPECT_EQ(without.steps_violated, 4u);
+  EXPECT_NEAR(without.integrated_violation, 0.004462131048947349, 1e-12);
+  EXPECT_NEAR(without.largest_violation, 0.018026369176879165, 1e-12);
+  EXPECT_NEAR(a.best_cost, 9.3658368516181785, 1e-9);
+  EXPECT_EQ(with.steps_violated, 0u);
+  EXPECT_EQ(with.integrated_violation, 0.0);
+  EXPECT_NEAR(b.best_cost, 18.106177176046128, 1e-9);
+  EXPECT_LT(with.integrated_violation, without.integrated_violation);
+}
+
+}  // namespace
+}  // namespace gs
