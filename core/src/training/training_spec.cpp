@@ -116,7 +116,8 @@ TrainingSpec parse_training(const ConfigNode& training, const std::string& budge
                       spec.failure_cost));
     }
   }
-  if (auto penalty = node.find("constraint_penalty")) {
+  // Not a budget setting (a budget takes none): read where it is written.
+  if (auto penalty = training.find("constraint_penalty")) {
     spec.constraint_penalty = parse_constraint_penalty(*penalty);
     // A penalty on scenarios without limits would change nothing: most likely the constraints
     // were meant for another section.
