@@ -9,7 +9,7 @@
 #   gainsched analyze optimal examples/four_tank/constrained.yaml --scenario test
 #   gainsched run examples/four_tank/constrained.yaml [--budget quick] [--seeds N]
 name: four_tank_constrained
-include: decentralised_pi.yaml
+include: gain_schedule.yaml  # decentralised_pi.yaml and its designed SIMC table, designed_simc_pi
 
 loop:
   constraints:
@@ -59,6 +59,54 @@ controllers:
       budgets:
         quick: {settings: {iterations: 10}, evaluations: 330, episodes: 1}
 
+  pure_rl:
+    description: pure RL, a 8 -> 16 -> 16 -> 2 network setting v1 and v2 directly
+    plugin: mlp
+    settings:
+      observation:
+        history: 2
+        measurements: {h1: [0, 0.3], h2: [0, 0.3]}
+        setpoints: {h1: [0, 0.3], h2: [0, 0.3]}
+      network: {hidden: [16, 16], activation: relu, output_activation: tanh}
+      inputs: {v1: [0.1, 10], v2: [0.1, 10]}
+    training:
+      optimizer: pso
+      settings: {random_candidates: 30, particles: 30, iterations: 100, inertia: 0.6,
+                 cognitive: 1.0, social: 1.0, initial_range: [-0.1, 0.1]}
+      scenarios: [training]
+      episodes: 2
+      evaluations: 3030
+      budgets:
+        quick: {settings: {iterations: 10}, evaluations: 330, episodes: 1}
+  pure_rl_penalised:
+    description: pure_rl, trained with the constraint penalty
+    plugin: mlp
+    settings:
+      observation:
+        history: 2
+        measurements: {h1: [0, 0.3], h2: [0, 0.3]}
+        setpoints: {h1: [0, 0.3], h2: [0, 0.3]}
+      network: {hidden: [16, 16], activation: relu, output_activation: tanh}
+      inputs: {v1: [0.1, 10], v2: [0.1, 10]}
+    training:
+      optimizer: pso
+      settings: {random_candidates: 30, particles: 30, iterations: 100, inertia: 0.6,
+                 cognitive: 1.0, social: 1.0, initial_range: [-0.1, 0.1]}
+      scenarios: [training]
+      episodes: 2
+      evaluations: 3030
+      constraint_penalty: {weight: 10.0, form: linear}
+      budgets:
+        quick: {settings: {iterations: 10}, evaluations: 330, episodes: 1}
+
+# gain_schedule.yaml's own run and simulate sections (one seed, its table) are not this study's:
+# decentralised_pi.yaml's seeds and reps, and its simulate controller, are restated here.
+simulate:
+  controller: static_pid
 run:
-  controllers: [static_pid, static_pid_penalised, cirl, cirl_penalised, nmpc]
+  controllers: [static_pid, static_pid_penalised, cirl, cirl_penalised, pure_rl, pure_rl_penalised,
+                designed_simc_pi, nmpc]
+  test_scenarios: [test]
+  seeds: 5
+  reps: 5
   optimal_bound: true
