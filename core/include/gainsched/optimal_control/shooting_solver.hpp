@@ -45,8 +45,9 @@ enum class HessianApproximation {
   /// Ipopt's limited-memory quasi-Newton (L-BFGS) approximation of the whole Lagrangian's.
   limited_memory,
   /// The whole Lagrangian's: the objective's plus, for each shooting interval, the curvature of
-  /// lambda^T F(x_j, u_j), by forward differences of the interval's first-order sensitivities
-  /// (n + m extra integrations of the variational equations per interval).
+  /// lambda^T F(x_j, u_j), from second-order sensitivities integrated with the first-order ones
+  /// (one integration per interval); for a plant without analytic Jacobians, by forward
+  /// differences of the first-order sensitivities (docs/mpc.md#the-hessian).
   exact,
   /// `auto`: Gauss-Newton first; a solve that does not converge with it within
   /// kAutoGaussNewtonIterations iterations (or fails) is solved again from the same start with
