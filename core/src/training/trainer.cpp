@@ -13,24 +13,13 @@
 #include "gainsched/engine/training/training.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/version.hpp"
+#include "loop/median.hpp"
 
 namespace gs {
 
 namespace {
 
 constexpr const char* kCheckpointFormat = "gainsched-training-checkpoint";
-
-double median(std::vector<double> values) {
-  if (values.empty())
-    return std::nan("");
-  const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
-  std::nth_element(values.begin(), middle, values.end());
-  if (values.size() % 2 == 1)
-    return *middle;
-  const double upper = *middle;
-  const double lower = *std::max_element(values.begin(), middle);
-  return 0.5 * (lower + upper);
-}
 
 nlohmann::json parameters_json(const ParameterSpace& space) {
   return {{"names", space.names},
@@ -332,7 +321,7 @@ TrainingOutcome lead_training(const Experiment& experiment, const std::string& c
     point.batch = batch;
     point.evaluations = optimizer.evaluations();
     point.batch_best = *std::min_element(costs.begin(), costs.end());
-    point.batch_median = median(costs);
+    point.batch_median = detail::median_of(costs);
     point.best = optimizer.best_cost();
     point.seconds = elapsed();
     outcome.curve.push_back(point);
