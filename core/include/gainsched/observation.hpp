@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <span>
+#include <string>
 
 #include "gainsched/history.hpp"
 
@@ -48,6 +49,20 @@ class Observation {
   const SubEpisode* sub_episode() const { return sub_episode_; }
   std::size_t sub_episode_index() const { return sub_episode_index_; }
 
+  /// The estimate of the controller's estimator (the controller section's `estimator:`,
+  /// docs/estimation.md) after its update with this step's measurement: the plant's states in
+  /// plant order, then the augmented variables, named by estimate_names(). Empty without one:
+  /// a controller then reads measurement().
+  std::span<const double> estimate() const { return estimate_; }
+  /// Estimator::variable_names() of estimate(), in its order (empty without an estimator).
+  std::span<const std::string> estimate_names() const { return estimate_names_; }
+  bool has_estimate() const { return !estimate_.empty(); }
+  /// Attaches an estimate (the closed loop's estimator, run before the controller).
+  void set_estimate(std::span<const double> values, std::span<const std::string> names) {
+    estimate_ = values;
+    estimate_names_ = names;
+  }
+
  private:
   const History& measurements_;
   const History& shown_setpoints_;
@@ -58,6 +73,8 @@ class Observation {
   double dt_;
   const SubEpisode* sub_episode_;
   std::size_t sub_episode_index_;
+  std::span<const double> estimate_;
+  std::span<const std::string> estimate_names_;
 };
 
 }  // namespace gs

@@ -50,6 +50,10 @@ struct ParameterInfo {
   std::string unit;
   std::string description;
   double default_value = 0.0;
+  /// The physical range a value must lie in (a rate constant, a volume or an area is positive):
+  /// experiment files setting or sampling a value outside it are refused (docs/uncertainty.md).
+  double lower = -std::numeric_limits<double>::infinity();
+  double upper = std::numeric_limits<double>::infinity();
 };
 
 /// The values held constant while a plant is integrated over one control interval.

@@ -8,6 +8,7 @@
 
 #include "gainsched/constraint.hpp"
 #include "gainsched/measurement.hpp"
+#include "gainsched/parameter_distribution.hpp"
 #include "gainsched/schedule.hpp"
 
 namespace gs {
@@ -26,6 +27,11 @@ struct SubEpisode {
   /// scenario's and the sub-episode's own written over them. Not declared: the loop's
   /// (LoopSettings::measurements).
   Measurements measurements;
+  /// The simulated (true) plant's parameters during this sub-episode, one per plant parameter:
+  /// the experiment's `plant.parameters` (the nominal model's) with the scenario's and the
+  /// sub-episode's own `parameters:` written over them (docs/uncertainty.md). Empty: the loop's
+  /// (LoopSettings::parameters). Sampled parameters are drawn over these per rollout.
+  std::vector<double> parameters;
 };
 
 struct Scenario {
@@ -35,6 +41,10 @@ struct Scenario {
   /// a scenario or sub-episode adds. Each with the limits of the first sub-episode limiting it:
   /// the names, kinds and indices the loop measures and reports under.
   std::vector<Constraint> constraints;
+  /// The parameters drawn afresh for every rollout of this scenario (each rollout's plant),
+  /// from a stream of the rollout's seed alone; the same draw holds in all its sub-episodes.
+  /// Empty: the plant of every rollout is SubEpisode::parameters.
+  std::vector<ParameterDistribution> sampled_parameters;
   std::size_t total_steps() const;
 };
 

@@ -4,7 +4,7 @@
 #include "gainsched/plugin.hpp"
 
 GAINSCHED_PLUGIN_API const gs::PluginDescriptor* gainsched_plugin_descriptor() {
-  static_assert(gs::kAbiVersion == 6, "the ABI moved on: this plugin stands for ABI 3");
+  static_assert(gs::kAbiVersion == 7, "the ABI moved on: this plugin stands for ABI 3");
   static const gs::PluginDescriptor descriptor{3, gs::PluginKind::plant, "previous_abi", "0.0.1",
                                                "built against ABI 3, before input_jacobian()"};
   return &descriptor;

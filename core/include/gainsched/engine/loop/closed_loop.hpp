@@ -43,6 +43,8 @@ struct EpisodeResult {
   std::vector<double> sub_episode_costs;
   /// One per Scenario::constraints entry, over all its sub-episodes.
   std::vector<ViolationSummary> violations;
+  /// The values drawn for Scenario::sampled_parameters in this rollout, in its order.
+  std::vector<double> drawn_parameters;
 };
 
 class ClosedLoop {
