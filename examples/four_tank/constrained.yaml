@@ -19,6 +19,11 @@ loop:
 # training cost raised by 10 per m s of h3 above 0.44 m. Unpenalised, the static PID crosses the
 # limit on the training scenario for 100 steps, 36.1 m s (noise off), against a cost of 40.4.
 controllers:
+  # Converged here, unlike decentralised_pi.yaml's real-time row: the real-time mode's rounded
+  # penalty lets h3 exceed 0.44 m by 5e-11 m (docs/mpc.md#constraints), the converged mode
+  # stays within it, and this study is about holding it.
+  nmpc: {settings: {mode: converged}}
+
   static_pid_penalised:
     description: static_pid, tuned with the constraint penalty
     plugin: pid

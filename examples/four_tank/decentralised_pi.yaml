@@ -88,16 +88,19 @@ controllers:
         quick: {settings: {iterations: 10}, evaluations: 330, episodes: 1}
 
   # Model predictive references (docs/mpc.md), evaluated apart from `run` (docs/results.md):
-  # both pumps on all four tanks, 20 intervals of 10 s, the loop's own cost.
+  # both pumps on all four tanks, 20 intervals of 10 s, the loop's own cost. In real time
+  # (docs/mpc.md#converged-or-real-time): noise off on `test` it costs 11.90755308 against the
+  # converged mode's 11.9075531 (preview: 8.512491028 against 8.512491037), for 0.05 s of CPU
+  # instead of 0.78 s.
   nmpc:
     description: nonlinear MPC over the plant model, 20 intervals, the setpoints held over them
     plugin: nmpc
-    settings: {horizon: 20}
+    settings: {horizon: 20, mode: real_time}
 
   nmpc_preview:
     description: the same NMPC, shown the scenario's future setpoints (docs/mpc.md)
     plugin: nmpc
-    settings: {horizon: 20, preview: true}
+    settings: {horizon: 20, preview: true, mode: real_time}
 
 simulate:
   controller: static_pid
