@@ -53,7 +53,8 @@ controllers:
   # 2.056384127 against 2.043435955, +0.63 %, outside the 0.5 % it must meet; more iterations do
   # not close the gap (extra_iterations 10: 2.056399211; step_threshold 0.001: 2.056380036;
   # initial_iterations 50: 2.056384127), nor with preview (1.748769158 against 1.735796951,
-  # +0.75 %). docs/results.md#nmpc-and-the-optimal-bound says why.
+  # +0.75 %): at this unreachable setpoint its Gauss-Newton curvature misses the residual term
+  # that the converged mode needs the exact Hessian for (docs/results.md#nmpc-and-the-optimal-bound).
   nmpc:
     description: nonlinear MPC over the plant model, 20 intervals, the setpoint held over them
     plugin: nmpc
