@@ -49,8 +49,13 @@ class OptimalBoundTest : public ::testing::Test {
   fs::path dir_;
 };
 
+// The first two setpoint blocks of the paper's test scenario, 20 steps each: the full 119 steps
+// cost 40 times the CPU (4.3 s against 0.11 s in Release) and docs/mpc.md runs them.
 TEST_F(OptimalBoundTest, ThePaperCstrBoundReplayedThroughSimulateGivesItsCost) {
-  const std::string head = "name: bound\npreset: paper\nsimulate: {scenario: test}\ncontrollers:\n";
+  const std::string head =
+      "name: bound\npreset: paper\nsimulate: {scenario: short}\nscenarios:\n"
+      "  short: {steps: 40, setpoints: {Cb: {blocks: [0.075, 0.45], block_steps: 20}, V: 100}}\n"
+      "controllers:\n";
   // Any controller will do: the bound does not use it.
   const std::string experiment =
       write("bound.yaml",
@@ -60,10 +65,11 @@ TEST_F(OptimalBoundTest, ThePaperCstrBoundReplayedThroughSimulateGivesItsCost) {
             head + "  replay: {plugin: open_loop, settings: {inputs: bound/inputs.csv}}\n");
   double bound = 0.0;
   double replayed = 0.0;
-  bound_and_replay(experiment, replay, "test", bound, replayed);
+  bound_and_replay(experiment, replay, "short", bound, replayed);
   EXPECT_NEAR(replayed, bound, 1e-8 * bound);
-  // The static PID of the paper costs 1.863992433 on this scenario (README.md).
-  EXPECT_LT(bound, 1.863992433);
+  // The static PID of examples/cstr_paper/setpoint_tracking.yaml costs 1.533417932 on this
+  // scenario, noise off (simulate with the scenario added); the bound 0.7039897307.
+  EXPECT_LT(bound, 1.533417932);
   EXPECT_GT(bound, 0.0);
 }
 
