@@ -22,6 +22,10 @@
 //   terminal_cost: none       none, lqr (P of the LQR at the steady-state target), or a number c
 //                             (P = c Q); with lqr or c, the target and its terms are added
 //   target_input_weight: {}   rho_i of (u_i - u_s,i)^2 per input (default: loop.cost.input_change)
+//   target_branch: best       where the setpoint has several steady states: best (the one whose
+//                             horizon problem from the current state costs least) or nearest (the
+//                             one nearest the last target or the measured state: the plant's
+//                             branch)
 //   held_inputs: {name: v}    inputs the NMPC does not move: held at v in the plan and the target
 //   disturbances: {name: v}   the model's disturbances (default: their nominal values)
 //   parameters: {name: v}     the model's parameters (default: the experiment's values)
@@ -39,6 +43,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -80,6 +85,7 @@ struct NmpcOptions {
   TerminalCost terminal_cost = TerminalCost::none;
   double terminal_cost_weight = 0.0;  ///< c of TerminalCost::weight
   std::vector<double> target_input_weight;
+  bool nearest_branch = false;  ///< target_branch: nearest (else best)
   std::vector<std::pair<std::size_t, double>> held_inputs;
 };
 
@@ -254,6 +260,7 @@ NmpcOptions read_options(const ControllerArgs& args) {
                 "soft_constraint_penalty",
                 "terminal_cost",
                 "target_input_weight",
+                "target_branch",
                 "held_inputs"});
   if (args.loop_settings == nullptr || args.integrator == nullptr)
     throw ConfigError("nmpc needs the loop's settings and integrator (made outside an experiment)");
@@ -343,6 +350,12 @@ NmpcOptions read_options(const ControllerArgs& args) {
     const double w = o.target_input_weight[plant.input_index(name)];
     if (!(w >= 0.0) || !std::isfinite(w))
       value.fail(fmt::format("expected a weight >= 0, got {}", w));
+  }
+  if (const auto branch = s.find("target_branch")) {
+    const std::string text = branch->as_string();
+    if (text != "best" && text != "nearest")
+      branch->fail_expected("best or nearest");
+    o.nearest_branch = text == "nearest";
   }
   if (const auto held = s.find("held_inputs")) {
     for (const auto& [name, value] : held->entries()) {
@@ -490,6 +503,7 @@ class NmpcController final : public Controller {
       counts["targets"] = targets_;
       counts["target_unreachable"] = targets_unreachable_;
       counts["target_distance"] = target_distances_;
+      counts["target_branches"] = target_branches_;
       if (options_.terminal_cost == TerminalCost::lqr)
         counts["terminal_weight_fallback"] = lqr_fallbacks_;
     }
@@ -580,18 +594,65 @@ class NmpcController final : public Controller {
     for (const auto& [i, value] : options_.held_inputs)
       lower[i] = upper[i] = value;
     const std::span<const double> d(solver_->disturbances().data(), plant_.disturbance_count());
-    const SteadyStateTarget target =
-        has_target_
-            ? target_solver_->solve(target_.state, target_.inputs, target_setpoint_, lower, upper,
-                                    d, options_.parameters)
-            : target_solver_->solve(observation.measurement(), observation.previous_inputs(),
-                                    target_setpoint_, lower, upper, d, options_.parameters);
+    const std::span<const double> x0 =
+        has_target_ ? std::span<const double>(target_.state) : observation.measurement();
+    const std::span<const double> u0 =
+        has_target_ ? std::span<const double>(target_.inputs) : observation.previous_inputs();
+    std::vector<SteadyStateTarget> found =
+        options_.nearest_branch ? std::vector<SteadyStateTarget>{}
+                                : target_solver_->candidates(x0, u0, target_setpoint_, lower, upper,
+                                                             d, options_.parameters);
+    if (found.empty())
+      found.push_back(
+          target_solver_->solve(x0, u0, target_setpoint_, lower, upper, d, options_.parameters));
+    target_branches_.push_back(static_cast<double>(found.size()));
+    const SteadyStateTarget& target = found[choose_branch(found)];
+    if (!set_target(target))
+      ++lqr_fallbacks_;
     target_ = target;
     has_target_ = true;
     ++targets_;
     if (!target.reachable)
       ++targets_unreachable_;
     target_distances_.push_back(target.distance);
+  }
+
+  // Of several steady states of the setpoint, the one whose horizon problem from the current
+  // state has the lowest objective (each solved from the guess the step would use); the plan is
+  // restored, so the step's own solve starts from the same guess whichever is chosen. A branch
+  // whose solve fails is not chosen unless every one fails (then the first, the nearest).
+  std::size_t choose_branch(const std::vector<SteadyStateTarget>& found) {
+    if (found.size() == 1)
+      return 0;
+    ShootingSolver& solver = *solver_;
+    const std::vector<double> inputs(solver.inputs().begin(), solver.inputs().end());
+    const std::vector<double> states(solver.states().begin(), solver.states().end());
+    std::size_t chosen = 0;
+    double lowest = std::numeric_limits<double>::infinity();
+    for (std::size_t b = 0; b < found.size(); ++b) {
+      set_target(found[b]);
+      std::ranges::copy(inputs, solver.inputs().begin());
+      std::ranges::copy(states, solver.states().begin());
+      if (has_plan_)
+        solver.guess_shifted(1);
+      else
+        solver.guess_constant();
+      const SolveOutcome outcome = solver.solve();
+      iterations_ += outcome.iterations;
+      if (outcome.status == SolveStatus::solved && outcome.objective < lowest) {
+        lowest = outcome.objective;
+        chosen = b;
+      }
+    }
+    std::ranges::copy(inputs, solver.inputs().begin());
+    std::ranges::copy(states, solver.states().begin());
+    return chosen;
+  }
+
+  // The target's terms in the solver's problem: x_s, u_s and the terminal weight P. False when
+  // the LQR's Riccati iteration did not converge (P = Q then).
+  bool set_target(const SteadyStateTarget& target) {
+    const std::span<const double> d(solver_->disturbances().data(), plant_.disturbance_count());
     std::copy(target.state.begin(), target.state.end(), solver_->target_state().begin());
     std::copy(target.inputs.begin(), target.inputs.end(), solver_->target_inputs().begin());
     const ShootingSettings& sh = options_.shooting;
@@ -602,8 +663,6 @@ class NmpcController final : public Controller {
       solved =
           lqr_terminal_weight(plant_, target.state, target.inputs, d, options_.parameters, sh.dt,
                               sh.controlled_states, sh.setpoint_error, lqr_input_weight_, p);
-      if (!solved)
-        ++lqr_fallbacks_;
     }
     if (!solved) {
       // P = c Q, Q the tracked states' weights; for a failed LQR, c = 1.
@@ -615,6 +674,7 @@ class NmpcController final : public Controller {
         p[s_index * n + s_index] += c * sh.setpoint_error[k];
       }
     }
+    return solved || options_.terminal_cost != TerminalCost::lqr;
   }
 
   // Row j is the setpoint of x_{k+ahead+j+1}: r_k held, or with preview the sub-episode's own
@@ -652,7 +712,7 @@ class NmpcController final : public Controller {
   double signals_[2] = {0.0, 0.0};
   // The steady-state target (terminal_cost other than none).
   std::unique_ptr<SteadyStateTargetSolver> target_solver_;
-  std::vector<double> target_setpoint_, lqr_input_weight_, target_distances_;
+  std::vector<double> target_setpoint_, lqr_input_weight_, target_distances_, target_branches_;
   SteadyStateTarget target_;
   bool has_target_ = false;
   std::size_t targets_ = 0, targets_unreachable_ = 0, lqr_fallbacks_ = 0;

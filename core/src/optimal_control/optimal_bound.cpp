@@ -1,7 +1,9 @@
 #include "gainsched/engine/optimal_control/optimal_bound.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <span>
 #include <string>
 
 #include <fmt/format.h>
@@ -9,15 +11,76 @@
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/limits.hpp"
+#include "gainsched/optimal_control/steady_state_target.hpp"
 
 namespace gs {
 
 namespace {
 
+// The guesses of OptimalBoundSettings::steady_state_starts: per branch of the first setpoint's
+// steady states, the rows (inputs M x m, then states N x n) of each step's setpoint's steady
+// state on that branch. A branch whose continuation neither converges nor meets a setpoint is
+// left out.
+std::vector<std::vector<double>> steady_state_guesses(const Experiment& experiment,
+                                                      const SubEpisode& sub, ShootingSolver& solver,
+                                                      std::span<const double> u0) {
+  const Plant& plant = experiment.plant();
+  const LoopSettings& loop = experiment.loop();
+  const std::size_t n = plant.state_count(), m = plant.input_count();
+  const std::size_t tracked = loop.controlled_states.size();
+  const std::size_t nd = plant.disturbance_count();
+  std::vector<double> lower(m), upper(m), d(nd);
+  for (std::size_t i = 0; i < m; ++i) {
+    lower[i] = plant.inputs()[i].lower;
+    upper[i] = plant.inputs()[i].upper;
+  }
+  // The inputs held over every step after the warm-up are held in the steady state too.
+  const std::size_t free_from = std::min(loop.warmup_steps, sub.steps);
+  if (free_from < sub.steps) {
+    for (std::size_t i = 0; i < m; ++i) {
+      if (solver.input_lower()[free_from * m + i] == solver.input_upper()[free_from * m + i])
+        lower[i] = upper[i] = solver.input_lower()[free_from * m + i];
+    }
+  }
+  const std::vector<double> p =
+      loop.parameters.empty() ? plant.default_parameters() : loop.parameters;
+  const SteadyStateTargetSolver targets(plant, loop.controlled_states, loop.cost.setpoint_error);
+  const auto row = [&](std::size_t j) { return solver.setpoints().subspan(j * tracked, tracked); };
+  const auto disturbances = [&](std::size_t j) {
+    for (std::size_t i = 0; i < nd; ++i)
+      d[i] = solver.disturbances()[j * nd + i];
+    return std::span<const double>(d);
+  };
+  std::vector<std::vector<double>> guesses;
+  for (SteadyStateTarget target :
+       targets.candidates(sub.initial_state, u0, row(0), lower, upper, disturbances(0), p)) {
+    std::vector<double> guess((m + n) * sub.steps);
+    bool converged = true;
+    for (std::size_t j = 0; j < sub.steps && converged; ++j) {
+      if (j > 0 && !std::ranges::equal(row(j), row(j - 1))) {
+        target =
+            targets.solve(target.state, target.inputs, row(j), lower, upper, disturbances(j), p);
+        converged = target.converged || target.reachable;
+      }
+      for (std::size_t i = 0; i < m; ++i) {
+        guess[j * m + i] = std::clamp(target.inputs[i], solver.input_lower()[j * m + i],
+                                      solver.input_upper()[j * m + i]);
+      }
+      std::ranges::copy(target.state,
+                        guess.begin() + static_cast<std::ptrdiff_t>(sub.steps * m + j * n));
+    }
+    if (converged)
+      guesses.push_back(std::move(guess));
+  }
+  return guesses;
+}
+
 std::vector<double> solve_sub_episode(const Experiment& experiment, const SubEpisode& sub,
                                       std::size_t index, const OptimalBoundSettings& settings,
                                       std::vector<SolveOutcome>& solves,
-                                      std::vector<IntegratorChoice>& integrators) {
+                                      std::vector<IntegratorChoice>& integrators,
+                                      std::vector<std::string>& starts,
+                                      std::vector<std::size_t>& start_count) {
   const Plant& plant = experiment.plant();
   const LoopSettings& loop = experiment.loop();
   const std::size_t m = plant.input_count();
@@ -101,6 +164,29 @@ std::vector<double> solve_sub_episode(const Experiment& experiment, const SubEpi
                     outcome.message));
   }
   std::vector<double> inputs(solver.inputs().begin(), solver.inputs().end());
+  starts.emplace_back("constant");
+  start_count.push_back(1);
+  if (settings.steady_state_starts) {
+    const std::vector<double> u0 =
+        loop.initial_inputs.empty() ? plant.nominal_inputs() : loop.initial_inputs;
+    const auto guesses = steady_state_guesses(experiment, sub, solver, u0);
+    for (std::size_t g = 0; g < guesses.size(); ++g) {
+      solver.guess_constant();
+      std::copy(guesses[g].begin(), guesses[g].begin() + static_cast<std::ptrdiff_t>(m * sub.steps),
+                solver.inputs().begin());
+      std::copy(guesses[g].begin() + static_cast<std::ptrdiff_t>(m * sub.steps), guesses[g].end(),
+                solver.states().begin());
+      const SolveOutcome tried = solver.solve();
+      ++start_count.back();
+      const SolveOutcome& best = solves.back();
+      if (tried.status == SolveStatus::solved &&
+          tried.objective < best.objective - 1e-6 * std::abs(best.objective)) {
+        solves.back() = tried;
+        inputs.assign(solver.inputs().begin(), solver.inputs().end());
+        starts.back() = fmt::format("steady state {} of {}", g + 1, guesses.size());
+      }
+    }
+  }
   // Ipopt honours the bounds to its own relaxation; the loop would clamp anyway.
   for (std::size_t j = 0; j < sub.steps; ++j) {
     for (std::size_t i = 0; i < m; ++i) {
@@ -158,11 +244,17 @@ OptimalBound optimal_bound(const Experiment& experiment, const Scenario& scenari
                            const OptimalBoundSettings& settings) {
   check_optimal_bound_problem(experiment, scenario);
   const LoopSettings& loop = experiment.loop();
-  OptimalBound bound{
-      {experiment.plant().input_count(), {}}, Trajectory(std::vector<std::string>{}), {}, {}, {}};
+  OptimalBound bound{{experiment.plant().input_count(), {}},
+                     Trajectory(std::vector<std::string>{}),
+                     {},
+                     {},
+                     {},
+                     {},
+                     {}};
   for (std::size_t i = 0; i < scenario.sub_episodes.size(); ++i) {
-    bound.inputs.sub_episodes.push_back(solve_sub_episode(
-        experiment, scenario.sub_episodes[i], i, settings, bound.solves, bound.integrators));
+    bound.inputs.sub_episodes.push_back(solve_sub_episode(experiment, scenario.sub_episodes[i], i,
+                                                          settings, bound.solves, bound.integrators,
+                                                          bound.starts, bound.start_count));
   }
   ClosedLoop replay(experiment.plant(), loop, experiment.integrator(),
                     PluginPtr<Controller>(nullptr, std::make_unique<PrescribedInputs>(bound.inputs),

@@ -39,6 +39,8 @@ nlohmann::json optimal_bound_summary(const Experiment& experiment, const fs::pat
     const SolveOutcome& s = bound.solves[i];
     solves.push_back({{"status", std::string(status_name(s.status))},
                       {"model_integrator", describe(bound.integrators[i])},
+                      {"start", bound.starts[i]},
+                      {"starts_tried", bound.start_count[i]},
                       {"iterations", s.iterations},
                       {"objective", s.objective},
                       {"dual_infeasibility", s.dual_infeasibility},

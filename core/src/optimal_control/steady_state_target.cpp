@@ -228,6 +228,63 @@ SteadyStateTarget SteadyStateTargetSolver::solve(
   return result;
 }
 
+std::vector<SteadyStateTarget> SteadyStateTargetSolver::candidates(
+    std::span<const double> x0, std::span<const double> u0, std::span<const double> setpoints,
+    std::span<const double> lower, std::span<const double> upper,
+    std::span<const double> disturbances, std::span<const double> parameters) const {
+  const std::size_t m = plant_.input_count();
+  std::vector<SteadyStateTarget> found;
+  found.push_back(solve(x0, u0, setpoints, lower, upper, disturbances, parameters));
+  std::vector<double> start(u0.begin(), u0.end());
+  for (const double t : {0.05, 0.275, 0.5, 0.725, 0.95}) {
+    bool moved = false;
+    for (std::size_t i = 0; i < m; ++i) {
+      if (std::isfinite(lower[i]) && std::isfinite(upper[i]) && lower[i] < upper[i]) {
+        start[i] = lower[i] + t * (upper[i] - lower[i]);
+        moved = true;
+      }
+    }
+    if (!moved)
+      break;
+    found.push_back(solve(x0, start, setpoints, lower, upper, disturbances, parameters));
+  }
+  // A setpoint met (to 1e-6) is met equally well on every branch that meets it; where none
+  // meets it, the converged points nearest to it.
+  const bool met =
+      std::any_of(found.begin(), found.end(), [](const auto& t) { return t.reachable; });
+  double best = std::numeric_limits<double>::infinity();
+  for (const SteadyStateTarget& t : found) {
+    if (t.converged)
+      best = std::min(best, t.distance);
+  }
+  const auto keep = [&](const SteadyStateTarget& t) {
+    return met ? t.reachable : t.converged && t.distance <= best + std::max(1e-9, 1e-6 * best);
+  };
+  const auto same = [&](const SteadyStateTarget& a, const SteadyStateTarget& b) {
+    for (std::size_t i = 0; i < m; ++i) {
+      const double range = upper[i] - lower[i];
+      const double tolerance = std::isfinite(range) && range > 0.0
+                                   ? 1e-4 * range
+                                   : 1e-6 * std::max(1.0, std::abs(a.inputs[i]));
+      if (std::abs(a.inputs[i] - b.inputs[i]) > tolerance)
+        return false;
+    }
+    for (std::size_t i = 0; i < a.state.size(); ++i) {
+      if (std::abs(a.state[i] - b.state[i]) > 1e-4 * std::max(1.0, std::abs(a.state[i])))
+        return false;
+    }
+    return true;
+  };
+  std::vector<SteadyStateTarget> kept;
+  for (SteadyStateTarget& t : found) {
+    if (!keep(t))
+      continue;
+    if (std::none_of(kept.begin(), kept.end(), [&](const auto& k) { return same(k, t); }))
+      kept.push_back(std::move(t));
+  }
+  return kept;
+}
+
 namespace {
 
 // exp(M) by scaling and squaring a Taylor series: M is small and its norm is reduced below 1/2.

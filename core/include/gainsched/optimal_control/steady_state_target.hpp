@@ -47,6 +47,22 @@ class SteadyStateTargetSolver {
                           std::span<const double> upper, std::span<const double> disturbances,
                           std::span<const double> parameters) const;
 
+  /// The distinct steady states of `setpoints` on the branches of the steady-state map: solve()
+  /// from the guess (x0, u0) first, then from x0 with every input that has a finite range
+  /// (lower < upper) at lower + t (upper - lower), t = 0.05, 0.275, 0.5, 0.725, 0.95, the others
+  /// at u0. Kept: where any meets the setpoints (SteadyStateTarget::reachable), those that do;
+  /// else the converged ones nearest to them (a distance within 1e-6 relative, or 1e-9, of the
+  /// best); one per steady state (two are the same when every input agrees to 1e-4 of its range,
+  /// or 1e-6 relative, and every state to 1e-4 relative). The
+  /// solve from the guess comes first whenever it is kept: where the map has one branch, the
+  /// result is solve()'s. Empty when none is kept (none meets the setpoints, none converges).
+  std::vector<SteadyStateTarget> candidates(std::span<const double> x0, std::span<const double> u0,
+                                            std::span<const double> setpoints,
+                                            std::span<const double> lower,
+                                            std::span<const double> upper,
+                                            std::span<const double> disturbances,
+                                            std::span<const double> parameters) const;
+
  private:
   const Plant& plant_;
   std::vector<std::size_t> tracked_;

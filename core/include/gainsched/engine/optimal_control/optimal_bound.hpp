@@ -16,6 +16,7 @@
 
 #include <cstddef>
 #include <optional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -42,6 +43,14 @@ struct OptimalBoundSettings {
   /// Inputs (index, value) held at a value over every step after the warm-up: the bound of a
   /// loop that manipulates only the others (as a controller's `held_inputs` holds them).
   std::vector<std::pair<std::size_t, double>> held_inputs;
+  /// Besides the constant guess (every input u_{-1}, every state x_0), start Ipopt from each
+  /// steady-state branch of the setpoints: the candidates of SteadyStateTargetSolver for the
+  /// first setpoint, followed along the schedule (each new setpoint's steady state solved from
+  /// the previous one), every step guessed at its setpoint's steady state. A non-convex problem
+  /// (a steady-state map with a maximum) has a local optimum per branch; the lowest objective
+  /// wins, and a start other than the constant guess only where it is lower by more than 1e-6
+  /// relative (so a problem with one optimum keeps the constant guess's solution, bit for bit).
+  bool steady_state_starts = true;
 };
 
 struct OptimalBound {
@@ -50,6 +59,10 @@ struct OptimalBound {
   EpisodeResult cost;                         ///< of the replay
   std::vector<SolveOutcome> solves;           ///< one per sub-episode
   std::vector<IntegratorChoice> integrators;  ///< the model's integrator, one per sub-episode
+  /// Which start won, one per sub-episode: "constant" or "steady state k of K" (K the branches
+  /// the first setpoint has, k in the order SteadyStateTargetSolver::candidates gives them).
+  std::vector<std::string> starts;
+  std::vector<std::size_t> start_count;  ///< the starts Ipopt was run from, one per sub-episode
 };
 
 /// ConfigError when the experiment's bound cannot be computed at all: the loop has input dead
