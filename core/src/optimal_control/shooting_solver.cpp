@@ -98,6 +98,12 @@ struct ShootingSolver::Impl {
     copy(problem.parameters(), e.parameters());
     copy(problem.input_lower(), e.input_lower());
     copy(problem.input_upper(), e.input_upper());
+    // The steady-state target's terms too: without them the exact Hessian's attempt solved the
+    // problem without a target (x_s = u_s = 0, P = 0, rho = 0).
+    copy(problem.target_state(), e.target_state());
+    copy(problem.target_inputs(), e.target_inputs());
+    copy(problem.terminal_matrix(), e.terminal_matrix());
+    copy(problem.target_input_weight(), e.target_input_weight());
     e.forget_evaluation();
     if (first != nullptr)
       std::copy(start.begin(), start.end(), plan.begin());
