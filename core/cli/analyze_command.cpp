@@ -362,6 +362,9 @@ void register_analyze(CommandRegistry& commands) {
   command.add_option("--hold", options->analysis.hold,
                      "optimal: NAME=VALUE, an input held at VALUE over the whole scenario "
                      "(repeatable)");
+  command.add_option("--starts", options->analysis.starts,
+                     "optimal: constant (Ipopt from the constant guess alone) or steady_states "
+                     "(the default: from each steady-state branch too, the best kept)");
   command.add_option("--trajectory", options->analysis.trajectory,
                      "estimate: the recorded trajectory.csv");
   command.add_option("--estimator", options->analysis.estimator,

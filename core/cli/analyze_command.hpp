@@ -18,15 +18,16 @@ struct AnalyzeOptions {
   std::string experiment;  // the experiment file
   std::string out;         // empty: results/<experiment>/analyze-<what>
   bool force = false;
-  std::string scenario;              // optimal: empty for the simulate section's
-  std::string integrator;            // optimal: the model's integrator, "" or "auto" for the rule's
-  std::vector<std::string> hold;     // optimal: NAME=VALUE, inputs held at a value throughout
-  std::string trajectory;            // estimate: the recorded trajectory.csv
-  std::string estimator = "ekf";     // estimate: the estimator plugin
-  std::string settings;              // estimate: a YAML file of the estimator's settings
-  std::vector<std::string> measure;  // estimate: the measured states (default: every state)
-  std::vector<double> sensor_noise;  // estimate: their sensor noise std (default: loop noise)
-  std::uint64_t seed = 1;            // estimate: the sensor noise's seed
+  std::string scenario;           // optimal: empty for the simulate section's
+  std::string integrator;         // optimal: the model's integrator, "" or "auto" for the rule's
+  std::vector<std::string> hold;  // optimal: NAME=VALUE, inputs held at a value throughout
+  std::string starts = "steady_states";  // optimal: Ipopt's starts, constant or steady_states
+  std::string trajectory;                // estimate: the recorded trajectory.csv
+  std::string estimator = "ekf";         // estimate: the estimator plugin
+  std::string settings;                  // estimate: a YAML file of the estimator's settings
+  std::vector<std::string> measure;      // estimate: the measured states (default: every state)
+  std::vector<double> sensor_noise;      // estimate: their sensor noise std (default: loop noise)
+  std::uint64_t seed = 1;                // estimate: the sensor noise's seed
 };
 
 /// `analyze optimal` (optimal_command.cpp).

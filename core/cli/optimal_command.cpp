@@ -50,6 +50,11 @@ int analyze_optimal(const AnalyzeOptions& options) {
     }
     settings.integrator = ModelIntegratorSettings{false, forced};
   }
+  if (options.starts != "constant" && options.starts != "steady_states") {
+    throw ConfigError(
+        fmt::format("--starts: expected constant or steady_states, got '{}'", options.starts));
+  }
+  settings.steady_state_starts = options.starts == "steady_states";
   for (const std::string& held : options.hold) {
     const std::size_t equals = held.find('=');
     const Plant& plant = experiment->plant();

@@ -91,6 +91,43 @@ TEST(SteadyStateTarget, TheTargetStaysOnTheGuesssSideOfAMaximum) {
   EXPECT_NEAR(top.state[0], 1.0, 1e-8);
 }
 
+std::vector<SteadyStateTarget> candidates(const Plant& plant, double u0, double r) {
+  const SteadyStateTargetSolver solver(plant, {0}, {4.0});
+  const std::vector<double> x{0.5}, u{u0}, setpoint{r};
+  const std::vector<double> lower{plant.inputs()[0].lower}, upper{plant.inputs()[0].upper};
+  return solver.candidates(x, u, setpoint, lower, upper, kNone, kNone);
+}
+
+TEST(SteadyStateTarget, TheCandidatesAreOneSteadyStatePerBranchTheGuesssFirst) {
+  const FoldPlant plant;
+  // The roots of u exp(1 - u) = 0.8 (bisection to 1e-15).
+  constexpr double kRising = 0.47167190974352174, kFalling = 1.8243883090329842;
+  const std::vector<SteadyStateTarget> from_rising = candidates(plant, 0.3, 0.8);
+  ASSERT_EQ(from_rising.size(), 2u);
+  EXPECT_NEAR(from_rising[0].inputs[0], kRising, 1e-7);
+  EXPECT_NEAR(from_rising[1].inputs[0], kFalling, 1e-7);
+  // The first is solve()'s from the same guess, bit for bit.
+  EXPECT_EQ(from_rising[0].inputs, target(plant, 0.5, 0.3, 0.8).inputs);
+  const std::vector<SteadyStateTarget> from_falling = candidates(plant, 2.5, 0.8);
+  ASSERT_EQ(from_falling.size(), 2u);
+  EXPECT_NEAR(from_falling[0].inputs[0], kFalling, 1e-7);
+  EXPECT_NEAR(from_falling[1].inputs[0], kRising, 1e-7);
+  for (const auto& t : from_rising) {
+    EXPECT_TRUE(t.reachable);
+    EXPECT_NEAR(t.state[0], 0.8, 1e-8);
+  }
+  // One branch (a linear plant): one candidate, whatever the starts.
+  const LagPlant lag(2.0, 3.0);
+  const std::vector<SteadyStateTarget> one = candidates(lag, 0.0, 0.9);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_NEAR(one[0].inputs[0], 0.6, 1e-8);
+  // Above the maximum: the maximum, the one nearest steady state, from every start.
+  const std::vector<SteadyStateTarget> top = candidates(plant, 0.3, 1.2);
+  ASSERT_EQ(top.size(), 1u);
+  EXPECT_FALSE(top[0].reachable);
+  EXPECT_NEAR(top[0].inputs[0], 1.0, 1e-4);
+}
+
 TEST(LqrTerminalWeight, IsTheScalarRiccatiSolution) {
   const double a = 2.0, b = 3.0, dt = 0.1, w = 4.0, r = 0.5;
   const LagPlant plant(a, b);
