@@ -12,6 +12,8 @@ gainsched_add_test(stagewise_qp_test SOURCES stagewise_qp_test.cpp)
 gainsched_add_test(real_time_iteration_test SOURCES real_time_iteration_test.cpp)
 gainsched_add_test(shooting_constraints_test SOURCES shooting_constraints_test.cpp)
 gainsched_add_test(constrained_bound_test SOURCES constrained_bound_test.cpp)
+# The bound's steady-state starts on the Van de Vusse study (a local optimum beaten).
+gainsched_add_test(bound_starts_test SOURCES bound_starts_test.cpp)
 # The steady-state target and the LQR terminal weight of nmpc's terminal_cost.
 gainsched_add_test(steady_state_target_test SOURCES steady_state_target_test.cpp)
 # The exact Hessian's second-order sensitivities: built from the internal sources it tests.

@@ -60,7 +60,8 @@ struct OptimalBound {
   std::vector<SolveOutcome> solves;           ///< one per sub-episode
   std::vector<IntegratorChoice> integrators;  ///< the model's integrator, one per sub-episode
   /// Which start won, one per sub-episode: "constant" or "steady state k of K" (K the branches
-  /// the first setpoint has, k in the order SteadyStateTargetSolver::candidates gives them).
+  /// of the first setpoint's steady states followed along the whole schedule, k in the order
+  /// SteadyStateTargetSolver::candidates gives them).
   std::vector<std::string> starts;
   std::vector<std::size_t> start_count;  ///< the starts Ipopt was run from, one per sub-episode
 };
