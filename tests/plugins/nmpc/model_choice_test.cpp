@@ -18,6 +18,7 @@ namespace {
 struct Rollout {
   Trajectory record;
   nlohmann::json statistics;
+  double cost = 0.0;
 };
 
 Rollout roll_out(const Experiment& experiment, const std::string& controller,
@@ -25,7 +26,7 @@ Rollout roll_out(const Experiment& experiment, const std::string& controller,
   ClosedLoop loop(experiment.plant(), experiment.loop(), experiment.integrator(),
                   experiment.create_controller(controller));
   Rollout rollout{Trajectory(loop.trajectory_columns()), {}};
-  loop.run(experiment.scenario(scenario), 0, false, &rollout.record);
+  rollout.cost = loop.run(experiment.scenario(scenario), 0, false, &rollout.record).total_cost;
   rollout.statistics = loop.controller().statistics();
   return rollout;
 }
@@ -98,10 +99,11 @@ TEST(NmpcModelIntegrator, ThePaperCstrGetsAnExplicitPairWhateverTheLoopUses) {
 
 // The horizon case of issue 29: the Van de Vusse reactor from its operating point at FV = 14.19
 // 1/h, cB held by FV alone (QK at its nominal value, as the example's PI), setpoint 1.0 mol/L,
-// reachable on both branches of the steady-state map (FV = 8.76 on the rising one, about 26 on
-// the falling one; the maximum is at FV = 14.7434). N = 20 intervals of 0.005 h. The exact
-// Hessian, as the example: with the default `hessian: auto` (Gauss-Newton first) the loop with
-// the target crosses the maximum here (FV up to 32 1/h; docs/mpc.md#the-hessian).
+// reachable on both branches of the steady-state map (FV = 7.115 on the rising one, 26.365 on
+// the falling one; the maximum is at FV = 14.7434). N = 20 intervals of 0.005 h, the default
+// Hessian (auto). `target`: the default target_branch (best), whose horizon cost chooses the
+// falling branch; `nearest`: the branch the plant starts on (the rising one); `free`: no
+// terminal cost (terminal_cost: none, the default).
 std::string van_de_vusse_experiment() {
   return R"(
 plant: {plugin: van_de_vusse}
@@ -113,37 +115,60 @@ loop:
 scenarios:
   step: {steps: 16, setpoints: {cB: 1.0}}
 controllers:
-  free: {plugin: nmpc, settings: {horizon: 20, hessian: exact, held_inputs: {QK: -1113.5}}}
-  target:
+  free: {plugin: nmpc, settings: {horizon: 20, held_inputs: {QK: -1113.5}}}
+  target: {plugin: nmpc, settings: {horizon: 20, terminal_cost: lqr, held_inputs: {QK: -1113.5}}}
+  nearest:
     plugin: nmpc
-    settings: {horizon: 20, hessian: exact, terminal_cost: lqr, held_inputs: {QK: -1113.5}}
+    settings: {horizon: 20, terminal_cost: lqr, target_branch: nearest, held_inputs: {QK: -1113.5}}
 )";
 }
 
 constexpr double kFoldDilution = 14.7434;
 
-TEST(NmpcTerminalCost, WithTheTargetHorizon20StaysOnTheSetpointsSideOfTheMaximum) {
+// The steps whose FV is above the maximum.
+std::size_t steps_above_the_maximum(const Trajectory& record) {
+  const std::size_t fv = record.column("FV");
+  std::size_t above = 0;
+  for (std::size_t k = 0; k < record.rows(); ++k)
+    above += record.at(k, fv) > kFoldDilution ? 1 : 0;
+  return above;
+}
+
+TEST(NmpcTerminalCost, WithTheNearestTargetHorizon20StaysOnTheSetpointsSideOfTheMaximum) {
   const auto experiment = Experiment::parse(van_de_vusse_experiment(), "vdv.yaml");
-  const Rollout target = roll_out(*experiment, "target", "step");
-  const std::size_t fv = target.record.column("FV");
-  const std::size_t qk = target.record.column("QK");
-  for (std::size_t k = 0; k < target.record.rows(); ++k) {
-    EXPECT_LT(target.record.at(k, fv), kFoldDilution) << k;
-    EXPECT_EQ(target.record.at(k, qk), -1113.5) << k;
-  }
-  EXPECT_EQ(target.statistics.at("targets"), 1);
-  EXPECT_EQ(target.statistics.at("target_unreachable"), 0);
-  EXPECT_EQ(target.statistics.at("terminal_weight_fallback"), 0);
-  EXPECT_EQ(target.statistics.at("failures"), 0);
+  const Rollout nearest = roll_out(*experiment, "nearest", "step");
+  EXPECT_EQ(steps_above_the_maximum(nearest.record), 0u);
+  const std::size_t qk = nearest.record.column("QK");
+  for (std::size_t k = 0; k < nearest.record.rows(); ++k)
+    EXPECT_EQ(nearest.record.at(k, qk), -1113.5) << k;
+  EXPECT_NEAR(nearest.record.at(15, nearest.record.column("FV")), 8.1830, 1e-4);
+  EXPECT_NEAR(nearest.cost, 32.99856163, 1e-6);
+  EXPECT_EQ(nearest.statistics.at("targets"), 1);
+  EXPECT_EQ(nearest.statistics.at("target_unreachable"), 0);
+  EXPECT_EQ(nearest.statistics.at("terminal_weight_fallback"), 0);
+  EXPECT_EQ(nearest.statistics.at("failures"), 0);
+  EXPECT_EQ(nearest.statistics.at("target_branches"), nlohmann::json::array({1.0}));
 }
 
 TEST(NmpcTerminalCost, WithoutItHorizon20CrossesTheMaximum) {
   const auto experiment = Experiment::parse(van_de_vusse_experiment(), "vdv.yaml");
   const Rollout free = roll_out(*experiment, "free", "step");
-  const std::size_t fv = free.record.column("FV");
-  const std::size_t last = free.record.rows() - 1;
-  EXPECT_GT(free.record.at(last, fv), kFoldDilution);
+  // From the first move on: FV = 32.42, then 21.7 to 24.1.
+  EXPECT_EQ(steps_above_the_maximum(free.record), 16u);
+  EXPECT_NEAR(free.cost, 0.8676414489, 1e-6);
   EXPECT_FALSE(free.statistics.contains("targets"));
+}
+
+TEST(NmpcTerminalCost, TheBestBranchIsTheFallingOneAndTheLoopStaysOnIt) {
+  const auto experiment = Experiment::parse(van_de_vusse_experiment(), "vdv.yaml");
+  const Rollout target = roll_out(*experiment, "target", "step");
+  // Two steady states meet 1.0; the falling one's horizon cost is the lower, and the loop is on
+  // its side from the first move on, as without a terminal cost, at nearly the same cost.
+  EXPECT_EQ(target.statistics.at("target_branches"), nlohmann::json::array({2.0}));
+  EXPECT_EQ(steps_above_the_maximum(target.record), 16u);
+  EXPECT_NEAR(target.cost, 0.8681381524, 1e-6);
+  EXPECT_EQ(target.statistics.at("target_unreachable"), 0);
+  EXPECT_EQ(target.statistics.at("failures"), 0);
 }
 
 TEST(NmpcTerminalCost, RefusesAnUnknownTerminalCostAndAHeldInputOutsideItsBounds) {
