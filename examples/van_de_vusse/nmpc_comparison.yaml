@@ -13,10 +13,13 @@
 #
 #   gainsched analyze optimal examples/van_de_vusse/nmpc_comparison.yaml --scenario test --hold QK=-1113.5
 #
+# (from the constant guess and from each branch's steady states: docs/mpc.md#the-optimal-bound).
+#
 # Every setpoint is reachable on both branches of the steady-state map (the maximum of cB is at
 # FV = 14.7434 1/h): NMPC without a terminal cost, N = 20, crosses to the falling branch; with
-# `terminal_cost: lqr` its target is the steady state of the branch it starts on (the rising one).
-# The real-time mode (`mode:` of issue 29, on another branch) is not in this comparison yet.
+# `terminal_cost: lqr` its target is the steady state whose horizon cost is the lowest
+# (target_branch: best, the falling branch here), or with `target_branch: nearest` that of the
+# branch it starts on (the rising one). The real-time mode has no terminal cost yet.
 include: experiment.yaml
 name: van_de_vusse_nmpc_comparison
 scenarios:
@@ -46,17 +49,19 @@ controllers:
   nmpc:
     description: NMPC, N = 20, the loop's cost alone (terminal_cost none)
     plugin: nmpc
-    settings: {horizon: 20, hessian: exact, held_inputs: {QK: -1113.5}}
+    settings: {horizon: 20, held_inputs: {QK: -1113.5}}
   nmpc_target:
-    description: NMPC, N = 20, with the steady-state target and the LQR terminal cost
+    description: NMPC, N = 20, with the steady-state target (the best branch) and the LQR terminal cost
     plugin: nmpc
-    # The exact Hessian: with the default hessian: auto (Gauss-Newton first) the loop crosses
-    # the maximum of cB(FV) even with the target (docs/mpc.md#the-hessian).
-    settings: {horizon: 20, hessian: exact, terminal_cost: lqr, held_inputs: {QK: -1113.5}}
+    settings: {horizon: 20, terminal_cost: lqr, held_inputs: {QK: -1113.5}}
+  nmpc_target_nearest:
+    description: the same, the target on the branch the plant is on (target_branch nearest)
+    plugin: nmpc
+    settings: {horizon: 20, terminal_cost: lqr, target_branch: nearest, held_inputs: {QK: -1113.5}}
   nmpc_target_preview:
-    description: the same, shown the scenario's future setpoints
+    description: NMPC with the target, shown the scenario's future setpoints
     plugin: nmpc
-    settings: {horizon: 20, preview: true, hessian: exact, terminal_cost: lqr, held_inputs: {QK: -1113.5}}
+    settings: {horizon: 20, preview: true, terminal_cost: lqr, held_inputs: {QK: -1113.5}}
 simulate:
   controller: nmpc_target
   scenario: fold
