@@ -49,6 +49,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "estimated_model.hpp"
 #include "gainsched/config.hpp"
 #include "gainsched/controller.hpp"
 #include "gainsched/error.hpp"
@@ -375,11 +376,18 @@ NmpcOptions read_options(const ControllerArgs& args) {
 class NmpcController final : public Controller {
  public:
   explicit NmpcController(const ControllerArgs& args)
-      : plant_(args.plant), options_(read_options(args)) {
+      : plant_(args.plant),
+        options_(read_options(args)),
+        estimated_(plant_, options_.shooting.controlled_states, options_.disturbances,
+                   options_.parameters) {
     make_solver();
   }
   NmpcController(const NmpcController& other)
-      : Controller(other), plant_(other.plant_), options_(other.options_) {
+      : Controller(other),
+        plant_(other.plant_),
+        options_(other.options_),
+        estimated_(plant_, options_.shooting.controlled_states, options_.disturbances,
+                   options_.parameters) {
     make_solver();
   }
 
@@ -400,19 +408,29 @@ class NmpcController final : public Controller {
       starting_ = false;
       use_limits(observation.sub_episode());
     }
+    // With an estimate: its state, disturbances, parameters and output biases (offset-free).
+    const bool estimated = observation.has_estimate();
+    if (estimated)
+      estimated_.read(observation);
+    const auto x = estimated ? estimated_.state() : observation.measurement();
     if (real_time_) {
-      real_time_->compute(observation, inputs, [&](std::span<double> rows, std::size_t ahead) {
+      if (estimated)
+        real_time_->use_model(estimated_.disturbances(), estimated_.parameters());
+      real_time_->compute(observation, x, inputs, [&](std::span<double> rows, std::size_t ahead) {
         write_setpoints(observation, rows, ahead);
+        if (estimated)
+          estimated_.bias_setpoints(rows);
       });
       return;
     }
     ShootingSolver& solver = *solver_;
-    const auto x = observation.measurement();
     std::copy(x.begin(), x.end(), solver.initial_state().begin());
     const auto before = observation.previous_inputs();
     std::copy(before.begin(), before.end(), solver.previous_inputs().begin());
     solver.start_time() = observation.time();
     write_setpoints(observation, solver.setpoints(), 0);
+    if (estimated)
+      use_estimated_model(solver);
     if (options_.terminal_cost != TerminalCost::none)
       update_target(observation);
     if (has_plan_) {
@@ -462,6 +480,9 @@ class NmpcController final : public Controller {
     nlohmann::json counts = real_time_ ? real_time_->statistics() : converged_statistics();
     if (!unplanned_.empty())
       counts["unplanned_constraints"] = fmt::format("{}", fmt::join(unplanned_, ", "));
+    // Only with an estimator: every other experiment's summary stays as it was.
+    if (estimated_.resolved())
+      counts["from_estimate"] = estimated_.description();
     return counts;
   }
 
@@ -521,6 +542,22 @@ class NmpcController final : public Controller {
     return solver;
   }
 
+  // The estimate's model in `solver`: its disturbances over the whole horizon, its parameters,
+  // the setpoints less the output biases. A changed model makes the target stale.
+  void use_estimated_model(ShootingSolver& solver) {
+    estimated_.bias_setpoints(solver.setpoints());
+    const auto d = estimated_.disturbances();
+    const auto p = estimated_.parameters();
+    const std::span<double> model_p = solver.parameters();
+    const std::span<double> model_d = solver.disturbances();
+    if (!std::equal(p.begin(), p.end(), model_p.begin()) ||
+        !std::equal(d.begin(), d.end(), model_d.begin()))
+      target_model_changed_ = true;
+    std::copy(p.begin(), p.end(), model_p.begin());
+    for (std::size_t j = 0; j < solver.horizon(); ++j)
+      std::copy(d.begin(), d.end(), model_d.begin() + static_cast<std::ptrdiff_t>(j * d.size()));
+  }
+
   // The solver of the limits in force: the sub-episode's (the loop's without one).
   void use_limits(const SubEpisode* sub) {
     if (sub == nullptr)
@@ -568,8 +605,10 @@ class NmpcController final : public Controller {
   void update_target(const Observation& observation) {
     const std::size_t tracked = target_setpoint_.size();
     const auto last_row = solver_->setpoints().subspan((solver_->horizon() - 1) * tracked, tracked);
-    if (has_target_ && std::equal(last_row.begin(), last_row.end(), target_setpoint_.begin()))
+    if (has_target_ && !target_model_changed_ &&
+        std::equal(last_row.begin(), last_row.end(), target_setpoint_.begin()))
       return;
+    target_model_changed_ = false;
     std::copy(last_row.begin(), last_row.end(), target_setpoint_.begin());
     const std::size_t m = plant_.input_count();
     std::vector<double> lower(m), upper(m);
@@ -580,12 +619,14 @@ class NmpcController final : public Controller {
     for (const auto& [i, value] : options_.held_inputs)
       lower[i] = upper[i] = value;
     const std::span<const double> d(solver_->disturbances().data(), plant_.disturbance_count());
+    // The model's parameters: the options', or an estimate's.
+    const std::span<const double> model_p = solver_->parameters();
+    const std::span<const double> x = solver_->initial_state();
     const SteadyStateTarget target =
-        has_target_
-            ? target_solver_->solve(target_.state, target_.inputs, target_setpoint_, lower, upper,
-                                    d, options_.parameters)
-            : target_solver_->solve(observation.measurement(), observation.previous_inputs(),
-                                    target_setpoint_, lower, upper, d, options_.parameters);
+        has_target_ ? target_solver_->solve(target_.state, target_.inputs, target_setpoint_, lower,
+                                            upper, d, model_p)
+                    : target_solver_->solve(x, observation.previous_inputs(), target_setpoint_,
+                                            lower, upper, d, model_p);
     target_ = target;
     has_target_ = true;
     ++targets_;
@@ -599,9 +640,8 @@ class NmpcController final : public Controller {
     const std::size_t n = plant_.state_count();
     bool solved = false;
     if (options_.terminal_cost == TerminalCost::lqr) {
-      solved =
-          lqr_terminal_weight(plant_, target.state, target.inputs, d, options_.parameters, sh.dt,
-                              sh.controlled_states, sh.setpoint_error, lqr_input_weight_, p);
+      solved = lqr_terminal_weight(plant_, target.state, target.inputs, d, model_p, sh.dt,
+                                   sh.controlled_states, sh.setpoint_error, lqr_input_weight_, p);
       if (!solved)
         ++lqr_fallbacks_;
     }
@@ -655,6 +695,8 @@ class NmpcController final : public Controller {
   std::vector<double> target_setpoint_, lqr_input_weight_, target_distances_;
   SteadyStateTarget target_;
   bool has_target_ = false;
+  bool target_model_changed_ = false;  ///< an estimate changed d or p since the target was solved
+  EstimatedModel estimated_;           ///< what an estimate replaces (estimated_model.hpp)
   std::size_t targets_ = 0, targets_unreachable_ = 0, lqr_fallbacks_ = 0;
 };
 

@@ -73,14 +73,26 @@ class RealTimeMode {
         constraints, [this](const std::vector<Constraint>& limits) { return make(limits); });
   }
 
-  /// Writes u_k into `inputs`. `write_setpoints(rows, ahead)` fills the rows of the setpoints
-  /// seen `ahead` steps after this one (0 now, 1 for the prepared next step).
+  /// The model's disturbances (one row, held over the horizon) and parameters from now on: an
+  /// estimate's (estimated_model.hpp). This step's feedback is on the problem prepared before;
+  /// its further iterations and the next preparation use them.
+  void use_model(std::span<const double> disturbances, std::span<const double> parameters) {
+    const std::size_t nd = disturbances.size();
+    for (std::size_t j = 0; j < rti_->horizon(); ++j) {
+      std::copy(disturbances.begin(), disturbances.end(),
+                rti_->disturbances().begin() + static_cast<std::ptrdiff_t>(j * nd));
+    }
+    std::copy(parameters.begin(), parameters.end(), rti_->parameters().begin());
+  }
+
+  /// Writes u_k into `inputs`, planned from the state `x` (the measured or the estimated state).
+  /// `write_setpoints(rows, ahead)` fills the rows of the setpoints seen `ahead` steps after
+  /// this one (0 now, 1 for the prepared next step).
   template <class WriteSetpoints>
-  void compute(const Observation& observation, std::span<double> inputs,
+  void compute(const Observation& observation, std::span<const double> x, std::span<double> inputs,
                WriteSetpoints&& write_setpoints) {
     using Clock = std::chrono::steady_clock;
     const auto started = Clock::now();
-    const auto x = observation.measurement();
     const auto before = observation.previous_inputs();
     std::copy(x.begin(), x.end(), rti_->initial_state().begin());
     std::copy(before.begin(), before.end(), rti_->previous_inputs().begin());

@@ -8,3 +8,5 @@ gainsched_add_test(nmpc_constraints_test SOURCES nmpc_constraints_test.cpp)
 gainsched_add_test(model_choice_test SOURCES model_choice_test.cpp TEST_PLUGINS)
 gainsched_add_test(phase_constraints_test SOURCES phase_constraints_test.cpp)
 gainsched_add_test(real_time_constraints_test SOURCES real_time_constraints_test.cpp)
+# Offset-free NMPC: the estimate of the ekf replaces the model's disturbance, parameter, bias.
+gainsched_add_test(offset_free_test SOURCES offset_free_test.cpp)
