@@ -64,12 +64,15 @@ controllers:
   nmpc:
     description: nonlinear MPC over the plant model, 20 intervals, the setpoint held over them
     plugin: nmpc
-    settings: {horizon: 20}
+    # The real-time iteration (docs/mpc.md#converged-or-real-time): 1.3e-7 above the converged cost on the noise-free test
+    # (issue 29's tolerance is 0.5 %), at a tenth of the converged mode's time per step.
+    settings: {horizon: 20, mode: real_time}
 
   nmpc_preview:
     description: the same NMPC, shown the scenario's future setpoints (docs/mpc.md)
     plugin: nmpc
-    settings: {horizon: 20, preview: true}
+    # Real time too: 3.5e-8 above the converged cost, noise-free.
+    settings: {horizon: 20, preview: true, mode: real_time}
 
 simulate:
   controller: static_pid

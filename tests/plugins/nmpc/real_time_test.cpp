@@ -91,8 +91,8 @@ TEST(NmpcRealTimeLinear, EveryStepIsTheConvergedSolutionWithActiveInputBounds) {
   expect_same_loop(12.0, true);
 }
 
-// The converged NMPC's cost on this rollout, 1.305715022 (docs/mpc.md: simulate of
-// examples/cstr_paper/setpoint_tracking.yaml --controller nmpc --scenario test --noise off).
+// The converged NMPC's cost on this rollout, 1.305715022 (docs/mpc.md#converged-or-real-time:
+// examples/cstr_paper/setpoint_tracking.yaml's nmpc with mode: converged, test, noise off).
 constexpr double kConvergedCstrCost = 1.305715022;
 
 const char* const kCstrExperiment = R"(
