@@ -8,6 +8,8 @@
 // steps, ms), and that CPU time as a number of closed-loop plant steps (BM_PlantStepPaperCstr,
 // the CIRL closed-loop step of the micro-benchmarks, measured first in the same run); and the
 // episode's cost. The real-time variant adds its feedback, preparation and integration medians.
+// The offset-free NMPC (issue 26: the ekf's estimate with Caf, then the NMPC) on the disturbance
+// study's test, both modes.
 // Run it alone, on one core:
 //   taskset -c 0 build/bin/gainsched_nmpc_step
 #include <benchmark/benchmark.h>
@@ -16,7 +18,9 @@
 #include <string>
 
 #include "bench_support.hpp"
+#include "estimated_controller.hpp"
 #include "gainsched/engine/loop/controller_statistics.hpp"
+#include "gainsched/estimator.hpp"
 
 namespace gs::bench {
 namespace {
@@ -48,17 +52,18 @@ void BM_PlantStepPaperCstr(benchmark::State& state) {
 }
 BENCHMARK(BM_PlantStepPaperCstr)->Unit(benchmark::kMillisecond)->Iterations(100);
 
-void run_nmpc(benchmark::State& state, const std::string& settings) {
-  const auto experiment = paper_experiment("nmpc", settings);
-  const Scenario& scenario = experiment->scenario("test");
+// Episodes of `scenario` under the controllers `make()` returns, noise off, and the counters.
+template <class MakeController>
+void run_episodes(benchmark::State& state, const Experiment& experiment,
+                  const std::string& scenario_name, MakeController make) {
+  const Scenario& scenario = experiment.scenario(scenario_name);
   nlohmann::json statistics;
   double cost = 0.0;
   double cpu = 0.0;
   std::size_t steps = 0;
   for (auto _ : state) {
     // A fresh clone each episode: its statistics cover this episode alone.
-    ClosedLoop loop(experiment->plant(), experiment->loop(), experiment->integrator(),
-                    experiment->create_controller("c"));
+    ClosedLoop loop(experiment.plant(), experiment.loop(), experiment.integrator(), make());
     const double started = thread_cpu_seconds();
     cost = loop.total_cost(scenario, 0, false);
     cpu += thread_cpu_seconds() - started;
@@ -87,6 +92,53 @@ void run_nmpc(benchmark::State& state, const std::string& settings) {
     state.counters["qp_iterations_per_step"] =
         statistics["qp_iterations"].get<double>() / statistics["solves"].get<double>();
   }
+}
+
+void run_nmpc(benchmark::State& state, const std::string& settings) {
+  const auto experiment = paper_experiment("nmpc", settings);
+  run_episodes(state, *experiment, "test", [&] { return experiment->create_controller("c"); });
+}
+
+// The offset-free NMPC of docs/mpc.md#offset-free-nmpc on the disturbance study's test (Caf
+// steps to 1.75 at step 71), noise off: the ekf, measuring Cb, T and V and augmented with Caf,
+// then the NMPC with its estimate, one step of both timed together (cpu_per_step_ms; the
+// solve times are the NMPC's alone). `cost` is the noise-free test cost; `noisy_mean_cost` the
+// mean over seeds 0 to 9 with the paper's noise (ClosedLoop::total_cost), beside the plain
+// NMPC's the same way (`plain_noisy_mean_cost`).
+void run_offset_free(benchmark::State& state, const std::string& settings) {
+  const auto study = Experiment::parse(
+      "include: " + source_path("examples/cstr_paper/disturbance_rejection.yaml") +
+          "\nname: offset_free\ncontrollers:\n  c: {plugin: nmpc, settings: " + settings + "}\n",
+      "offset_free.yaml");
+  const Plant& plant = study->plant();
+  MeasurementModel measured;
+  for (const char* name : {"Cb", "T", "V"}) {
+    measured.states.push_back(plant.state_index(name));
+    measured.noise_std.push_back(0.0);
+  }
+  const ConfigNode ekf_settings = ConfigNode::parse("augment: [Caf]\n", "ekf.yaml");
+  const auto ekf = study->loader().create_estimator(
+      "ekf", EstimatorArgs{ekf_settings, plant, study->control_loop(), measured, &study->loop(),
+                           &study->integrator()});
+  const auto nmpc = study->create_controller("c");
+  const std::vector<double> x0 = study->loop().initial_state.empty() ? plant.default_initial_state()
+                                                                     : study->loop().initial_state;
+  const auto make = [&] {
+    return PluginPtr<Controller>(
+        nullptr,
+        std::make_unique<EstimatedController>(nmpc->clone(), ekf->clone(), measured.states, x0),
+        "nmpc_ekf");
+  };
+  run_episodes(state, *study, "test_disturbance", make);
+  const auto noisy_mean = [&](PluginPtr<Controller> controller) {
+    ClosedLoop loop(study->plant(), study->loop(), study->integrator(), std::move(controller));
+    double sum = 0.0;
+    for (std::uint64_t seed = 0; seed < 10; ++seed)
+      sum += loop.total_cost(study->scenario("test_disturbance"), seed, true);
+    return sum / 10.0;
+  };
+  state.counters["noisy_mean_cost"] = noisy_mean(make());
+  state.counters["plain_noisy_mean_cost"] = noisy_mean(clone_controller(nmpc));
 }
 
 // The default: converged, `hessian: auto`, Gauss-Newton with the exact Hessian where it does
@@ -120,6 +172,18 @@ void BM_NmpcStepPaperCstrN20RealTimePure(benchmark::State& state) {
   run_nmpc(state, "{horizon: 20, mode: real_time, extra_iterations: 0}");
 }
 BENCHMARK(BM_NmpcStepPaperCstrN20RealTimePure)->Unit(benchmark::kMillisecond)->Iterations(10);
+
+// Offset-free (issue 26): the ekf's estimate of the state and of Caf, then the NMPC, real time.
+void BM_OffsetFreeNmpcStepPaperCstrN20RealTime(benchmark::State& state) {
+  run_offset_free(state, "{horizon: 20, mode: real_time}");
+}
+BENCHMARK(BM_OffsetFreeNmpcStepPaperCstrN20RealTime)->Unit(benchmark::kMillisecond)->Iterations(10);
+
+// The same, converged (Ipopt, `hessian: auto`).
+void BM_OffsetFreeNmpcStepPaperCstrN20(benchmark::State& state) {
+  run_offset_free(state, "{horizon: 20}");
+}
+BENCHMARK(BM_OffsetFreeNmpcStepPaperCstrN20)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
 }  // namespace gs::bench
