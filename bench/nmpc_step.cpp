@@ -106,17 +106,18 @@ void run_nmpc(benchmark::State& state, const std::string& settings) {
 // mean over seeds 0 to 9 with the paper's noise (ClosedLoop::total_cost), beside the plain
 // NMPC's the same way (`plain_noisy_mean_cost`).
 void run_offset_free(benchmark::State& state, const std::string& settings) {
-  const auto study = Experiment::parse(
-      "include: " + source_path("examples/cstr_paper/disturbance_rejection.yaml") +
-          "\nname: offset_free\ncontrollers:\n  c: {plugin: nmpc, settings: " + settings + "}\n",
-      "offset_free.yaml");
+  // The paper preset holds the disturbance study's test scenario.
+  const auto study = paper_experiment("nmpc", settings);
   const Plant& plant = study->plant();
   MeasurementModel measured;
   for (const char* name : {"Cb", "T", "V"}) {
     measured.states.push_back(plant.state_index(name));
     measured.noise_std.push_back(0.0);
   }
-  const ConfigNode ekf_settings = ConfigNode::parse("augment: [Caf]\n", "ekf.yaml");
+  // Cc is not observable from Cb, T and V, and nothing the NMPC plans depends on it (the
+  // product of the side reaction feeds back into no other state): the check is off.
+  const ConfigNode ekf_settings =
+      ConfigNode::parse("augment: [Caf]\nobservability: off\n", "ekf.yaml");
   const auto ekf = study->loader().create_estimator(
       "ekf", EstimatorArgs{ekf_settings, plant, study->control_loop(), measured, &study->loop(),
                            &study->integrator()});
@@ -173,11 +174,23 @@ void BM_NmpcStepPaperCstrN20RealTimePure(benchmark::State& state) {
 }
 BENCHMARK(BM_NmpcStepPaperCstrN20RealTimePure)->Unit(benchmark::kMillisecond)->Iterations(10);
 
-// Offset-free (issue 26): the ekf's estimate of the state and of Caf, then the NMPC, real time.
+// Offset-free (issue 26): the ekf's estimate of the state and of Caf, then the NMPC, real time,
+// iterating again within a step whose first move exceeds 1e-4 of an input's range: the estimate
+// of Caf moves the optimum by less than the default 1 % per interval for many intervals after
+// the step, and one Gauss-Newton step per interval then lags it (docs/mpc.md#offset-free-nmpc).
 void BM_OffsetFreeNmpcStepPaperCstrN20RealTime(benchmark::State& state) {
-  run_offset_free(state, "{horizon: 20, mode: real_time}");
+  run_offset_free(state,
+                  "{horizon: 20, mode: real_time, step_threshold: 0.0001, extra_iterations: 20}");
 }
 BENCHMARK(BM_OffsetFreeNmpcStepPaperCstrN20RealTime)->Unit(benchmark::kMillisecond)->Iterations(10);
+
+// The same with the real-time mode's default thresholds.
+void BM_OffsetFreeNmpcStepPaperCstrN20RealTimeDefault(benchmark::State& state) {
+  run_offset_free(state, "{horizon: 20, mode: real_time}");
+}
+BENCHMARK(BM_OffsetFreeNmpcStepPaperCstrN20RealTimeDefault)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(10);
 
 // The same, converged (Ipopt, `hessian: auto`).
 void BM_OffsetFreeNmpcStepPaperCstrN20(benchmark::State& state) {
