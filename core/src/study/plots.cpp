@@ -12,6 +12,7 @@
 #include "gainsched/engine/io/atomic_file.hpp"
 #include "gainsched/engine/io/output_path.hpp"
 #include "gainsched/engine/loop/trajectory.hpp"
+#include "robustness.hpp"
 #include "statistics.hpp"
 
 namespace gs {
@@ -299,6 +300,32 @@ std::vector<fs::path> write_plots(const Experiment& experiment, const StudyResul
              script + "unset multiplot\n";
     if (!draw(path_inside(data, fmt::format("tracking_{}.gp", scenario)), script, stem, 1200,
               260 * static_cast<int>(panels), written, problem)) {
+      return written;
+    }
+  }
+
+  // Over sampled plants, a box per controller of the costs of every rollout of every seed: the
+  // spread the robustness table summarises, with its outliers.
+  for (const auto& scenario : detail::sampled_test_scenarios(experiment, plan)) {
+    const fs::path file = path_inside(data, fmt::format("costs__{}.csv", scenario));
+    write_file_atomically(file, detail::cost_samples_csv(plan, result.evaluations, scenario));
+    std::string tics;
+    std::string boxes;
+    for (std::size_t c = 0; c < plan.controllers.size(); ++c) {
+      tics += fmt::format("{}{} {}", c == 0 ? "" : ", ", quoted(plan.controllers[c]), c + 1);
+      boxes += fmt::format(
+          "{}{} using ({}):(column(\"index\") == {} ? column(\"cost\") : NaN) lc rgb {} notitle",
+          c == 0 ? "plot " : ", ", quoted(file.string()), c + 1, c + 1, quoted(colour(c)));
+    }
+    const std::string script = fmt::format(
+        "set title {}\nset style data boxplot\nset style fill solid 0.25 border -1\n"
+        "set style boxplot outliers pointtype 7\nset boxwidth 0.5\nset pointsize 0.5\n"
+        "set xrange [0.5:{}.5]\nset xtics ({}) rotate by -20\nset ylabel {}\n{}\n",
+        quoted(fmt::format("{}: cost per rollout over the sampled plants, every seed", scenario)),
+        plan.controllers.size(), tics, quoted("total cost (minus the test reward)"), boxes);
+    if (!draw(path_inside(data, fmt::format("robustness_{}.gp", scenario)), script,
+              path_inside(plots, fmt::format("robustness_{}", scenario)), 1000, 600, written,
+              problem)) {
       return written;
     }
   }

@@ -15,6 +15,7 @@
 #include "gainsched/engine/study/policy_file.hpp"
 #include "gainsched/engine/study/study.hpp"
 #include "gainsched/version.hpp"
+#include "robustness.hpp"
 #include "statistics.hpp"
 
 namespace gs {
@@ -315,6 +316,14 @@ ReportParts report_parts(const Experiment& experiment, const StudyResult& result
     }
   }
 
+  // Over the plants a sampled scenario draws: the spread of every rollout, not of seed means.
+  const std::vector<std::string> sampled = detail::sampled_test_scenarios(experiment, plan);
+  nlohmann::json robustness = nlohmann::json::object();
+  for (const auto& c : plan.controllers) {
+    for (const auto& s : sampled)
+      robustness[c][s] = detail::to_json(detail::robustness_of(result.evaluations, c, s));
+  }
+
   std::string failures;
   for (const auto& e : result.evaluations) {
     if (e.failed_reps > 0) {
@@ -337,6 +346,13 @@ ReportParts report_parts(const Experiment& experiment, const StudyResult& result
         "whole scenario known, noise off; the gap is the bound's reward minus the median test "
         "reward):\n\n" +
         bound_table + "\n";
+  }
+  if (!sampled.empty()) {
+    markdown +=
+        "Robustness over the sampled plants (docs/uncertainty.md): the test reward of every "
+        "rollout of every seed, each on a plant of its own; the 10th percentile interpolated "
+        "between order statistics; failed and violated a limit: shares of the rollouts):\n\n" +
+        detail::robustness_table(plan, sampled, robustness) + "\n";
   }
   if (!violations.empty()) {
     markdown +=
@@ -431,6 +447,8 @@ ReportParts report_parts(const Experiment& experiment, const StudyResult& result
                          {"wall_seconds", result.seconds}};
   if (!violations.empty())
     summary["constraint_violations"] = violations;
+  if (!sampled.empty())
+    summary["robustness"] = robustness;
   return {std::move(curves), std::move(tables), {std::move(summary), std::move(markdown)}};
 }
 

@@ -1,3 +1,7 @@
 gainsched_add_test(policy_evaluation_test SOURCES policy_evaluation_test.cpp)
 gainsched_add_test(constraint_study_test SOURCES constraint_study_test.cpp)
 gainsched_add_test(constraint_overlay_test SOURCES constraint_overlay_test.cpp)
+# The robustness statistics over sampled plants: built from the internal source it tests.
+gainsched_add_test(robustness_test SOURCES robustness_test.cpp
+  ${PROJECT_SOURCE_DIR}/core/src/study/robustness.cpp)
+target_include_directories(robustness_test PRIVATE "${PROJECT_SOURCE_DIR}/core/src")
