@@ -45,6 +45,7 @@ EvaluatedPair evaluate_pair(ClosedLoop& loop, const StudyPlan& plan, const Study
       const EpisodeResult episode =
           loop.run(scenario, seed, plan.noise, rep == 0 ? &evaluation.first_rollout : nullptr);
       evaluation.rewards.push_back(-episode.total_cost);
+      evaluation.reward_reps.push_back(rep);
       evaluation.violations.push_back(episode.violations);
     } catch (const IntegrationError& e) {
       ++evaluation.failed_reps;
@@ -102,6 +103,7 @@ std::vector<std::vector<ViolationSummary>> violations_from_json(const nlohmann::
 nlohmann::json to_json(const EvaluatedPair& pair) {
   const StudyEvaluation& e = pair.evaluation;
   return {{"rewards", exact_json(std::span<const double>(e.rewards))},
+          {"reward_reps", e.reward_reps},
           {"mean_reward", exact_json(e.mean_reward)},
           {"failed_reps", e.failed_reps},
           {"violations", violations_json(e.violations)},
@@ -119,6 +121,7 @@ EvaluatedPair pair_from_json(const nlohmann::json& json, const StudyPolicy& poli
   e.seed_index = policy.seed_index;
   e.scenario = scenario;
   e.rewards = exact_doubles(json.at("rewards"), "rewards");
+  e.reward_reps = json.at("reward_reps").get<std::vector<std::size_t>>();
   e.mean_reward = exact_double(json.at("mean_reward"), "mean_reward");
   e.failed_reps = json.at("failed_reps").get<std::size_t>();
   e.violations = violations_from_json(json.at("violations"));

@@ -69,6 +69,32 @@ Robustness robustness_of(const std::vector<StudyEvaluation>& evaluations,
   return r;
 }
 
+DrawnBoundGap drawn_bound_gap(const std::vector<StudyEvaluation>& evaluations,
+                              const std::string& controller, const std::string& scenario,
+                              const std::vector<double>& bound_rewards) {
+  std::vector<double> gaps;
+  for (const auto& e : evaluations) {
+    if (e.controller != controller || e.scenario != scenario)
+      continue;
+    for (std::size_t j = 0; j < e.rewards.size(); ++j) {
+      const std::size_t rep = e.reward_reps.at(j);
+      if (rep < bound_rewards.size() && !std::isnan(bound_rewards[rep]) &&
+          !std::isnan(e.rewards[j]))
+        gaps.push_back(bound_rewards[rep] - e.rewards[j]);
+    }
+  }
+  std::sort(gaps.begin(), gaps.end());
+  DrawnBoundGap gap;
+  gap.rollouts = gaps.size();
+  gap.median = median_of_sorted(gaps);
+  gap.worst = gaps.empty() ? std::nan("") : gaps.back();
+  return gap;
+}
+
+nlohmann::json to_json(const DrawnBoundGap& gap) {
+  return {{"rollouts", gap.rollouts}, {"median", gap.median}, {"worst", gap.worst}};
+}
+
 nlohmann::json to_json(const Robustness& r) {
   return {{"rollouts", r.rollouts},
           {"failed", r.failed},

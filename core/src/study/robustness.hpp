@@ -38,6 +38,22 @@ Robustness robustness_of(const std::vector<StudyEvaluation>& evaluations,
 
 nlohmann::json to_json(const Robustness& r);
 
+/// A controller's gap to the optimal bound over the plants of a sampled scenario, rollout by
+/// rollout: the bound's reward of the plant the rollout drew minus the rollout's reward.
+struct DrawnBoundGap {
+  std::size_t rollouts = 0;  ///< rollouts that ended on a plant whose bound was solved
+  double median = 0.0;       ///< NaN if none
+  double worst = 0.0;        ///< the largest gap
+};
+
+/// The gaps of every rollout of every seed of `controller` on `scenario`; `bound_rewards[rep]`
+/// the bound of the plant rollout `rep` drew (optimal_bound_rewards_per_draw), NaN: not solved.
+DrawnBoundGap drawn_bound_gap(const std::vector<StudyEvaluation>& evaluations,
+                              const std::string& controller, const std::string& scenario,
+                              const std::vector<double>& bound_rewards);
+
+nlohmann::json to_json(const DrawnBoundGap& gap);
+
 /// The plan's test scenarios that draw their plant (Scenario::sampled_parameters), in its
 /// order: the only ones with robustness statistics, so other studies' outputs are unchanged.
 std::vector<std::string> sampled_test_scenarios(const Experiment& experiment,

@@ -288,12 +288,28 @@ ReportParts report_parts(const Experiment& experiment, const StudyResult& result
   // The gap of each controller's median test reward to the scenario's optimal bound.
   nlohmann::json bounds = nlohmann::json::object();
   std::string bound_table;
+  std::string drawn_bound_table;
   if (!result.optimal_bound_costs.empty()) {
-    bound_table =
-        "| controller | scenario | median test reward | optimal bound | gap |\n"
-        "|---|---|---|---|---|\n";
     for (std::size_t i = 0; i < plan.test_scenarios.size(); ++i) {
       const std::string& s = plan.test_scenarios[i];
+      if (i < result.optimal_bound_draws.size() && !result.optimal_bound_draws[i].empty()) {
+        const std::vector<double>& draws = result.optimal_bound_draws[i];
+        bounds[s]["reward_per_draw"] = draws;
+        for (const auto& c : plan.controllers) {
+          const detail::DrawnBoundGap gap =
+              detail::drawn_bound_gap(result.evaluations, c, s, draws);
+          bounds[s]["gap_per_draw"][c] = detail::to_json(gap);
+          drawn_bound_table += fmt::format("| {} | {} | {} | {} | {} | {} |\n", c, s,
+                                           number(detail::spread_of(draws).median), gap.rollouts,
+                                           number(gap.median), number(gap.worst));
+        }
+        continue;
+      }
+      if (bound_table.empty()) {
+        bound_table =
+            "| controller | scenario | median test reward | optimal bound | gap |\n"
+            "|---|---|---|---|---|\n";
+      }
       const double bound = -result.optimal_bound_costs[i];
       bounds[s]["reward"] = bound;
       for (const auto& c : plan.controllers) {
@@ -346,6 +362,14 @@ ReportParts report_parts(const Experiment& experiment, const StudyResult& result
         "whole scenario known, noise off; the gap is the bound's reward minus the median test "
         "reward):\n\n" +
         bound_table + "\n";
+  }
+  if (!drawn_bound_table.empty()) {
+    markdown +=
+        "Gap to the optimal bound of each drawn plant (the bound of the plant a rollout drew "
+        "minus the rollout's reward, over every rollout of every seed):\n\n"
+        "| controller | scenario | median bound | rollouts | median gap | worst gap |\n"
+        "|---|---|---|---|---|---|\n" +
+        drawn_bound_table + "\n";
   }
   if (!sampled.empty()) {
     markdown +=

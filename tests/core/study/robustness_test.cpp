@@ -22,20 +22,24 @@ std::vector<StudyEvaluation> sample() {
   e[0].controller = "a";
   e[0].scenario = "s";
   e[0].rewards = {-3.0, -1.0, -2.0};
+  e[0].reward_reps = {0, 2, 3};  // rollout 1 failed
   e[0].failed_reps = 1;
   e[0].violations = {{summary(0, 0)}, {summary(2, 0)}, {summary(0, 0)}};
   e[1].controller = "a";
   e[1].scenario = "other";
   e[1].rewards = {-100.0};
+  e[1].reward_reps = {0};
   e[1].violations = {{summary(9, 9)}};
   e[2].controller = "a";
   e[2].seed_index = 1;
   e[2].scenario = "s";
   e[2].rewards = {-5.0, -4.0};
+  e[2].reward_reps = {0, 1};
   e[2].violations = {{summary(0, 1)}, {summary(0, 0)}};
   e[3].controller = "b";
   e[3].scenario = "s";
   e[3].rewards = {-0.5};
+  e[3].reward_reps = {0};
   e[3].violations = {{}};
   return e;
 }
@@ -66,6 +70,18 @@ TEST(Robustness, OverEveryRolloutOfEverySeed) {
   EXPECT_EQ(none.rollouts, 0u);
   EXPECT_TRUE(std::isnan(none.median));
   EXPECT_TRUE(std::isnan(none.failed_share()));
+}
+
+TEST(Robustness, GapToTheBoundOfThePlantEachRolloutDrew) {
+  // The bounds' rewards of the plants rollouts 0..3 drew; rollout 1's was not solved.
+  const std::vector<double> bounds{-0.5, std::nan(""), -0.25, -1.5};
+  // Seed 0: rollouts 0, 2, 3 give gaps -0.5 + 3, -0.25 + 1, -1.5 + 2; seed 1: rollout 0 gives
+  // -0.5 + 5 and rollout 1 none.
+  const DrawnBoundGap gap = drawn_bound_gap(sample(), "a", "s", bounds);
+  EXPECT_EQ(gap.rollouts, 4u);
+  EXPECT_EQ(gap.median, 0.5 * (0.75 + 2.5));
+  EXPECT_EQ(gap.worst, 4.5);
+  EXPECT_EQ(to_json(gap).dump(), R"({"median":1.625,"rollouts":4,"worst":4.5})");
 }
 
 TEST(Robustness, TableAndBoxPlotData) {

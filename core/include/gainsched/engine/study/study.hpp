@@ -40,7 +40,8 @@ struct StudyPlan {
   std::uint64_t seed = 0;
   std::string budget;  ///< applied to every trained controller ("" for none)
   /// Also the optimal bound of each test scenario (optimal_control/optimal_bound.hpp) and every
-  /// controller's gap to it (`run: {optimal_bound: true}`).
+  /// controller's gap to it (`run: {optimal_bound: true}`); of a scenario that draws its plant,
+  /// the bound of each drawn plant and the gap rollout by rollout.
   bool optimal_bound = false;
 };
 
@@ -70,7 +71,9 @@ struct StudyEvaluation {
   std::string controller;
   std::size_t seed_index = 0;
   std::string scenario;
-  std::vector<double> rewards;  ///< one per rep
+  std::vector<double> rewards;  ///< one per rep that did not fail
+  /// The rep (rollout index) of each entry of `rewards`: which drawn plant it was on.
+  std::vector<std::size_t> reward_reps;
   double mean_reward = 0.0;
   Trajectory first_rollout;  ///< rep 0
   std::size_t failed_reps = 0;
@@ -84,8 +87,12 @@ struct StudyResult {
   StudyPlan plan;
   std::vector<StudyPolicy> policies;
   std::vector<StudyEvaluation> evaluations;
-  /// The optimal bound's total cost, one per test scenario, when plan.optimal_bound.
+  /// The optimal bound's total cost, one per test scenario, when plan.optimal_bound (NaN for a
+  /// scenario that draws its plant: see optimal_bound_draws).
   std::vector<double> optimal_bound_costs;
+  /// Per test scenario that draws its plant, when plan.optimal_bound, the bound's reward of the
+  /// plant each rep drew (drawn_plant_bounds.hpp); empty for the others.
+  std::vector<std::vector<double>> optimal_bound_draws;
   double seconds = 0.0;
 };
 
