@@ -5,3 +5,4 @@ gainsched_add_test(constraint_overlay_test SOURCES constraint_overlay_test.cpp)
 gainsched_add_test(robustness_test SOURCES robustness_test.cpp
   ${PROJECT_SOURCE_DIR}/core/src/study/robustness.cpp)
 target_include_directories(robustness_test PRIVATE "${PROJECT_SOURCE_DIR}/core/src")
+gainsched_add_test(robustness_study_test SOURCES robustness_study_test.cpp)

@@ -14,6 +14,7 @@
 
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/engine/study/study.hpp"
+#include "limited_static_pid.hpp"
 
 namespace gs {
 namespace {
@@ -21,25 +22,11 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path scratch() {
-  const fs::path dir =
-      fs::temp_directory_path() / ("gs_constraint_study_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
+  return testing::study_scratch("gs_constraint_study");
 }
 
-// The paper's static PID with Cb limited below 0.6, which the test scenario's last setpoint
-// (0.725) crosses, on two short noisy scenarios.
 std::unique_ptr<Experiment> limited() {
-  const fs::path file = scratch() / "limited.yaml";
-  std::ofstream(file) << "include: \"" << GAINSCHED_SOURCE_DIR
-                      << "/examples/cstr_paper/static_pid.yaml\"\n"
-                      << R"(name: limited
-loop: {constraints: {Cb: {max: 0.6}, Tc: {max_rate: 1.0, type: soft}}}
-scenarios:
-  up: {steps: 12, setpoints: {Cb: 0.7, V: 100}}
-  down: {steps: 12, setpoints: {Cb: 0.2, V: 100}}
-)";
-  return Experiment::load(file);
+  return testing::limited_static_pid(scratch());
 }
 
 StudyResult study_on(const Experiment& experiment, std::size_t threads) {
