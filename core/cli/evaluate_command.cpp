@@ -59,8 +59,8 @@ int evaluate(const EvaluateOptions& options) {
   StudyPlan rollouts;
   if (auto run = experiment->document().find("run"))
     rollouts = parse_study_plan(*run, *experiment);
-  const bool noise = (options.noise.empty() ? rollouts.noise : options.noise == "on") &&
-                     experiment->has_noise();
+  const bool noise =
+      (options.noise.empty() ? rollouts.noise : options.noise == "on") && experiment->has_noise();
   const std::uint64_t seed = options.seed.value_or(rollouts.seed);
   const std::size_t reps = options.reps.value_or(rollouts.reps);
   check_reps(reps, fmt::format("--reps {}", reps));
@@ -80,6 +80,8 @@ int evaluate(const EvaluateOptions& options) {
           : fs::path(options.out);
   ClosedLoop loop(experiment->plant(), experiment->loop(), experiment->integrator(),
                   std::move(controller));
+  loop.set_estimator(experiment->create_estimator(options.controller),
+                     experiment->estimator_measurements());
   const OutputClaim claim =
       options.plot ? prepare_output(out, {"trajectory.csv", "summary.json", "plots"}, options.force)
                    : prepare_output(out, {"trajectory.csv", "summary.json"}, options.force);
@@ -117,6 +119,11 @@ int evaluate(const EvaluateOptions& options) {
   // Every rollout's steps: reset() between rollouts leaves a controller's statistics alone.
   if (const nlohmann::json statistics = loop.controller().statistics(); !statistics.empty())
     summary["controller_statistics"] = summarize_statistics(statistics);
+  if (const Estimator* estimator = loop.estimator()) {
+    summary["estimation"] =
+        estimator_summary(loop.estimator_plugin().plugin_name(), estimator->variable_names(),
+                          rollouts_run.estimation, estimator->statistics());
+  }
   write_file_atomically(path_inside(out, "summary.json"), summary.dump(2) + "\n");
   std::printf("%s\n", fmt::format("{} on {} ({} rep(s), noise {}): reward {:.6g} +- {:.2g} (min "
                                   "{:.6g}, max {:.6g})",

@@ -50,8 +50,8 @@ int simulate(const SimulateOptions& options) {
       options.controller.empty() ? defaults.controller : options.controller;
   const std::string scenario_name = options.scenario.empty() ? defaults.scenario : options.scenario;
   // Noise is on only if asked for and the loop has any: the summary reports what happened.
-  const bool noise = (options.noise.empty() ? defaults.noise : options.noise == "on") &&
-                     experiment->has_noise();
+  const bool noise =
+      (options.noise.empty() ? defaults.noise : options.noise == "on") && experiment->has_noise();
   const std::uint64_t seed = options.seed.value_or(defaults.seed);
   const Scenario& scenario = experiment->scenario(scenario_name);
   warn_unreachable_setpoints(*experiment, {&scenario}, controller_name, options.no_setpoint_check);
@@ -62,6 +62,8 @@ int simulate(const SimulateOptions& options) {
           : fs::path(options.out);
   ClosedLoop loop(experiment->plant(), experiment->loop(), experiment->integrator(),
                   experiment->create_controller(controller_name));
+  loop.set_estimator(experiment->create_estimator(controller_name),
+                     experiment->estimator_measurements());
   const OutputClaim claim =
       options.plot ? prepare_output(out, {"trajectory.csv", "summary.json", "plots"}, options.force)
                    : prepare_output(out, {"trajectory.csv", "summary.json"}, options.force);
@@ -98,6 +100,11 @@ int simulate(const SimulateOptions& options) {
   }
   if (const nlohmann::json statistics = loop.controller().statistics(); !statistics.empty())
     summary["controller_statistics"] = summarize_statistics(statistics);
+  if (const Estimator* estimator = loop.estimator()) {
+    summary["estimation"] =
+        estimator_summary(loop.estimator_plugin().plugin_name(), estimator->variable_names(),
+                          result.estimation, estimator->statistics());
+  }
   write_file_atomically(path_inside(out, "summary.json"), summary.dump(2) + "\n");
 
   std::printf("%s\n",

@@ -68,6 +68,17 @@ void write_results(const fs::path& out, bool force, const Trajectory& trajectory
   write_file_atomically(path_inside(out, "summary.json"), summary.dump(2) + "\n");
 }
 
+// The experiment's estimator of controller `name` (none for a Python policy, or a controller
+// without `estimator:`), as simulate and evaluate give it.
+void give_estimator(ClosedLoop& loop, const Experiment& experiment, const std::string& name) {
+  for (const ControllerSpec& spec : experiment.controllers()) {
+    if (spec.name == name) {
+      loop.set_estimator(experiment.create_estimator(name), experiment.estimator_measurements());
+      return;
+    }
+  }
+}
+
 py::object to_python(const nlohmann::json& json) {
   return py::module_::import("json").attr("loads")(json.dump());
 }
@@ -98,6 +109,7 @@ py::dict simulate(const SharedExperiment& experiment, const py::object& controll
       make_controller(*experiment, controller, defaults.controller, policy, action, like);
   ClosedLoop loop(experiment->plant(), experiment->loop(), experiment->integrator(),
                   std::move(chosen.controller));
+  give_estimator(loop, *experiment, chosen.name);
   Trajectory trajectory(loop.trajectory_columns(scenario));
   trajectory.reserve_rows(scenario.total_steps());
   Interruption& interruption = *chosen.interruption;
@@ -147,6 +159,7 @@ py::dict evaluate(const SharedExperiment& experiment, const py::object& controll
       make_controller(*experiment, controller, "", policy, action, like, allow_foreign_policy);
   ClosedLoop loop(experiment->plant(), experiment->loop(), experiment->integrator(),
                   std::move(chosen.controller));
+  give_estimator(loop, *experiment, chosen.name);
   Trajectory trajectory(loop.trajectory_columns(scenario));
   Interruption& interruption = *chosen.interruption;
   loop.set_interruption_check([&interruption] { interruption.poll(); });

@@ -12,6 +12,7 @@
 #include "gainsched/csv.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/engine/io/regular_file.hpp"
+#include "gainsched/engine/loop/estimation_errors.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/limits.hpp"
 #include "gainsched/plugin_loader.hpp"
@@ -94,17 +95,6 @@ std::size_t required_column(const Trajectory& t, const std::string& name) {
   return *c;
 }
 
-struct ErrorSum {
-  double squares = 0.0;
-  double largest = 0.0;
-  std::size_t count = 0;
-  void add(double error) {
-    squares += error * error;
-    largest = std::max(largest, std::abs(error));
-    ++count;
-  }
-};
-
 }  // namespace
 
 EstimationReplay replay_estimator(const Experiment& experiment, const Trajectory& recorded,
@@ -153,7 +143,7 @@ EstimationReplay replay_estimator(const Experiment& experiment, const Trajectory
     columns.push_back(name + "_hat");
   Trajectory out(columns);
   out.reserve_rows(recorded.rows());
-  std::vector<ErrorSum> errors(names.size());
+  EstimationErrors errors(names.size());
   std::vector<double> y(measured.size()), u(plant.input_count()), row;
   Random noise(derive_seed(request.seed, {0x65737469}));
   // y_k: the row's `<state>_meas` column where it has a number (what the loop's sensors gave at
@@ -207,36 +197,26 @@ EstimationReplay replay_estimator(const Experiment& experiment, const Trajectory
     out.append(row);
     for (std::size_t v = 0; v < names.size(); ++v) {
       if (v < n)
-        errors[v].add(z[v] - x[v]);
+        errors.add(v, z[v] - x[v]);
       else if (truth_columns[v])
-        errors[v].add(z[v] - recorded.at(r, *truth_columns[v]));
+        errors.add(v, z[v] - recorded.at(r, *truth_columns[v]));
       else if (truth_values[v])
-        errors[v].add(z[v] - *truth_values[v]);
+        errors.add(v, z[v] - *truth_values[v]);
     }
     for (std::size_t i = 0; i < n; ++i)
       x[i] = recorded.at(r, state_columns[i]);  // x_{k+1}, the next row's x_k
   }
 
-  nlohmann::json variables = nlohmann::json::object();
-  for (std::size_t v = 0; v < names.size(); ++v) {
-    if (errors[v].count == 0)
-      continue;
-    variables[names[v]] = {
-        {"rmse", std::sqrt(errors[v].squares / static_cast<double>(errors[v].count))},
-        {"max_error", errors[v].largest}};
-  }
   std::vector<std::string> measured_names;
   for (std::size_t i : measured.states)
     measured_names.push_back(plant.states()[i].name);
-  nlohmann::json summary = {{"estimator", estimator.plugin_name()},
-                            {"scenario", scenario_name},
-                            {"measured", measured_names},
-                            {"sensor_noise_std", measured.noise_std},
-                            {"seed", request.seed},
-                            {"rows", recorded.rows()},
-                            {"estimated", names},
-                            {"estimation_error", variables},
-                            {"statistics", estimator->statistics()}};
+  nlohmann::json summary =
+      estimator_summary(estimator.plugin_name(), names, errors, estimator->statistics());
+  summary["scenario"] = scenario_name;
+  summary["measured"] = measured_names;
+  summary["sensor_noise_std"] = measured.noise_std;
+  summary["seed"] = request.seed;
+  summary["rows"] = recorded.rows();
   return {std::move(out), std::move(summary)};
 }
 

@@ -9,6 +9,7 @@
 #include "experiment_sections.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/engine/experiment/identifier.hpp"
+#include "gainsched/engine/loop/sensor_model.hpp"
 #include "gainsched/engine/loop/trajectory.hpp"
 #include "gainsched/engine/training/behaviour_cloning.hpp"
 
@@ -23,12 +24,14 @@ void Experiment::parse_controllers() {
   const auto defaults = document_.find("controller_defaults");
   if (defaults && !defaults->is_map())
     defaults->fail_expected("a mapping from plugin names to settings");
+  estimator_measurements_ = sensor_model(*plant_, loop_, loop_.measurements);
   for (const auto& [name, section] : entries) {
     section.check_identifier(name, "the controller name");
-    section.allow_only({"plugin", "description", "settings", "training"});
+    section.allow_only({"plugin", "description", "settings", "training", "estimator"});
     const auto own_settings = section.find("settings");
-    ControllerSpec spec{name, section["plugin"].as_string(), section,
-                        own_settings.value_or(empty_settings(section)), std::nullopt};
+    ControllerSpec spec{name,         section["plugin"].as_string(),
+                        section,      own_settings.value_or(empty_settings(section)),
+                        std::nullopt, std::nullopt};
     if (defaults) {
       if (auto plugin_defaults = defaults->find(spec.plugin)) {
         // Without settings of its own, the controller's are the defaults, under their own key
@@ -44,6 +47,8 @@ void Experiment::parse_controllers() {
     }));
     check_trajectory_columns(section, *prototypes_.back());
     spec.training = section.find("training");
+    spec.estimator = section.find("estimator");
+    estimator_prototypes_.push_back(parse_estimator(spec));
     controllers_.push_back(std::move(spec));
   }
 }

@@ -127,6 +127,17 @@ std::string measured_names(const Measurements& m) {
 
 }  // namespace
 
+ConfigNode Experiment::measurements_node(std::size_t scenario, std::size_t sub_episode) const {
+  const ConfigNode node = document_["scenarios"].entries()[scenario].second;
+  if (auto subs = node.find("sub_episodes")) {
+    if (auto own = subs->at(sub_episode).find("measurements"))
+      return *own;
+  }
+  if (auto own = node.find("measurements"))
+    return *own;
+  return document_["loop"]["measurements"];
+}
+
 bool Experiment::has_noise() const {
   const auto noisy = [](const Measurements& m) {
     return m.declared && std::any_of(m.sensors.begin(), m.sensors.end(),
@@ -142,20 +153,11 @@ bool Experiment::has_noise() const {
 
 void Experiment::check_measured_observations() const {
   const Plant& plant = *plant_;
-  const ConfigNode loop_node = document_["loop"];
-  // The node that declares the sensors of sub-episode `i` of scenario `scenario`: its own, its
-  // scenario's, else the loop's.
-  const auto declaring = [&](const ConfigNode& scenario, std::size_t i) -> ConfigNode {
-    if (auto subs = scenario.find("sub_episodes")) {
-      if (auto own = subs->at(i).find("measurements"))
-        return *own;
-    }
-    if (auto own = scenario.find("measurements"))
-      return *own;
-    return loop_node["measurements"];
-  };
-  const auto scenario_nodes = document_["scenarios"].entries();
   for (std::size_t c = 0; c < prototypes_.size(); ++c) {
+    // A controller with an estimator reads the estimate, whatever is measured; its estimator's
+    // own check (check_estimator_measurements) has seen to the sensors.
+    if (controllers_[c].estimator)
+      continue;
     const auto observed = prototypes_[c]->observed_states();
     for (std::size_t s = 0; s < scenarios_.size(); ++s) {
       const Scenario& scenario = scenarios_[s];
@@ -169,17 +171,16 @@ void Experiment::check_measured_observations() const {
           if (!reads || m.measures(x))
             continue;
           const std::string& variable = plant.states()[x].name;
-          declaring(scenario_nodes[s].second, i)
-              .fail(observed
-                        ? fmt::format("controller '{}' ({}) reads state '{}', which is not "
-                                      "measured here (measured: {})",
-                                      controllers_[c].name, controllers_[c].plugin, variable,
-                                      measured_names(m))
-                        : fmt::format("controller '{}' ({}) reads every state, and state '{}' is "
-                                      "not measured here (measured: {}): a controller that plans "
-                                      "from the whole state needs every state measured",
-                                      controllers_[c].name, controllers_[c].plugin, variable,
-                                      measured_names(m)));
+          measurements_node(s, i).fail(
+              observed ? fmt::format("controller '{}' ({}) reads state '{}', which is not "
+                                     "measured here (measured: {})",
+                                     controllers_[c].name, controllers_[c].plugin, variable,
+                                     measured_names(m))
+                       : fmt::format("controller '{}' ({}) reads every state, and state '{}' is "
+                                     "not measured here (measured: {}): a controller that plans "
+                                     "from the whole state needs every state measured",
+                                     controllers_[c].name, controllers_[c].plugin, variable,
+                                     measured_names(m)));
         }
       }
     }

@@ -99,6 +99,54 @@ std::vector<std::string> ClosedLoop::trajectory_columns() const {
   return closed_loop_columns(plant_, loop_.controlled_names, controller_->signal_names());
 }
 
+void ClosedLoop::set_estimator(PluginPtr<Estimator> estimator,
+                               const MeasurementModel& measurements) {
+  estimator_ = std::move(estimator);
+  estimated_from_.clear();
+  truth_kinds_.clear();
+  truth_indices_.clear();
+  if (!estimator_)
+    return;
+  for (const std::size_t x : measurements.states) {
+    if (x >= plant_.state_count()) {
+      throw ConfigError(
+          fmt::format("the estimator's measurement model measures state {}, the "
+                      "plant has {} states",
+                      x, plant_.state_count()));
+    }
+  }
+  estimated_from_ = measurements.states;
+  estimator_input_.assign(estimated_from_.size(), 0.0);
+  raw_measurement_.assign(plant_.state_count(), 0.0);
+  const auto& names = estimator_->variable_names();
+  if (names.size() < plant_.state_count()) {
+    throw PluginFailure(
+        fmt::format("{}: variable_names() names {} variables, fewer than the "
+                    "plant's {} states it must begin with",
+                    estimator_.site().label(), names.size(), plant_.state_count()));
+  }
+  const auto index_of = [](const auto& infos, const std::string& name) {
+    const auto it = std::find_if(infos.begin(), infos.end(),
+                                 [&](const auto& info) { return info.name == name; });
+    return static_cast<std::size_t>(it - infos.begin());
+  };
+  for (std::size_t v = 0; v < names.size(); ++v) {
+    Truth kind = Truth::none;
+    std::size_t index = v;
+    if (v < plant_.state_count()) {
+      kind = Truth::state;
+    } else if (index = index_of(plant_.disturbances(), names[v]);
+               index < plant_.disturbance_count()) {
+      kind = Truth::disturbance;
+    } else if (index = index_of(plant_.parameters(), names[v]); index < loop_.parameters.size()) {
+      kind = Truth::parameter;
+    }
+    truth_kinds_.push_back(kind);
+    truth_indices_.push_back(index);
+  }
+  estimation_errors_.clear(names.size());
+}
+
 std::vector<std::string> ClosedLoop::trajectory_columns(const Scenario& scenario) const {
   std::vector<std::string> columns = trajectory_columns();
   for (const Constraint& c : scenario.constraints) {
@@ -109,6 +157,10 @@ std::vector<std::string> ClosedLoop::trajectory_columns(const Scenario& scenario
   }
   for (const std::size_t x : measured_states(scenario, plant_.state_count()))
     columns.push_back(plant_.states()[x].name + "_meas");
+  if (estimator_) {
+    for (const std::string& name : estimator_->variable_names())
+      columns.push_back(name + "_hat");
+  }
   return columns;
 }
 
@@ -188,6 +240,8 @@ EpisodeResult ClosedLoop::run(const Scenario& scenario, std::uint64_t seed, bool
     result.total_cost += cost;
   }
   result.violations = monitor_.summaries();
+  if (estimator_)
+    result.estimation = estimation_errors_;
   if (!std::isfinite(result.total_cost)) {
     throw IntegrationError(
         fmt::format("scenario '{}': the episode's cost, a sum of finite sub-episode costs, is {}",
@@ -300,9 +354,14 @@ void ClosedLoop::begin_sub_episode(const Scenario& scenario, std::size_t index, 
     const std::size_t base = trajectory_columns().size() + margins;
     const std::size_t measured = measured_columns_.size();
     const std::size_t columns = record ? record->columns().size() : 0;
-    record_margins_ = record != nullptr && margins > 0 &&
-                      (columns == base || (measured > 0 && columns == base + measured));
-    record_measured_ = record != nullptr && measured > 0 && columns == base + measured;
+    const std::size_t hats = estimator_ ? estimator_->size() : 0;
+    const bool with_estimate = hats > 0 && columns == base + measured + hats;
+    record_margins_ =
+        record != nullptr && margins > 0 &&
+        (columns == base || (measured > 0 && columns == base + measured) || with_estimate);
+    record_measured_ =
+        record != nullptr && measured > 0 && (columns == base + measured || with_estimate);
+    record_estimate_ = record != nullptr && with_estimate;
   }
   sensors_.begin(sub_->measurements.declared ? sub_->measurements : loop_.measurements, seed, index,
                  with_noise);
@@ -310,6 +369,17 @@ void ClosedLoop::begin_sub_episode(const Scenario& scenario, std::size_t index, 
   {
     const PluginCallScope scope(controller_.site(), "reset()", &position_);
     controller_->reset();
+  }
+  if (estimator_) {
+    if (index == 0)
+      estimation_errors_.clear(estimator_->size());
+    const PluginCallScope scope(estimator_.site(), "reset()", &position_);
+    try {
+      estimator_->reset(state_, derive_seed(seed, {index, kEstimatorStream}));
+    } catch (const std::exception& e) {
+      throw PluginFailure(fmt::format("{} failed in reset() in {}: {}", estimator_.site().label(),
+                                      describe(position_), e.what()));
+    }
   }
   // The integrator may carry a step size from interval to interval; starting each sub-episode
   // afresh keeps its result independent of what this worker ran before (training's 1 = N
@@ -334,6 +404,8 @@ Observation ClosedLoop::observe() {
     add_noise(measurement_);
   if (sensors_.active())
     sensors_.measure(step, measurement_);
+  if (estimator_)
+    estimate(step);
   if (step == 0) {
     measurements_.fill(measurement_);
   } else {
@@ -351,8 +423,61 @@ Observation ClosedLoop::observe() {
     for (std::size_t j = 0; j < controlled; ++j)
       shown[j] = sub.setpoints[j].at(shown_step);
   }
-  return Observation(measurements_, shown_setpoints_, setpoint_, previous_inputs_, step, time_,
-                     loop_.dt, &sub, sub_index_);
+  Observation observation(measurements_, shown_setpoints_, setpoint_, previous_inputs_, step, time_,
+                          loop_.dt, &sub, sub_index_);
+  if (estimator_)
+    observation.set_estimate(estimator_->estimate(), estimator_->variable_names());
+  return observation;
+}
+
+void ClosedLoop::estimate(std::size_t step) {
+  Estimator& estimator = *estimator_;
+  const char* call = "predict()";
+  try {
+    if (step > 0) {
+      // The inputs the plant integrated over the last interval: under a dead time, the delayed
+      // ones (still in delayed_inputs_ from that act()).
+      const PluginCallScope scope(estimator_.site(), call, &position_);
+      estimator.predict(interval_start_, max_input_delay_ > 0
+                                             ? std::span<const double>(delayed_inputs_)
+                                             : std::span<const double>(previous_inputs_));
+    }
+    for (std::size_t j = 0; j < estimated_from_.size(); ++j)
+      estimator_input_[j] = measurement_[estimated_from_[j]];
+    call = "update()";
+    const PluginCallScope scope(estimator_.site(), call, &position_);
+    estimator.update(estimator_input_);
+  } catch (const std::exception& e) {
+    throw PluginFailure(fmt::format("{} failed in {} in {}: {}", estimator_.site().label(), call,
+                                    describe(position_), e.what()));
+  }
+  const std::span<const double> z = estimator.estimate();
+  if (z.size() != truth_kinds_.size()) {
+    throw PluginFailure(
+        fmt::format("{}: estimate() returned {} values in {}, but "
+                    "variable_names() names {}",
+                    estimator_.site().label(), z.size(), describe(position_), truth_kinds_.size()));
+  }
+  for (std::size_t v = 0; v < z.size(); ++v) {
+    const std::size_t i = truth_indices_[v];
+    switch (truth_kinds_[v]) {
+      case Truth::state:
+        estimation_errors_.add(v, z[v] - state_[i]);
+        break;
+      case Truth::disturbance:
+        estimation_errors_.add(v, z[v] - disturbances_[i]);
+        break;
+      case Truth::parameter:
+        estimation_errors_.add(v, z[v] - loop_.parameters[i]);
+        break;
+      case Truth::none:
+        break;
+    }
+  }
+  // The controller is shown the estimated states; `_meas` keeps what the sensors gave.
+  std::copy(measurement_.begin(), measurement_.end(), raw_measurement_.begin());
+  std::copy(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(measurement_.size()),
+            measurement_.begin());
 }
 
 double ClosedLoop::act(const Observation& observation, Trajectory* record) {
@@ -454,6 +579,7 @@ double ClosedLoop::act(const Observation& observation, Trajectory* record) {
     if (record)
       record_row(cost, *record);
     std::copy(inputs_.begin(), inputs_.end(), previous_inputs_.begin());
+    interval_start_ = time_;
     time_ += loop_.dt;
     ++step_;
     return cost;
@@ -508,8 +634,13 @@ void ClosedLoop::record_row(double cost, Trajectory& record) {
   if (record_margins_)
     c += step_margins(std::span<double>(row_).subspan(c));
   if (record_measured_) {
+    const std::vector<double>& measured = estimator_ ? raw_measurement_ : measurement_;
     for (const std::size_t x : measured_columns_)
-      row_[c++] = measurement_[x];
+      row_[c++] = measured[x];
+  }
+  if (record_estimate_) {
+    for (const double v : estimator_->estimate())
+      row_[c++] = v;
   }
   record.append(row_);
 }

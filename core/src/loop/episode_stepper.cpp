@@ -220,7 +220,8 @@ void EpisodeStepper::reset(std::uint64_t seed) {
   sub_episode_ = 0;
   steps_taken_ = 0;
   if (record_) {
-    trajectory_ = Trajectory(loop_.trajectory_columns());
+    // simulate's columns: the margins and the sensors' `_meas` included.
+    trajectory_ = Trajectory(loop_.trajectory_columns(scenario_));
     trajectory_.reserve_rows(scenario_.total_steps());
   }
   loop_.begin_sub_episode(scenario_, 0, seed_, noise_, record_ ? &trajectory_ : nullptr);

@@ -16,6 +16,8 @@ Rollouts run_rollouts(ClosedLoop& loop, const Scenario& scenario, std::uint64_t 
         loop.run(scenario, derive_seed(seed, {rep}), noise, rep == 0 ? first : nullptr);
     out.rewards.push_back(-result.total_cost);
     out.violations.push_back(result.violations);
+    if (result.estimation.size() > 0)
+      out.estimation.merge(result.estimation);
   }
   const auto& rewards = out.rewards;
   out.mean = std::accumulate(rewards.begin(), rewards.end(), 0.0) / rewards.size();

@@ -38,6 +38,7 @@ EvaluatedPair evaluate_pair(ClosedLoop& loop, const StudyPlan& plan, const Study
   evaluation.scenario = scenario.name;
   evaluation.first_rollout = Trajectory(loop.trajectory_columns(scenario));
   loop.controller().set_parameters(policy.parameters);
+  EstimationErrors estimation;
   for (std::size_t rep = 0; rep < plan.reps; ++rep) {
     // The same noise for every policy: rollout `rep` is a paired comparison.
     const std::uint64_t seed = derive_seed(plan.seed, {rep});
@@ -46,6 +47,8 @@ EvaluatedPair evaluate_pair(ClosedLoop& loop, const StudyPlan& plan, const Study
           loop.run(scenario, seed, plan.noise, rep == 0 ? &evaluation.first_rollout : nullptr);
       evaluation.rewards.push_back(-episode.total_cost);
       evaluation.violations.push_back(episode.violations);
+      if (episode.estimation.size() > 0)
+        estimation.merge(episode.estimation);
     } catch (const IntegrationError& e) {
       ++evaluation.failed_reps;
       pair.notes.push_back(fmt::format("{} seed {} on {}: rollout {} failed: {}", policy.controller,
@@ -53,6 +56,11 @@ EvaluatedPair evaluate_pair(ClosedLoop& loop, const StudyPlan& plan, const Study
     }
   }
   evaluation.controller_statistics = loop.controller().statistics();
+  if (const Estimator* estimator = loop.estimator()) {
+    evaluation.estimation =
+        estimator_summary(loop.estimator_plugin().plugin_name(), estimator->variable_names(),
+                          estimation, estimator->statistics());
+  }
   evaluation.mean_reward =
       evaluation.rewards.empty()
           ? std::nan("")
@@ -106,6 +114,7 @@ nlohmann::json to_json(const EvaluatedPair& pair) {
           {"failed_reps", e.failed_reps},
           {"violations", violations_json(e.violations)},
           {"controller_statistics", e.controller_statistics},
+          {"estimation", e.estimation},
           {"columns", e.first_rollout.columns()},
           {"first_rollout", exact_json(std::span<const double>(e.first_rollout.values()))},
           {"notes", pair.notes}};
@@ -123,6 +132,7 @@ EvaluatedPair pair_from_json(const nlohmann::json& json, const StudyPolicy& poli
   e.failed_reps = json.at("failed_reps").get<std::size_t>();
   e.violations = violations_from_json(json.at("violations"));
   e.controller_statistics = json.at("controller_statistics");
+  e.estimation = json.at("estimation");
   e.first_rollout = Trajectory(json.at("columns").get<std::vector<std::string>>(),
                                exact_doubles(json.at("first_rollout"), "first_rollout"));
   pair.notes = json.at("notes").get<std::vector<std::string>>();
@@ -151,6 +161,9 @@ std::vector<StudyEvaluation> evaluate_policies(const Experiment& experiment, con
       loops.push_back(std::make_unique<ClosedLoop>(
           experiment.plant(), experiment.loop(), experiment.integrator(),
           experiment.create_controller(policies[pair / scenarios].controller)));
+      loops.back()->set_estimator(
+          experiment.create_estimator(policies[pair / scenarios].controller),
+          experiment.estimator_measurements());
     }
     const std::size_t wanted =
         threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : threads;

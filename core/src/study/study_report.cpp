@@ -431,6 +431,11 @@ ReportParts report_parts(const Experiment& experiment, const StudyResult& result
                          {"wall_seconds", result.seconds}};
   if (!violations.empty())
     summary["constraint_violations"] = violations;
+  // Per controller with an estimator and test scenario, one estimator_summary() per seed.
+  for (const auto& e : result.evaluations) {
+    if (!e.estimation.empty())
+      summary["estimation"][e.controller][e.scenario].push_back(e.estimation);
+  }
   return {std::move(curves), std::move(tables), {std::move(summary), std::move(markdown)}};
 }
 

@@ -153,6 +153,8 @@ TeacherRecorder::Rows record_teacher(const Experiment& experiment, const std::st
       std::move(teacher), std::move(student_controller), std::move(indices), steps, rows);
   ClosedLoop loop(experiment.plant(), experiment.loop(), experiment.integrator(),
                   teacher_site.adopt<Controller>(std::move(recorder)));
+  loop.set_estimator(experiment.create_estimator(cloning.teacher),
+                     experiment.estimator_measurements());
   for (std::size_t episode = 0; episode < training.episodes; ++episode) {
     for (std::size_t s = 0; s < training.scenarios.size(); ++s) {
       const std::uint64_t seed = derive_seed(training.seed, {kCloningStream, episode, s});

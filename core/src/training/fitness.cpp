@@ -96,6 +96,8 @@ FitnessEvaluator::FitnessEvaluator(const Experiment& experiment, const std::stri
       workers_.push_back(std::make_unique<ClosedLoop>(experiment.plant(), experiment.loop(),
                                                       experiment.integrator(),
                                                       experiment.create_controller(controller)));
+      workers_.back()->set_estimator(experiment.create_estimator(controller),
+                                     experiment.estimator_measurements());
     }
   });
   failures_.assign(pool_.size(), 0);

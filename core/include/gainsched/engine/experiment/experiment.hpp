@@ -15,6 +15,7 @@
 #include "gainsched/config.hpp"
 #include "gainsched/controller.hpp"
 #include "gainsched/engine/training/training.hpp"
+#include "gainsched/estimator.hpp"
 #include "gainsched/integrator.hpp"
 #include "gainsched/loop_settings.hpp"
 #include "gainsched/plugin_loader.hpp"
@@ -27,7 +28,8 @@ struct ControllerSpec {
   std::string plugin;
   ConfigNode node;      ///< the controller's section
   ConfigNode settings;  ///< its settings, over the experiment's controller_defaults for the plugin
-  std::optional<ConfigNode> training;  ///< its `training:` section, if it has one
+  std::optional<ConfigNode> training;   ///< its `training:` section, if it has one
+  std::optional<ConfigNode> estimator;  ///< its `estimator:` section, if it has one
 };
 
 /// The `simulate:` section: what `gainsched simulate` runs when the command line does not say.
@@ -69,6 +71,12 @@ class Experiment {
   const ControllerSpec& controller_spec(const std::string& name) const;
   /// A fresh controller configured as the experiment says.
   PluginPtr<Controller> create_controller(const std::string& name) const;
+  /// A fresh clone of controller `name`'s estimator (its `estimator:` section), built on
+  /// estimator_measurements(); empty when it has none. What every ClosedLoop running the
+  /// controller is given (ClosedLoop::set_estimator).
+  PluginPtr<Estimator> create_estimator(const std::string& name) const;
+  /// What the estimators are told is measured: the loop's sensors (sensor_model()).
+  const MeasurementModel& estimator_measurements() const { return estimator_measurements_; }
   /// The training of controller `name` with budget `budget` ("" for the section as written);
   /// ConfigError when it has no training section or no such budget.
   TrainingSpec training(const std::string& name, const std::string& budget) const;
@@ -100,10 +108,16 @@ class Experiment {
   void check_constraint_outputs() const;
   /// Refuses a controller that reads a state some scenario does not measure (loop_measurements).
   void check_measured_observations() const;
+  /// The node that declares the sensors of sub-episode `sub_episode` of scenario `scenario`: its
+  /// own `measurements:`, its scenario's, else the loop's.
+  ConfigNode measurements_node(std::size_t scenario, std::size_t sub_episode) const;
   // controller_section.cpp
   void parse_controllers();
   void check_training(const ControllerSpec& spec) const;
   void check_trajectory_columns(const ConfigNode& section, const Controller& controller) const;
+  // controller_estimator.cpp
+  PluginPtr<Estimator> parse_estimator(const ControllerSpec& spec) const;
+  void check_estimator_measurements(const ControllerSpec& spec) const;
 
   ConfigNode document_;
   std::string name_;
@@ -118,6 +132,9 @@ class Experiment {
   std::unordered_map<std::string, std::size_t> scenario_index_;
   std::vector<ControllerSpec> controllers_;
   std::vector<PluginPtr<Controller>> prototypes_;
+  // One per controller, empty for a controller without an `estimator:`.
+  std::vector<PluginPtr<Estimator>> estimator_prototypes_;
+  MeasurementModel estimator_measurements_;
   SimulateDefaults simulate_;
   std::vector<std::string> warnings_;
 };

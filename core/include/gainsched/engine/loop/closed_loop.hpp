@@ -15,7 +15,13 @@
 // Every rollout measures the scenario's constraints (Scenario::constraints) as it goes: states
 // x_k, inputs as applied, outputs (controller signals) after compute(), each at the time since
 // the scenario began.
-// A ClosedLoop owns its integrator and controller copy; use one per thread.
+// With an estimator (set_estimator, the controller section's `estimator:`), after the sensors of
+// step k: predict() over [t_k-1, t_k] with the inputs the plant was given there (not at k = 0),
+// update() with y_k (MeasurementModel order); the observation carries the estimate
+// (Observation::estimate()) and its measurement() holds the estimated states instead of y_k, so
+// every controller reads the filtered state. Per sub-episode i the estimator is reset from the
+// sub-episode's initial state with derive_seed(seed, {i, kEstimatorStream}).
+// A ClosedLoop owns its integrator, controller and estimator copies; use one per thread.
 
 #include <cstdint>
 #include <functional>
@@ -26,8 +32,10 @@
 
 #include "gainsched/crash_report.hpp"
 #include "gainsched/engine/loop/constraints.hpp"
+#include "gainsched/engine/loop/estimation_errors.hpp"
 #include "gainsched/engine/loop/sensors.hpp"
 #include "gainsched/engine/loop/trajectory.hpp"
+#include "gainsched/estimator.hpp"
 #include "gainsched/history.hpp"
 #include "gainsched/integrator.hpp"
 #include "gainsched/loop_settings.hpp"
@@ -45,6 +53,9 @@ struct EpisodeResult {
   std::vector<ViolationSummary> violations;
   /// The values drawn for Scenario::sampled_parameters in this rollout, in its order.
   std::vector<double> drawn_parameters;
+  /// With an estimator: its errors over the episode, one per Estimator::variable_names() entry
+  /// (ClosedLoop::estimation_errors()); empty without one.
+  EstimationErrors estimation;
 };
 
 class ClosedLoop {
@@ -61,6 +72,22 @@ class ClosedLoop {
   /// Appends one row per step to `record` when given (see trajectory_columns()).
   EpisodeResult run(const Scenario& scenario, std::uint64_t seed, bool with_noise,
                     Trajectory* record = nullptr);
+
+  /// The stream coordinate of the estimator's seed: sub-episode i resets it with
+  /// derive_seed(seed, {i, kEstimatorStream}).
+  static constexpr std::uint64_t kEstimatorStream = 0x657374696d61746fULL;  // "estimato"
+
+  /// Runs `estimator` (empty: none) before the controller at every step, with `measurements`
+  /// what it was built on (which of y_k it is given, in its order). Call before
+  /// trajectory_columns() and the first run: it adds the `<name>_hat` columns.
+  void set_estimator(PluginPtr<Estimator> estimator, const MeasurementModel& measurements);
+  const Estimator* estimator() const { return estimator_ ? &*estimator_ : nullptr; }
+  const PluginPtr<Estimator>& estimator_plugin() const { return estimator_; }
+  /// The estimation errors of the episode run last (run(), or the steps since the last
+  /// begin_sub_episode() of sub-episode 0): a state's estimate against the state x_k, a
+  /// disturbance's against its schedule d_k, a parameter's against the plant's value; an output
+  /// bias has no truth and is not compared.
+  const EstimationErrors& estimation_errors() const { return estimation_errors_; }
 
   /// Called before every step of run() and total_cost(), outside the plugin calls, so that what
   /// it throws ends the run as itself: how a caller stops a long run (the Python module checks
@@ -80,7 +107,9 @@ class ClosedLoop {
   /// a sub-episode that does not limit it). A record with these columns gets the margins.
   /// Then, when some sub-episode of `scenario` declares `measurements:`, `<state>_meas` for each
   /// state one of them measures (plant order): the measurement the controller was given at the
-  /// row's step (NaN in a sub-episode that does not measure it).
+  /// row's step (NaN in a sub-episode that does not measure it), before an estimator's estimate
+  /// replaces it. Then, with an estimator, `<name>_hat` per estimated variable: the estimate
+  /// after the update of the row's step.
   std::vector<std::string> trajectory_columns(const Scenario& scenario) const;
 
   /// The violations of the scenario run last (run(), total_cost(), or the sub-episodes stepped
@@ -123,6 +152,8 @@ class ClosedLoop {
   void prepare_constraints(const Scenario& scenario);
   /// The states of `scenario`'s `<state>_meas` columns (once per scenario, not per step).
   void prepare_measured_columns(const Scenario& scenario);
+  /// With an estimator: predict, update with y_k, compare with the truth, show the estimate.
+  void estimate(std::size_t step);
   /// Step k's values and moves to the monitor; `requested` the inputs after the bounds clamp.
   void observe_constraints();
   /// "scenario '<name>', sub-episode <i>, step <k>", for messages.
@@ -183,6 +214,19 @@ class ClosedLoop {
   std::vector<std::size_t> measured_columns_;
   bool record_measured_ = false;
   double elapsed_before_sub_ = 0.0;
+  // The estimator (set_estimator), what it is given (the measured states, in its order, and
+  // their values y_k), the measurement before the estimate replaced it (for `_meas`), the
+  // start of the interval last integrated, the truth of each estimated variable and the errors.
+  enum class Truth { state, disturbance, parameter, none };
+  PluginPtr<Estimator> estimator_;
+  std::vector<std::size_t> estimated_from_;
+  std::vector<double> estimator_input_;
+  std::vector<double> raw_measurement_;
+  double interval_start_ = 0.0;
+  std::vector<Truth> truth_kinds_;
+  std::vector<std::size_t> truth_indices_;
+  EstimationErrors estimation_errors_;
+  bool record_estimate_ = false;
 };
 
 }  // namespace gs

@@ -19,6 +19,8 @@ struct Rollouts {
   double max = 0.0;
   /// violations[r]: rollout r's, one per Scenario::constraints entry (violations_to_json).
   std::vector<std::vector<ViolationSummary>> violations;
+  /// With an estimator: its errors over every rollout, in rollout order.
+  EstimationErrors estimation;
 };
 
 /// Runs `reps` (at least 1) rollouts, recording the first into `first` when given.

@@ -78,6 +78,9 @@ struct StudyEvaluation {
   std::vector<std::vector<ViolationSummary>> violations;
   /// Controller::statistics() over the rollouts (counts and samples, controller_statistics.hpp).
   nlohmann::json controller_statistics = nlohmann::json::object();
+  /// With an estimator: estimator_summary() of its errors over the rollouts that did not fail,
+  /// in rollout order; empty without one.
+  nlohmann::json estimation = nlohmann::json::object();
 };
 
 struct StudyResult {
