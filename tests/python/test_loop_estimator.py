@@ -15,7 +15,7 @@ def filtered(gainsched, tmp_path):
         "loop: {measurements: {x: {std_dev: 0.1}}}\n"
         "scenarios: {short: {steps: 20, setpoints: {x: 1.0}}}\n"
         "controllers:\n  filtered_pid:\n    plugin: pid\n"
-        "    settings: {loops: [{measured: x, input: u, kp: 0.71, tau_i: 0.5}]}\n"
+        "    settings: {loops: [{measured: x, input: u, kp: 0.71, tau_i: 0.5, tau_d: 0}]}\n"
         "    estimator: {plugin: ekf}\n")
     return gainsched.Experiment(path)
 
