@@ -473,6 +473,11 @@ ReportParts report_parts(const Experiment& experiment, const StudyResult& result
     summary["constraint_violations"] = violations;
   if (!sampled.empty())
     summary["robustness"] = robustness;
+  // Per controller with an estimator and test scenario, one estimator_summary() per seed.
+  for (const auto& e : result.evaluations) {
+    if (!e.estimation.empty())
+      summary["estimation"][e.controller][e.scenario].push_back(e.estimation);
+  }
   return {std::move(curves), std::move(tables), {std::move(summary), std::move(markdown)}};
 }
 
