@@ -19,7 +19,7 @@
 # FV = 14.7434 1/h): NMPC without a terminal cost, N = 20, crosses to the falling branch; with
 # `terminal_cost: lqr` its target is the steady state whose horizon cost is the lowest
 # (target_branch: best, the falling branch here), or with `target_branch: nearest` that of the
-# branch it starts on (the rising one). The real-time mode has no terminal cost yet.
+# branch it starts on (the rising one). The real-time mode (nmpc_rti) has no terminal cost yet.
 include: experiment.yaml
 name: van_de_vusse_nmpc_comparison
 scenarios:
@@ -50,6 +50,10 @@ controllers:
     description: NMPC, N = 20, the loop's cost alone (terminal_cost none)
     plugin: nmpc
     settings: {horizon: 20, held_inputs: {QK: -1113.5}}
+  nmpc_rti:
+    description: the same in mode real_time (one Gauss-Newton step per interval; no terminal cost yet)
+    plugin: nmpc
+    settings: {horizon: 20, mode: real_time, held_inputs: {QK: -1113.5}}
   nmpc_target:
     description: NMPC, N = 20, with the steady-state target (the best branch) and the LQR terminal cost
     plugin: nmpc

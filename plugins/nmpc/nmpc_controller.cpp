@@ -27,6 +27,7 @@
 //                             one nearest the last target or the measured state: the plant's
 //                             branch)
 //   held_inputs: {name: v}    inputs the NMPC does not move: held at v in the plan and the target
+//                             (both modes)
 //   disturbances: {name: v}   the model's disturbances (default: their nominal values)
 //   parameters: {name: v}     the model's parameters (default: the experiment's values)
 //   mode: converged           or real_time (alias rti): one Gauss-Newton SQP step per interval
@@ -376,13 +377,9 @@ NmpcOptions read_options(const ControllerArgs& args) {
     }
   }
   read_mode(s, o);
-  // The real-time iteration's stage-wise QP has neither the target's terms nor held inputs.
-  if (o.real_time) {
-    for (const std::string_view key : {"terminal_cost", "held_inputs"}) {
-      if (s.has(key) && (key != "terminal_cost" || o.terminal_cost != TerminalCost::none))
-        s[key].fail("not a setting of mode: real_time yet (mode: converged has it)");
-    }
-  }
+  // The real-time iteration's stage-wise QP has no terms of the target yet.
+  if (o.real_time && s.has("terminal_cost") && o.terminal_cost != TerminalCost::none)
+    s["terminal_cost"].fail("not a setting of mode: real_time yet (mode: converged has it)");
   return o;
 }
 
@@ -590,7 +587,8 @@ class NmpcController final : public Controller {
     note_unplanned(options_.shooting.constraints, unplanned_);
     if (options_.real_time) {
       real_time_ = std::make_unique<RealTimeMode>(plant_, options_.shooting, options_.disturbances,
-                                                  options_.parameters, options_.real_time_settings);
+                                                  options_.parameters, options_.real_time_settings,
+                                                  options_.held_inputs);
       return;
     }
     solvers_.emplace(

@@ -16,6 +16,8 @@
 // (u_{k-1} before any plan) and counts as a failure; a failed preparation makes the next step
 // start cold. Both are counted, neither throws. The limits in force are a sub-episode's
 // (use_limits at its start; one RealTimeIteration per distinct list, phase_constraints.hpp).
+// A held input (`held_inputs`) has lower = upper = its value in every stage of the QP and its
+// value in the guess, as the converged mode's.
 
 #include <algorithm>
 #include <chrono>
@@ -23,6 +25,7 @@
 #include <exception>
 #include <memory>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -47,11 +50,13 @@ class RealTimeMode {
  public:
   RealTimeMode(const Plant& plant, const ShootingSettings& settings,
                std::span<const double> disturbances, std::span<const double> parameters,
-               const RealTimeModeSettings& mode)
+               const RealTimeModeSettings& mode,
+               std::span<const std::pair<std::size_t, double>> held_inputs = {})
       : plant_(plant),
         settings_(settings),
         disturbances_(disturbances.begin(), disturbances.end()),
         parameters_(parameters.begin(), parameters.end()),
+        held_inputs_(held_inputs.begin(), held_inputs.end()),
         solvers_(plannable_constraints(settings.constraints),
                  [this](const std::vector<Constraint>& limits) { return make(limits); }),
         rti_(&solvers_.loop_solver()),
@@ -116,6 +121,7 @@ class RealTimeMode {
       } else {
         rti_->start_time() = observation.time();
         rti_->guess_constant();
+        hold_inputs(rti_->inputs());
         for (std::size_t i = 0; i < initial_iterations_; ++i) {
           rti_->prepare();
           const RealTimeFeedback result = rti_->feedback();
@@ -217,12 +223,26 @@ class RealTimeMode {
       std::copy(disturbances_.begin(), disturbances_.end(),
                 rti->disturbances().begin() + static_cast<std::ptrdiff_t>(j * nd));
     }
+    hold_inputs(rti->input_lower());
+    hold_inputs(rti->input_upper());
     return rti;
+  }
+
+  // `held_inputs` at their values in every stage of `rows` (the plan or its bounds): a held
+  // input's bounds are lower = upper = its value, and the guess starts there, so that the
+  // plan and the applied input keep it whatever u_{k-1} was.
+  void hold_inputs(std::span<double> rows) const {
+    const std::size_t m = plant_.input_count();
+    for (std::size_t j = 0; j < rows.size() / m; ++j) {
+      for (const auto& [i, value] : held_inputs_)
+        rows[j * m + i] = value;
+    }
   }
 
   const Plant& plant_;
   ShootingSettings settings_;
   std::vector<double> disturbances_, parameters_;
+  std::vector<std::pair<std::size_t, double>> held_inputs_;  ///< (input index, value)
   PhaseSolvers<RealTimeIteration> solvers_;
   RealTimeIteration* rti_;  ///< the one of the limits in force
   std::size_t initial_iterations_;

@@ -1,5 +1,6 @@
 // nmpc's model integrator chosen from the plant (gainsched/integrator_choice.hpp), and the
-// steady-state target with its terminal cost on the Van de Vusse reactor (docs/mpc.md).
+// steady-state target with its terminal cost on the Van de Vusse reactor (docs/mpc.md), and a
+// held input in mode: real_time there.
 
 #include <gtest/gtest.h>
 
@@ -103,7 +104,7 @@ TEST(NmpcModelIntegrator, ThePaperCstrGetsAnExplicitPairWhateverTheLoopUses) {
 // the falling one; the maximum is at FV = 14.7434). N = 20 intervals of 0.005 h, the default
 // Hessian (auto). `target`: the default target_branch (best), whose horizon cost chooses the
 // falling branch; `nearest`: the branch the plant starts on (the rising one); `free`: no
-// terminal cost (terminal_cost: none, the default).
+// terminal cost (terminal_cost: none, the default); `free_rti`: the same in mode: real_time.
 std::string van_de_vusse_experiment() {
   return R"(
 plant: {plugin: van_de_vusse}
@@ -116,6 +117,7 @@ scenarios:
   step: {steps: 16, setpoints: {cB: 1.0}}
 controllers:
   free: {plugin: nmpc, settings: {horizon: 20, held_inputs: {QK: -1113.5}}}
+  free_rti: {plugin: nmpc, settings: {horizon: 20, mode: real_time, held_inputs: {QK: -1113.5}}}
   target: {plugin: nmpc, settings: {horizon: 20, terminal_cost: lqr, held_inputs: {QK: -1113.5}}}
   nearest:
     plugin: nmpc
@@ -169,6 +171,49 @@ TEST(NmpcTerminalCost, TheBestBranchIsTheFallingOneAndTheLoopStaysOnIt) {
   EXPECT_NEAR(target.cost, 0.8681381524, 1e-6);
   EXPECT_EQ(target.statistics.at("target_unreachable"), 0);
   EXPECT_EQ(target.statistics.at("failures"), 0);
+}
+
+TEST(NmpcRealTimeHeldInput, HoldsQkInEveryStepAtNearlyTheConvergedCost) {
+  const auto experiment = Experiment::parse(van_de_vusse_experiment(), "vdv.yaml");
+  const Rollout rti = roll_out(*experiment, "free_rti", "step");
+  const std::size_t qk = rti.record.column("QK");
+  for (std::size_t k = 0; k < rti.record.rows(); ++k)
+    EXPECT_EQ(rti.record.at(k, qk), -1113.5) << k;
+  // As the converged loop (WithoutItHorizon20CrossesTheMaximum): on the falling branch from the
+  // first move on, at its cost 0.8676414489 to 1e-6 (measured: all ten digits). With QK free the
+  // real-time loop moves it and costs 1.767.
+  EXPECT_EQ(steps_above_the_maximum(rti.record), 16u);
+  EXPECT_NEAR(rti.cost, 0.8676414489, 1e-6);
+  EXPECT_EQ(rti.statistics.at("failures"), 0);
+  EXPECT_EQ(rti.statistics.at("preparation_failures"), 0);
+}
+
+TEST(NmpcRealTimeHeldInput, HoldsAValueOtherThanTheInputsBefore) {
+  // QK starts at its nominal -1113.5: the held -2000 is in the plan's guess and bounds from the
+  // first step on, so that even the first applied input is it.
+  std::string text = van_de_vusse_experiment();
+  const std::string from = "mode: real_time, held_inputs: {QK: -1113.5}";
+  text.replace(text.find(from), from.size(), "mode: real_time, held_inputs: {QK: -2000}");
+  const auto experiment = Experiment::parse(text, "vdv.yaml");
+  const Rollout rti = roll_out(*experiment, "free_rti", "step");
+  const std::size_t qk = rti.record.column("QK");
+  for (std::size_t k = 0; k < rti.record.rows(); ++k)
+    EXPECT_EQ(rti.record.at(k, qk), -2000.0) << k;
+  EXPECT_NEAR(rti.cost, 0.8676939439, 1e-6);
+  EXPECT_EQ(rti.statistics.at("failures"), 0);
+}
+
+TEST(NmpcRealTimeHeldInput, TheTerminalCostIsStillRefused) {
+  std::string text = van_de_vusse_experiment();
+  const std::string from = "mode: real_time,";
+  text.replace(text.find(from), from.size(), "mode: real_time, terminal_cost: lqr,");
+  try {
+    Experiment::parse(text, "bad.yaml");
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a setting of mode: real_time yet"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(NmpcTerminalCost, RefusesAnUnknownTerminalCostAndAHeldInputOutsideItsBounds) {
