@@ -29,7 +29,8 @@ set(gainsched_policy_sources
 set(gainsched_loop_sources
   src/loop/history.cpp src/loop/schedule.cpp src/loop/scenario.cpp src/loop/closed_loop.cpp
   src/loop/episode_stepper.cpp src/loop/rollouts.cpp src/loop/trajectory.cpp
-  src/loop/controller_statistics.cpp src/loop/constraints.cpp src/loop/sensors.cpp)
+  src/loop/controller_statistics.cpp src/loop/constraints.cpp src/loop/sensors.cpp
+  src/loop/parameter_sampling.cpp)
 set(gainsched_experiment_sources
   src/experiment/config.cpp src/experiment/identifier.cpp src/experiment/experiment.cpp
   src/experiment/plant_section.cpp src/experiment/loop_section.cpp src/experiment/loop_cost.cpp
@@ -37,7 +38,8 @@ set(gainsched_experiment_sources
   src/experiment/loop_setpoint_lag.cpp src/experiment/loop_input_delay.cpp
   src/experiment/loop_measurements.cpp
   src/experiment/loop_constraints.cpp
-  src/experiment/scenario_section.cpp src/experiment/controller_section.cpp
+  src/experiment/scenario_section.cpp src/experiment/scenario_parameters.cpp
+  src/experiment/controller_section.cpp
   src/experiment/presets.cpp "${preset_table}")
 set(gainsched_plugin_sources
   src/plugin/plugin_loader.cpp src/plugin/elf_check.cpp src/plugin/plugin_probe.cpp)

@@ -15,6 +15,7 @@
 #include "gainsched/engine/io/output_path.hpp"
 #include "gainsched/engine/loop/closed_loop.hpp"
 #include "gainsched/engine/loop/controller_statistics.hpp"
+#include "gainsched/engine/loop/parameter_sampling.hpp"
 #include "gainsched/engine/loop/rollouts.hpp"
 #include "gainsched/engine/study/policy_file.hpp"
 #include "gainsched/engine/study/study.hpp"
@@ -114,6 +115,8 @@ int evaluate(const EvaluateOptions& options) {
     summary["constraints"] = violations_to_json(scenario.constraints, rollouts_run.violations);
     summary["scenarios"][scenario_name]["constraints"] = summary["constraints"];
   }
+  if (!scenario.sampled_parameters.empty())
+    summary["drawn_parameters"] = drawn_parameters_to_json(scenario, rollouts_run.drawn_parameters);
   // Every rollout's steps: reset() between rollouts leaves a controller's statistics alone.
   if (const nlohmann::json statistics = loop.controller().statistics(); !statistics.empty())
     summary["controller_statistics"] = summarize_statistics(statistics);

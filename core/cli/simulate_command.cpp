@@ -19,6 +19,7 @@
 #include "gainsched/engine/io/output_path.hpp"
 #include "gainsched/engine/loop/closed_loop.hpp"
 #include "gainsched/engine/loop/controller_statistics.hpp"
+#include "gainsched/engine/loop/parameter_sampling.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/version.hpp"
 #include "output.hpp"
@@ -96,6 +97,8 @@ int simulate(const SimulateOptions& options) {
     summary["constraints"] = violations_to_json(scenario.constraints, {result.violations});
     summary["scenarios"][scenario_name]["constraints"] = summary["constraints"];
   }
+  if (!scenario.sampled_parameters.empty())
+    summary["drawn_parameters"] = drawn_parameters_to_json(scenario, {result.drawn_parameters});
   if (const nlohmann::json statistics = loop.controller().statistics(); !statistics.empty())
     summary["controller_statistics"] = summarize_statistics(statistics);
   write_file_atomically(path_inside(out, "summary.json"), summary.dump(2) + "\n");

@@ -50,23 +50,26 @@ class Cstr final : public Plant {
 
     expect(declare_disturbance({"Caf", "mol/m3", "concentration of A in the feed", 1.0}), Caf);
 
-    expect(declare_parameter({"Tf", "K", "feed temperature", 350.0}), Tf);
-    expect(declare_parameter({"Fout", "m3/min", "outlet flow rate", 100.0}), Fout);
-    expect(declare_parameter({"rho", "kg/m3", "density of the reacting mixture", 1000.0}), rho);
-    expect(declare_parameter({"Cp", "J/(kg K)", "heat capacity of the mixture", 0.239}), Cp);
-    expect(declare_parameter({"UA", "J/(min K)", "jacket heat transfer coefficient x area", 5e4}),
-           UA);
+    expect(declare_parameter({"Tf", "K", "feed temperature", 350.0, 0.0}), Tf);
+    expect(declare_parameter({"Fout", "m3/min", "outlet flow rate", 100.0, 0.0}), Fout);
+    expect(declare_parameter({"rho", "kg/m3", "density of the reacting mixture", 1000.0, 0.0}),
+           rho);
+    expect(declare_parameter({"Cp", "J/(kg K)", "heat capacity of the mixture", 0.239, 0.0}), Cp);
+    expect(
+        declare_parameter({"UA", "J/(min K)", "jacket heat transfer coefficient x area", 5e4, 0.0}),
+        UA);
     expect(declare_parameter({"mdelH_AB", "J/mol", "heat released by A -> B (minus dH)", 5e3}),
            mdelH_AB);
-    expect(declare_parameter({"EoverR_AB", "K", "activation energy over R of A -> B", 8750.0}),
+    expect(declare_parameter({"EoverR_AB", "K", "activation energy over R of A -> B", 8750.0, 0.0}),
            EoverR_AB);
-    expect(declare_parameter({"k0_AB", "1/min", "pre-exponential factor of A -> B", 7.2e10}),
+    expect(declare_parameter({"k0_AB", "1/min", "pre-exponential factor of A -> B", 7.2e10, 0.0}),
            k0_AB);
     expect(declare_parameter({"mdelH_BC", "J/mol", "heat released by B -> C (minus dH)", 4e3}),
            mdelH_BC);
-    expect(declare_parameter({"EoverR_BC", "K", "activation energy over R of B -> C", 10750.0}),
-           EoverR_BC);
-    expect(declare_parameter({"k0_BC", "1/min", "pre-exponential factor of B -> C", 8.2e10}),
+    expect(
+        declare_parameter({"EoverR_BC", "K", "activation energy over R of B -> C", 10750.0, 0.0}),
+        EoverR_BC);
+    expect(declare_parameter({"k0_BC", "1/min", "pre-exponential factor of B -> C", 8.2e10, 0.0}),
            k0_BC);
   }
 

@@ -71,20 +71,26 @@ class CstrSeborg final : public Plant {
     expect(declare_parameter({.name = "q",
                               .unit = "L/min",
                               .description = "feed (and outlet) flow rate",
-                              .default_value = 100.0}),
+                              .default_value = 100.0,
+                              .lower = 0.0}),
            q);
-    expect(declare_parameter(
-               {.name = "V", .unit = "L", .description = "reactor volume", .default_value = 100.0}),
+    expect(declare_parameter({.name = "V",
+                              .unit = "L",
+                              .description = "reactor volume",
+                              .default_value = 100.0,
+                              .lower = 0.0}),
            V);
     expect(declare_parameter({.name = "rho",
                               .unit = "g/L",
                               .description = "density of the mixture",
-                              .default_value = 1000.0}),
+                              .default_value = 1000.0,
+                              .lower = 0.0}),
            rho);
     expect(declare_parameter({.name = "C",
                               .unit = "J/(g K)",
                               .description = "heat capacity of the mixture",
-                              .default_value = 0.239}),
+                              .default_value = 0.239,
+                              .lower = 0.0}),
            C);
     expect(declare_parameter({.name = "dH",
                               .unit = "J/mol",
@@ -94,17 +100,20 @@ class CstrSeborg final : public Plant {
     expect(declare_parameter({.name = "EA_over_R",
                               .unit = "K",
                               .description = "activation energy over the gas constant",
-                              .default_value = 8750.0}),
+                              .default_value = 8750.0,
+                              .lower = 0.0}),
            EA_over_R);
     expect(declare_parameter({.name = "k0",
                               .unit = "1/min",
                               .description = "pre-exponential factor",
-                              .default_value = 7.2e10}),
+                              .default_value = 7.2e10,
+                              .lower = 0.0}),
            k0);
     expect(declare_parameter({.name = "UA",
                               .unit = "J/(min K)",
                               .description = "jacket heat transfer coefficient x area",
-                              .default_value = 5e4}),
+                              .default_value = 5e4,
+                              .lower = 0.0}),
            UA);
   }
 

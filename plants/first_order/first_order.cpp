@@ -54,7 +54,8 @@ class FirstOrder final : public Plant {
     expect(declare_parameter({.name = "tau",
                               .unit = "s",
                               .description = "time constant (must be > 0)",
-                              .default_value = 0.5}),
+                              .default_value = 0.5,
+                              .lower = 0.0}),
            tau);
   }
 

@@ -81,27 +81,34 @@ class FourTank final : public Plant {
     expect(declare_parameter({.name = "g",
                               .unit = "m/s2",
                               .description = "gravitational acceleration",
-                              .default_value = 9.81}),
+                              .default_value = 9.81,
+                              .lower = 0.0}),
            g);
     expect(declare_parameter({.name = "gamma1",
                               .unit = "1",
                               .description = "fraction of pump 1's flow to tank 1 (rest: tank 4)",
-                              .default_value = 0.2}),
+                              .default_value = 0.2,
+                              .lower = 0.0,
+                              .upper = 1.0}),
            gamma1);
     expect(declare_parameter({.name = "gamma2",
                               .unit = "1",
                               .description = "fraction of pump 2's flow to tank 2 (rest: tank 3)",
-                              .default_value = 0.2}),
+                              .default_value = 0.2,
+                              .lower = 0.0,
+                              .upper = 1.0}),
            gamma2);
     expect(declare_parameter({.name = "k1",
                               .unit = "m3/(s V)",
                               .description = "flow of pump 1 per volt",
-                              .default_value = 0.00085}),
+                              .default_value = 0.00085,
+                              .lower = 0.0}),
            k1);
     expect(declare_parameter({.name = "k2",
                               .unit = "m3/(s V)",
                               .description = "flow of pump 2 per volt",
-                              .default_value = 0.00095}),
+                              .default_value = 0.00095,
+                              .lower = 0.0}),
            k2);
     const double outlet[] = {0.0035, 0.0030, 0.0020, 0.0025};
     const char* const outlet_names[] = {"a1", "a2", "a3", "a4"};
@@ -110,14 +117,16 @@ class FourTank final : public Plant {
       expect(declare_parameter({.name = outlet_names[i],
                                 .unit = "m2",
                                 .description = std::string("outlet area of tank ") + names[i],
-                                .default_value = outlet[i]}),
+                                .default_value = outlet[i],
+                                .lower = 0.0}),
              a1 + i);
     }
     for (std::size_t i = 0; i < kStates; ++i) {
       expect(declare_parameter({.name = area_names[i],
                                 .unit = "m2",
                                 .description = std::string("cross-section of tank ") + names[i],
-                                .default_value = 1.0}),
+                                .default_value = 1.0,
+                                .lower = 0.0}),
              A1 + i);
     }
   }

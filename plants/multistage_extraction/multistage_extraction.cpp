@@ -98,27 +98,32 @@ class MultistageExtraction final : public Plant {
     expect(declare_parameter({.name = "Vl",
                               .unit = "m3",
                               .description = "liquid hold-up of a stage",
-                              .default_value = 5.0}),
+                              .default_value = 5.0,
+                              .lower = 0.0}),
            Vl);
     expect(declare_parameter({.name = "Vg",
                               .unit = "m3",
                               .description = "gas hold-up of a stage",
-                              .default_value = 5.0}),
+                              .default_value = 5.0,
+                              .lower = 0.0}),
            Vg);
     expect(declare_parameter({.name = "m",
                               .unit = "1",
                               .description = "equilibrium constant: Y^eq_exponent = m X",
-                              .default_value = 1.0}),
+                              .default_value = 1.0,
+                              .lower = 0.0}),
            m);
     expect(declare_parameter({.name = "Kla",
                               .unit = "1/h",
                               .description = "mass transfer coefficient x specific area",
-                              .default_value = 5.0}),
+                              .default_value = 5.0,
+                              .lower = 0.0}),
            Kla);
     expect(declare_parameter({.name = "eq_exponent",
                               .unit = "1",
                               .description = "exponent of the equilibrium relation (> 0)",
-                              .default_value = 2.0}),
+                              .default_value = 2.0,
+                              .lower = 0.0}),
            eq_exponent);
   }
 

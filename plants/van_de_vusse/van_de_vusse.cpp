@@ -32,7 +32,8 @@
 // off by dTK/dt = 1.34 K/h and dT/dt = -0.56 K/h (T and TK rounded to 0.1 K). At the nominal QK
 // the steady cB has an interior maximum in the dilution rate, 1.090650 mol/L at F/V = 14.7434 1/h,
 // just above the nominal 14.19: there the steady-state gain dcB/d(F/V) changes sign, which is
-// what makes the plant a benchmark (docs/plants.md, tests/plants/van_de_vusse/van_de_vusse_test.cpp).
+// what makes the plant a benchmark (docs/plants.md,
+// tests/plants/van_de_vusse/van_de_vusse_test.cpp).
 
 #include <cmath>
 #include <cstddef>
@@ -147,32 +148,38 @@ class VanDeVusse final : public Plant {
     expect(declare_parameter({.name = "k10",
                               .unit = "1/h",
                               .description = "pre-exponential factor of A -> B",
-                              .default_value = 1.287e12}),
+                              .default_value = 1.287e12,
+                              .lower = 0.0}),
            k10);
     expect(declare_parameter({.name = "k20",
                               .unit = "1/h",
                               .description = "pre-exponential factor of B -> C",
-                              .default_value = 1.287e12}),
+                              .default_value = 1.287e12,
+                              .lower = 0.0}),
            k20);
     expect(declare_parameter({.name = "k30",
                               .unit = "L/(mol h)",
                               .description = "pre-exponential factor of 2A -> D",
-                              .default_value = 9.043e9}),
+                              .default_value = 9.043e9,
+                              .lower = 0.0}),
            k30);
     expect(declare_parameter({.name = "E1_over_R",
                               .unit = "K",
                               .description = "activation energy over R of A -> B",
-                              .default_value = 9758.3}),
+                              .default_value = 9758.3,
+                              .lower = 0.0}),
            E1_over_R);
     expect(declare_parameter({.name = "E2_over_R",
                               .unit = "K",
                               .description = "activation energy over R of B -> C",
-                              .default_value = 9758.3}),
+                              .default_value = 9758.3,
+                              .lower = 0.0}),
            E2_over_R);
     expect(declare_parameter({.name = "E3_over_R",
                               .unit = "K",
                               .description = "activation energy over R of 2A -> D",
-                              .default_value = 8560.0}),
+                              .default_value = 8560.0,
+                              .lower = 0.0}),
            E3_over_R);
     expect(declare_parameter({.name = "dH_AB",
                               .unit = "kJ/mol",
@@ -192,36 +199,44 @@ class VanDeVusse final : public Plant {
     expect(declare_parameter({.name = "rho",
                               .unit = "kg/L",
                               .description = "density of the reactor contents",
-                              .default_value = 0.9342}),
+                              .default_value = 0.9342,
+                              .lower = 0.0}),
            rho);
     expect(declare_parameter({.name = "Cp",
                               .unit = "kJ/(kg K)",
                               .description = "heat capacity of the reactor contents",
-                              .default_value = 3.01}),
+                              .default_value = 3.01,
+                              .lower = 0.0}),
            Cp);
     expect(declare_parameter({.name = "Cp_K",
                               .unit = "kJ/(kg K)",
                               .description = "heat capacity of the coolant",
-                              .default_value = 2.0}),
+                              .default_value = 2.0,
+                              .lower = 0.0}),
            Cp_K);
     expect(declare_parameter({.name = "A_R",
                               .unit = "m2",
                               .description = "heat transfer area of the jacket",
-                              .default_value = 0.215}),
+                              .default_value = 0.215,
+                              .lower = 0.0}),
            A_R);
-    expect(
-        declare_parameter(
-            {.name = "V_R", .unit = "L", .description = "reactor volume", .default_value = 10.0}),
-        V_R);
+    expect(declare_parameter({.name = "V_R",
+                              .unit = "L",
+                              .description = "reactor volume",
+                              .default_value = 10.0,
+                              .lower = 0.0}),
+           V_R);
     expect(declare_parameter({.name = "m_K",
                               .unit = "kg",
                               .description = "mass of coolant in the jacket",
-                              .default_value = 5.0}),
+                              .default_value = 5.0,
+                              .lower = 0.0}),
            m_K);
     expect(declare_parameter({.name = "k_w",
                               .unit = "kJ/(h m2 K)",
                               .description = "heat transfer coefficient of the jacket wall",
-                              .default_value = 4032.0}),
+                              .default_value = 4032.0,
+                              .lower = 0.0}),
            k_w);
   }
 

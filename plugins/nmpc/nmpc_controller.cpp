@@ -76,6 +76,9 @@ struct NmpcOptions {
   RealTimeModeSettings real_time_settings;
   std::vector<double> disturbances;
   std::vector<double> parameters;
+  /// Which model it plans with, for the statistics: "nominal" (plant.parameters) or the
+  /// parameters its settings override ("parameters: UA, k0").
+  std::string model = "nominal";
   IntegratorChoice integrator;
   TerminalCost terminal_cost = TerminalCost::none;
   double terminal_cost_weight = 0.0;  ///< c of TerminalCost::weight
@@ -321,6 +324,8 @@ NmpcOptions read_options(const ControllerArgs& args) {
   o.parameters = loop.parameters.empty() ? plant.default_parameters() : loop.parameters;
   override_named(s, "parameters", o.parameters,
                  [&](const std::string& name) { return plant.parameter_index(name); });
+  if (auto overridden = s.find("parameters"); overridden && !overridden->keys().empty())
+    o.model = fmt::format("parameters: {}", fmt::join(overridden->keys(), ", "));
   check_model(s, plant, loop, o);
   {
     // Chosen once, at the operating point every rollout starts from: the same on every thread.
@@ -460,6 +465,7 @@ class NmpcController final : public Controller {
   // and max.
   nlohmann::json statistics() const override {
     nlohmann::json counts = real_time_ ? real_time_->statistics() : converged_statistics();
+    counts["model"] = options_.model;
     if (!unplanned_.empty())
       counts["unplanned_constraints"] = fmt::format("{}", fmt::join(unplanned_, ", "));
     return counts;

@@ -17,6 +17,7 @@
 #include "gainsched/config.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/loop_settings.hpp"
+#include "gainsched/parameter_distribution.hpp"
 #include "gainsched/plant.hpp"
 
 namespace gs::detail {
@@ -88,5 +89,26 @@ std::vector<Constraint> aligned_constraints(const std::vector<Constraint>& varia
 /// input and none of `signals` (the signals of every controller of the experiment).
 void check_constraint_outputs(const ConfigNode& node, const Plant& plant,
                               const std::vector<std::string>& signals);
+
+// Plant parameters of scenarios and sub-episodes (scenario_parameters.cpp, docs/uncertainty.md).
+
+/// Refuses, at `where`, a value of parameter `info` that is outside its declared range.
+void check_parameter_range(const ConfigNode& where, const ParameterInfo& info, double value,
+                           const std::string& plant_name);
+/// The {name: number} entries of a `parameters:` mapping into `values` (one per plant
+/// parameter), each checked against its range; the {name: {distribution}} entries are left to
+/// read_parameter_distributions. Returns whether any value was given.
+bool read_parameter_values(const ConfigNode& node, const Plant& plant,
+                           const std::string& plant_name, std::vector<double>& values);
+/// The {name: {normal | uniform | lognormal | relative}} entries of a scenario's `parameters:`,
+/// each truncated to its parameter's declared range; `nominal` (loop.parameters) is what a
+/// relative one is relative to.
+std::vector<ParameterDistribution> read_parameter_distributions(const ConfigNode& node,
+                                                                const Plant& plant,
+                                                                const std::string& plant_name,
+                                                                const std::vector<double>& nominal);
+/// Refuses a distribution in a sub-episode's `parameters:` (`entry`, before it is layered over
+/// its `scenario`) and a value for a parameter the scenario draws.
+void check_sub_episode_parameters(const ConfigNode& entry, const ConfigNode& scenario);
 
 }  // namespace gs::detail

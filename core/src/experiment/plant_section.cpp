@@ -35,6 +35,13 @@ void Experiment::parse_plant() {
   loop_.parameters = plant_->default_parameters();
   if (auto parameters = node.find("parameters")) {
     read_named_values(*parameters, names_of(plant_->parameters()), "parameter", loop_.parameters);
+    if (parameters->is_map()) {
+      for (const auto& [key, entry] : parameters->entries()) {
+        const std::size_t index = plant_->parameter_index(key);
+        detail::check_parameter_range(entry, plant_->parameters()[index], loop_.parameters[index],
+                                      plant_.plugin_name());
+      }
+    }
   }
   initial_state_ = plant_->default_initial_state();
   if (auto initial = node.find("initial_state")) {

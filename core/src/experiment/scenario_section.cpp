@@ -65,6 +65,14 @@ SubEpisode Experiment::parse_sub_episode(const ConfigNode& node) const {
     sub.measurements = loop_.measurements;
   }
 
+  // The true plant's values over the nominal model's; a scenario's distributions are drawn per
+  // rollout over them (parse_scenario).
+  if (auto own = node.find("parameters")) {
+    std::vector<double> values = loop_.parameters;
+    if (detail::read_parameter_values(*own, plant, plant_.plugin_name(), values))
+      sub.parameters = std::move(values);
+  }
+
   const auto disturbance_names = names_of(plant.disturbances());
   for (const auto& d : plant.disturbances())
     sub.disturbances.emplace_back(d.nominal);
@@ -82,7 +90,7 @@ SubEpisode Experiment::parse_sub_episode(const ConfigNode& node) const {
 
 Scenario Experiment::parse_scenario(const std::string& name, const ConfigNode& node) const {
   node.allow_only({"description", "steps", "initial_state", "setpoints", "disturbances",
-                   "constraints", "measurements", "sub_episodes"});
+                   "constraints", "measurements", "parameters", "sub_episodes"});
   Scenario scenario;
   scenario.name = name;
   if (auto subs = node.find("sub_episodes")) {
@@ -91,8 +99,9 @@ Scenario Experiment::parse_scenario(const std::string& name, const ConfigNode& n
     std::size_t total_steps = 0;
     for (std::size_t i = 0; i < subs->size(); ++i) {
       const ConfigNode entry = subs->at(i);
-      entry.allow_only(
-          {"steps", "initial_state", "setpoints", "disturbances", "constraints", "measurements"});
+      entry.allow_only({"steps", "initial_state", "setpoints", "disturbances", "constraints",
+                        "measurements", "parameters"});
+      detail::check_sub_episode_parameters(entry, node);
       scenario.sub_episodes.push_back(parse_sub_episode(entry.layered_over(node)));
       total_steps += scenario.sub_episodes.back().steps;
       if (total_steps > limits::episode_steps) {
@@ -106,6 +115,10 @@ Scenario Experiment::parse_scenario(const std::string& name, const ConfigNode& n
     scenario.sub_episodes.push_back(parse_sub_episode(node));
   }
   align_constraints(scenario);
+  if (auto parameters = node.find("parameters")) {
+    scenario.sampled_parameters = detail::read_parameter_distributions(
+        *parameters, *plant_, plant_.plugin_name(), loop_.parameters);
+  }
   return scenario;
 }
 

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "gainsched/engine/loop/parameter_sampling.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/own_solver_plant.hpp"
 
@@ -93,7 +94,8 @@ ClosedLoop::ClosedLoop(const Plant& plant, const LoopSettings& loop,
       past_inputs_(std::max<std::size_t>(1, max_input_delay_), plant.input_count()),
       delayed_inputs_(plant.input_count()),
       requested_inputs_(plant.input_count()),
-      rate_limits_(plant.input_count(), kInfinity) {}
+      rate_limits_(plant.input_count(), kInfinity),
+      parameters_(loop.parameters) {}
 
 std::vector<std::string> ClosedLoop::trajectory_columns() const {
   return closed_loop_columns(plant_, loop_.controlled_names, controller_->signal_names());
@@ -109,6 +111,8 @@ std::vector<std::string> ClosedLoop::trajectory_columns(const Scenario& scenario
   }
   for (const std::size_t x : measured_states(scenario, plant_.state_count()))
     columns.push_back(plant_.states()[x].name + "_meas");
+  for (const std::size_t p : varied_parameters(scenario, loop_.parameters))
+    columns.push_back("param_" + plant_.parameters()[p].name);
   return columns;
 }
 
@@ -145,6 +149,7 @@ void ClosedLoop::prepare_measured_columns(const Scenario& scenario) {
   if (measured_for_ == &scenario)
     return;
   measured_columns_ = measured_states(scenario, plant_.state_count());
+  varied_columns_ = varied_parameters(scenario, loop_.parameters);
   measured_for_ = &scenario;
 }
 
@@ -188,6 +193,7 @@ EpisodeResult ClosedLoop::run(const Scenario& scenario, std::uint64_t seed, bool
     result.total_cost += cost;
   }
   result.violations = monitor_.summaries();
+  result.drawn_parameters = drawn_;
   if (!std::isfinite(result.total_cost)) {
     throw IntegrationError(
         fmt::format("scenario '{}': the episode's cost, a sum of finite sub-episode costs, is {}",
@@ -249,6 +255,23 @@ double ClosedLoop::run_sub_episode(const Scenario& scenario, std::size_t index, 
   return total;
 }
 
+void ClosedLoop::use_plant_parameters(const Scenario& scenario, std::size_t index,
+                                      std::uint64_t seed) {
+  const std::vector<double>& fixed = sub_->parameters.empty() ? loop_.parameters : sub_->parameters;
+  // Same size every time: assign() reuses the buffer.
+  parameters_.assign(fixed.begin(), fixed.end());
+  const auto& sampled = scenario.sampled_parameters;
+  if (index == 0) {
+    // Once per rollout; resize() allocates only for a scenario sampling more than any before.
+    drawn_.resize(sampled.size());
+    draw_parameters(sampled, seed, drawn_);
+  }
+  for (std::size_t i = 0; i < sampled.size() && i < drawn_.size(); ++i) {
+    if (sampled[i].index < parameters_.size())
+      parameters_[sampled[i].index] = drawn_[i];
+  }
+}
+
 void ClosedLoop::begin_sub_episode(const Scenario& scenario, std::size_t index, std::uint64_t seed,
                                    bool with_noise, Trajectory* record) {
   scenario_ = &scenario;
@@ -258,6 +281,7 @@ void ClosedLoop::begin_sub_episode(const Scenario& scenario, std::size_t index, 
   noise_enters_state_ = noisy && loop_.noise.enters_state;
   noise_on_measurement_ = noisy && !loop_.noise.enters_state;
   random_.reseed(derive_seed(seed, {index}));
+  use_plant_parameters(scenario, index, seed);
 
   std::copy(sub_->initial_state.begin(), sub_->initial_state.end(), state_.begin());
   std::copy(loop_.initial_inputs.begin(), loop_.initial_inputs.end(), previous_inputs_.begin());
@@ -300,9 +324,12 @@ void ClosedLoop::begin_sub_episode(const Scenario& scenario, std::size_t index, 
     const std::size_t base = trajectory_columns().size() + margins;
     const std::size_t measured = measured_columns_.size();
     const std::size_t columns = record ? record->columns().size() : 0;
+    // The full record of trajectory_columns(scenario) ends with the varied parameters.
+    const bool full = record != nullptr && columns == base + measured + varied_columns_.size();
     record_margins_ = record != nullptr && margins > 0 &&
-                      (columns == base || (measured > 0 && columns == base + measured));
-    record_measured_ = record != nullptr && measured > 0 && columns == base + measured;
+                      (columns == base || (measured > 0 && columns == base + measured) || full);
+    record_measured_ = record != nullptr && measured > 0 && (columns == base + measured || full);
+    record_parameters_ = full && !varied_columns_.empty();
   }
   sensors_.begin(sub_->measurements.declared ? sub_->measurements : loop_.measurements, seed, index,
                  with_noise);
@@ -363,7 +390,7 @@ double ClosedLoop::act(const Observation& observation, Trajectory* record) {
   const bool delayed = max_input_delay_ > 0;
   const PlantInputs held{
       delayed ? std::span<const double>(delayed_inputs_) : std::span<const double>(inputs_),
-      disturbances_, loop_.parameters};
+      disturbances_, parameters_};
   Controller& controller = *controller_;
   try {
     std::copy(previous_inputs_.begin(), previous_inputs_.end(), inputs_.begin());
@@ -510,6 +537,10 @@ void ClosedLoop::record_row(double cost, Trajectory& record) {
   if (record_measured_) {
     for (const std::size_t x : measured_columns_)
       row_[c++] = measurement_[x];
+  }
+  if (record_parameters_) {
+    for (const std::size_t p : varied_columns_)
+      row_[c++] = parameters_[p];
   }
   record.append(row_);
 }

@@ -16,6 +16,7 @@ Rollouts run_rollouts(ClosedLoop& loop, const Scenario& scenario, std::uint64_t 
         loop.run(scenario, derive_seed(seed, {rep}), noise, rep == 0 ? first : nullptr);
     out.rewards.push_back(-result.total_cost);
     out.violations.push_back(result.violations);
+    out.drawn_parameters.push_back(result.drawn_parameters);
   }
   const auto& rewards = out.rewards;
   out.mean = std::accumulate(rewards.begin(), rewards.end(), 0.0) / rewards.size();

@@ -5,6 +5,7 @@
 #include <string>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/error.hpp"
@@ -36,8 +37,10 @@ std::vector<double> solve_sub_episode(const Experiment& experiment, const SubEpi
     std::vector<double> d(nd);
     for (std::size_t i = 0; i < nd; ++i)
       d[i] = sub.disturbances[i].at(0);
-    const std::vector<double> p =
-        loop.parameters.empty() ? plant.default_parameters() : loop.parameters;
+    // The simulated (true) plant's: the bound is that plant's, not the nominal model's.
+    const std::vector<double> p = !sub.parameters.empty()   ? sub.parameters
+                                  : loop.parameters.empty() ? plant.default_parameters()
+                                                            : loop.parameters;
     integrators.push_back(choose_model_integrator(
         plant, sub.initial_state, PlantInputs{u, d, p}, loop.dt, experiment.integrator(),
         settings.integrator.value_or(ModelIntegratorSettings{true, experiment.integrator()})));
@@ -57,8 +60,9 @@ std::vector<double> solve_sub_episode(const Experiment& experiment, const SubEpi
   std::copy(sub.initial_state.begin(), sub.initial_state.end(), solver.initial_state().begin());
   std::copy(loop.initial_inputs.begin(), loop.initial_inputs.end(),
             solver.previous_inputs().begin());
-  if (!loop.parameters.empty())
-    std::copy(loop.parameters.begin(), loop.parameters.end(), solver.parameters().begin());
+  const std::vector<double>& true_plant = sub.parameters.empty() ? loop.parameters : sub.parameters;
+  if (!true_plant.empty())
+    std::copy(true_plant.begin(), true_plant.end(), solver.parameters().begin());
   const std::size_t tracked = loop.controlled_states.size();
   for (std::size_t j = 0; j < sub.steps; ++j) {
     // Row j is the setpoint of x_{j+1}, the state step j + 1 is charged for.
@@ -137,6 +141,16 @@ void check_optimal_bound_problem(const Experiment& experiment) {
 void check_optimal_bound_problem(const Experiment& experiment, const Scenario& scenario) {
   check_optimal_bound_problem(experiment);
   const Plant& plant = experiment.plant();
+  if (!scenario.sampled_parameters.empty()) {
+    std::vector<std::string> names;
+    for (const ParameterDistribution& d : scenario.sampled_parameters)
+      names.push_back(d.name);
+    throw ConfigError(fmt::format(
+        "scenario '{}' draws its plant per rollout (parameters {}): the optimal bound is that of "
+        "one plant, so give the scenario's parameters values (a drawn plant's bound is not "
+        "computed)",
+        scenario.name, fmt::join(names, ", ")));
+  }
   const std::uint64_t per_step = plant.state_count() + plant.input_count();
   for (std::size_t i = 0; i < scenario.sub_episodes.size(); ++i) {
     const std::uint64_t steps = scenario.sub_episodes[i].steps;

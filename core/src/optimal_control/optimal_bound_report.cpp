@@ -6,6 +6,7 @@
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/engine/io/atomic_file.hpp"
 #include "gainsched/engine/io/output_path.hpp"
+#include "gainsched/engine/loop/parameter_sampling.hpp"
 #include "gainsched/integrator_choice.hpp"
 #include "gainsched/version.hpp"
 
@@ -60,6 +61,20 @@ nlohmann::json optimal_bound_summary(const Experiment& experiment, const fs::pat
                          {"sub_episode_costs", bound.cost.sub_episode_costs},
                          {"solves", solves},
                          {"wall_seconds", wall_seconds}};
+  {
+    // The bound is the simulated plant's: with the scenario's own parameters, not the nominal
+    // model's.
+    const Scenario& bounded = experiment.scenario(scenario);
+    const std::vector<double>& nominal = experiment.loop().parameters;
+    nlohmann::json varied = nlohmann::json::object();
+    for (const std::size_t p : varied_parameters(bounded, nominal)) {
+      nlohmann::json values = nlohmann::json::array();
+      for (const SubEpisode& sub : bounded.sub_episodes)
+        values.push_back(sub.parameters.empty() ? nominal[p] : sub.parameters[p]);
+      varied[experiment.plant().parameters()[p].name] = std::move(values);
+    }
+    summary["plant_parameters"] = varied.empty() ? nlohmann::json("nominal") : varied;
+  }
   if (const auto& constraints = experiment.scenario(scenario).constraints; !constraints.empty()) {
     nlohmann::json limits = nlohmann::json::array();
     for (const Constraint& c : constraints)

@@ -14,6 +14,7 @@
 #include "gainsched/engine/distributed/distributed.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/engine/loop/closed_loop.hpp"
+#include "gainsched/engine/loop/parameter_sampling.hpp"
 #include "gainsched/engine/training/thread_pool.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/optimizer.hpp"
@@ -41,6 +42,9 @@ EvaluatedPair evaluate_pair(ClosedLoop& loop, const StudyPlan& plan, const Study
   for (std::size_t rep = 0; rep < plan.reps; ++rep) {
     // The same noise for every policy: rollout `rep` is a paired comparison.
     const std::uint64_t seed = derive_seed(plan.seed, {rep});
+    // What the rollout draws, recorded even when it fails: a failure is a result on that plant.
+    auto& drawn = evaluation.drawn_parameters.emplace_back(scenario.sampled_parameters.size());
+    draw_parameters(scenario.sampled_parameters, seed, drawn);
     try {
       const EpisodeResult episode =
           loop.run(scenario, seed, plan.noise, rep == 0 ? &evaluation.first_rollout : nullptr);
@@ -98,6 +102,13 @@ std::vector<std::vector<ViolationSummary>> violations_from_json(const nlohmann::
   return reps;
 }
 
+nlohmann::json drawn_json(const std::vector<std::vector<double>>& reps) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& rep : reps)
+    out.push_back(exact_json(std::span<const double>(rep)));
+  return out;
+}
+
 // Every double as its bits (exact_json), so rank 0 writes what the rank that ran it computed.
 nlohmann::json to_json(const EvaluatedPair& pair) {
   const StudyEvaluation& e = pair.evaluation;
@@ -105,6 +116,7 @@ nlohmann::json to_json(const EvaluatedPair& pair) {
           {"mean_reward", exact_json(e.mean_reward)},
           {"failed_reps", e.failed_reps},
           {"violations", violations_json(e.violations)},
+          {"drawn_parameters", drawn_json(e.drawn_parameters)},
           {"controller_statistics", e.controller_statistics},
           {"columns", e.first_rollout.columns()},
           {"first_rollout", exact_json(std::span<const double>(e.first_rollout.values()))},
@@ -122,6 +134,8 @@ EvaluatedPair pair_from_json(const nlohmann::json& json, const StudyPolicy& poli
   e.mean_reward = exact_double(json.at("mean_reward"), "mean_reward");
   e.failed_reps = json.at("failed_reps").get<std::size_t>();
   e.violations = violations_from_json(json.at("violations"));
+  for (const auto& row : json.at("drawn_parameters"))
+    e.drawn_parameters.push_back(exact_doubles(row, "drawn_parameters"));
   e.controller_statistics = json.at("controller_statistics");
   e.first_rollout = Trajectory(json.at("columns").get<std::vector<std::string>>(),
                                exact_doubles(json.at("first_rollout"), "first_rollout"));

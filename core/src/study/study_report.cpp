@@ -11,6 +11,7 @@
 #include "gainsched/engine/io/atomic_file.hpp"
 #include "gainsched/engine/io/output_path.hpp"
 #include "gainsched/engine/loop/controller_statistics.hpp"
+#include "gainsched/engine/loop/parameter_sampling.hpp"
 #include "gainsched/engine/study/plots.hpp"
 #include "gainsched/engine/study/policy_file.hpp"
 #include "gainsched/engine/study/study.hpp"
@@ -431,6 +432,20 @@ ReportParts report_parts(const Experiment& experiment, const StudyResult& result
                          {"wall_seconds", result.seconds}};
   if (!violations.empty())
     summary["constraint_violations"] = violations;
+  // The plants the test rollouts drew, per scenario: rep r's is the same for every controller
+  // and training seed (StudyEvaluation::drawn_parameters), so it is listed once.
+  nlohmann::json drawn = nlohmann::json::object();
+  for (const auto& s : plan.test_scenarios) {
+    const Scenario& scenario = experiment.scenario(s);
+    for (const auto& e : result.evaluations) {
+      if (e.scenario == s && !scenario.sampled_parameters.empty()) {
+        drawn[s] = drawn_parameters_to_json(scenario, e.drawn_parameters);
+        break;
+      }
+    }
+  }
+  if (!drawn.empty())
+    summary["drawn_parameters"] = drawn;
   return {std::move(curves), std::move(tables), {std::move(summary), std::move(markdown)}};
 }
 

@@ -9,3 +9,4 @@ target_compile_definitions(experiment_limits_test PRIVATE
   GAINSCHED_TEST_PLUGIN_DIR="${GAINSCHED_TEST_PLUGIN_DIR}")
 gainsched_add_test(constraints_section_test SOURCES constraints_section_test.cpp)
 gainsched_add_test(measurements_section_test SOURCES measurements_section_test.cpp)
+gainsched_add_test(parameters_section_test SOURCES parameters_section_test.cpp)

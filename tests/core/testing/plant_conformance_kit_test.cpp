@@ -178,17 +178,24 @@ TEST(PlantConformanceKit, DefaultsMustLieInsideTheBounds) {
                      .lower = -std::numeric_limits<double>::infinity(),
                      .upper = 1.0});
       declare_parameter({.name = "k", .unit = "1", .default_value = std::nan("")});
+      declare_parameter({.name = "V", .unit = "m3", .default_value = -1.0, .lower = 0.0});
+      declare_parameter(
+          {.name = "r", .unit = "1", .default_value = 0.5, .lower = 1.0, .upper = 0.0});
     }
   };
   const auto result = conformance::check_bounds(BadBounds{});
   EXPECT_FALSE(result);
-  EXPECT_THAT(message_of(result), HasSubstr("5 problem(s)"));
+  EXPECT_THAT(message_of(result), HasSubstr("8 problem(s)"));
+  EXPECT_THAT(message_of(result),
+              HasSubstr("parameter 'V': default -1 is not a finite value in [0, inf]"));
+  EXPECT_THAT(message_of(result), HasSubstr("parameter 'r': lower 1 is above upper 0"));
   EXPECT_THAT(message_of(result),
               HasSubstr("state 'x': initial 11 is not a finite value in [0, 10]"));
   EXPECT_THAT(message_of(result), HasSubstr("input 'u': bounds [1, 1]"));
   EXPECT_THAT(message_of(result), HasSubstr("input 'v': nominal 2 is not in [0, 1]"));
   EXPECT_THAT(message_of(result), HasSubstr("input 'w': bounds [-inf, 1]"));
-  EXPECT_THAT(message_of(result), HasSubstr("parameter 'k': default nan is not finite"));
+  EXPECT_THAT(message_of(result),
+              HasSubstr("parameter 'k': default nan is not a finite value in [-inf, inf]"));
 }
 
 TEST(PlantConformanceKit, APlantNeedsStatesAndInputs) {

@@ -287,8 +287,8 @@ inline ::testing::AssertionResult check_units(const Plant& plant) {
 }
 
 /// States: lower < upper (either may be infinite), a finite initial value in [lower, upper].
-/// Inputs: finite lower < upper, a nominal value in [lower, upper]. Disturbance nominals and
-/// parameter defaults finite.
+/// Inputs: finite lower < upper, a nominal value in [lower, upper]. Disturbance nominals finite.
+/// Parameters: lower <= upper (either may be infinite), a finite default in [lower, upper].
 inline ::testing::AssertionResult check_bounds(const Plant& plant) {
   detail::Report report;
   for (const auto& s : plant.states()) {
@@ -312,9 +312,13 @@ inline ::testing::AssertionResult check_bounds(const Plant& plant) {
       report.fail() << "disturbance '" << d.name << "': nominal " << d.nominal << " is not finite";
   }
   for (const auto& p : plant.parameters()) {
-    if (!std::isfinite(p.default_value))
+    if (!(p.lower <= p.upper))
+      report.fail() << "parameter '" << p.name << "': lower " << p.lower << " is above upper "
+                    << p.upper;
+    if (!std::isfinite(p.default_value) ||
+        !(p.lower <= p.default_value && p.default_value <= p.upper))
       report.fail() << "parameter '" << p.name << "': default " << p.default_value
-                    << " is not finite";
+                    << " is not a finite value in [" << p.lower << ", " << p.upper << "]";
   }
   return report.result();
 }

@@ -81,6 +81,8 @@ class ClosedLoop {
   /// Then, when some sub-episode of `scenario` declares `measurements:`, `<state>_meas` for each
   /// state one of them measures (plant order): the measurement the controller was given at the
   /// row's step (NaN in a sub-episode that does not measure it).
+  /// Then `param_<name>` for each parameter the scenario varies (varied_parameters(), plant
+  /// order): the value the simulated plant had at the row's step.
   std::vector<std::string> trajectory_columns(const Scenario& scenario) const;
 
   /// The violations of the scenario run last (run(), total_cost(), or the sub-episodes stepped
@@ -109,6 +111,12 @@ class ClosedLoop {
   std::span<const double> previous_inputs() const { return previous_inputs_; }
   std::span<const double> disturbances() const { return disturbances_; }
   std::span<const double> setpoint() const { return setpoint_; }
+  /// The simulated (true) plant's parameters in the sub-episode under way: its
+  /// SubEpisode::parameters (empty: the loop's), with this rollout's draws written over them.
+  std::span<const double> plant_parameters() const { return parameters_; }
+  /// This rollout's draws of Scenario::sampled_parameters (begin_sub_episode() draws them at
+  /// sub-episode 0 from derive_seed(seed, {kParameterStream}), parameter_sampling.hpp).
+  std::span<const double> drawn_parameters() const { return drawn_; }
 
   Controller& controller() { return *controller_; }
   const PluginPtr<Controller>& controller_plugin() const { return controller_; }
@@ -117,6 +125,8 @@ class ClosedLoop {
   double run_sub_episode(const Scenario& scenario, std::size_t index, std::uint64_t seed,
                          bool with_noise, Trajectory* record);
   void record_row(double cost, Trajectory& record);
+  /// The true plant of sub-episode `index` into parameters_ (drawing the rollout's at 0).
+  void use_plant_parameters(const Scenario& scenario, std::size_t index, std::uint64_t seed);
   void add_noise(std::span<double> values);
   void check_state_ranges(double time) const;
   /// Sizes the monitor and its buffers for `scenario` (once per scenario, not per step).
@@ -182,7 +192,13 @@ class ClosedLoop {
   const Scenario* measured_for_ = nullptr;
   std::vector<std::size_t> measured_columns_;
   bool record_measured_ = false;
+  // The parameters of the scenario's `param_<name>` columns (varied_parameters()).
+  std::vector<std::size_t> varied_columns_;
+  bool record_parameters_ = false;
   double elapsed_before_sub_ = 0.0;
+  // The true plant's parameters of the sub-episode under way and the rollout's draws.
+  std::vector<double> parameters_;
+  std::vector<double> drawn_;
 };
 
 }  // namespace gs

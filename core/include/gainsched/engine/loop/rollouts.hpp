@@ -19,6 +19,9 @@ struct Rollouts {
   double max = 0.0;
   /// violations[r]: rollout r's, one per Scenario::constraints entry (violations_to_json).
   std::vector<std::vector<ViolationSummary>> violations;
+  /// drawn_parameters[r]: rollout r's draws of Scenario::sampled_parameters, in its order
+  /// (EpisodeResult::drawn_parameters); empty vectors when the scenario samples none.
+  std::vector<std::vector<double>> drawn_parameters;
 };
 
 /// Runs `reps` (at least 1) rollouts, recording the first into `first` when given.

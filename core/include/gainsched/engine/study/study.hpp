@@ -76,6 +76,11 @@ struct StudyEvaluation {
   std::size_t failed_reps = 0;
   /// Per rep that did not fail, one ViolationSummary per Scenario::constraints entry.
   std::vector<std::vector<ViolationSummary>> violations;
+  /// Per rep, failed or not, the plant it drew: one value per Scenario::sampled_parameters
+  /// entry (EpisodeResult::drawn_parameters; empty rows when the scenario samples none). Rep r
+  /// draws from the evaluation seed's rollout seed derive_seed(plan.seed, {r}) alone, so every
+  /// controller and training seed is tested on the same plants.
+  std::vector<std::vector<double>> drawn_parameters;
   /// Controller::statistics() over the rollouts (counts and samples, controller_statistics.hpp).
   nlohmann::json controller_statistics = nlohmann::json::object();
 };
