@@ -88,50 +88,48 @@ TEST(ParametersSection, DistributionsAreTruncatedToTheDeclaredRange) {
 
 TEST(ParametersSection, BadParametersAreRefusedWithTheirLocation) {
   EXPECT_EQ(error_of(experiment("{taux: 1}")),
-            "bad.yaml:9:23: scenarios.varied.parameters.taux: the plant has no parameter named "
+            "bad.yaml:8:24: scenarios.varied.parameters.taux: the plant has no parameter named "
             "'taux'; did you mean 'tau'? (parameters: K, tau)");
-  EXPECT_EQ(error_of(experiment("{tau: .inf}")),
-            "bad.yaml:9:22: scenarios.varied.parameters.tau: expected a finite number, found "
-            "'.inf'");
+  EXPECT_EQ(
+      error_of(experiment("{tau: .inf}")),
+      "bad.yaml:8:23: scenarios.varied.parameters.tau: expected a finite number, found '.inf'");
   EXPECT_EQ(error_of(experiment("{tau: -0.5}")),
-            "bad.yaml:9:22: scenarios.varied.parameters.tau: parameter 'tau' = -0.5 is outside "
-            "its range [0, inf] declared by plant 'first_order'");
+            "bad.yaml:8:23: scenarios.varied.parameters.tau: parameter 'tau' = -0.5 is outside its "
+            "range [0, inf] declared by plant 'first_order'");
   EXPECT_EQ(error_of(experiment("{}", "{tau: -1}")),
-            "bad.yaml:2:49: plant.parameters.tau: parameter 'tau' = -1 is outside its range [0, "
+            "bad.yaml:2:48: plant.parameters.tau: parameter 'tau' = -1 is outside its range [0, "
             "inf] declared by plant 'first_order'");
   EXPECT_EQ(error_of(experiment("{K: {normal: {mean: 1, std: -0.1}}}")),
-            "bad.yaml:9:42: scenarios.varied.parameters.K.normal.std: expected a finite, "
-            "non-negative number, found -0.1");
+            "bad.yaml:8:45: scenarios.varied.parameters.K.normal.std: expected a finite, "
+            "non-negative number, found '-0.1'");
   EXPECT_EQ(error_of(experiment("{K: {uniform: {low: 2, high: 1}}}")),
-            "bad.yaml:9:28: scenarios.varied.parameters.K.uniform: low (2) is above high (1)");
+            "bad.yaml:8:31: scenarios.varied.parameters.K.uniform: low (2) is above high (1)");
   EXPECT_EQ(error_of(experiment("{tau: {uniform: {low: -1, high: 1}}}")),
-            "bad.yaml:9:30: scenarios.varied.parameters.tau.uniform: the interval [-1, 1] of "
-            "parameter 'tau' reaches outside its range [0, inf] declared by plant "
-            "'first_order'");
+            "bad.yaml:8:33: scenarios.varied.parameters.tau.uniform: the interval [-1, 1] of "
+            "parameter 'tau' reaches outside its range [0, inf] declared by plant 'first_order'");
   EXPECT_EQ(error_of(experiment("{tau: {normal: {mean: 0.5, std: 0.1, low: -0.1}}}")),
-            "bad.yaml:9:29: scenarios.varied.parameters.tau.normal: the interval [-0.1, inf] of "
-            "parameter 'tau' reaches outside its range [0, inf] declared by plant "
-            "'first_order'");
+            "bad.yaml:8:32: scenarios.varied.parameters.tau.normal: the interval [-0.1, inf] of "
+            "parameter 'tau' reaches outside its range [0, inf] declared by plant 'first_order'");
   EXPECT_EQ(error_of(experiment("{tau: {normal: {mean: 0.5, std: 0.01, low: 0.9}}}")),
-            "bad.yaml:9:22: scenarios.varied.parameters.tau: parameter 'tau': the interval [0.9, "
+            "bad.yaml:8:23: scenarios.varied.parameters.tau: parameter 'tau': the interval [0.9, "
             "inf] keeps 0 of the distribution, less than 0.01 (too little to draw from)");
   EXPECT_EQ(error_of(experiment("{K: {gamma: {k: 1}}}")).substr(0, 60),
-            "bad.yaml:9:27: scenarios.varied.parameters.K.gamma: unknown ");
+            "bad.yaml:8:22: scenarios.varied.parameters.K.gamma: unknown ");
   EXPECT_EQ(error_of(experiment("{K: {relative: 0.1, uniform: {low: 0, high: 1}}}")),
-            "bad.yaml:9:20: scenarios.varied.parameters.K: expected one distribution: normal: "
-            "{mean, std, low?, high?}, uniform: {low, high}, lognormal: {mu, sigma} or "
-            "relative: <fraction>, found a mapping");
+            "bad.yaml:8:21: scenarios.varied.parameters.K: expected one distribution: normal: "
+            "{mean, std, low?, high?}, uniform: {low, high}, lognormal: {mu, sigma} or relative: "
+            "<fraction>, found a mapping");
 }
 
 TEST(ParametersSection, ASubEpisodeSetsValuesOnly) {
   EXPECT_EQ(error_of(experiment("{}", "{}", "{K: {relative: 0.1}}")),
-            "bad.yaml:14:28: scenarios.varied.sub_episodes[1].parameters.K: a distribution is "
+            "bad.yaml:11:26: scenarios.varied.sub_episodes[1].parameters.K: a distribution is "
             "drawn once per rollout, for all the sub-episodes of a scenario: give it in the "
             "scenario's parameters, not a sub-episode's");
-  EXPECT_EQ(error_of(experiment("{K: {relative: 0.1}}", "{}", "{K: 2}")),
-            "bad.yaml:14:28: scenarios.varied.sub_episodes[1].parameters.K: parameter 'K' is "
-            "drawn per rollout by the scenario's parameters (bad.yaml:9:20): a sub-episode "
-            "cannot also set it");
+  EXPECT_EQ(
+      error_of(experiment("{K: {relative: 0.1}}", "{}", "{K: 2}")),
+      "bad.yaml:11:26: scenarios.varied.sub_episodes[1].parameters.K: parameter 'K' is drawn per "
+      "rollout by the scenario's parameters (bad.yaml:8:21): a sub-episode cannot also set it");
 }
 
 }  // namespace

@@ -39,11 +39,12 @@ controllers:
                            "p.yaml");
 }
 
-Trajectory record(const Experiment& e, const std::string& scenario, std::uint64_t seed = 3) {
+// The columns every experiment has (full: with the scenario's, such as `param_<name>`).
+Trajectory record(const Experiment& e, const std::string& scenario, bool full = false) {
   ClosedLoop loop(e.plant(), e.loop(), e.integrator(), e.create_controller("pid"));
   const Scenario& s = e.scenario(scenario);
-  Trajectory out(loop.trajectory_columns(s));
-  loop.run(s, seed, false, &out);
+  Trajectory out(full ? loop.trajectory_columns(s) : loop.trajectory_columns());
+  loop.run(s, 3, false, &out);
   return out;
 }
 
@@ -61,6 +62,13 @@ TEST(ScenarioParameters, AScenarioValueIsThatValueInPlantParameters) {
   expect_same(record(*scenario_level, "varied"), record(*plant_level, "varied"));
   // The other scenario keeps the nominal plant.
   expect_same(record(*scenario_level, "plain"), record(*nominal, "plain"));
+  // The full record ends with the simulated plant's values of what the scenario varies.
+  const Trajectory full = record(*scenario_level, "varied", true);
+  ASSERT_EQ(full.columns().size(), record(*nominal, "varied").columns().size() + 2);
+  EXPECT_EQ(full.columns()[full.columns().size() - 2], "param_K");
+  EXPECT_EQ(full.at(0, full.column("param_K")), 1.5);
+  EXPECT_EQ(full.at(full.rows() - 1, full.column("param_tau")), 0.8);
+  EXPECT_EQ(record(*nominal, "varied", true).columns(), record(*nominal, "varied").columns());
   // And the value does change the plant.
   EXPECT_NE(record(*scenario_level, "varied").values(), record(*nominal, "varied").values());
 }
