@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "gainsched/engine/loop/parameter_sampling.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/own_solver_plant.hpp"
 
@@ -93,7 +94,8 @@ ClosedLoop::ClosedLoop(const Plant& plant, const LoopSettings& loop,
       past_inputs_(std::max<std::size_t>(1, max_input_delay_), plant.input_count()),
       delayed_inputs_(plant.input_count()),
       requested_inputs_(plant.input_count()),
-      rate_limits_(plant.input_count(), kInfinity) {}
+      rate_limits_(plant.input_count(), kInfinity),
+      parameters_(loop.parameters) {}
 
 std::vector<std::string> ClosedLoop::trajectory_columns() const {
   return closed_loop_columns(plant_, loop_.controlled_names, controller_->signal_names());
@@ -161,6 +163,8 @@ std::vector<std::string> ClosedLoop::trajectory_columns(const Scenario& scenario
     for (const std::string& name : estimator_->variable_names())
       columns.push_back(name + "_hat");
   }
+  for (const std::size_t p : varied_parameters(scenario, loop_.parameters))
+    columns.push_back("param_" + plant_.parameters()[p].name);
   return columns;
 }
 
@@ -197,6 +201,7 @@ void ClosedLoop::prepare_measured_columns(const Scenario& scenario) {
   if (measured_for_ == &scenario)
     return;
   measured_columns_ = measured_states(scenario, plant_.state_count());
+  varied_columns_ = varied_parameters(scenario, loop_.parameters);
   measured_for_ = &scenario;
 }
 
@@ -242,6 +247,7 @@ EpisodeResult ClosedLoop::run(const Scenario& scenario, std::uint64_t seed, bool
   result.violations = monitor_.summaries();
   if (estimator_)
     result.estimation = estimation_errors_;
+  result.drawn_parameters = drawn_;
   if (!std::isfinite(result.total_cost)) {
     throw IntegrationError(
         fmt::format("scenario '{}': the episode's cost, a sum of finite sub-episode costs, is {}",
@@ -303,6 +309,23 @@ double ClosedLoop::run_sub_episode(const Scenario& scenario, std::size_t index, 
   return total;
 }
 
+void ClosedLoop::use_plant_parameters(const Scenario& scenario, std::size_t index,
+                                      std::uint64_t seed) {
+  const std::vector<double>& fixed = sub_->parameters.empty() ? loop_.parameters : sub_->parameters;
+  // Same size every time: assign() reuses the buffer.
+  parameters_.assign(fixed.begin(), fixed.end());
+  const auto& sampled = scenario.sampled_parameters;
+  if (index == 0) {
+    // Once per rollout; resize() allocates only for a scenario sampling more than any before.
+    drawn_.resize(sampled.size());
+    draw_parameters(sampled, seed, drawn_);
+  }
+  for (std::size_t i = 0; i < sampled.size() && i < drawn_.size(); ++i) {
+    if (sampled[i].index < parameters_.size())
+      parameters_[sampled[i].index] = drawn_[i];
+  }
+}
+
 void ClosedLoop::begin_sub_episode(const Scenario& scenario, std::size_t index, std::uint64_t seed,
                                    bool with_noise, Trajectory* record) {
   scenario_ = &scenario;
@@ -312,6 +335,7 @@ void ClosedLoop::begin_sub_episode(const Scenario& scenario, std::size_t index, 
   noise_enters_state_ = noisy && loop_.noise.enters_state;
   noise_on_measurement_ = noisy && !loop_.noise.enters_state;
   random_.reseed(derive_seed(seed, {index}));
+  use_plant_parameters(scenario, index, seed);
 
   std::copy(sub_->initial_state.begin(), sub_->initial_state.end(), state_.begin());
   std::copy(loop_.initial_inputs.begin(), loop_.initial_inputs.end(), previous_inputs_.begin());
@@ -354,14 +378,19 @@ void ClosedLoop::begin_sub_episode(const Scenario& scenario, std::size_t index, 
     const std::size_t base = trajectory_columns().size() + margins;
     const std::size_t measured = measured_columns_.size();
     const std::size_t columns = record ? record->columns().size() : 0;
+    // The full record of trajectory_columns(scenario): `_meas`, `_hat`, then the varied
+    // parameters.
     const std::size_t hats = estimator_ ? estimator_->size() : 0;
-    const bool with_estimate = hats > 0 && columns == base + measured + hats;
+    const std::size_t varied = varied_columns_.size();
+    const bool full = record != nullptr && columns == base + measured + hats + varied;
+    const bool with_estimate = hats > 0 && (full || columns == base + measured + hats);
     record_margins_ =
         record != nullptr && margins > 0 &&
-        (columns == base || (measured > 0 && columns == base + measured) || with_estimate);
+        (columns == base || (measured > 0 && columns == base + measured) || with_estimate || full);
     record_measured_ =
-        record != nullptr && measured > 0 && (columns == base + measured || with_estimate);
+        record != nullptr && measured > 0 && (columns == base + measured || with_estimate || full);
     record_estimate_ = record != nullptr && with_estimate;
+    record_parameters_ = full && varied > 0;
   }
   sensors_.begin(sub_->measurements.declared ? sub_->measurements : loop_.measurements, seed, index,
                  with_noise);
@@ -468,7 +497,7 @@ void ClosedLoop::estimate(std::size_t step) {
         estimation_errors_.add(v, z[v] - disturbances_[i]);
         break;
       case Truth::parameter:
-        estimation_errors_.add(v, z[v] - loop_.parameters[i]);
+        estimation_errors_.add(v, z[v] - parameters_[i]);
         break;
       case Truth::none:
         break;
@@ -488,7 +517,7 @@ double ClosedLoop::act(const Observation& observation, Trajectory* record) {
   const bool delayed = max_input_delay_ > 0;
   const PlantInputs held{
       delayed ? std::span<const double>(delayed_inputs_) : std::span<const double>(inputs_),
-      disturbances_, loop_.parameters};
+      disturbances_, parameters_};
   Controller& controller = *controller_;
   try {
     std::copy(previous_inputs_.begin(), previous_inputs_.end(), inputs_.begin());
@@ -641,6 +670,10 @@ void ClosedLoop::record_row(double cost, Trajectory& record) {
   if (record_estimate_) {
     for (const double v : estimator_->estimate())
       row_[c++] = v;
+  }
+  if (record_parameters_) {
+    for (const std::size_t p : varied_columns_)
+      row_[c++] = parameters_[p];
   }
   record.append(row_);
 }

@@ -18,6 +18,7 @@ Rollouts run_rollouts(ClosedLoop& loop, const Scenario& scenario, std::uint64_t 
     out.violations.push_back(result.violations);
     if (result.estimation.size() > 0)
       out.estimation.merge(result.estimation);
+    out.drawn_parameters.push_back(result.drawn_parameters);
   }
   const auto& rewards = out.rewards;
   out.mean = std::accumulate(rewards.begin(), rewards.end(), 0.0) / rewards.size();

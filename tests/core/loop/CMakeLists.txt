@@ -7,3 +7,5 @@ gainsched_add_test(constraint_measuring_test SOURCES constraint_measuring_test.c
 gainsched_add_test(measurements_test SOURCES measurements_test.cpp)
 gainsched_add_test(measured_reproduction_test SOURCES measured_reproduction_test.cpp)
 gainsched_add_test(estimator_loop_test SOURCES estimator_loop_test.cpp)
+gainsched_add_test(parameter_sampling_test SOURCES parameter_sampling_test.cpp)
+gainsched_add_test(scenario_parameters_test SOURCES scenario_parameters_test.cpp)

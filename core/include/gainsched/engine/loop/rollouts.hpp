@@ -21,6 +21,9 @@ struct Rollouts {
   std::vector<std::vector<ViolationSummary>> violations;
   /// With an estimator: its errors over every rollout, in rollout order.
   EstimationErrors estimation;
+  /// drawn_parameters[r]: rollout r's draws of Scenario::sampled_parameters, in its order
+  /// (EpisodeResult::drawn_parameters); empty vectors when the scenario samples none.
+  std::vector<std::vector<double>> drawn_parameters;
 };
 
 /// Runs `reps` (at least 1) rollouts, recording the first into `first` when given.
