@@ -178,9 +178,11 @@ void Experiment::check_measured_observations() const {
                                      measured_names(m))
                        : fmt::format("controller '{}' ({}) reads every state, and state '{}' is "
                                      "not measured here (measured: {}): a controller that plans "
-                                     "from the whole state needs every state measured",
+                                     "from the whole state needs every state measured, or an "
+                                     "estimator that estimates the others from the measured "
+                                     "ones (controllers.{}.estimator, e.g. {{plugin: ekf}})",
                                      controllers_[c].name, controllers_[c].plugin, variable,
-                                     measured_names(m)));
+                                     measured_names(m), controllers_[c].name));
         }
       }
     }

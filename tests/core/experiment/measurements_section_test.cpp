@@ -166,7 +166,8 @@ TEST(MeasurementsSection, AControllerPlanningFromTheWholeStateNeedsEveryStateMea
                                 "  mpc: {plugin: nmpc, settings: {horizon: 5}}\n")),
             "bad.yaml:6:17: loop.measurements: controller 'mpc' (nmpc) reads every state, and "
             "state 'Ca' is not measured here (measured: Cb, T, V): a controller that plans from "
-            "the whole state needs every state measured");
+            "the whole state needs every state measured, or an estimator that estimates the "
+            "others from the measured ones (controllers.mpc.estimator, e.g. {plugin: ekf})");
   EXPECT_NO_THROW(Experiment::parse(experiment("{Ca: {}, Cb: {}, Cc: {}, T: {}, V: {}}", "",
                                                "  mpc: {plugin: nmpc, settings: {horizon: 5}}\n"),
                                     "m.yaml"));
