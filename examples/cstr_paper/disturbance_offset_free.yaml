@@ -25,8 +25,9 @@ controllers:
     description: the NMPC planning from an ekf's estimate of the state and of Caf, real time
     plugin: nmpc
     # The real-time mode's default thresholds lag the moving optimum while the estimate of Caf
-    # settles (1.42669 noise-free against the converged 1.37931, docs/results.md); these run
-    # extra iterations until the step is below 1e-4, and match the converged mode to six digits.
+    # settles (1.42669 noise-free against the converged 1.37931, docs/results.md); these iterate
+    # again within a step while a move exceeds 1e-4 of its input's range (up to 20 more times),
+    # and match the converged mode to six digits (1.379312751 noise-free).
     settings: {horizon: 20, mode: real_time, step_threshold: 0.0001, extra_iterations: 20}
     # Caf is augmented (a random walk) because it is what biases the plain NMPC: its step is
     # seen only through Cb and T. Cc is unobservable from Cb, T, V (nothing measured depends on
