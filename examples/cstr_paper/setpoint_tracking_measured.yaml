@@ -24,6 +24,6 @@ controllers:
     description: the NMPC planning from an ekf's estimate of Ca and T, which are not measured
     plugin: nmpc
     settings: {horizon: 20, mode: real_time}  # as setpoint_tracking.yaml's nmpc
-    estimator: {plugin: ekf}
+    estimator: {plugin: ekf, settings: {observability: refuse}}  # the default, said: Cc is measured
 
 simulate: {controller: nmpc_measured, scenario: test, seed: 1}
