@@ -53,9 +53,8 @@ class FirstOrder final : public Plant {
         K);
     expect(declare_parameter({.name = "tau",
                               .unit = "s",
-                              .description = "time constant (must be > 0)",
-                              .default_value = 0.5,
-                              .lower = 0.0}),
+                              .description = "time constant (< 0: an unstable lag)",
+                              .default_value = 0.5}),
            tau);
   }
 

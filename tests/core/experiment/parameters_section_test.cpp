@@ -18,7 +18,8 @@ namespace {
 
 using gs::testing::error_of;
 
-// plants/first_order: parameters K (unbounded) and tau (>= 0), default 1 and 0.5.
+// plants/first_order: parameters K and tau (both unbounded: tau < 0 is an unstable lag), default
+// 1 and 0.5.
 std::string experiment(const std::string& scenario_parameters,
                        const std::string& plant_parameters = "{}",
                        const std::string& sub_parameters = "") {
@@ -69,7 +70,7 @@ TEST(ParametersSection, DistributionsAreTruncatedToTheDeclaredRange) {
   EXPECT_EQ(sampled[1].kind, ParameterDistributionKind::normal);
   EXPECT_EQ(sampled[1].mean, 0.8);
   EXPECT_EQ(sampled[1].std_dev, 0.1 * 0.8);
-  EXPECT_EQ(sampled[1].low, 0.0);
+  EXPECT_EQ(sampled[1].low, -std::numeric_limits<double>::infinity());
   EXPECT_EQ(sampled[1].high, std::numeric_limits<double>::infinity());
   EXPECT_TRUE(e->scenario("varied").sub_episodes[0].parameters.empty());
 
@@ -80,7 +81,7 @@ TEST(ParametersSection, DistributionsAreTruncatedToTheDeclaredRange) {
   const auto& drawn = n->scenario("varied").sampled_parameters;
   ASSERT_EQ(drawn.size(), 2u);
   EXPECT_EQ(drawn[0].name, "tau");
-  EXPECT_EQ(drawn[0].low, 0.0);  // the declared range's side, as none is given
+  EXPECT_EQ(drawn[0].low, -std::numeric_limits<double>::infinity());  // tau has no range
   EXPECT_EQ(drawn[0].high, 0.6);
   EXPECT_EQ(drawn[1].kind, ParameterDistributionKind::lognormal);
   EXPECT_EQ(drawn[1].std_dev, 0.2);
@@ -93,23 +94,11 @@ TEST(ParametersSection, BadParametersAreRefusedWithTheirLocation) {
   EXPECT_EQ(
       error_of(experiment("{tau: .inf}")),
       "bad.yaml:8:23: scenarios.varied.parameters.tau: expected a finite number, found '.inf'");
-  EXPECT_EQ(error_of(experiment("{tau: -0.5}")),
-            "bad.yaml:8:23: scenarios.varied.parameters.tau: parameter 'tau' = -0.5 is outside its "
-            "range [0, inf] declared by plant 'first_order'");
-  EXPECT_EQ(error_of(experiment("{}", "{tau: -1}")),
-            "bad.yaml:2:48: plant.parameters.tau: parameter 'tau' = -1 is outside its range [0, "
-            "inf] declared by plant 'first_order'");
   EXPECT_EQ(error_of(experiment("{K: {normal: {mean: 1, std: -0.1}}}")),
             "bad.yaml:8:45: scenarios.varied.parameters.K.normal.std: expected a finite, "
             "non-negative number, found '-0.1'");
   EXPECT_EQ(error_of(experiment("{K: {uniform: {low: 2, high: 1}}}")),
             "bad.yaml:8:31: scenarios.varied.parameters.K.uniform: low (2) is above high (1)");
-  EXPECT_EQ(error_of(experiment("{tau: {uniform: {low: -1, high: 1}}}")),
-            "bad.yaml:8:33: scenarios.varied.parameters.tau.uniform: the interval [-1, 1] of "
-            "parameter 'tau' reaches outside its range [0, inf] declared by plant 'first_order'");
-  EXPECT_EQ(error_of(experiment("{tau: {normal: {mean: 0.5, std: 0.1, low: -0.1}}}")),
-            "bad.yaml:8:32: scenarios.varied.parameters.tau.normal: the interval [-0.1, inf] of "
-            "parameter 'tau' reaches outside its range [0, inf] declared by plant 'first_order'");
   EXPECT_EQ(error_of(experiment("{tau: {normal: {mean: 0.5, std: 0.01, low: 0.9}}}")),
             "bad.yaml:8:23: scenarios.varied.parameters.tau: parameter 'tau': the interval [0.9, "
             "inf] keeps 0 of the distribution, less than 0.01 (too little to draw from)");
@@ -119,6 +108,39 @@ TEST(ParametersSection, BadParametersAreRefusedWithTheirLocation) {
             "bad.yaml:8:21: scenarios.varied.parameters.K: expected one distribution: normal: "
             "{mean, std, low?, high?}, uniform: {low, high}, lognormal: {mu, sigma} or relative: "
             "<fraction>, found a mapping");
+}
+
+// plants/cstr declares UA (jacket heat transfer coefficient x area) in [0, inf).
+std::string cstr_experiment(const std::string& scenario_parameters,
+                            const std::string& plant_parameters = "{}") {
+  return "preset: paper\nplant: {parameters: " + plant_parameters +
+         "}\nscenarios:\n  varied:\n    steps: 5\n    setpoints: {Cb: 0.2, V: 100}\n"
+         "    parameters: " +
+         scenario_parameters +
+         "\ncontrollers:\n  pid:\n    plugin: pid\n    settings:\n      loops:\n"
+         "        - {measured: Cb, input: Tc, kp: 3.09, tau_i: 0.034, tau_d: 0.83,\n"
+         "           bounds: {kp: [-5, 25], tau_i: [0, 20], tau_d: [0.01, 10]}}\n";
+}
+
+TEST(ParametersSection, ValuesAndIntervalsOutsideTheDeclaredRangeAreRefused) {
+  EXPECT_EQ(error_of(cstr_experiment("{UA: -1}")),
+            "bad.yaml:7:22: scenarios.varied.parameters.UA: parameter 'UA' = -1 is outside its "
+            "range [0, inf] declared by plant 'cstr'");
+  EXPECT_EQ(error_of(cstr_experiment("{}", "{UA: -1}")),
+            "bad.yaml:2:26: plant.parameters.UA: parameter 'UA' = -1 is outside its range [0, inf] "
+            "declared by plant 'cstr'");
+  EXPECT_EQ(error_of(cstr_experiment("{UA: {uniform: {low: -1, high: 1}}}")),
+            "bad.yaml:7:32: scenarios.varied.parameters.UA.uniform: the interval [-1, 1] of "
+            "parameter 'UA' reaches outside its range [0, inf] declared by plant 'cstr'");
+  EXPECT_EQ(error_of(cstr_experiment("{UA: {normal: {mean: 50000, std: 5000, low: -0.1}}}")),
+            "bad.yaml:7:31: scenarios.varied.parameters.UA.normal: the interval [-0.1, inf] of "
+            "parameter 'UA' reaches outside its range [0, inf] declared by plant 'cstr'");
+  // A relative distribution is truncated to the declared range.
+  const auto e = Experiment::parse(cstr_experiment("{UA: {relative: 0.1}}"), "p.yaml");
+  const auto& sampled = e->scenario("varied").sampled_parameters;
+  ASSERT_EQ(sampled.size(), 1u);
+  EXPECT_EQ(sampled[0].low, 0.0);
+  EXPECT_EQ(sampled[0].high, std::numeric_limits<double>::infinity());
 }
 
 TEST(ParametersSection, ASubEpisodeSetsValuesOnly) {
