@@ -37,3 +37,5 @@ gainsched_add_benchmark(gainsched_nmpc_step SOURCES nmpc_step.cpp LIBRARIES benc
 gainsched_add_benchmark(gainsched_stagewise_qp SOURCES stagewise_qp.cpp LIBRARIES benchmark::benchmark)
 # The ekf estimator's cost per control interval on the paper's CSTR (docs/estimation.md#cost).
 gainsched_add_benchmark(gainsched_ekf_update SOURCES ekf_update.cpp LIBRARIES benchmark::benchmark)
+# A rollout on a drawn plant against the nominal one (docs/performance.md#robustness).
+gainsched_add_benchmark(gainsched_rollout_drawing SOURCES rollout_drawing.cpp LIBRARIES benchmark::benchmark)

@@ -58,7 +58,7 @@ set(gainsched_study_sources
   src/study/study_plan.cpp src/study/study_runner.cpp src/study/study_trainings.cpp
   src/study/policy_evaluation.cpp src/study/training_record.cpp src/study/policy_file.cpp
   src/study/study_report.cpp src/study/plots.cpp src/study/constraint_overlay.cpp
-  src/study/robustness.cpp)
+  src/study/robustness.cpp src/study/drawn_plant_bounds.cpp)
 set(gainsched_analysis_sources
   src/analysis/metrics.cpp src/analysis/steady_state.cpp src/analysis/analysis_settings.cpp
   src/analysis/setpoint_reachability.cpp src/analysis/estimation_replay.cpp)

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "drawn_plant_bounds.hpp"
 #include "gainsched/config.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/engine/optimal_control/optimal_bound.hpp"
@@ -63,8 +64,14 @@ StudyPlan parse_study_plan(const ConfigNode& node, const Experiment& experiment)
   plan.optimal_bound = node.get_bool("optimal_bound", false);
   if (plan.optimal_bound) {
     try {
-      for (const auto& name : plan.test_scenarios)
-        check_optimal_bound_problem(experiment, experiment.scenario(name));
+      for (const auto& name : plan.test_scenarios) {
+        // A scenario that draws its plant has a bound per drawn plant: the problem of one.
+        const Scenario& scenario = experiment.scenario(name);
+        check_optimal_bound_problem(experiment,
+                                    scenario.sampled_parameters.empty()
+                                        ? scenario
+                                        : detail::drawn_plant_scenario(experiment, scenario, 0));
+      }
     } catch (const ConfigError& e) {
       node["optimal_bound"].fail(e.what());
     }

@@ -1,7 +1,9 @@
 #include <chrono>
+#include <cmath>
 
 #include <fmt/format.h>
 
+#include "drawn_plant_bounds.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/engine/io/atomic_file.hpp"
 #include "gainsched/engine/optimal_control/optimal_bound.hpp"
@@ -83,8 +85,16 @@ StudyResult run_study(const Experiment& experiment, const StudyPlan& plan,
                   result.policies.size(), plan.test_scenarios.size(), plan.reps));
   if (plan.optimal_bound) {
     for (const auto& name : plan.test_scenarios) {
-      result.optimal_bound_costs.push_back(
-          optimal_bound(experiment, experiment.scenario(name)).cost.total_cost);
+      const Scenario& scenario = experiment.scenario(name);
+      if (!scenario.sampled_parameters.empty()) {
+        result.optimal_bound_costs.push_back(std::nan(""));
+        result.optimal_bound_draws.push_back(
+            detail::optimal_bound_rewards_per_draw(experiment, scenario, plan, log));
+        log(fmt::format("optimal bound on {}: one per drawn plant, {} plants", name, plan.reps));
+        continue;
+      }
+      result.optimal_bound_draws.emplace_back();
+      result.optimal_bound_costs.push_back(optimal_bound(experiment, scenario).cost.total_cost);
       log(fmt::format("optimal bound on {}: reward {:.6g}", name,
                       -result.optimal_bound_costs.back()));
     }

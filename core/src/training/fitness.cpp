@@ -92,6 +92,8 @@ FitnessEvaluator::FitnessEvaluator(const Experiment& experiment, const std::stri
   distributed::collectively(fmt::format("creating controller '{}' for training", controller), [&] {
     for (const auto& name : spec_.scenarios)
       scenarios_.push_back(&experiment.scenario(name));
+    if (!spec_.randomise.empty())
+      randomise_scenarios();
     for (std::size_t w = 0; w < pool_.size(); ++w) {
       workers_.push_back(std::make_unique<ClosedLoop>(experiment.plant(), experiment.loop(),
                                                       experiment.integrator(),
@@ -111,6 +113,21 @@ FitnessEvaluator::~FitnessEvaluator() {
   // serve(), and must be let go rather than hang.
   if (open_)
     fail(1);
+}
+
+void FitnessEvaluator::randomise_scenarios() {
+  // Copies, made once: ClosedLoop draws a scenario's sampled_parameters from each rollout's seed,
+  // so an episode of seed derive_seed(training seed, ...) trains on a plant of its own.
+  randomised_.reserve(scenarios_.size());
+  for (const Scenario*& scenario : scenarios_) {
+    Scenario& copy = randomised_.emplace_back(*scenario);
+    for (const ParameterDistribution& d : spec_.randomise) {
+      std::erase_if(copy.sampled_parameters,
+                    [&](const ParameterDistribution& own) { return own.index == d.index; });
+      copy.sampled_parameters.push_back(d);
+    }
+    scenario = &copy;
+  }
 }
 
 bool FitnessEvaluator::leads() const {

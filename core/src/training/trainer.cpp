@@ -64,6 +64,14 @@ nlohmann::json training_fingerprint(const TrainingSpec& spec) {
                                          {"form", to_string(penalty.form)},
                                          {"failure_cost", exact_json(penalty.failure_cost)}};
   }
+  if (!spec.randomise.empty()) {
+    nlohmann::json drawn = nlohmann::json::array();
+    for (const ParameterDistribution& d : spec.randomise) {
+      drawn.push_back({d.name, static_cast<int>(d.kind), exact_json(d.mean), exact_json(d.std_dev),
+                       exact_json(d.low), exact_json(d.high)});
+    }
+    fingerprint["randomise"] = drawn;
+  }
   if (spec.start_configured)
     fingerprint["start"] = "configured";
   if (spec.cloning) {

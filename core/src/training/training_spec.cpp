@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "experiment/experiment_sections.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/engine/training/training.hpp"
 #include "gainsched/error.hpp"
@@ -41,6 +42,36 @@ CloningSpec parse_cloning(const ConfigNode& teacher, const std::optional<ConfigN
   return cloning;
 }
 
+// `randomise: {parameters: {<name>: <distribution>, ...}}`, the distributions a scenario's
+// `parameters:` takes (docs/uncertainty.md); a fixed value trains on one other plant, which is
+// a scenario's business, not randomisation.
+std::vector<ParameterDistribution> parse_randomise(const ConfigNode& node,
+                                                   const Experiment& experiment) {
+  if (!node.is_map())
+    node.fail_expected("a mapping with parameters: {<plant parameter>: <distribution>}");
+  node.allow_only({"parameters"});
+  const ConfigNode parameters = node["parameters"];
+  if (!parameters.is_map() || parameters.entries().empty()) {
+    parameters.fail_expected(
+        "a mapping from plant parameters to distributions (normal, uniform, lognormal or "
+        "relative)");
+  }
+  for (const auto& [name, entry] : parameters.entries()) {
+    if (!entry.is_map()) {
+      entry.fail(fmt::format(
+          "randomise draws parameter '{}' per training episode: expected a distribution "
+          "(normal, uniform, lognormal or relative), found a value (a fixed value belongs in "
+          "a training scenario's parameters)",
+          name));
+    }
+  }
+  const Plant& plant = experiment.plant();
+  const LoopSettings& loop = experiment.loop();
+  return detail::read_parameter_distributions(
+      parameters, plant, experiment.plant_plugin(),
+      loop.parameters.empty() ? plant.default_parameters() : loop.parameters);
+}
+
 }  // namespace
 
 TrainingSpec parse_training(const ConfigNode& training, const std::string& budget,
@@ -48,7 +79,8 @@ TrainingSpec parse_training(const ConfigNode& training, const std::string& budge
   const std::vector<std::string> keys{
       "description",      "optimizer", "settings",     "scenarios", "episodes",
       "evaluations",      "noise",     "failure_cost", "seed",      "budgets",
-      "checkpoint_every", "start",     "teacher",      "cloning",   "constraint_penalty"};
+      "checkpoint_every", "start",     "teacher",      "cloning",   "constraint_penalty",
+      "randomise"};
   training.allow_only(keys);
   ConfigNode node = training;
   TrainingSpec spec;
@@ -131,6 +163,9 @@ TrainingSpec parse_training(const ConfigNode& training, const std::string& budge
           fmt::join(spec.scenarios, ", ")));
     }
   }
+  // Not a budget setting: read where it is written.
+  if (auto randomise = training.find("randomise"))
+    spec.randomise = parse_randomise(*randomise, experiment);
   if (auto seed = node.find("seed"))
     spec.seed = seed->as_uint64();
   const std::string start =

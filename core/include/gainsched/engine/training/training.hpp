@@ -29,6 +29,7 @@
 #include "gainsched/engine/training/constraint_penalty.hpp"
 #include "gainsched/engine/training/thread_pool.hpp"
 #include "gainsched/optimizer.hpp"
+#include "gainsched/parameter_distribution.hpp"
 
 namespace gs {
 
@@ -59,6 +60,11 @@ struct TrainingSpec {
   /// `start: cloned`: the network is fitted to a teacher's gains first, and the fitted weights
   /// are a starting point of the search (gainsched/engine/training/behaviour_cloning.hpp).
   std::optional<CloningSpec> cloning;
+  /// `randomise: {parameters: {<name>: <distribution>}}`: domain randomisation. Every training
+  /// episode draws the listed plant parameters afresh, from its own seed (so from the training
+  /// seed), over each training scenario's plant (replacing a scenario's own distribution of the
+  /// same parameter). Empty: the scenarios as they are.
+  std::vector<ParameterDistribution> randomise;
   std::string budget;  ///< the budget applied, "" for none
   /// Batches between checkpoints (when the run has a checkpoint file); 0 writes none.
   std::size_t checkpoint_every = 10;
@@ -133,8 +139,12 @@ class FitnessEvaluator {
   std::size_t evaluate_slice(const std::vector<Candidate>& candidates, std::size_t batch,
                              std::size_t first, std::size_t last, std::vector<double>& costs);
 
+  /// The training scenarios with TrainingSpec::randomise's distributions (randomised_).
+  void randomise_scenarios();
+
   const TrainingSpec spec_;
   std::vector<const Scenario*> scenarios_;
+  std::vector<Scenario> randomised_;  // reserved once: scenarios_ point into it
   ThreadPool pool_;
   std::vector<std::unique_ptr<ClosedLoop>> workers_;
   std::vector<std::size_t> failures_;        // per worker
