@@ -75,7 +75,7 @@ simulate:
 run:
   controllers: [cirl, cirl_randomised, static_pid, static_pid_randomised, pure_rl,
                 designed_simc_pi, trained_table, nmpc_rti]
-  test_scenarios: [test_sampled]
+  test_scenarios: [test, test_sampled]
   optimal_bound: false  # per drawn plant it is one Ipopt solve per rollout: see uncertainty.md
   seeds: 10
   reps: 20
