@@ -1,6 +1,7 @@
 # The robustness benchmark (docs/performance.md#robustness): a 100-draw evaluation of the static
 # PID and the reference's CIRL policy (no training: evaluation alone) on the normal test with the
-# plants of examples/cstr_paper/robustness.yaml.
+# plants of examples/cstr_paper/robustness.yaml. scripts/bench-robustness.sh runs all three and
+# checks they agree.
 #
 #   build/bin/gainsched run bench/robustness.yaml --threads 1 --out results/bench-robustness-1
 #   build/bin/gainsched run bench/robustness.yaml --threads 2 --out results/bench-robustness-2

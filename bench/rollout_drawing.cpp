@@ -25,6 +25,12 @@ scenarios:
       UA: {uniform: {low: 40000, high: 60000}}
       k0_AB: {relative: 0.1}
       k0_BC: {relative: 0.1}
+controllers:  # required by an experiment file; the rollouts run setup's CIRL policy
+  pid:
+    plugin: pid
+    settings:
+      loops: [{measured: Cb, input: Tc, kp: 3.09, tau_i: 0.034, tau_d: 0.83,
+               bounds: {kp: [-5, 25], tau_i: [0, 20], tau_d: [0.01, 10]}}]
 )",
                            "rollout_drawing.yaml");
 }
