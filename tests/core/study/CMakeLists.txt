@@ -6,3 +6,5 @@ gainsched_add_test(robustness_test SOURCES robustness_test.cpp
   ${PROJECT_SOURCE_DIR}/core/src/study/robustness.cpp)
 target_include_directories(robustness_test PRIVATE "${PROJECT_SOURCE_DIR}/core/src")
 gainsched_add_test(robustness_study_test SOURCES robustness_study_test.cpp)
+# run.optimal_bound over a sampled scenario: each rollout's bound is its drawn plant's.
+gainsched_add_test(drawn_plant_bounds_test SOURCES drawn_plant_bounds_test.cpp)
