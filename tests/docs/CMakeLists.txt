@@ -63,5 +63,17 @@ add_test(NAME docs.selftest.settings_tables
                  --expect-error "broken_tables.md:[0-9]+ \\(table under '`simulate`'\\): lists `seeds` under `simulate`, which the code does not accept"
                  --expect-error "broken_tables.md:[0-9]+ \\(table under '`simulate`'\\): does not list `seed`, which the code accepts under `simulate`"
                  --expect-error "broken_tables.md:[0-9]+ \\(table under 'Wrong'\\): a settings table the check does not know")
+# The files docs/architecture.md names exist (check_paths.py), and its self-test on a page
+# naming gone ones.
+set(check_paths "${CMAKE_CURRENT_SOURCE_DIR}/check_paths.py")
+add_test(NAME docs.paths COMMAND Python3::Interpreter "${check_paths}" --source "${PROJECT_SOURCE_DIR}"
+                                 docs/architecture.md)
+add_test(NAME docs.selftest.paths
+         COMMAND Python3::Interpreter "${check_paths}" --source "${PROJECT_SOURCE_DIR}"
+                 tests/docs/fixtures/broken_paths.md
+                 --expect-error "broken_paths.md:[0-9]+: names `core/src/loop/vanished_loop.cpp`"
+                 --expect-error "broken_paths.md:[0-9]+: names `gone_header.hpp`"
+                 --expect-error "broken_paths.md:[0-9]+: names `core/removed/`"
+                 --expect-error "broken_paths.md:[0-9]+: the row of `loop/` names `the_lost_file`")
 set_tests_properties(docs.settings_tables docs.selftest.blocks docs.selftest.settings_tables
-                     PROPERTIES LABELS docs TIMEOUT 600)
+                     docs.paths docs.selftest.paths PROPERTIES LABELS docs TIMEOUT 600)
