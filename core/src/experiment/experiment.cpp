@@ -4,6 +4,10 @@
 
 #include "gainsched/engine/experiment/experiment.hpp"
 
+#include <charconv>
+#include <string>
+#include <vector>
+
 #include <fmt/format.h>
 
 #include "experiment_sections.hpp"
@@ -24,7 +28,52 @@ std::string plugin_reference(const ConfigNode& plugin) {
 }
 
 ConfigNode empty_settings(const ConfigNode& owner) {
-  return ConfigNode::parse("{}", owner.location());
+  // ConfigNode makes a node only by parsing, and a text parsed under the owner's location as its
+  // file name read "o.yaml:4:34:1:1: (top level): ..." in every refusal. So the text puts its
+  // `{}` at the owner's line and column, under the owner's keys and `settings`: a refusal then
+  // reads "o.yaml:4:34: controllers.c.estimator.settings: ...", as a `settings: {}` written there
+  // would (an owner on the first line whose column the keys take gets a column further right).
+  std::vector<std::string> keys;
+  const std::string path = owner.path().empty() ? "settings" : owner.path() + ".settings";
+  for (std::size_t start = 0;;) {
+    const std::size_t dot = path.find('.', start);
+    keys.push_back(path.substr(start, dot == std::string::npos ? dot : dot - start));
+    if (dot == std::string::npos)
+      break;
+    start = dot + 1;
+  }
+  std::string text;
+  for (const std::string& key : keys) {
+    text += "{'";
+    for (const char c : key)
+      text += c == '\'' ? std::string("''") : std::string(1, c);
+    text += "': ";
+  }
+  // "file:line:column" (the file may hold colons itself; without a mark, the file alone).
+  std::size_t line = 1, column = 1;
+  const std::string at = owner.location();
+  const std::size_t column_colon = at.rfind(':');
+  if (column_colon != std::string::npos && column_colon > 0) {
+    const std::size_t line_colon = at.rfind(':', column_colon - 1);
+    const char* end = at.data() + at.size();
+    std::size_t l = 0, c = 0;
+    if (line_colon != std::string::npos &&
+        std::from_chars(at.data() + line_colon + 1, at.data() + column_colon, l).ptr ==
+            at.data() + column_colon &&
+        std::from_chars(at.data() + column_colon + 1, end, c).ptr == end && l > 0 && c > 0) {
+      line = l;
+      column = c;
+    }
+  }
+  if (line > 1)
+    text += std::string(line - 1, '\n') + std::string(column - 1, ' ');
+  else if (column - 1 > text.size())
+    text += std::string(column - 1 - text.size(), ' ');
+  text += "{}" + std::string(keys.size(), '}');
+  ConfigNode node = ConfigNode::parse(text, owner.file().string());
+  for (const std::string& key : keys)
+    node = node[key];
+  return node;
 }
 
 std::vector<std::pair<std::string, ConfigNode>> named_entries(const ConfigNode& section,

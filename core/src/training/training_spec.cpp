@@ -101,8 +101,7 @@ TrainingSpec parse_training(const ConfigNode& training, const std::string& budge
   }
 
   spec.optimizer = node["optimizer"].as_string();
-  spec.optimizer_settings =
-      node.find("settings").value_or(ConfigNode::parse("{}", node.location()));
+  spec.optimizer_settings = node.find("settings").value_or(detail::empty_settings(node));
   const ConfigNode scenarios = node["scenarios"];
   if (scenarios.is_scalar()) {
     spec.scenarios.push_back(scenarios.as_string());

@@ -178,5 +178,18 @@ TEST(MeasurementsSection, AControllerPlanningFromTheWholeStateNeedsEveryStateMea
       "m.yaml"));
 }
 
+TEST(MeasurementsSection, AnEstimatorWithoutSettingsIsRefusedAtItsEntryOnce) {
+  // Cc is unobservable from Cb, T and V, which the ekf's default (observability: refuse) refuses,
+  // at the entry's place and the settings' path, as of a `settings: {}` written there.
+  EXPECT_EQ(error_of(experiment("{Cb: {}, T: {}, V: {}}", "",
+                                "  mpc:\n    plugin: nmpc\n    settings: {horizon: 5}\n"
+                                "    estimator: {plugin: ekf}\n")),
+            "bad.yaml:12:16: controllers.mpc.estimator.settings: ekf: the estimated variables are "
+            "not observable from the measured Cb, T, V at the initial operating point "
+            "(observability matrix of rank 4 of 5); unobservable direction(s), in units of each "
+            "variable's size there: [1 Cc] (measure more, estimate less, or set observability: "
+            "warn) (reported by estimator plugin 'ekf')");
+}
+
 }  // namespace
 }  // namespace gs
