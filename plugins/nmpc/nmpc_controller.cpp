@@ -494,6 +494,8 @@ class NmpcController final : public Controller {
   nlohmann::json statistics() const override {
     nlohmann::json counts = real_time_ ? real_time_->statistics() : converged_statistics();
     counts["model"] = options_.model;
+    // Both modes integrate the model with it (real time: its sensitivities too).
+    counts["model_integrator"] = std::string(method_name(options_.integrator.settings.method));
     if (!unplanned_.empty())
       counts["unplanned_constraints"] = fmt::format("{}", fmt::join(unplanned_, ", "));
     // Only with an estimator: every other experiment's summary stays as it was.
@@ -509,14 +511,10 @@ class NmpcController final : public Controller {
                    [](double seconds) { return 1e3 * seconds; });
     const std::size_t failures = solve_seconds_.size() - status_counts_[0];
     nlohmann::json counts = {
-        {"solves", solve_seconds_.size()},
-        {"failures", failures},
-        {"iteration_limit", status_counts_[1]},
-        {"time_limit", status_counts_[2]},
-        {"solver_failed", status_counts_[3]},
-        {"iterations", iterations_},
-        {"solve_time_ms", milliseconds},
-        {"model_integrator", std::string(method_name(options_.integrator.settings.method))}};
+        {"solves", solve_seconds_.size()},      {"failures", failures},
+        {"iteration_limit", status_counts_[1]}, {"time_limit", status_counts_[2]},
+        {"solver_failed", status_counts_[3]},   {"iterations", iterations_},
+        {"solve_time_ms", milliseconds}};
     // Only `hessian: auto` falls back; the other settings' statistics stay as they were.
     if (options_.shooting.hessian == HessianApproximation::automatic)
       counts["exact_fallbacks"] = exact_fallbacks_;

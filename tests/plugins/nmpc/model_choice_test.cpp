@@ -48,21 +48,34 @@ scenarios:
 controllers:
   chosen: {plugin: nmpc, settings: {horizon: 3, hessian: gauss_newton}}
   forced: {plugin: nmpc, settings: {horizon: 3, hessian: gauss_newton, integrator: {method: dp45, max_steps: 100000}}}
+  chosen_rti: {plugin: nmpc, settings: {horizon: 3, mode: real_time}}
+  forced_rti: {plugin: nmpc, settings: {horizon: 3, mode: real_time, integrator: {method: dp45, max_steps: 100000}}}
 )";
+}
+
+// The stiff experiment's `controller` on its step: it reports `method` and no failed solve.
+Rollout expect_model_integrator(const Experiment& experiment, const std::string& controller,
+                                const std::string& method) {
+  Rollout rollout = roll_out(experiment, controller, "step");
+  EXPECT_EQ(rollout.statistics.at("model_integrator"), method) << controller;
+  EXPECT_EQ(rollout.statistics.at("failures"), 0) << controller;
+  return rollout;
 }
 
 TEST(NmpcModelIntegrator, TheStiffPlantGetsBdfAndAForcedChoiceIsHonoured) {
   const auto experiment = Experiment::parse(stiff_experiment("dp45"), "stiff.yaml");
-  const Rollout chosen = roll_out(*experiment, "chosen", "step");
-  EXPECT_EQ(chosen.statistics.at("model_integrator"), "cvode_bdf");
-  EXPECT_EQ(chosen.statistics.at("failures"), 0);
-  const Rollout forced = roll_out(*experiment, "forced", "step");
-  EXPECT_EQ(forced.statistics.at("model_integrator"), "dp45");
-  EXPECT_EQ(forced.statistics.at("failures"), 0);
+  const Rollout chosen = expect_model_integrator(*experiment, "chosen", "cvode_bdf");
+  const Rollout forced = expect_model_integrator(*experiment, "forced", "dp45");
   // Both predict the same plant to their tolerances: the same first moves, to the solver's.
   const std::size_t u = chosen.record.column("u");
   for (std::size_t k = 0; k < 2; ++k)
     EXPECT_NEAR(chosen.record.at(k, u), forced.record.at(k, u), 1e-5) << k;
+}
+
+TEST(NmpcModelIntegrator, TheRealTimeModeReportsItsChoiceToo) {
+  const auto experiment = Experiment::parse(stiff_experiment("dp45"), "stiff.yaml");
+  expect_model_integrator(*experiment, "chosen_rti", "cvode_bdf");
+  expect_model_integrator(*experiment, "forced_rti", "dp45");
 }
 
 TEST(NmpcModelIntegrator, TheChoiceGivesTheSerialTrajectoryOnTwoThreads) {
