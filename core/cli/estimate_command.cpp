@@ -1,13 +1,14 @@
 // `gainsched analyze estimate EXPERIMENT --trajectory FILE [--estimator ekf] [--settings S.yaml]
 // [--measure Cb,T,V] [--sensor-noise 0.01,0.5,0.1]`: an estimator replayed on a recorded
 // trajectory (gainsched/engine/analysis/estimation_replay.hpp): trajectory.csv with a
-// `<name>_hat` column per estimated variable, and summary.json with the estimation error (RMSE
-// and largest error per variable).
+// `<name>_hat` column per estimated variable (in place of the recorded ones of a loop that ran an
+// estimator), and summary.json with the estimation error (RMSE and largest error per variable).
 #include <cstdio>
 #include <filesystem>
 #include <string>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "analyze_command.hpp"
 #include "gainsched/config.hpp"
@@ -43,6 +44,11 @@ int analyze_estimate(const AnalyzeOptions& options) {
   replay.summary["trajectory"] = options.trajectory;
   replay.trajectory.write_csv(out / "trajectory.csv");
   write_file_atomically(out / "summary.json", replay.summary.dump(2) + "\n");
+  if (replay.summary.contains("replaced_columns")) {
+    std::printf("%s\n", fmt::format("replaced the recorded {} by this replay's estimates",
+                                    fmt::join(replay.summary["replaced_columns"], ", "))
+                            .c_str());
+  }
   for (const auto& [name, error] : replay.summary["estimation_error"].items()) {
     std::printf("%s\n", fmt::format("{}: rmse {:.6g}, max error {:.6g}", name,
                                     error["rmse"].get<double>(), error["max_error"].get<double>())

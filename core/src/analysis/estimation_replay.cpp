@@ -138,9 +138,41 @@ EstimationReplay replay_estimator(const Experiment& experiment, const Trajectory
       truth_values[v] = loop.parameters[static_cast<std::size_t>(it - p.begin())];
   }
 
-  std::vector<std::string> columns = recorded.columns();
-  for (const auto& name : names)
-    columns.push_back(name + "_hat");
+  // A loop that ran an estimator recorded its `<name>_hat` columns: that estimator's, not this
+  // one's. This replay's take their place (where the first of them was), so that the file holds
+  // one estimate of each name and the loop's own estimator replayed gives the recorded file back.
+  // Appending beside them would leave two `x_hat` columns, the first of which a reader by name
+  // finds; refusing would make a recorded run unreplayable, though its `_meas` columns are the
+  // very measurements to replay.
+  const auto read_by_the_replay = [&](const std::string& column) {
+    const auto named = [&](const auto& infos) {
+      return std::any_of(infos.begin(), infos.end(),
+                         [&](const auto& info) { return info.name == column; });
+    };
+    return named(plant.states()) || named(plant.inputs()) || named(plant.disturbances());
+  };
+  std::vector<std::size_t> kept;  // the recorded columns written out, in their order
+  std::size_t hat_at = recorded.columns().size();  // where in `kept` this replay's columns go
+  std::vector<std::string> replaced;
+  for (std::size_t c = 0; c < recorded.columns().size(); ++c) {
+    const std::string& column = recorded.columns()[c];
+    if (column.ends_with("_hat") && !read_by_the_replay(column)) {
+      hat_at = std::min(hat_at, kept.size());
+      replaced.push_back(column);
+    } else {
+      kept.push_back(c);
+    }
+  }
+  hat_at = std::min(hat_at, kept.size());
+  std::vector<std::string> columns;
+  for (std::size_t k = 0; k <= kept.size(); ++k) {
+    if (k == hat_at) {
+      for (const auto& name : names)
+        columns.push_back(name + "_hat");
+    }
+    if (k < kept.size())
+      columns.push_back(recorded.columns()[kept[k]]);
+  }
   Trajectory out(columns);
   out.reserve_rows(recorded.rows());
   EstimationErrors errors(names.size());
@@ -189,11 +221,13 @@ EstimationReplay replay_estimator(const Experiment& experiment, const Trajectory
     measure(x, r);
     estimator->update(y);
     const auto z = estimator->estimate();
-    row.assign(
-        recorded.values().begin() + static_cast<std::ptrdiff_t>(r * recorded.columns().size()),
-        recorded.values().begin() +
-            static_cast<std::ptrdiff_t>((r + 1) * recorded.columns().size()));
-    row.insert(row.end(), z.begin(), z.end());
+    row.clear();
+    for (std::size_t k = 0; k <= kept.size(); ++k) {
+      if (k == hat_at)
+        row.insert(row.end(), z.begin(), z.end());
+      if (k < kept.size())
+        row.push_back(recorded.at(r, kept[k]));
+    }
     out.append(row);
     for (std::size_t v = 0; v < names.size(); ++v) {
       if (v < n)
@@ -217,6 +251,9 @@ EstimationReplay replay_estimator(const Experiment& experiment, const Trajectory
   summary["sensor_noise_std"] = measured.noise_std;
   summary["seed"] = request.seed;
   summary["rows"] = recorded.rows();
+  // Only for a trajectory that had estimates: every other replay's summary stays as it was.
+  if (!replaced.empty())
+    summary["replaced_columns"] = replaced;
   return {std::move(out), std::move(summary)};
 }
 

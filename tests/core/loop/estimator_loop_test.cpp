@@ -90,6 +90,44 @@ TEST(EstimatorLoop, HatColumnsAreTheReplayOfTheSameTrajectory) {
   EXPECT_EQ(loop_errors, replay.summary["estimation_error"]);
 }
 
+TEST(EstimatorLoop, AReplayReplacesTheRecordedEstimates) {
+  const auto e = Experiment::parse(first_order("{std_dev: 0.05}"), "filtered.yaml");
+  const Rollout run = simulate(*e, "filtered");
+  EstimationRequest request;
+  request.settings = e->controller_spec("filtered").estimator->at("settings");
+  request.measurements = e->estimator_measurements();
+  request.scenario = "step";
+  // The loop's own estimator replayed gives the recorded trajectory back, column for column and
+  // bit for bit: one x_hat, not the loop's and the replay's side by side.
+  const EstimationReplay same = replay_estimator(*e, run.trajectory, request);
+  EXPECT_EQ(same.trajectory.columns(), run.trajectory.columns());
+  EXPECT_EQ(same.trajectory.values(), run.trajectory.values());
+  EXPECT_EQ(same.summary["replaced_columns"], nlohmann::json::array({"x_hat"}));
+  // Another estimator, which also estimates the load d: its x_hat where the loop's was, then d_hat.
+  request.settings =
+      ConfigNode::parse("{augment: [d], process_noise: {x: 0.01, d: 0.05}}", "other settings");
+  const EstimationReplay other = replay_estimator(*e, run.trajectory, request);
+  std::vector<std::string> expected = run.trajectory.columns();
+  expected.push_back("d_hat");
+  ASSERT_EQ(other.trajectory.columns(), expected);
+  const std::size_t hat = run.trajectory.column("x_hat");
+  std::size_t differing = 0;
+  for (std::size_t r = 0; r < run.trajectory.rows(); ++r)
+    differing += other.trajectory.at(r, hat) != run.trajectory.at(r, hat) ? 1 : 0;
+  EXPECT_GT(differing, 0u);
+  // A trajectory without estimates gets the replay's after its last column, as before.
+  const auto plain = Experiment::parse(first_order("{std_dev: 0.05}"), "plain.yaml");
+  ClosedLoop loop(plain->plant(), plain->loop(), plain->integrator(),
+                  plain->create_controller("plain"));
+  Trajectory unfiltered(loop.trajectory_columns(plain->scenario("step")));
+  loop.run(plain->scenario("step"), 3, true, &unfiltered);
+  const EstimationReplay appended = replay_estimator(*e, unfiltered, request);
+  expected = unfiltered.columns();
+  expected.insert(expected.end(), {"x_hat", "d_hat"});
+  EXPECT_EQ(appended.trajectory.columns(), expected);
+  EXPECT_FALSE(appended.summary.contains("replaced_columns"));
+}
+
 TEST(EstimatorLoop, EstimatesAreTheSameOnTwoThreads) {
   const auto e = Experiment::parse(first_order("{std_dev: 0.05}"), "filtered.yaml");
   const Rollout a = simulate(*e, "filtered", 7);

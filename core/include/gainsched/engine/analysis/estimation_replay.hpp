@@ -13,7 +13,10 @@
 // column is the estimate after that update, the one a controller would be given at step k (as
 // `<state>_meas` is the measurement it was given). The summary compares each estimate with its
 // true value at the step: x_k (the sub-episode's initial state, then the previous row's state),
-// the row's disturbance d_k, a parameter's value; an output bias has none.
+// the row's disturbance d_k, a parameter's value; an output bias has none. A trajectory
+// recorded with an estimator in the loop has that estimator's `<name>_hat` columns: the
+// replay's take their place, where the first of them was (the summary's `replaced_columns`
+// names them), so the loop's own estimator replayed gives the recorded columns back.
 
 #include <cstdint>
 #include <filesystem>
@@ -38,7 +41,7 @@ struct EstimationRequest {
 };
 
 struct EstimationReplay {
-  Trajectory trajectory;   ///< the recorded columns and a `<name>_hat` column per variable
+  Trajectory trajectory;   ///< the recorded columns, with a `<name>_hat` column per variable
   nlohmann::json summary;  ///< {"estimator", "variables": {name: {"rmse", "max_error"}}, ...}
 };
 
