@@ -14,7 +14,8 @@
 
 namespace gs::testing {
 
-/// `constraints`: loop.constraints in flow style; `rest`: the scenarios and controllers sections.
+/// `constraints`: loop.constraints in flow style (empty: none); `rest`: the scenarios and
+/// controllers sections.
 inline std::string first_order_nmpc_experiment(const std::string& constraints,
                                                const std::string& rest) {
   return R"(
@@ -24,8 +25,8 @@ loop:
   dt: 0.1
   controlled: [x]
   cost: {setpoint_error: {x: 1.0}, input_change: {u: 0.01}}
-  constraints: )" +
-         constraints + "\n" + rest;
+)" + (constraints.empty() ? std::string() : "  constraints: " + constraints + "\n") +
+         rest;
 }
 
 struct NmpcRollout {

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <string>
 
+#include "first_order_nmpc.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/engine/optimal_control/optimal_bound.hpp"
 
@@ -17,21 +18,11 @@ namespace {
 
 std::unique_ptr<Experiment> experiment(const std::string& constraints,
                                        const std::string& scenario_constraints = "{}") {
-  return Experiment::parse(R"(
-plant: {plugin: first_order, parameters: {K: 2.0, tau: 0.5}}
-integrator: {method: dopri5, rtol: 1.0e-12, atol: 1.0e-12}
-loop:
-  dt: 0.1
-  controlled: [x]
-  cost: {setpoint_error: {x: 1.0}, input_change: {u: 0.01}}
-  constraints: )" + constraints +
-                               R"(
-scenarios:
-  step: {steps: 20, setpoints: {x: 3.0}, constraints: )" +
-                               scenario_constraints + R"(}
+  return Experiment::parse(testing::first_order_nmpc_experiment(constraints, R"(scenarios:
+  step: {steps: 20, setpoints: {x: 3.0}, constraints: )" + scenario_constraints + R"(}
 controllers:
   hold: {plugin: open_loop, settings: {inputs: {u: [0.0]}}}
-)",
+)"),
                            "bound.yaml");
 }
 

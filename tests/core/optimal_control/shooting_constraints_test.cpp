@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "first_order_nmpc.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/error.hpp"
 #include "gainsched/optimal_control/shooting_solver.hpp"
@@ -26,18 +27,11 @@ const double kA = std::exp(-kDt / 0.5);
 const double kB = 2.0 * (1.0 - kA);
 
 std::unique_ptr<Experiment> first_order() {
-  return Experiment::parse(R"(
-plant: {plugin: first_order, parameters: {K: 2.0, tau: 0.5}}
-integrator: {method: dopri5, rtol: 1.0e-12, atol: 1.0e-12}
-loop:
-  dt: 0.1
-  controlled: [x]
-  cost: {setpoint_error: {x: 1.0}, input_change: {u: 0.01}}
-scenarios:
+  return Experiment::parse(testing::first_order_nmpc_experiment("", R"(scenarios:
   step: {steps: 10, setpoints: {x: 3.0}}
 controllers:
   hold: {plugin: open_loop, settings: {inputs: {u: [0.0]}}}
-)",
+)"),
                            "first_order.yaml");
 }
 

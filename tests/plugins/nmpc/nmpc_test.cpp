@@ -9,6 +9,7 @@
 #include <cmath>
 #include <thread>
 
+#include "first_order_nmpc.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/engine/loop/closed_loop.hpp"
 #include "gainsched/engine/loop/trajectory.hpp"
@@ -30,20 +31,13 @@ const double kB = kGain * (1.0 - kA);
 
 std::string experiment_text(const std::string& nmpc_settings, double setpoint,
                             std::size_t steps = 10) {
-  return R"(
-plant: {plugin: first_order, parameters: {K: 2.0, tau: 0.5}}
-integrator: {method: dopri5, rtol: 1.0e-12, atol: 1.0e-12}
-loop:
-  dt: 0.1
-  controlled: [x]
-  cost: {setpoint_error: {x: 1.0}, input_change: {u: 0.01}}
-scenarios:
-  step: {steps: )" +
-         std::to_string(steps) + ", setpoints: {x: " + std::to_string(setpoint) + R"(}}
+  return testing::first_order_nmpc_experiment("", R"(scenarios:
+  step: {steps: )" + std::to_string(steps) + ", setpoints: {x: " +
+                                                      std::to_string(setpoint) + R"(}}
 controllers:
-  mpc: {plugin: nmpc, settings: )" +
-         nmpc_settings + R"(}
-)";
+  mpc: {plugin: nmpc, settings: )" + nmpc_settings +
+                                                      R"(}
+)");
 }
 
 struct Rollout {

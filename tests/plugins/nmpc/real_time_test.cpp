@@ -11,6 +11,7 @@
 #include <string>
 #include <thread>
 
+#include "first_order_nmpc.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/engine/loop/closed_loop.hpp"
 #include "gainsched/engine/loop/trajectory.hpp"
@@ -23,22 +24,14 @@ using ::testing::HasSubstr;
 
 std::string linear_experiment(const std::string& real_time, const std::string& converged,
                               double setpoint, std::size_t steps) {
-  return R"(
-plant: {plugin: first_order, parameters: {K: 2.0, tau: 0.5}}
-integrator: {method: dopri5, rtol: 1.0e-12, atol: 1.0e-12}
-loop:
-  dt: 0.1
-  controlled: [x]
-  cost: {setpoint_error: {x: 1.0}, input_change: {u: 0.01}}
-scenarios:
-  step: {steps: )" +
-         std::to_string(steps) + ", setpoints: {x: " + std::to_string(setpoint) + R"(}}
+  return testing::first_order_nmpc_experiment("", R"(scenarios:
+  step: {steps: )" + std::to_string(steps) + ", setpoints: {x: " +
+                                                      std::to_string(setpoint) + R"(}}
 controllers:
-  rti: {plugin: nmpc, settings: )" +
-         real_time + R"(}
-  converged: {plugin: nmpc, settings: )" +
-         converged + R"(}
-)";
+  rti: {plugin: nmpc, settings: )" + real_time +
+                                                      R"(}
+  converged: {plugin: nmpc, settings: )" + converged + R"(}
+)");
 }
 
 struct Rollout {
