@@ -315,6 +315,11 @@ class Env(_EnvBase):
     observation returned with terminated is that of the final state (the one the last action
     led to), as a controller would see it before one more step. reset(seed=s) gives the episode
     of ``simulate(seed=s)``; reset() without a seed draws the episode's seed from np_random.
+    A scenario whose plant is drawn (docs/uncertainty.md) draws a new plant at every reset, from
+    the episode's seed, the plant simulate(seed=s) draws; a scenario with its own parameter
+    values simulates that plant. The reset's info["plant_parameters"] gives {name: value} of
+    each parameter the scenario varies (varied_parameters, its param_<name> columns), when it
+    varies any.
     Actions outside the Box are clipped, as every controller's: inputs to their bounds by the
     loop, gains' a to [-1, 1]; info["clipped"] flags a step whose action the engine clipped.
     During the loop's warm-up (loop.warmup, the first steps of each sub-episode) the loop
@@ -359,6 +364,7 @@ class Env(_EnvBase):
         self.action_names = self._interface.action_names
         self.action_mode = self._stepper.action_mode
         self.scenario = self._stepper.scenario
+        self.varied_parameters = self._stepper.varied_parameters
         self.reward_function = reward
         self.episode_seed = None
         self._warmup = self._interface.warmup_mask(self.experiment.scenario_steps(self.scenario))
@@ -380,6 +386,15 @@ class Env(_EnvBase):
         """int: the control steps of one episode of the scenario."""
         return self._stepper.total_steps
 
+    @property
+    def plant_parameters(self):
+        """dict {name: value}: the simulated plant's value of each parameter the scenario varies
+        (varied_parameters), in the sub-episode under way. A scenario that draws its plant draws
+        it at every reset(), from the episode's seed (as simulate(seed=...) does); empty when
+        the scenario varies no parameter (the plant is the nominal model)."""
+        with self._lock:
+            return self._stepper.plant_parameters
+
     def physical_action(self, action):
         """The action the engine applies for `action` (with normalize_actions: in the inputs'
         units), before the loop clips it to the bounds."""
@@ -397,7 +412,10 @@ class Env(_EnvBase):
             self._ended = False
             self._constraints.reset()
             self._observation = self._interface.observe(self._stepper.reset(self.episode_seed))
-            return self._observation, self._info()
+            info = self._info()
+            if self.varied_parameters:
+                info["plant_parameters"] = self._stepper.plant_parameters
+            return self._observation, info
 
     def step(self, action):
         """Applies `action` for one control step; returns (observation, reward, terminated,
@@ -520,7 +538,9 @@ class VectorEnv(_VectorBase):
     new first observation. The info follows Gymnasium 1.x: each key
     with its boolean mask "_key"; on the ending step info["final_obs"] (an object array: each
     ended copy's final observation, None for the others), info["final_info"] (the ended copies'
-    step info) and their masks, and the reset's info["seed"]; info["final_observation"] (0.29's
+    step info) and their masks, and the reset's info["seed"] (and info["plant_parameters"], a
+    dict of (num_envs,) arrays with its masks, when the scenario varies parameters: each copy
+    draws its own plant from its seed); info["final_observation"] (0.29's
     name) holds the final observations as one (num_envs, n) array (rows of copies that did not
     end: their observation). dtype, normalize_actions, normalize_observations, reward,
     constraint_penalty, terminate_on_violation and render_mode are Env's options (render()
@@ -566,6 +586,7 @@ class VectorEnv(_VectorBase):
         self.reward_function = reward
         self.seeds = None
         self.scenario = scenario or self.experiment.simulate_defaults["scenario"]
+        self.varied_parameters = self._stepper.varied_parameters
         self._constraints = _step_constraints(self.experiment, self._stepper, self.scenario,
                                               constraint_penalty, terminate_on_violation,
                                               self.num_envs)
@@ -619,7 +640,16 @@ class VectorEnv(_VectorBase):
         self._constraints.reset(selected)
         self._observations = self._interface.observe(
             self._stepper.reset(chosen, None if mask is None else selected.tolist()))
-        return self._observations, {"seed": np.array(chosen), "_seed": selected.copy()}
+        info = {"seed": np.array(chosen), "_seed": selected.copy()}
+        if self.varied_parameters:
+            # Gymnasium 1.x's layout of a dict entry: its own keys' masks inside, and its mask.
+            drawn = self._stepper.plant_parameters
+            info["plant_parameters"] = {}
+            for name, values in drawn.items():
+                info["plant_parameters"][name] = values
+                info["plant_parameters"]["_" + name] = selected.copy()
+            info["_plant_parameters"] = selected.copy()
+        return self._observations, info
 
     def step(self, actions):
         """Applies row i of `actions` to copy i; returns (observations, rewards, terminated,

@@ -6,6 +6,7 @@
 // (so a thread waiting for it never blocks the others' Python), and nothing done under it needs
 // the GIL (so the holder never waits for a thread that waits for the mutex): one Env stepped from
 // several threads gives each call whole, in some order, never a corrupted stepper.
+#include <cmath>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -19,6 +20,7 @@
 
 #include "bindings.hpp"
 #include "gainsched/engine/loop/episode_stepper.hpp"
+#include "gainsched/engine/loop/parameter_sampling.hpp"
 #include "gainsched/error.hpp"
 
 namespace gs::python {
@@ -116,6 +118,22 @@ py::object to_python(const nlohmann::json& json) {
   return py::module_::import("json").attr("loads")(json.dump());
 }
 
+/// The parameters `stepper`'s scenario varies (drawn per episode or set to another value than
+/// plant.parameters): its `param_<name>` trajectory columns, in plant order.
+std::vector<std::size_t> varied_of(const Experiment& experiment, const EpisodeStepper& stepper) {
+  return varied_parameters(stepper.scenario(), experiment.loop().parameters);
+}
+
+/// Their values in the sub-episode under way, the episode's draws included; under the mutex.
+std::vector<double> varied_values(const EpisodeStepper& stepper,
+                                  const std::vector<std::size_t>& varied) {
+  std::vector<double> values;
+  const auto parameters = stepper.plant_parameters();
+  for (const std::size_t i : varied)
+    values.push_back(i < parameters.size() ? parameters[i] : std::nan(""));
+  return values;
+}
+
 /// One environment: the experiment it steps and its stepper.
 class Stepper {
  public:
@@ -126,9 +144,19 @@ class Stepper {
             std::make_shared<const AgentInterface>(*experiment_, parse_action_mode(action), like)),
         stepper_(*experiment_, agent_,
                  scenario.empty() ? experiment_->simulate_defaults().scenario : scenario, noise,
-                 record) {}
+                 record),
+        varied_(varied_of(*experiment_, stepper_)) {}
 
   const AgentInterface& agent() const { return *agent_; }
+  /// The parameters the scenario varies (varied_of()).
+  const std::vector<std::size_t>& varied() const { return varied_; }
+  /// Their names, in that order.
+  std::vector<std::string> varied_names() const {
+    std::vector<std::string> names;
+    for (const std::size_t i : varied_)
+      names.push_back(experiment_->plant().parameters()[i].name);
+    return names;
+  }
   const Experiment& experiment() const { return *experiment_; }
   EpisodeStepper& stepper() { return stepper_; }
   const EpisodeStepper& stepper() const { return stepper_; }
@@ -142,6 +170,7 @@ class Stepper {
   SharedExperiment experiment_;
   std::shared_ptr<const AgentInterface> agent_;
   EpisodeStepper stepper_;
+  std::vector<std::size_t> varied_;
 };
 
 /// B environments of one experiment and scenario, stepped together.
@@ -165,6 +194,7 @@ class VectorStepper {
     return rows;
   }
   std::size_t size() const { return steppers_.size(); }
+  const Stepper& front() const { return *steppers_.front(); }
   const AgentInterface& agent() const { return steppers_.front()->agent(); }
   const Experiment& experiment() const { return steppers_.front()->experiment(); }
 
@@ -201,6 +231,29 @@ class VectorStepper {
       }
     });
     return py::make_tuple(matrix(count, values.size() / count, values), bool_array(hard, count));
+  }
+
+  /// Per varied parameter, each copy's value (the copies' episodes draw their own plants).
+  py::dict plant_parameters() {
+    const std::size_t count = steppers_.size();
+    const std::vector<std::size_t>& varied = front().varied();
+    const std::vector<double> values = serialised(mutex_, [&] {
+      std::vector<double> all;
+      for (const auto& s : steppers_) {
+        const std::vector<double> own = varied_values(s->stepper(), varied);
+        all.insert(all.end(), own.begin(), own.end());
+      }
+      return all;
+    });
+    py::dict dict;
+    const std::vector<std::string> names = front().varied_names();
+    for (std::size_t p = 0; p < names.size(); ++p) {
+      py::array_t<double> column(static_cast<py::ssize_t>(count));
+      for (std::size_t i = 0; i < count; ++i)
+        column.mutable_data()[i] = values[i * names.size() + p];
+      dict[py::str(names[p])] = column;
+    }
+    return dict;
   }
 
   const EpisodeStepper& copy(std::size_t i) const {
@@ -437,6 +490,24 @@ void bind_environment(py::module_& m) {
           },
           "The plant's state now (a copy).")
       .def_property_readonly(
+          "varied_parameters", &Stepper::varied_names,
+          "The parameters the scenario varies (drawn per episode, or another value than "
+          "plant.parameters): its param_<name> trajectory columns, in plant order.")
+      .def_property_readonly(
+          "plant_parameters",
+          [](const Stepper& s) {
+            const std::vector<double> values =
+                serialised(s.mutex(), [&] { return varied_values(s.stepper(), s.varied()); });
+            py::dict dict;
+            const std::vector<std::string> names = s.varied_names();
+            for (std::size_t i = 0; i < names.size(); ++i)
+              dict[py::str(names[i])] = values[i];
+            return dict;
+          },
+          "{name: value} of each varied parameter in the simulated plant of the sub-episode "
+          "under way: this episode's draws (made by reset() from its seed) and the scenario's "
+          "own values; empty when the scenario varies none.")
+      .def_property_readonly(
           "last_inputs",
           [](const Stepper& s) {
             return to_array(
@@ -487,6 +558,11 @@ void bind_environment(py::module_& m) {
       .def_property_readonly(
           "margin_names", [](const VectorStepper& s) { return s.copy(0).margin_names(); },
           "The constraints' margin columns, as _Stepper.margin_names.")
+      .def_property_readonly(
+          "varied_parameters", [](const VectorStepper& s) { return s.front().varied_names(); },
+          "The parameters the scenario varies, as _Stepper.varied_parameters.")
+      .def_property_readonly("plant_parameters", &VectorStepper::plant_parameters,
+                             "{name: (count,) array}: _Stepper.plant_parameters per copy.")
       .def_property_readonly("margins", &VectorStepper::margins,
                              "(margins, hard), (count, columns) each: _Stepper.margins per copy.")
       .def(

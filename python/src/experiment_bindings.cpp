@@ -1,5 +1,6 @@
 // Experiments from Python: loading, and the simulate / evaluate / train commands as functions
 // that return NumPy arrays and plain dicts, and write files only when given a folder.
+#include <cmath>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -14,6 +15,7 @@
 #include "gainsched/engine/io/atomic_file.hpp"
 #include "gainsched/engine/io/output_path.hpp"
 #include "gainsched/engine/loop/closed_loop.hpp"
+#include "gainsched/engine/loop/parameter_sampling.hpp"
 #include "gainsched/engine/loop/rollouts.hpp"
 #include "gainsched/engine/study/study.hpp"
 #include "gainsched/engine/training/fingerprint.hpp"
@@ -83,6 +85,73 @@ py::object to_python(const nlohmann::json& json) {
   return py::module_::import("json").attr("loads")(json.dump());
 }
 
+/// simulate's and evaluate's result: summary.json's document (written into `out` when given) and
+/// the trajectory's columns. "drawn_parameters" is None for a scenario that draws no plant (the
+/// file, as the CLI's, then has no such key), so that every result has it.
+py::dict results(const py::object& out, bool force, const Trajectory& trajectory,
+                 nlohmann::json summary) {
+  if (!out.is_none())
+    write_results(out.cast<fs::path>(), force, trajectory, summary);
+  if (!summary.contains("drawn_parameters"))
+    summary["drawn_parameters"] = nullptr;
+  py::dict dict = to_python(summary);
+  dict["trajectory"] = trajectory_columns(trajectory);
+  return dict;
+}
+
+/// A distribution as the experiment file writes it, with the interval it is truncated to
+/// (`relative:` is read into the normal it stands for).
+py::dict distribution_of(const ParameterDistribution& d) {
+  py::dict dict;
+  switch (d.kind) {
+    case ParameterDistributionKind::normal:
+      dict["distribution"] = "normal";
+      dict["mean"] = d.mean;
+      dict["std"] = d.std_dev;
+      break;
+    case ParameterDistributionKind::uniform:
+      dict["distribution"] = "uniform";
+      break;
+    case ParameterDistributionKind::lognormal:
+      dict["distribution"] = "lognormal";
+      dict["mu"] = d.mean;
+      dict["sigma"] = d.std_dev;
+      break;
+  }
+  dict["low"] = d.low;
+  dict["high"] = d.high;
+  return dict;
+}
+
+/// What a scenario does to the plant: per sub-episode, the parameters it sets to another value
+/// than plant.parameters; per drawn parameter, its distribution.
+py::dict scenario_parameters(const Experiment& experiment, const std::string& name) {
+  const Scenario& scenario = experiment.scenario(name);
+  const std::vector<double>& nominal = experiment.loop().parameters;
+  const auto& declared = experiment.plant().parameters();
+  py::list values;
+  for (const SubEpisode& sub : scenario.sub_episodes) {
+    py::dict own;
+    for (std::size_t i = 0; i < sub.parameters.size() && i < nominal.size(); ++i) {
+      if (sub.parameters[i] != nominal[i] ||
+          std::signbit(sub.parameters[i]) != std::signbit(nominal[i]))
+        own[py::str(declared[i].name)] = sub.parameters[i];
+    }
+    values.append(own);
+  }
+  py::dict distributions;
+  for (const ParameterDistribution& d : scenario.sampled_parameters)
+    distributions[py::str(d.name)] = distribution_of(d);
+  std::vector<std::string> varied;
+  for (const std::size_t i : varied_parameters(scenario, nominal))
+    varied.push_back(declared[i].name);
+  py::dict dict;
+  dict["values"] = values;
+  dict["distributions"] = distributions;
+  dict["varied"] = varied;
+  return dict;
+}
+
 py::dict curve_point(const LearningCurvePoint& p) {
   py::dict point;
   point["batch"] = p.batch;
@@ -129,11 +198,9 @@ py::dict simulate(const SharedExperiment& experiment, const py::object& controll
                          {"sub_episode_costs", result.sub_episode_costs}};
   if (!scenario.constraints.empty())
     summary["constraints"] = violations_to_json(scenario.constraints, {result.violations});
-  if (!out.is_none())
-    write_results(out.cast<fs::path>(), force, trajectory, summary);
-  py::dict dict = to_python(summary);
-  dict["trajectory"] = trajectory_columns(trajectory);
-  return dict;
+  if (!scenario.sampled_parameters.empty())
+    summary["drawn_parameters"] = drawn_parameters_to_json(scenario, {result.drawn_parameters});
+  return results(out, force, trajectory, std::move(summary));
 }
 
 py::dict evaluate(const SharedExperiment& experiment, const py::object& controller,
@@ -180,11 +247,9 @@ py::dict evaluate(const SharedExperiment& experiment, const py::object& controll
                          {"reward_max", rollouts_run.max}};
   if (!scenario.constraints.empty())
     summary["constraints"] = violations_to_json(scenario.constraints, rollouts_run.violations);
-  if (!out.is_none())
-    write_results(out.cast<fs::path>(), force, trajectory, summary);
-  py::dict dict = to_python(summary);
-  dict["trajectory"] = trajectory_columns(trajectory);
-  return dict;
+  if (!scenario.sampled_parameters.empty())
+    summary["drawn_parameters"] = drawn_parameters_to_json(scenario, rollouts_run.drawn_parameters);
+  return results(out, force, trajectory, std::move(summary));
 }
 
 py::dict train(const SharedExperiment& experiment, const std::string& controller,
@@ -417,6 +482,24 @@ Returns:
 Raises:
     ConfigError: no scenario has that name (the message lists them).
 )doc")
+      .def("scenario_parameters", &scenario_parameters, py::arg("scenario"),
+           R"doc(The plant a scenario simulates, against the nominal model (docs/uncertainty.md).
+
+Args:
+    scenario (str): the scenario's name.
+
+Returns:
+    dict: "values", per sub-episode a dict {name: value} of the parameters it sets to another
+    value than plant.parameters (empty: the nominal model's); "distributions", {name: dict} of
+    each parameter drawn per rollout, with "distribution" ("normal", "uniform" or "lognormal"),
+    "mean" and "std" (normal; relative: r is read into the normal of std r x |nominal|), "mu"
+    and "sigma" (lognormal) and the interval "low", "high" it is truncated to (the declared
+    range unless the file narrows it); "varied", the names of the param_<name> trajectory
+    columns, in plant order.
+
+Raises:
+    ConfigError: no scenario has that name (the message lists them).
+)doc")
       .def_property_readonly(
           "controllers",
           [](const Experiment& e) {
@@ -464,8 +547,10 @@ Args:
     like (str): the controller whose observation and PID layer a Python policy gets.
 
 Returns:
-    dict: summary.json's keys (total_cost, reward, sub_episode_costs, seed, steps, dt, ...) and
-    "trajectory", simulate's columns as NumPy arrays.
+    dict: summary.json's keys (total_cost, reward, sub_episode_costs, seed, steps, dt, ...),
+    "drawn_parameters" ({"names": [...], "rollouts": [[one value per name]]}: the plant this
+    episode drew from its seed; None when the scenario draws none) and "trajectory",
+    simulate's columns as NumPy arrays (param_<name> for each parameter the scenario varies).
 
 Raises:
     ConfigError: an unknown controller or scenario, a bad policy file, an existing file without
@@ -501,7 +586,9 @@ Args:
 
 Returns:
     dict: summary.json's keys (rewards, reward_mean, reward_std, reward_min, reward_max, seed,
-    reps, ...) and "trajectory", the first rollout's columns as NumPy arrays.
+    reps, ...), "drawn_parameters" ({"names": [...], "rollouts": one row of values per
+    rollout}: the plant rollout r drew, the same for every controller; None when the scenario
+    draws none) and "trajectory", the first rollout's columns as NumPy arrays.
 
 Raises:
     ConfigError: an unknown controller or scenario, reps of 0 or above limits::reps, a policy of

@@ -229,15 +229,19 @@ states, inputs, disturbances and parameters describe the plant plugin's declarat
           "parameters",
           [](const PythonPlant& p) {
             const auto& values = p.experiment_parameters();
-            py::list list = describe(
-                p.plant().parameters(),
-                [](const ParameterInfo& s, py::dict& e) { e["default"] = s.default_value; });
+            py::list list =
+                describe(p.plant().parameters(), [](const ParameterInfo& s, py::dict& e) {
+                  e["default"] = s.default_value;
+                  e["lower"] = s.lower;
+                  e["upper"] = s.upper;
+                });
             for (std::size_t i = 0; i < values.size(); ++i)
               list[i].cast<py::dict>()["value"] = values[i];
             return list;
           },
-          "list of dict: per parameter, name, unit, description, default and "
-          "value (the experiment's).")
+          "list of dict: per parameter, name, unit, description, default, the declared range "
+          "lower and upper (values outside it are refused) and value (the experiment's: the "
+          "nominal model).")
       .def(
           "derivatives",
           [](const PythonPlant& p, double t, const py::object& x, const py::object& u,

@@ -78,6 +78,8 @@ py::dict run(const SharedExperiment& experiment, std::optional<std::size_t> seed
     evaluation["rewards"] = e.rewards;
     evaluation["mean_reward"] = e.mean_reward;
     evaluation["failed_reps"] = e.failed_reps;
+    evaluation["reward_reps"] = e.reward_reps;
+    evaluation["drawn_parameters"] = e.drawn_parameters;
     evaluations.append(evaluation);
   }
   py::dict dict;
@@ -86,6 +88,11 @@ py::dict run(const SharedExperiment& experiment, std::optional<std::size_t> seed
   dict["seconds"] = result.seconds;
   dict["summary"] = py::module_::import("json").attr("loads")(report.summary.dump());
   dict["summary_md"] = report.markdown;
+  // summary.json's own keys, where a robustness study looks first ({} without a drawn plant).
+  for (const char* key : {"robustness", "drawn_parameters"}) {
+    dict[key] =
+        report.summary.contains(key) ? py::object(dict["summary"][key]) : py::object(py::dict());
+  }
   return dict;
 }
 
@@ -171,11 +178,16 @@ Args:
 Returns:
     dict: "policies" (per controller and seed: controller, seed_index, training_seed, trained,
     parameters as a NumPy array, best_cost or None), "evaluations" (per policy and scenario:
-    controller, seed_index, scenario, rewards, mean_reward, failed_reps), "seconds", and the
-    report the command writes: "summary" (summary.json's document: test_reward per controller
-    and scenario with median, mean, min, max and per_seed, optimal_bound, metrics_median,
-    controller_statistics, training, ...) and "summary_md" (summary.md's text, without its list
-    of plots).
+    controller, seed_index, scenario, rewards, mean_reward, failed_reps, reward_reps: the
+    rollout of each reward, drawn_parameters: per rollout the plant it drew, empty rows when
+    the scenario draws none), "robustness" (per controller and test scenario that draws its
+    plant: rollouts, median, p10, worst, failed, failed_share, violated, violated_share, as
+    summary.json; {} without one), "drawn_parameters" (per such scenario: "names" and
+    "rollouts", the plant of each rollout, the same for every controller and seed),
+    "seconds", and the report the command writes: "summary" (summary.json's document:
+    test_reward per controller and scenario with median, mean, min, max and per_seed,
+    optimal_bound, metrics_median, controller_statistics, training, ...) and "summary_md"
+    (summary.md's text, without its list of plots).
 
 Raises:
     ConfigError: no run: section, seeds of 0 or above the limits, threads above the limit.

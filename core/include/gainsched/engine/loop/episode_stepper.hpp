@@ -151,6 +151,9 @@ class EpisodeStepper {
   std::size_t steps_taken() const { return steps_taken_; }
   std::span<const double> state() const { return loop_.state(); }
   std::span<const double> last_inputs() const { return loop_.previous_inputs(); }
+  /// The simulated plant's parameters in the sub-episode under way (ClosedLoop::plant_parameters:
+  /// the scenario's values, with the draws reset() made for this episode written over them).
+  std::span<const double> plant_parameters() const { return loop_.plant_parameters(); }
   /// The episode so far (with `record`), with ClosedLoop::trajectory_columns().
   const Trajectory& trajectory() const { return trajectory_; }
 
