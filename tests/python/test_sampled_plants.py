@@ -3,6 +3,7 @@ evaluate and run, the param_<name> columns, a plant drawn at every Env.reset(see
 nominal model's parameters and a scenario's distributions."""
 
 import math
+import pickle
 
 import numpy as np
 import pytest
@@ -89,6 +90,15 @@ def test_env_draws_a_plant_at_every_reset_from_its_seed(gainsched, uncertainty):
     # reset() without a seed draws the episode's seed, and so a plant, from np_random.
     env.reset(seed=None)
     assert env.plant_parameters != first["plant_parameters"]
+
+
+def test_a_pickled_env_keeps_its_episodes_plant(gainsched, uncertainty):
+    env = gainsched.Env(uncertainty, scenario="drawn", noise=False)
+    _, info = env.reset(seed=7)
+    env.step(np.array([0.5]))
+    copy = pickle.loads(pickle.dumps(env))
+    assert copy.plant_parameters == info["plant_parameters"]
+    np.testing.assert_array_equal(copy.step(np.array([0.2]))[0], env.step(np.array([0.2]))[0])
 
 
 def test_an_env_on_a_nominal_scenario_has_no_plant_parameters(gainsched, uncertainty):
