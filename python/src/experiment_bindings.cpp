@@ -15,6 +15,7 @@
 #include "gainsched/engine/io/atomic_file.hpp"
 #include "gainsched/engine/io/output_path.hpp"
 #include "gainsched/engine/loop/closed_loop.hpp"
+#include "gainsched/engine/loop/controller_statistics.hpp"
 #include "gainsched/engine/loop/parameter_sampling.hpp"
 #include "gainsched/engine/loop/rollouts.hpp"
 #include "gainsched/engine/study/study.hpp"
@@ -97,6 +98,13 @@ py::dict results(const py::object& out, bool force, const Trajectory& trajectory
   py::dict dict = to_python(summary);
   dict["trajectory"] = trajectory_columns(trajectory);
   return dict;
+}
+
+/// What the CLI's summary says of the controller's run (nmpc: the model it planned with, its
+/// solves), over every rollout.
+void add_controller_statistics(nlohmann::json& summary, ClosedLoop& loop) {
+  if (const nlohmann::json statistics = loop.controller().statistics(); !statistics.empty())
+    summary["controller_statistics"] = summarize_statistics(statistics);
 }
 
 /// A distribution as the experiment file writes it, with the interval it is truncated to
@@ -200,6 +208,7 @@ py::dict simulate(const SharedExperiment& experiment, const py::object& controll
     summary["constraints"] = violations_to_json(scenario.constraints, {result.violations});
   if (!scenario.sampled_parameters.empty())
     summary["drawn_parameters"] = drawn_parameters_to_json(scenario, {result.drawn_parameters});
+  add_controller_statistics(summary, loop);
   return results(out, force, trajectory, std::move(summary));
 }
 
@@ -249,6 +258,7 @@ py::dict evaluate(const SharedExperiment& experiment, const py::object& controll
     summary["constraints"] = violations_to_json(scenario.constraints, rollouts_run.violations);
   if (!scenario.sampled_parameters.empty())
     summary["drawn_parameters"] = drawn_parameters_to_json(scenario, rollouts_run.drawn_parameters);
+  add_controller_statistics(summary, loop);
   return results(out, force, trajectory, std::move(summary));
 }
 
@@ -549,7 +559,9 @@ Args:
 Returns:
     dict: summary.json's keys (total_cost, reward, sub_episode_costs, seed, steps, dt, ...),
     "drawn_parameters" ({"names": [...], "rollouts": [[one value per name]]}: the plant this
-    episode drew from its seed; None when the scenario draws none) and "trajectory",
+    episode drew from its seed; None when the scenario draws none), "controller_statistics"
+    when the controller keeps any (nmpc: "model", "nominal" or the parameters its settings
+    override, and its solves) and "trajectory",
     simulate's columns as NumPy arrays (param_<name> for each parameter the scenario varies).
 
 Raises:
@@ -588,7 +600,8 @@ Returns:
     dict: summary.json's keys (rewards, reward_mean, reward_std, reward_min, reward_max, seed,
     reps, ...), "drawn_parameters" ({"names": [...], "rollouts": one row of values per
     rollout}: the plant rollout r drew, the same for every controller; None when the scenario
-    draws none) and "trajectory", the first rollout's columns as NumPy arrays.
+    draws none), "controller_statistics" over every rollout when the controller keeps any
+    (see simulate) and "trajectory", the first rollout's columns as NumPy arrays.
 
 Raises:
     ConfigError: an unknown controller or scenario, reps of 0 or above limits::reps, a policy of

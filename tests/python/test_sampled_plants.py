@@ -54,6 +54,21 @@ def test_a_scenario_that_draws_nothing_has_no_draws(uncertainty):
     np.testing.assert_array_equal(slow["trajectory"]["param_K"], np.full(20, 1.5))
 
 
+def test_nmpc_says_which_model_it_planned_with(uncertainty, tmp_path):
+    run_cli("simulate", UNCERTAINTY, "--controller", "nmpc_true", "--scenario", "slow", "--out",
+            tmp_path)
+    told = uncertainty.simulate("nmpc_true", scenario="slow")
+    assert told["controller_statistics"]["model"] == "parameters: tau, K"
+    assert told["controller_statistics"]["model"] == \
+        read_json(tmp_path / "summary.json")["controller_statistics"]["model"]
+    # docs/uncertainty.md: the nominal model costs NMPC 25 % more on the slow plant.
+    nominal = uncertainty.evaluate("nmpc", scenario="slow", reps=1)
+    assert nominal["controller_statistics"]["model"] == "nominal"
+    assert f"{nominal['rewards'][0]:.10g}" == "-1.62742569"
+    assert f"{told['total_cost']:.10g}" == "1.297590709"
+    assert "controller_statistics" not in uncertainty.simulate("pi", scenario="slow")
+
+
 def test_evaluate_gives_each_rollout_its_plant(uncertainty, tmp_path):
     run_cli("evaluate", UNCERTAINTY, "--controller", "pi", "--scenario", "drawn", "--reps", 4,
             "--out", tmp_path)
