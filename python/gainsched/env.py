@@ -390,8 +390,9 @@ class Env(_EnvBase):
     def plant_parameters(self):
         """dict {name: value}: the simulated plant's value of each parameter the scenario varies
         (varied_parameters), in the sub-episode under way. A scenario that draws its plant draws
-        it at every reset(), from the episode's seed (as simulate(seed=...) does); empty when
-        the scenario varies no parameter (the plant is the nominal model)."""
+        it at every reset(), from the episode's seed (as simulate(seed=...) does), and before
+        the first reset() these are the nominal values; empty when the scenario varies no
+        parameter (the plant is the nominal model)."""
         with self._lock:
             return self._stepper.plant_parameters
 
