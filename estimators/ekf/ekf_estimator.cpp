@@ -111,7 +111,7 @@ class Ekf final : public Estimator {
   }
 
   nlohmann::json statistics() const override {
-    nlohmann::json out = {{"updates", updates_}};
+    nlohmann::json out = {{"updates", updates_}, {"model", setup_->model}};
     if (!warnings_.empty())
       out["warnings"] = warnings_;
     return out;

@@ -45,6 +45,38 @@ std::optional<std::size_t> find_name(const std::vector<std::string>& names,
   return static_cast<std::size_t>(it - names.begin());
 }
 
+// `parameters:` replaces values of the nominal model (plant.parameters) the filter predicts with,
+// as nmpc's does: a filter told the true plant is the filter of an experiment whose
+// plant.parameters are those values.
+void read_model_parameters(const ConfigNode& settings, const Plant& plant, EkfSetup& setup) {
+  const auto node = settings.find("parameters");
+  if (!node)
+    return;
+  const auto names = names_of(plant.parameters());
+  if (!node->is_map())
+    node->fail_expected(
+        fmt::format("a map of parameter values by name ({})", fmt::join(names, ", ")));
+  for (const auto& [name, value] : node->entries()) {
+    const auto i = find_name(names, name);
+    if (!i) {
+      const std::string nearest = nearest_name(name, names);
+      value.fail(fmt::format("'{}' is not one of the plant's parameters{} ({})", name,
+                             nearest.empty() ? "" : fmt::format(" (did you mean '{}'?)", nearest),
+                             fmt::join(names, ", ")));
+    }
+    const ParameterInfo& info = plant.parameters()[*i];
+    const double v = value.as_double();
+    if (!std::isfinite(v) || v < info.lower || v > info.upper) {
+      value.fail(
+          fmt::format("parameter '{}' = {} is outside its range [{}, {}] declared by the plant",
+                      name, v, info.lower, info.upper));
+    }
+    setup.parameters[*i] = v;
+  }
+  if (!node->keys().empty())
+    setup.model = fmt::format("parameters: {}", fmt::join(node->keys(), ", "));
+}
+
 void read_augmented(const ConfigNode& settings, const Plant& plant, EkfSetup& setup) {
   const auto node = settings.find("augment");
   if (!node)
@@ -128,7 +160,7 @@ double magnitude(double value) {
 EkfSetup read_ekf_setup(const EstimatorArgs& args) {
   const ConfigNode& settings = args.settings;
   settings.allow_only({"augment", "output_disturbances", "process_noise", "measurement_noise",
-                       "initial_std", "observability"});
+                       "initial_std", "observability", "parameters"});
   const Plant& plant = args.plant;
   const LoopSettings* loop = args.loop_settings;
   EkfSetup setup;
@@ -138,6 +170,7 @@ EkfSetup read_ekf_setup(const EstimatorArgs& args) {
   setup.disturbances = plant.nominal_disturbances();
   setup.parameters =
       loop && !loop->parameters.empty() ? loop->parameters : plant.default_parameters();
+  read_model_parameters(settings, plant, setup);
   setup.operating_state =
       loop && !loop->initial_state.empty() ? loop->initial_state : plant.default_initial_state();
   setup.operating_inputs =

@@ -23,6 +23,9 @@ struct EkfSetup {
   /// The model's disturbances and parameters (those estimated start here).
   std::vector<double> disturbances;
   std::vector<double> parameters;
+  /// Which model the filter predicts with, for its statistics: "nominal" (plant.parameters), or
+  /// "parameters: <names>" when its settings override some.
+  std::string model = "nominal";
   std::vector<std::size_t> measured;  ///< plant state of each measured value
   /// Index in the estimate of each measured value's output bias, or 0 when it has none (index 0
   /// is a state, never a bias).

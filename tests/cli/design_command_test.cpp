@@ -62,6 +62,9 @@ TEST_F(DesignCommand, ThePaperCstrTableValidatesAndRunsThroughRun) {
                                   "breakpoint(s) of 8"));
   const auto report = nlohmann::json::parse(read_text(design / "report.json"));
   EXPECT_EQ(report["breakpoints"].size(), 8u);
+  // The model designed on: the nominal one, plant.parameters (the paper CSTR's UA).
+  EXPECT_EQ(report["model"], "nominal");
+  EXPECT_EQ(report["model_parameters"]["UA"], 50000.0);
   for (const auto& point : report["points"]) {
     EXPECT_EQ(point["status"], "found");
     for (const auto& loop : point["loops"])

@@ -139,8 +139,14 @@ nlohmann::json report(const Experiment& experiment, const GainScheduleDesign& re
   std::vector<std::string> manipulated;
   for (const std::size_t j : result.setup.problem.manipulated)
     manipulated.push_back(plant.inputs()[j].name);
+  // design linearises the nominal model (plant.parameters), whatever a scenario simulates.
+  nlohmann::json model_parameters = nlohmann::json::object();
+  for (std::size_t i = 0; i < plant.parameter_count(); ++i)
+    model_parameters[plant.parameters()[i].name] = result.setup.problem.held.parameters[i];
   return {{"experiment", experiment.name()},
           {"controller", result.request.controller},
+          {"model", "nominal"},
+          {"model_parameters", model_parameters},
           {"table", result.request.table_name},
           {"rule", to_string(result.request.rule)},
           {"schedule_on", result.request.schedule_on},

@@ -16,6 +16,9 @@
  *   CSTR_FMU_CRASH_IN_DO_STEP  fmi2DoStep dereferences a null pointer (SIGSEGV)
  *   CSTR_FMU_EXTRA_PARAMETERS  fmi2SetReal ignores value references beyond the model's (a test's
  *                              generated parameters)
+ *   CSTR_FMU_STRICT_FIXED      fmi2SetReal refuses a (fixed) parameter between
+ *                              fmi2EnterInitializationMode and fmi2Reset, as FMI 2.0 allows
+ *                              FMUs to (the standard lets fixed parameters be set only before)
  *   CSTR_FMU_CHECK_RESOURCES   fmi2Instantiate decodes fmuResourceLocation (a percent-encoded
  *                              file URI) and refuses to instantiate unless the folder holding
  *                              resources/ has modelDescription.xml, as FMUs reading resources do
@@ -87,6 +90,9 @@ typedef struct {
   char name[64];
   fmi2Real time;
   fmi2Real values[kValueCount];
+#ifdef CSTR_FMU_STRICT_FIXED
+  int initialised; /* fmi2EnterInitializationMode was called since instantiation or reset */
+#endif
 } Instance;
 
 static void log_error(Instance* c, const char* message) {
@@ -254,6 +260,9 @@ FMI2_EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuT
   (void)fmuResourceLocation;
 #endif
   memcpy(c->values, kStart, sizeof kStart);
+#ifdef CSTR_FMU_STRICT_FIXED
+  c->initialised = 0;
+#endif
   return c;
 }
 
@@ -277,12 +286,22 @@ FMI2_EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranc
   return fmi2OK;
 }
 
-FMI2_EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
+FMI2_EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
+#ifdef CSTR_FMU_STRICT_FIXED
+  ((Instance*)c)->initialised = 1;
+#else
+  (void)c;
+#endif
+  return fmi2OK;
+}
 FMI2_EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
 FMI2_EXPORT fmi2Status fmi2Terminate(fmi2Component c) { (void)c; return fmi2OK; }
 
 FMI2_EXPORT fmi2Status fmi2Reset(fmi2Component c) {
   memcpy(((Instance*)c)->values, kStart, sizeof kStart);
+#ifdef CSTR_FMU_STRICT_FIXED
+  ((Instance*)c)->initialised = 0;
+#endif
   return fmi2OK;
 }
 
@@ -314,6 +333,12 @@ FMI2_EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[
       log_error(instance, "fmi2SetReal: not a settable value reference");
       return fmi2Error;
     }
+#ifdef CSTR_FMU_STRICT_FIXED
+    if (vr[i] >= kParameters && instance->initialised) {
+      log_error(instance, "fmi2SetReal: a fixed parameter after fmi2EnterInitializationMode");
+      return fmi2Error;
+    }
+#endif
     instance->values[vr[i]] = value[i];
   }
   return fmi2OK;

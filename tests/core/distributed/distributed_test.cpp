@@ -207,6 +207,24 @@ TEST_F(DistributedTest, MoreTrainingsThanRanksGiveEveryRankWholeTrainings) {
   EXPECT_GE(expect_same_study(out_ / "one", out_ / "distributed"), 10u);
 }
 
+// A test scenario that draws its plant (docs/uncertainty.md): two ranks evaluate the same
+// plants, rollout by rollout, as one process, and report the same robustness table.
+TEST_F(DistributedTest, TwoRanksDrawTheSamePlantsAsOneProcess) {
+  std::ofstream(experiment_)
+      << "include: "
+      << (fs::path(GAINSCHED_SOURCE_DIR) / "examples/first_order/uncertainty.yaml").string()
+      << "\nrun: {controllers: [pi], test_scenarios: [nominal, drawn], "
+         "seed: 1, reps: 4}\n";
+  run_study_both_ways(2);
+  EXPECT_GE(expect_same_study(out_ / "one", out_ / "distributed"), 2u);
+  const auto one = nlohmann::json::parse(read_text(out_ / "one" / "summary.json"));
+  const auto two = nlohmann::json::parse(read_text(out_ / "distributed" / "summary.json"));
+  ASSERT_TRUE(one.contains("drawn_parameters")) << one.dump();
+  EXPECT_EQ(one["drawn_parameters"]["drawn"]["rollouts"].size(), 4u);
+  EXPECT_EQ(two["drawn_parameters"], one["drawn_parameters"]);
+  EXPECT_EQ(two["robustness"], one["robustness"]);
+}
+
 // A controller plugin that does not load on rank 2 (a broken file first on its plugin path):
 // every rank stops, none hangs, and rank 0 says which rank failed and why (bad input: status 2).
 TEST_F(DistributedTest, APluginThatFailsToLoadOnOneRankEndsTheRunWithItsMessage) {

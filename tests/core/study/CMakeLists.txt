@@ -6,3 +6,5 @@ gainsched_add_test(robustness_test SOURCES robustness_test.cpp
   ${PROJECT_SOURCE_DIR}/core/src/study/robustness.cpp)
 target_include_directories(robustness_test PRIVATE "${PROJECT_SOURCE_DIR}/core/src")
 gainsched_add_test(robustness_study_test SOURCES robustness_study_test.cpp)
+# A sampled scenario's draws on 1 and 2 threads and in either order of the test scenarios.
+gainsched_add_test(sampled_study_test SOURCES sampled_study_test.cpp)

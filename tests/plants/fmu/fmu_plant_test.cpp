@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.hpp"
@@ -834,6 +835,59 @@ TEST_F(FmuPlant, TrainingOnTwoThreadsIsBitwiseOneThread) {
   }
   EXPECT_FALSE(outputs[0].empty());
   EXPECT_EQ(outputs[0], outputs[1]);
+}
+
+// A fixed parameter of an FMU can be drawn per rollout and set per sub-episode: parameters are
+// constant over a sub-episode, and both interfaces set them before fmi2EnterInitializationMode
+// (Model Exchange resets and re-initialises its instance when they change, Co-Simulation
+// initialises afresh at every sub-episode). The strict test FMUs refuse a parameter set after
+// it, so a value set too late would fail the rollout. Each rollout is the rollout of an
+// experiment whose plant.parameters are its values.
+TEST_F(FmuPlant, FixedParametersAreDrawnAndSetPerSubEpisodeBeforeInitialisation) {
+  const std::string scenario = "steps: 8, setpoints: {Cb: 0.2, V: 100}";
+  const auto experiment = [&](const std::string& plant_settings, const std::string& more) {
+    const fs::path file = folder_ / "parameters.yaml";
+    std::ofstream(file) << "include: " << (kSource / "examples/fmu_plant/static_pid.yaml").string()
+                        << "\nplant:\n  settings:\n"
+                        << plant_settings << more << "scenarios:\n  drawn: {" << scenario
+                        << ", parameters: {UA: {uniform: {low: 45000, high: 55000}}}}\n"
+                        << "  two: {" << scenario
+                        << ", parameters: {UA: 45000}, sub_episodes: [{}, {parameters: {UA: "
+                           "55000}}]}\n  one: {"
+                        << scenario << "}\n";
+    return Experiment::load(file);
+  };
+  const auto cost = [](const Experiment& e, const std::string& name, std::uint64_t seed) {
+    ClosedLoop loop(e.plant(), e.loop(), e.integrator(), e.create_controller("static_pid"));
+    return loop.run(e.scenario(name), seed, false);
+  };
+  const auto fixed_ua = [](double ua) {
+    return fmt::format("  parameters: {{UA: {:.17g}}}\n", ua);
+  };
+  for (const std::string fmu : {"strict_fixed.fmu", "strict_fixed_co_simulation.fmu"}) {
+    SCOPED_TRACE(fmu);
+    std::string settings = "    fmu: " + (kTestFmus / fmu).string() + "\n";
+    if (fmu == "strict_fixed_co_simulation.fmu")
+      settings += "    states: [Ca, Cb, Cc, T, V]\n";
+    const auto sampled = experiment(settings, "");
+    // One ClosedLoop (one FMU instance) for every rollout: the draws change its parameters.
+    ClosedLoop loop(sampled->plant(), sampled->loop(), sampled->integrator(),
+                    sampled->create_controller("static_pid"));
+    for (const std::uint64_t seed : {1u, 2u}) {
+      const EpisodeResult drawn = loop.run(sampled->scenario("drawn"), seed, false);
+      ASSERT_EQ(drawn.drawn_parameters.size(), 1u);
+      const auto reference = experiment(settings, fixed_ua(drawn.drawn_parameters[0]));
+      EXPECT_EQ(drawn.total_cost, cost(*reference, "one", 0).total_cost) << "seed " << seed;
+    }
+    // A new fixed value in sub-episode 1 reaches the FMU before it is initialised again.
+    const EpisodeResult two = loop.run(sampled->scenario("two"), 0, false);
+    ASSERT_EQ(two.sub_episode_costs.size(), 2u);
+    EXPECT_EQ(two.sub_episode_costs[0],
+              cost(*experiment(settings, fixed_ua(45000)), "one", 0).total_cost);
+    EXPECT_EQ(two.sub_episode_costs[1],
+              cost(*experiment(settings, fixed_ua(55000)), "one", 0).total_cost);
+    EXPECT_NE(two.sub_episode_costs[0], two.sub_episode_costs[1]);
+  }
 }
 
 }  // namespace

@@ -94,3 +94,9 @@ gainsched_test_fmu(reads_resource_uri DEFINITIONS CSTR_FMU_CHECK_RESOURCES)
 # The binary of the test with 50,000 more parameters (fmu_plant_test.cpp writes its XML): it
 # ignores their value references.
 gainsched_test_fmu(extra_parameters DEFINITIONS CSTR_FMU_EXTRA_PARAMETERS)
+# FMUs that refuse a fixed parameter set after initialisation, as FMI 2.0 lets them: drawn
+# parameters must reach them before fmi2EnterInitializationMode (Model Exchange and
+# Co-Simulation).
+gainsched_test_fmu(strict_fixed DEFINITIONS CSTR_FMU_STRICT_FIXED)
+gainsched_test_fmu(strict_fixed_co_simulation REPLACE "${me_only}" "${cs_only}"
+                   DEFINITIONS CSTR_FMU_STRICT_FIXED)
