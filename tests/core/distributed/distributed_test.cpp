@@ -19,6 +19,7 @@
 
 #include "cli_runner.hpp"
 #include "first_order_experiment.hpp"
+#include "randomised_pi_training.hpp"
 #include "reference_pid.hpp"
 #include "test_folder.hpp"
 
@@ -148,18 +149,23 @@ class DistributedTest : public ::testing::Test {
     return distributed.output;
   }
 
+  // Trains `controller` in one process on `threads` threads into out_/one, then on `ranks` ranks
+  // of one thread each into out_/distributed; returns the distributed run's result.
+  CommandResult train_both_ways(const std::string& controller, int threads, int ranks) {
+    const std::string train = " train " + experiment_ + " --controller " + controller;
+    const CommandResult single = shell(kCli + train + " --threads " + std::to_string(threads) +
+                                       " --out " + (out_ / "one").string());
+    EXPECT_EQ(single.status, 0) << single.output;
+    return shell(mpirun(ranks) + kCli + train + " --threads 1 --out " +
+                 (out_ / "distributed").string());
+  }
+
   fs::path out_;
   std::string experiment_;
 };
 
 TEST_F(DistributedTest, ThreeRanksTrainTheSamePolicyAndCurveAsOneProcess) {
-  const CommandResult single =
-      shell(kCli + " train " + experiment_ + " --controller cirl --threads 2 --out " +
-            (out_ / "one").string());
-  ASSERT_EQ(single.status, 0) << single.output;
-  const CommandResult distributed =
-      shell(mpirun(3) + kCli + " train " + experiment_ + " --controller cirl --threads 1 --out " +
-            (out_ / "three").string());
+  const CommandResult distributed = train_both_ways("cirl", 2, 3);
   ASSERT_EQ(distributed.status, 0) << distributed.output;
   EXPECT_THAT(distributed.output, HasSubstr("distributed over 3 ranks"));
   EXPECT_THAT(distributed.output, HasSubstr("(3 ranks x 1 thread(s))"));
@@ -170,10 +176,11 @@ TEST_F(DistributedTest, ThreeRanksTrainTheSamePolicyAndCurveAsOneProcess) {
   const std::string curve = read_text(out_ / "one" / "learning_curve.csv");
   // random_candidates + particles x iterations = 5 + 21 evaluations, in 4 batches.
   EXPECT_THAT(curve, HasSubstr("\n3,26,"));
-  EXPECT_EQ(read_text(out_ / "three" / "learning_curve.csv"), curve);
-  EXPECT_EQ(read_text(out_ / "three" / "policy.json"), read_text(out_ / "one" / "policy.json"));
+  EXPECT_EQ(read_text(out_ / "distributed" / "learning_curve.csv"), curve);
+  EXPECT_EQ(read_text(out_ / "distributed" / "policy.json"),
+            read_text(out_ / "one" / "policy.json"));
   const auto one = nlohmann::json::parse(read_text(out_ / "one" / "summary.json"));
-  const auto three = nlohmann::json::parse(read_text(out_ / "three" / "summary.json"));
+  const auto three = nlohmann::json::parse(read_text(out_ / "distributed" / "summary.json"));
   EXPECT_EQ(three["ranks"], 3);
   EXPECT_EQ(three["failed_evaluations"], one["failed_evaluations"]);
   EXPECT_EQ(three["evaluations"], 26);
@@ -223,6 +230,19 @@ TEST_F(DistributedTest, TwoRanksDrawTheSamePlantsAsOneProcess) {
   EXPECT_EQ(one["drawn_parameters"]["drawn"]["rollouts"].size(), 4u);
   EXPECT_EQ(two["drawn_parameters"], one["drawn_parameters"]);
   EXPECT_EQ(two["robustness"], one["robustness"]);
+}
+
+// Domain randomisation (training.randomise): every training episode draws its plant from its
+// own seed, so two ranks train the policy and curve of one process.
+TEST_F(DistributedTest, TwoRanksTrainOnTheSameDrawnPlantsAsOneProcess) {
+  std::ofstream(experiment_) << gs::testing::randomised_pi_training(gs::testing::kRandomisedPlants);
+  const CommandResult distributed = train_both_ways("pi", 1, 2);
+  ASSERT_EQ(distributed.status, 0) << distributed.output;
+  EXPECT_THAT(distributed.output, HasSubstr("distributed over 2 ranks"));
+  EXPECT_EQ(read_text(out_ / "distributed" / "learning_curve.csv"),
+            read_text(out_ / "one" / "learning_curve.csv"));
+  EXPECT_EQ(read_text(out_ / "distributed" / "policy.json"),
+            read_text(out_ / "one" / "policy.json"));
 }
 
 // A controller plugin that does not load on rank 2 (a broken file first on its plugin path):

@@ -10,35 +10,16 @@
 #include "experiment_error.hpp"
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/engine/training/training.hpp"
+#include "randomised_pi_training.hpp"
 
 namespace gs {
 namespace {
 
 using gs::testing::error_of;
 
-// The first-order lag (K = 2, tau = 0.5 s) stepped to 1.5 under a PI loop, noise off: the
-// drawn plants are the only thing random in the training. `randomise`: the entry, if any.
 std::string experiment(const std::string& randomise) {
-  return std::string("plugin_paths: [\"") + GAINSCHED_PLUGIN_DIR + R"("]
-plant: {plugin: first_order, parameters: {K: 2.0, tau: 0.5}}
-integrator: {method: dopri5}
-loop: {dt: 0.1, controlled: [x]}
-scenarios: {step: {steps: 20, setpoints: {x: 1.5}}}
-controllers:
-  pi:
-    plugin: pid
-    settings:
-      loops: [{measured: x, input: u, kp: 1, tau_i: 1, tau_d: 0,
-               bounds: {kp: [0, 10], tau_i: [0.05, 5], tau_d: [0, 0.01]}}]
-    training:
-      optimizer: random_search
-      settings: {batch_size: 8}
-      scenarios: [step]
-      episodes: 2
-      evaluations: 32
-      noise: false
-      seed: 3
-)" + (randomise.empty() ? std::string() : "      randomise: " + randomise + "\n");
+  return std::string("plugin_paths: [\"") + GAINSCHED_PLUGIN_DIR + "\"]\n" +
+         gs::testing::randomised_pi_training(randomise);
 }
 
 TrainingOutcome trained(const std::string& randomise, std::size_t threads) {
@@ -46,9 +27,7 @@ TrainingOutcome trained(const std::string& randomise, std::size_t threads) {
   return train(*e, "pi", e->training("pi", ""), threads);
 }
 
-constexpr const char* kRandomise =
-    "{parameters: {tau: {relative: 0.2}, K: {uniform: {low: 1.5, "
-    "high: 2.5}}}}";
+constexpr const char* kRandomise = gs::testing::kRandomisedPlants;
 
 TEST(DomainRandomisation, SameOnOneAndTwoThreadsAndNotTheNominalTraining) {
   const TrainingOutcome one = trained(kRandomise, 1);
