@@ -85,7 +85,7 @@ std::string refusal(const std::string& ekf_settings) {
   return "no refusal";
 }
 
-TEST(EkfNominalModel, RefusesAnUnknownOrOutOfRangeParameter) {
+TEST(EkfNominalModel, RefusesAnUnknownNameANonFiniteValueAndNoMapping) {
   EXPECT_EQ(refusal(", parameters: {kk: 1.0}"),
             "ekf.yaml:13:84: controllers.filtered.estimator.settings.parameters.kk: 'kk' is not "
             "one of the plant's parameters (did you mean 'K'?) (K, tau) (reported by estimator "
@@ -97,6 +97,26 @@ TEST(EkfNominalModel, RefusesAnUnknownOrOutOfRangeParameter) {
             "ekf.yaml:13:79: controllers.filtered.estimator.settings.parameters: expected a map "
             "of parameter values by name (K, tau), found a sequence (reported by estimator "
             "plugin 'ekf')");
+}
+
+// plants/cstr declares UA (jacket heat transfer coefficient x area) in [0, inf).
+TEST(EkfNominalModel, RefusesAValueOutsideTheDeclaredRange) {
+  const std::string text =
+      "preset: paper\ncontrollers:\n  pid:\n    plugin: pid\n    settings: {loops: "
+      "[{measured: Cb, input: Tc, kp: 3, tau_i: 0.03, tau_d: 0.8, bounds: {kp: [-5, 25], "
+      "tau_i: [0, 20], tau_d: [0.01, 10]}}]}\n    estimator: {plugin: "
+      "ekf, settings: {parameters: {UA: -1}}}\n";
+  std::string message = "no refusal";
+  try {
+    const auto e = Experiment::parse(text, "ua.yaml");
+    e->create_estimator("pid");
+  } catch (const ConfigError& error) {
+    message = error.what();
+  }
+  EXPECT_EQ(message,
+            "ua.yaml:6:58: controllers.pid.estimator.settings.parameters.UA: parameter 'UA' = -1 "
+            "is outside its range [0, inf] declared by the plant (reported by estimator plugin "
+            "'ekf')");
 }
 
 }  // namespace
