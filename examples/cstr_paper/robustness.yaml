@@ -1,9 +1,12 @@
-# Robustness to plant-model mismatch (docs/uncertainty.md, docs/results.md#robustness): the
+# Robustness to plant-model mismatch (docs/uncertainty.md, docs/results.md#robustness-to-model-error): the
 # paper's controllers, the gain tables of gain_schedule.yaml and NMPC, all tuned or designed on
 # the nominal CSTR, tested on plants drawn per rollout; CIRL and the static PID also trained with
 # domain randomisation (every training episode on a plant of its own).
 #
-#   gainsched run examples/cstr_paper/robustness.yaml --budget quick --seeds 3 --threads 2
+#   gainsched run examples/cstr_paper/robustness.yaml --budget quick --seeds 3 --threads 2   # a look
+#   gainsched run examples/cstr_paper/robustness.yaml --threads 2   # results.md's study (10 seeds)
+#
+# The bound of each drawn plant is robustness_bounds.yaml's (the same plants).
 #
 # The drawn parameters, and why these ranges:
 # - UA (jacket heat transfer x area), uniform within +-20 % of 5e4: the least known number of a
@@ -76,6 +79,6 @@ run:
   controllers: [cirl, cirl_randomised, static_pid, static_pid_randomised, pure_rl,
                 designed_simc_pi, trained_table, nmpc_rti]
   test_scenarios: [test, test_sampled]
-  optimal_bound: false  # per drawn plant it is one Ipopt solve per rollout: see uncertainty.md
+  optimal_bound: false  # one Ipopt solve per drawn plant: robustness_bounds.yaml computes them
   seeds: 10
   reps: 20
