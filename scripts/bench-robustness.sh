@@ -28,7 +28,8 @@ done
 work=$(mktemp -d)
 trap 'rm -rf "${work}"' EXIT
 
-median() { sort -g | awk '{v[NR] = $1} END {print v[int((NR + 1) / 2)]}'; }
+# shellcheck source=bench-lib.sh
+source "${root}/scripts/bench-lib.sh"
 
 # run_once <out-dir> <command...>: prints "wall user evaluation_s" of one run
 run_once() {
@@ -45,21 +46,8 @@ run_once() {
   echo "$(cat "${out}.time") ${evaluation_s}"
 }
 
-# measure <name> <command...>: the median of each column over the repeats
-measure() {
-  local name=$1
-  shift
-  local runs="${work}/${name}.runs"
-  : >"${runs}"
-  for ((r = 0; r < repeats; ++r)); do
-    run_once "${work}/${name}" "$@" >>"${runs}"
-  done
-  local columns=()
-  for c in 1 2 3; do
-    columns+=("$(awk -v c="${c}" '{print $c}' "${runs}" | median)")
-  done
-  echo "${columns[*]}"
-}
+# measure <name> <command...>: the median of each column of run_once's over the repeats
+measure() { measure_median run_once 3 "$@"; }
 
 experiment="${root}/bench/robustness.yaml"
 echo "100-draw robustness evaluation (bench/robustness.yaml: 2 controllers x 100 rollouts x 119 steps), median of ${repeats} run(s)"

@@ -32,8 +32,8 @@ fi
 work=$(mktemp -d)
 trap 'rm -rf "${work}"' EXIT
 
-# median of the numbers on stdin
-median() { sort -g | awk '{v[NR] = $1} END {print v[int((NR + 1) / 2)]}'; }
+# shellcheck source=bench-lib.sh
+source "${root}/scripts/bench-lib.sh"
 
 # train <out-dir> <args...>: prints "wall user peak_kB train_s" of one run
 train() {
@@ -50,22 +50,8 @@ train() {
   echo "$(cat "${out}.time") ${train_s}"
 }
 
-# measure <name> <args...>: median over the repeats of each column; the last run's output stays
-# in ${work}/<name>
-measure() {
-  local name=$1
-  shift
-  local runs="${work}/${name}.runs"
-  : >"${runs}"
-  for ((r = 0; r < repeats; ++r)); do
-    train "${work}/${name}" "$@" >>"${runs}"
-  done
-  local columns=()
-  for c in 1 2 3 4; do
-    columns+=("$(awk -v c="${c}" '{print $c}' "${runs}" | median)")
-  done
-  echo "${columns[*]}"
-}
+# measure <name> <args...>: median over the repeats of each column of train's
+measure() { measure_median train 4 "$@"; }
 
 example="${root}/examples/cstr_paper/setpoint_tracking.yaml"
 steps=$((4530 * 3 * 360))
