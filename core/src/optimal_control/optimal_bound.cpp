@@ -233,8 +233,8 @@ void check_optimal_bound_problem(const Experiment& experiment, const Scenario& s
       names.push_back(d.name);
     throw ConfigError(fmt::format(
         "scenario '{}' draws its plant per rollout (parameters {}): the optimal bound is that of "
-        "one plant, so give the scenario's parameters values (a drawn plant's bound is not "
-        "computed)",
+        "one plant, so give the scenario's parameters values, or bound each drawn plant with "
+        "`run: {{optimal_bound: true}}` (docs/uncertainty.md)",
         scenario.name, fmt::join(names, ", ")));
   }
   const std::uint64_t per_step = plant.state_count() + plant.input_count();

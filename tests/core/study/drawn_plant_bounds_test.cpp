@@ -12,6 +12,7 @@
 #include "gainsched/engine/experiment/experiment.hpp"
 #include "gainsched/engine/optimal_control/optimal_bound.hpp"
 #include "gainsched/engine/study/study.hpp"
+#include "gainsched/error.hpp"
 
 namespace gs {
 namespace {
@@ -64,6 +65,22 @@ TEST(DrawnPlantBounds, EachRolloutsBoundIsTheBoundOfThePlantItDrew) {
   }
   EXPECT_NE(bounds[0], bounds[1]);  // three plants, three bounds
   EXPECT_NE(bounds[1], bounds[2]);
+}
+
+// `analyze optimal` bounds one plant: a scenario that draws its plant is refused, and told where
+// each drawn plant's bound is.
+TEST(DrawnPlantBounds, OneBoundOfASampledScenarioIsRefused) {
+  const auto experiment =
+      Experiment::parse(experiment_text("{tau: {relative: 0.2}, K: 1.8}"), "d.yaml");
+  try {
+    check_optimal_bound_problem(*experiment, experiment->scenario("drawn"));
+    FAIL() << "a sampled scenario was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(),
+                 "scenario 'drawn' draws its plant per rollout (parameters tau): the optimal "
+                 "bound is that of one plant, so give the scenario's parameters values, or bound "
+                 "each drawn plant with `run: {optimal_bound: true}` (docs/uncertainty.md)");
+  }
 }
 
 }  // namespace
