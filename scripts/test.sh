@@ -7,7 +7,8 @@
 #   scripts/test.sh --tsan       RelWithDebInfo with ThreadSanitizer in build-tsan/, running the
 #                                tests that run threads: training, checkpoints, the thread pool,
 #                                the threaded policy evaluation of a study, NMPC clones on two
-#                                threads and the conformance kit's concurrent-episodes check
+#                                threads, drawn plants and estimators on two threads and the
+#                                conformance kit's concurrent-episodes check
 #                                (TSAN_TESTS, a ctest -R regex, overrides)
 #
 # Environment: BUILD_DIR (build folder), BUILD_TYPE (default Release), GAINSCHED_REFERENCE_DIR
@@ -23,7 +24,7 @@ for arg in "$@"; do
     --sanitize) sanitize=1 ;;
     --tsan) tsan=1 ;;
     -h | --help)
-      sed -n '2,14p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+      sed -n '2,15p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
       exit 0
       ;;
     *)
@@ -74,7 +75,9 @@ elif ((tsan)); then
     "-DCMAKE_MODULE_LINKER_FLAGS=-fsanitize=thread"
   )
   export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1}
-  tsan_tests=${TSAN_TESTS:-Training|ThreadPool|PolicyEvaluation|ConcurrentEpisodes|NmpcDeterminism}
+  # SampledStudy, DomainRandomisation and EstimatorLoop: a rollout's drawn plant, a training
+  # episode's drawn plant and a loop's estimator clone, on two threads.
+  tsan_tests=${TSAN_TESTS:-Training|ThreadPool|PolicyEvaluation|ConcurrentEpisodes|NmpcDeterminism|SampledStudy|DomainRandomisation|EstimatorLoop}
 else
   build_dir=${BUILD_DIR:-${root}/build}
   cmake_args+=("-DCMAKE_BUILD_TYPE=${BUILD_TYPE:-Release}")
