@@ -7,9 +7,9 @@
 #   scripts/test.sh --tsan       RelWithDebInfo with ThreadSanitizer in build-tsan/, running the
 #                                tests that run threads: training, checkpoints, the thread pool,
 #                                the threaded policy evaluation of a study, NMPC clones on two
-#                                threads, drawn plants and estimators on two threads and the
-#                                conformance kit's concurrent-episodes check
-#                                (TSAN_TESTS, a ctest -R regex, overrides)
+#                                threads, the conformance kit's concurrent-episodes check and
+#                                every test whose name says Threads (TSAN_TESTS, a regex of
+#                                suite names, replaces the selection)
 #
 # Environment: BUILD_DIR (build folder), BUILD_TYPE (default Release), GAINSCHED_REFERENCE_DIR
 # (the reference data; default tests/reference).
@@ -75,9 +75,12 @@ elif ((tsan)); then
     "-DCMAKE_MODULE_LINKER_FLAGS=-fsanitize=thread"
   )
   export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1}
-  # SampledStudy, DomainRandomisation and EstimatorLoop: a rollout's drawn plant, a training
-  # episode's drawn plant and a loop's estimator clone, on two threads.
-  tsan_tests=${TSAN_TESTS:-Training|ThreadPool|PolicyEvaluation|ConcurrentEpisodes|NmpcDeterminism|SampledStudy|DomainRandomisation|EstimatorLoop}
+  # Whole suites that run threads, and every other test whose name says it runs threads
+  # (...OnTwoThreads..., ...WhateverTheThreads): the convention keeps a new threaded test in this
+  # step without an edit here. TSAN_TESTS (a suite regex) replaces both.
+  tsan_suites=${TSAN_TESTS:-Training|ThreadPool|PolicyEvaluation|ConcurrentEpisodes|NmpcDeterminism}
+  tsan_by_name=1
+  [[ -n "${TSAN_TESTS:-}" ]] && tsan_by_name=0
 else
   build_dir=${BUILD_DIR:-${root}/build}
   cmake_args+=("-DCMAKE_BUILD_TYPE=${BUILD_TYPE:-Release}")
@@ -99,17 +102,24 @@ set -x
 cmake -S "${root}" -B "${build_dir}" "${cmake_args[@]}"
 if ((tsan)); then
   # The executables holding those tests (their plugins and the CLI come with them).
-  mapfile -t tsan_targets < <(grep -lE "TEST(_F|_P)?\((${tsan_tests})[A-Za-z]*," -r "${root}/tests" \
-                                --include='*.cpp' | xargs -n1 basename | sed 's/\.cpp$//')
+  # -z: a file is one record, so a TEST( whose name clang-format wrapped to the next line counts.
+  tsan_file_pattern="TEST(_F|_P)?\((${tsan_suites})[A-Za-z]*,"
+  tsan_tests=${tsan_suites}
+  if ((tsan_by_name)); then
+    tsan_file_pattern+="|TEST(_F|_P)?\([A-Za-z0-9_]+,[[:space:]]*[A-Za-z0-9_]*Threads"
+    tsan_tests+="|\.[A-Za-z0-9_]*Threads"
+  fi
+  mapfile -t tsan_targets < <(grep -lzE "${tsan_file_pattern}" -r "${root}/tests" --include='*.cpp' |
+                                xargs -n1 basename | sed 's/\.cpp$//' | sort -u)
   # The conformance kit's typed suite lives in its header; tests/plants instantiates it for
   # every shipped plant and tests/plants/fmu for the FMU plant
   # (ConcurrentEpisodesMatchSequentialOnes is its thread-safety check), and the kit's own test
   # (tests/core/testing) shows that check failing on a plant with hidden state.
-  if grep -qE "${tsan_tests}" <<<"PlantConformance/0.ConcurrentEpisodesMatchSequentialOnes"; then
+  if grep -qE "${tsan_suites}" <<<"PlantConformance/0.ConcurrentEpisodesMatchSequentialOnes"; then
     tsan_targets+=(shipped_plants_conformance fmu_plant_conformance plant_conformance_kit_test)
   fi
   if ((${#tsan_targets[@]} == 0)); then
-    echo "test.sh: no test matches '${tsan_tests}'" >&2
+    echo "test.sh: no test matches '${tsan_suites}'" >&2
     exit 2
   fi
   cmake --build "${build_dir}" --parallel "${jobs}" --target "${tsan_targets[@]}"
