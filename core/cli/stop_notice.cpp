@@ -16,7 +16,8 @@ namespace {
 
 // The handler may run at any point of the program: it reads only these buffers, filled before
 // it is installed, and calls only async-signal-safe functions (write, access, unlink, signal,
-// raise, and temporary_folders::remove_all's openat, getdents64, unlinkat, close).
+// raise, memcpy, strlen, and temporary_folders::remove_all's openat, getdents64, unlinkat,
+// close).
 std::array<char, 4096> g_text{};
 std::size_t g_length = 0;
 std::array<char, 4096> g_unless_exists{};  // the notice is for when this file exists
@@ -24,9 +25,25 @@ std::array<char, 4096> g_otherwise{};      // ... and this one for when it does 
 std::size_t g_otherwise_length = 0;
 std::array<char, 4096> g_claim{};  // the output folder's lock file, removed on the way out
 
-void write_all(const char* bytes, std::size_t length) {
-  write_signal_safe(STDERR_FILENO, {bytes, length});
-}
+// The notice is assembled here and written with one write(): a reader of the pipe gets it whole.
+// Written in pieces, mpirun forwarded the first piece of rank 0's notice and, busy ending the
+// job after a rank was killed, none of the rest (DistributedTest.AStudyWhoseRankIsKilled...).
+std::array<char, 4096 + 64> g_notice{};
+
+class NoticeWriter {
+ public:
+  void add(const char* bytes, std::size_t length) {
+    const std::size_t room = g_notice.size() - length_;
+    const std::size_t taken = length < room ? length : room;
+    std::memcpy(g_notice.data() + length_, bytes, taken);
+    length_ += taken;
+  }
+  void add(const char* text) { add(text, std::strlen(text)); }
+  void write() const { write_signal_safe(STDERR_FILENO, {g_notice.data(), length_}); }
+
+ private:
+  std::size_t length_ = 0;
+};
 
 // Copies `text` into `buffer`, NUL-terminated, cut to fit; returns its length.
 template <std::size_t N>
@@ -44,14 +61,16 @@ extern "C" void on_stop(int signal_number) {
                                                  : "SIGHUP";
     const bool first_text =
         g_unless_exists[0] == '\0' || ::access(g_unless_exists.data(), F_OK) == 0;
-    write_all("\ngainsched: stopped by ", 23);
-    write_all(name, std::strlen(name));
-    write_all(": ", 2);
+    NoticeWriter notice;
+    notice.add("\ngainsched: stopped by ");
+    notice.add(name);
+    notice.add(": ");
     if (first_text)
-      write_all(g_text.data(), g_length);
+      notice.add(g_text.data(), g_length);
     else
-      write_all(g_otherwise.data(), g_otherwise_length);
-    write_all("\n", 1);
+      notice.add(g_otherwise.data(), g_otherwise_length);
+    notice.add("\n");
+    notice.write();
   }
   if (g_claim[0] != '\0')
     ::unlink(g_claim.data());
