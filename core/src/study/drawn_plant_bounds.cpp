@@ -16,13 +16,12 @@ Scenario drawn_plant_scenario(const Experiment& experiment, const Scenario& scen
                               std::uint64_t seed) {
   std::vector<double> drawn(scenario.sampled_parameters.size());
   draw_parameters(scenario.sampled_parameters, seed, drawn);
-  const LoopSettings& loop = experiment.loop();
-  const std::vector<double> nominal =
-      loop.parameters.empty() ? experiment.plant().default_parameters() : loop.parameters;
+  // As ClosedLoop::use_plant_parameters: a sub-episode without values of its own runs the
+  // loop's (plant.parameters over the plant's defaults, always filled by the plant section).
   Scenario fixed = scenario;
   for (SubEpisode& sub : fixed.sub_episodes) {
     if (sub.parameters.empty())
-      sub.parameters = nominal;
+      sub.parameters = experiment.loop().parameters;
     for (std::size_t i = 0; i < drawn.size(); ++i)
       sub.parameters[scenario.sampled_parameters[i].index] = drawn[i];
   }
