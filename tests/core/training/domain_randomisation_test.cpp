@@ -42,6 +42,19 @@ TEST(DomainRandomisation, SameOnOneAndTwoThreadsAndNotTheNominalTraining) {
   EXPECT_EQ(one.evaluations, nominal.evaluations);
 }
 
+TEST(DomainRandomisation, AnEntryReplacesTheScenariosOwnDistributionOfThatParameter) {
+  // The training scenario draws tau on its own, from a range far from randomise's.
+  std::string text = experiment(kRandomise);
+  const std::string plain = "setpoints: {x: 1.5}}}";
+  text.replace(text.find(plain), plain.size(),
+               "setpoints: {x: 1.5}, parameters: {tau: {uniform: {low: 2, high: 3}}}}}");
+  const auto own = Experiment::parse(text, "own.yaml");
+  const TrainingOutcome replaced = train(*own, "pi", own->training("pi", ""), 2);
+  const TrainingOutcome randomised = trained(kRandomise, 2);
+  EXPECT_EQ(replaced.best, randomised.best);  // bitwise: the scenario's tau is not drawn at all
+  EXPECT_EQ(replaced.best_cost, randomised.best_cost);
+}
+
 TEST(DomainRandomisation, WithoutTheKeyTheTrainingIsUnchanged) {
   const auto e = Experiment::parse(experiment(""), "nominal.yaml");
   const TrainingSpec spec = e->training("pi", "");
